@@ -1,0 +1,67 @@
+//! The control unit and its inputs (MODEL.md §6).
+//!
+//! - [`signal`]: time signals for demands and currents (constant, step, ramp, sine, table)
+//! - [`pid`]: the sampled constant-speed PID with anti-windup
+//!
+//! The control unit turns a brake demand `u ∈ [0, 1]` into the plant's input (at the vehicle
+//! level the filling `p = u`), capped so that the torque stays within
+//! `min(T_max, P_max/ω_p)` ([`crate::retarder::RetarderParams::filling_limit`]).
+
+pub mod pid;
+pub mod signal;
+
+pub use pid::{Pid, PidParams};
+use serde::Serialize;
+pub use signal::Signal;
+
+/// Where the brake demand comes from (`control.mode`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum ControlMode {
+    /// The demand (= filling at the vehicle level) is a signal of time (`control.filling`).
+    Filling {
+        /// Demand over time [-], values in [0, 1].
+        demand: Signal,
+    },
+    /// The retarder stage switch (`control.stage`, 0 = off, 1…5).
+    Stage {
+        /// Selected stage.
+        stage: usize,
+        /// Demand of each stage 1…5 (`control.stage_demands`, default k/5).
+        demands: Vec<f64>,
+    },
+    /// "Constant speed": hold the set speed with a sampled PID (`control.set_speed_m_s`,
+    /// `control.pid.*`).
+    ConstantSpeed {
+        /// Speed to hold [m/s] (default: the initial speed, "memorised when engaged").
+        set_speed_m_s: f64,
+        /// PID gains and sample time.
+        pid: PidParams,
+    },
+}
+
+/// Control-unit parameters (`control.*`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ControlParams {
+    /// Demand source.
+    pub mode: ControlMode,
+    /// Coil current at full demand, `i_c = u·i_max` [A] (`control.max_current_a`; used by the
+    /// valve and brake levels).
+    pub max_current_a: f64,
+}
+
+impl Default for ControlParams {
+    fn default() -> Self {
+        Self {
+            mode: ControlMode::Filling {
+                demand: Signal::Constant(0.5),
+            },
+            max_current_a: 1.0,
+        }
+    }
+}
+
+/// The default demand of each retarder stage: stage k gives u = k/5 (MODEL.md §6).
+pub fn default_stage_demands() -> Vec<f64> {
+    (1..=5).map(|k| k as f64 / 5.0).collect()
+}

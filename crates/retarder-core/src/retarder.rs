@@ -1,0 +1,227 @@
+//! The hydrodynamic retarder's torque law (MODEL.md §2, paper eqs 2 and 11).
+//!
+//! ```text
+//! T_ret = λ(p)·ρ_oil·ω_p·|ω_p|·D⁵,     λ(p) = λ_0 + λ_1·p   (or a table),   p ∈ [0, 1]
+//! ```
+//! `ω·|ω|` instead of `ω²` keeps the torque opposing the rotation in both directions.
+//! The plant has no torque limit; the control unit keeps `T ≤ min(T_max, P_max/ω)` by
+//! limiting its command ([`RetarderParams::filling_limit`]).
+
+use serde::Serialize;
+
+/// The power coefficient's dependence on the filling, `λ(p)`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum LambdaLaw {
+    /// `λ = λ_0 + λ_1·p` (paper eq 11: λ_0 = 0.025, λ_1 = 0.28).
+    Linear {
+        /// λ at empty circuit [-].
+        lambda0: f64,
+        /// dλ/dp [-].
+        lambda1: f64,
+    },
+    /// Linear interpolation in a table of `(p, λ)`, strictly increasing in both.
+    Table {
+        /// Fillings [-], strictly increasing, from 0 to 1.
+        filling: Vec<f64>,
+        /// λ at each filling [-], strictly increasing.
+        lambda: Vec<f64>,
+    },
+}
+
+impl LambdaLaw {
+    /// `λ(p)` for `p ∈ [0, 1]` (clamped).
+    pub fn lambda(&self, p: f64) -> f64 {
+        let p = p.clamp(0.0, 1.0);
+        match self {
+            LambdaLaw::Linear { lambda0, lambda1 } => lambda0 + lambda1 * p,
+            LambdaLaw::Table { filling, lambda } => interp(filling, lambda, p),
+        }
+    }
+
+    /// `dλ/dp` at `p` [-] (the table's slope in the interval holding p).
+    pub fn dlambda_dp(&self, p: f64) -> f64 {
+        match self {
+            LambdaLaw::Linear { lambda1, .. } => *lambda1,
+            LambdaLaw::Table { filling, lambda } => {
+                let i = interval(filling, p.clamp(0.0, 1.0));
+                (lambda[i + 1] - lambda[i]) / (filling[i + 1] - filling[i])
+            }
+        }
+    }
+
+    /// The filling whose λ equals `target`, clamped to [0, 1] (inverse of a monotone law).
+    pub fn filling_for_lambda(&self, target: f64) -> f64 {
+        match self {
+            LambdaLaw::Linear { lambda0, lambda1 } => {
+                ((target - lambda0) / lambda1).clamp(0.0, 1.0)
+            }
+            LambdaLaw::Table { filling, lambda } => {
+                if target <= lambda[0] {
+                    return filling[0].max(0.0);
+                }
+                if target >= lambda[lambda.len() - 1] {
+                    return 1.0;
+                }
+                interp(lambda, filling, target).clamp(0.0, 1.0)
+            }
+        }
+    }
+}
+
+/// Index `i` of the interval `[xs[i], xs[i+1]]` that holds `x` (clamped to the ends).
+fn interval(xs: &[f64], x: f64) -> usize {
+    let n = xs.len();
+    match xs.partition_point(|&v| v <= x) {
+        0 => 0,
+        k if k >= n => n - 2,
+        k => k - 1,
+    }
+}
+
+/// Linear interpolation in a strictly increasing table, constant beyond the ends.
+pub(crate) fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    if x <= xs[0] {
+        return ys[0];
+    }
+    if x >= xs[xs.len() - 1] {
+        return ys[ys.len() - 1];
+    }
+    let i = interval(xs, x);
+    let w = (x - xs[i]) / (xs[i + 1] - xs[i]);
+    ys[i] + w * (ys[i + 1] - ys[i])
+}
+
+/// Parameters of one hydrodynamic retarder (MODEL.md §2).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RetarderParams {
+    /// Rotor profile diameter D [m] (`retarder.rotor_diameter_m`).
+    pub rotor_diameter_m: f64,
+    /// Oil density ρ_oil [kg/m³] (`retarder.oil_density_kg_m3`).
+    pub oil_density_kg_m3: f64,
+    /// Power coefficient law λ(p) (`retarder.lambda0`, `.lambda1` or `.lambda_table`).
+    pub lambda: LambdaLaw,
+    /// Rated (maximum) braking torque the control unit allows [N m] (`retarder.max_torque_nm`).
+    pub max_torque_nm: f64,
+    /// Maximum braking power the control unit allows [W]; infinite when not given
+    /// (`retarder.max_power_w`).
+    pub max_power_w: f64,
+}
+
+impl Default for RetarderParams {
+    /// The paper's larger brake: D = 0.320 m, rated 4000 N m, λ = 0.025 + 0.28·p.
+    fn default() -> Self {
+        Self {
+            rotor_diameter_m: 0.32,
+            oil_density_kg_m3: 850.0,
+            lambda: LambdaLaw::Linear {
+                lambda0: 0.025,
+                lambda1: 0.28,
+            },
+            max_torque_nm: 4000.0,
+            max_power_w: f64::INFINITY,
+        }
+    }
+}
+
+impl RetarderParams {
+    /// The paper's smaller brake: D = 0.250 m rated 2000 N m.
+    pub fn paper_small() -> Self {
+        Self {
+            rotor_diameter_m: 0.25,
+            max_torque_nm: 2000.0,
+            ..Self::default()
+        }
+    }
+
+    /// `ρ_oil·D⁵` [kg m²], the torque per unit λ and ω².
+    pub fn torque_scale(&self) -> f64 {
+        self.oil_density_kg_m3 * self.rotor_diameter_m.powi(5)
+    }
+
+    /// Braking torque `T_ret = λ(p)·ρ·ω|ω|·D⁵` [N m] at filling `p` and rotor speed `omega`
+    /// [rad/s] (paper eq 2); positive opposes a positive rotation.
+    pub fn torque(&self, filling: f64, omega: f64) -> f64 {
+        self.lambda.lambda(filling) * self.torque_scale() * omega * omega.abs()
+    }
+
+    /// Torque limit of the control unit at rotor speed `omega`: `min(T_max, P_max/|ω|)` [N m].
+    pub fn torque_limit(&self, omega: f64) -> f64 {
+        let w = omega.abs();
+        if w > 0.0 {
+            self.max_torque_nm.min(self.max_power_w / w)
+        } else {
+            self.max_torque_nm
+        }
+    }
+
+    /// Largest filling the control unit allows at `omega`, so that `T_ret ≤ torque_limit`
+    /// (MODEL.md §6). Zero if even the empty brake exceeds the limit (its λ_0 torque cannot
+    /// be removed by the command).
+    pub fn filling_limit(&self, omega: f64) -> f64 {
+        let w2 = omega * omega;
+        if w2 == 0.0 {
+            return 1.0;
+        }
+        let lambda_max = self.torque_limit(omega) / (self.torque_scale() * w2);
+        self.lambda.filling_for_lambda(lambda_max)
+    }
+
+    /// Rotor speed [rad/s] at which the full brake reaches a torque `torque_nm` (the paper's ω_N
+    /// solves `λ(p_N)·ρ·ω_N²·D⁵ = T_N`, MODEL.md §3).
+    pub fn speed_for_torque(&self, filling: f64, torque_nm: f64) -> f64 {
+        (torque_nm / (self.lambda.lambda(filling) * self.torque_scale())).sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn nominal_speed_of_the_large_brake() {
+        // T = 0.305·850·0.32⁵·ω² = 4000 → ω = sqrt(4000/(0.305·850·0.0033554432)) = 67.80 rad/s
+        // (MODEL.md §5 quotes 67.8 rad/s for this brake).
+        let r = RetarderParams::default();
+        let w = r.speed_for_torque(1.0, 4000.0);
+        assert_relative_eq!(w, 67.8, epsilon = 0.05);
+        assert_relative_eq!(r.torque(1.0, w), 4000.0, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn filling_limit_keeps_torque_at_the_limit() {
+        let r = RetarderParams {
+            max_power_w: 200e3,
+            ..RetarderParams::default()
+        };
+        for &w in &[40.0, 60.0, 80.0, 120.0] {
+            let p = r.filling_limit(w);
+            let t = r.torque(p, w);
+            let lim = r.torque_limit(w);
+            if p > 0.0 && p < 1.0 {
+                assert_relative_eq!(t, lim, max_relative = 1e-12);
+            } else {
+                assert!(t <= lim + 1e-9 || p == 0.0, "w={w} p={p} t={t} lim={lim}");
+            }
+        }
+        // At 40 rad/s the full brake gives 0.305·2.852·1600 = 1392 N m < 4000: no limit.
+        assert_eq!(r.filling_limit(40.0), 1.0);
+    }
+
+    #[test]
+    fn table_law_matches_linear_law_on_its_nodes() {
+        let lin = LambdaLaw::Linear {
+            lambda0: 0.025,
+            lambda1: 0.28,
+        };
+        let tab = LambdaLaw::Table {
+            filling: vec![0.0, 0.5, 1.0],
+            lambda: vec![0.025, 0.165, 0.305],
+        };
+        for &p in &[0.0, 0.1, 0.5, 0.77, 1.0] {
+            assert_relative_eq!(lin.lambda(p), tab.lambda(p), max_relative = 1e-12);
+            assert_relative_eq!(tab.filling_for_lambda(tab.lambda(p)), p, epsilon = 1e-12);
+        }
+    }
+}

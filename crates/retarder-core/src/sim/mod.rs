@@ -1,0 +1,62 @@
+//! Hybrid simulation of each model level.
+//!
+//! A level is a continuous system (packed into a fixed-size state array in exactly one
+//! place, its `pack`/`unpack`) plus a discrete mode (route piece, gear, held demand) that
+//! changes only at events and time stops. [`run`] picks the level's driver.
+
+pub mod series;
+pub mod summary;
+pub mod vehicle_level;
+
+pub use series::TimeSeries;
+pub use summary::RunSummary;
+
+use crate::scenario::{ModelLevel, Scenario};
+use crate::solver::{SolverError, SolverStats};
+use thiserror::Error;
+
+/// Why a run failed.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimError {
+    /// The integrator failed.
+    #[error(transparent)]
+    Solver(#[from] SolverError),
+    /// The level is not implemented yet.
+    #[error("model.level = \"{0}\" is not available yet (this version simulates \"vehicle\")")]
+    UnsupportedLevel(&'static str),
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// `simulation.duration_s` was reached.
+    Duration,
+    /// The end of the route was reached.
+    RouteEnd,
+    /// The vehicle came to a stop (speed fell below 0.05 m/s).
+    Stopped,
+}
+
+/// The outcome of one run.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// Output rows on the output grid (plus the final instant).
+    pub series: TimeSeries,
+    /// Figures of merit.
+    pub summary: RunSummary,
+}
+
+/// Progress callback: fraction of the run done, in [0, 1].
+pub type Progress<'a> = &'a mut dyn FnMut(f64);
+
+/// Runs a scenario at its model level.
+pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimError> {
+    match scenario.level {
+        ModelLevel::Vehicle => vehicle_level::simulate(scenario, progress),
+        other => Err(SimError::UnsupportedLevel(other.name())),
+    }
+}
+
+/// Solver work of a run, with the wall-clock time left to the caller.
+pub type Stats = SolverStats;

@@ -1,0 +1,505 @@
+//! `model.level = "vehicle"`: the vehicle on a route, the filling is the brake's input
+//! (MODEL.md §1, §2, §6 at filling level).
+//!
+//! Continuous state (packed only by [`VehicleState::pack`]/[`VehicleState::unpack`]):
+//!
+//! ```text
+//! dx/dt        = v·cos θ                         horizontal route distance
+//! dv/dt        = a                               eq V1 (vehicle::forces)
+//! dE_gravity   = F_grade·v                       (= m·g·(−dz/dt))
+//! dE_retarder  = T_ret·ω_p
+//! dE_drag      = T_drag·ω_p
+//! dE_air       = F_air·v
+//! dE_rolling   = F_roll·v
+//! dE_service   = F_service·v
+//! dE_final     = (1/η_fd − 1)·(T_ret + T_drag)·ω_p   final-drive loss
+//! ```
+//! so that `E_gravity = ΔE_kin + E_retarder + E_drag + E_air + E_rolling + E_service + E_final`
+//! holds to the integration tolerance (energy closure, checked in the tests).
+//!
+//! Discrete mode: route piece (grade segment), gear, held brake demand (stage, PID). Events:
+//! end of the piece, end of the route, standstill, up- and downshift. Time stops: controller
+//! samples, the demand signal's breakpoints, the run's duration.
+
+use super::series::TimeSeries;
+use super::summary::{summarize, SummaryInput};
+use super::{EndReason, Progress, RunResult, SimError};
+use crate::constants::KMH;
+use crate::control::{ControlMode, Pid, Signal};
+use crate::scenario::Scenario;
+use crate::solver::{Direction, Dopri5, OdeSystem, Outcome};
+use crate::vehicle::{longitudinal, Forces, LongitudinalInput, ShiftMode};
+
+/// Number of continuous states.
+pub const N: usize = 9;
+
+/// Speed below which a run counts as stopped [m/s].
+pub const STOP_SPEED_M_S: f64 = 0.05;
+
+/// Cumulative energies [J] since the start of the run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Energies {
+    /// Work done by gravity (positive on a descent).
+    pub gravity_j: f64,
+    /// Absorbed by the retarder.
+    pub retarder_j: f64,
+    /// Absorbed by the engine drag.
+    pub drag_j: f64,
+    /// Done against the air.
+    pub air_j: f64,
+    /// Done against rolling resistance.
+    pub rolling_j: f64,
+    /// Absorbed by the service brakes.
+    pub service_j: f64,
+    /// Lost in the final drive.
+    pub final_drive_j: f64,
+}
+
+/// The continuous state of the vehicle level.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleState {
+    /// Horizontal route distance x [m].
+    pub distance_m: f64,
+    /// Speed along the road v [m/s].
+    pub speed_m_s: f64,
+    /// Cumulative energies.
+    pub energy: Energies,
+}
+
+impl VehicleState {
+    /// The solver's state vector (the only place that knows the order).
+    pub fn pack(&self) -> [f64; N] {
+        let e = &self.energy;
+        [
+            self.distance_m,
+            self.speed_m_s,
+            e.gravity_j,
+            e.retarder_j,
+            e.drag_j,
+            e.air_j,
+            e.rolling_j,
+            e.service_j,
+            e.final_drive_j,
+        ]
+    }
+
+    /// Inverse of [`Self::pack`].
+    pub fn unpack(y: &[f64; N]) -> Self {
+        Self {
+            distance_m: y[0],
+            speed_m_s: y[1],
+            energy: Energies {
+                gravity_j: y[2],
+                retarder_j: y[3],
+                drag_j: y[4],
+                air_j: y[5],
+                rolling_j: y[6],
+                service_j: y[7],
+                final_drive_j: y[8],
+            },
+        }
+    }
+}
+
+/// The discrete mode, constant between events and time stops.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    /// Route piece whose grade holds.
+    pub piece: usize,
+    /// Engaged gear (1-based, 0 = neutral).
+    pub gear: usize,
+    /// Brake demand held by a sampled controller or the stage switch (unused when the demand
+    /// is a signal).
+    pub held_demand: f64,
+}
+
+/// Everything computed at one instant (the RHS and the output rows use the same values).
+#[derive(Debug, Clone, Copy)]
+pub struct Evaluation {
+    /// Grade [%].
+    pub grade_percent: f64,
+    /// cos θ.
+    pub cos_theta: f64,
+    /// Propeller-shaft speed ω_p [rad/s].
+    pub omega_p: f64,
+    /// Brake demand u [-].
+    pub demand: f64,
+    /// Filling p after the control unit's torque limit [-].
+    pub filling: f64,
+    /// Retarder torque [N m].
+    pub retarder_torque_nm: f64,
+    /// Engine drag torque [N m].
+    pub drag_torque_nm: f64,
+    /// Forces and acceleration.
+    pub forces: Forces,
+}
+
+/// The vehicle level as an ODE system in a given mode.
+pub struct VehicleSystem<'a> {
+    sc: &'a Scenario,
+    /// The current mode.
+    pub mode: Mode,
+    demand_signal: Option<&'a Signal>,
+}
+
+impl<'a> VehicleSystem<'a> {
+    /// The system for a scenario, in its initial mode.
+    pub fn new(sc: &'a Scenario) -> Self {
+        let omega0 = sc.vehicle.propshaft_speed(sc.initial.speed_m_s);
+        let (demand_signal, held) = match &sc.control.mode {
+            ControlMode::Filling { demand } => (Some(demand), 0.0),
+            ControlMode::Stage { stage, demands } => (
+                None,
+                if *stage == 0 {
+                    0.0
+                } else {
+                    demands[*stage - 1]
+                },
+            ),
+            ControlMode::ConstantSpeed { .. } => (None, 0.0),
+        };
+        let mode = Mode {
+            piece: sc.route.piece_at(sc.initial.distance_m),
+            gear: sc.vehicle.gearbox.initial_gear(omega0),
+            held_demand: held,
+        };
+        Self {
+            sc,
+            mode,
+            demand_signal,
+        }
+    }
+
+    /// Evaluates the model at `(t, state)` in the current mode.
+    pub fn evaluate(&self, t: f64, st: &VehicleState) -> Evaluation {
+        let sc = self.sc;
+        let veh = &sc.vehicle;
+        let grade = sc.route.grade_in(self.mode.piece, st.distance_m);
+        let theta = (grade / 100.0).atan();
+        let (sin_t, cos_t) = theta.sin_cos();
+        let v = st.speed_m_s;
+        let omega = veh.propshaft_speed(v);
+        let demand = match self.demand_signal {
+            Some(s) => s.value(t),
+            None => self.mode.held_demand,
+        }
+        .clamp(0.0, 1.0);
+        let filling = demand.min(sc.retarder.filling_limit(omega));
+        let t_ret = sc.retarder.torque(filling, omega);
+        let omega_reg = veh.propshaft_speed(veh.regularisation_speed_m_s);
+        let t_drag = veh.gearbox.drag_torque(self.mode.gear, omega, omega_reg);
+        let forces = longitudinal(
+            veh,
+            &sc.ambient,
+            &LongitudinalInput {
+                speed_m_s: v,
+                sin_theta: sin_t,
+                cos_theta: cos_t,
+                retarder_torque_nm: t_ret,
+                drag_torque_nm: t_drag,
+                service_force_n: 0.0,
+            },
+        );
+        Evaluation {
+            grade_percent: grade,
+            cos_theta: cos_t,
+            omega_p: omega,
+            demand,
+            filling,
+            retarder_torque_nm: t_ret,
+            drag_torque_nm: t_drag,
+            forces,
+        }
+    }
+
+    fn upshift_gear(&self) -> Option<(f64, usize)> {
+        match self.sc.vehicle.gearbox.shift {
+            ShiftMode::Automatic { upshift_rpm, .. }
+                if self.mode.gear < self.sc.vehicle.gearbox.ratios.len() =>
+            {
+                Some((upshift_rpm, self.mode.gear + 1))
+            }
+            _ => None,
+        }
+    }
+
+    fn downshift_gear(&self) -> Option<(f64, usize)> {
+        match self.sc.vehicle.gearbox.shift {
+            ShiftMode::Automatic { downshift_rpm, .. } if self.mode.gear > 1 => {
+                Some((downshift_rpm, self.mode.gear - 1))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// Event indices of [`VehicleSystem`].
+mod ev {
+    pub const PIECE_END: usize = 0;
+    pub const ROUTE_END: usize = 1;
+    pub const STOP: usize = 2;
+    pub const UPSHIFT: usize = 3;
+    pub const DOWNSHIFT: usize = 4;
+    pub const COUNT: usize = 5;
+}
+
+impl OdeSystem<N> for VehicleSystem<'_> {
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
+        let st = VehicleState::unpack(y);
+        let e = self.evaluate(t, &st);
+        let v = st.speed_m_s;
+        let f = &e.forces;
+        let eta = self.sc.vehicle.final_drive_efficiency;
+        let brake_power = (e.retarder_torque_nm + e.drag_torque_nm) * e.omega_p;
+        let rate = VehicleState {
+            distance_m: v * e.cos_theta,
+            speed_m_s: f.accel_m_s2,
+            energy: Energies {
+                gravity_j: f.grade_n * v,
+                retarder_j: e.retarder_torque_nm * e.omega_p,
+                drag_j: e.drag_torque_nm * e.omega_p,
+                air_j: f.air_n * v,
+                rolling_j: f.rolling_n * v,
+                service_j: f.service_n * v,
+                final_drive_j: (1.0 / eta - 1.0) * brake_power,
+            },
+        };
+        *dy = rate.pack();
+    }
+
+    fn event_count(&self) -> usize {
+        ev::COUNT
+    }
+
+    fn events(&self, _t: f64, y: &[f64; N], g: &mut [f64]) {
+        let st = VehicleState::unpack(y);
+        let sc = self.sc;
+        let end = sc.route.piece_end(self.mode.piece);
+        g[ev::PIECE_END] = if end.is_finite() {
+            st.distance_m - end
+        } else {
+            -1.0
+        };
+        g[ev::ROUTE_END] = sc.route.length_m.map_or(-1.0, |l| st.distance_m - l);
+        g[ev::STOP] = st.speed_m_s - STOP_SPEED_M_S;
+        let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
+        let rpm = sc.vehicle.gearbox.engine_rpm(self.mode.gear, omega);
+        g[ev::UPSHIFT] = self.upshift_gear().map_or(-1.0, |(up, _)| rpm - up);
+        g[ev::DOWNSHIFT] = self.downshift_gear().map_or(1.0, |(down, _)| rpm - down);
+    }
+
+    fn event_direction(&self, i: usize) -> Direction {
+        match i {
+            ev::STOP | ev::DOWNSHIFT => Direction::Falling,
+            _ => Direction::Rising,
+        }
+    }
+}
+
+/// The output columns of this level (MODEL.md §10), in order, with the value of each.
+macro_rules! vehicle_columns {
+    ($( $name:literal => |$sc:ident, $t:ident, $st:ident, $e:ident, $m:ident| $val:expr ),* $(,)?) => {
+        /// Column names of the vehicle level's time series.
+        pub const COLUMNS: &[&str] = &[$($name),*];
+        fn push_row(sc: &Scenario, t: f64, st: &VehicleState, e: &Evaluation, mode: &Mode, out: &mut Vec<f64>) {
+            $( { let ($sc, $t, $st, $e, $m) = (sc, t, st, e, mode); let _ = (&$sc, &$t, &$st, &$e, &$m); out.push($val); } )*
+        }
+    };
+}
+
+vehicle_columns! {
+    "time_s" => |sc, t, st, e, m| t,
+    "distance_m" => |sc, t, st, e, m| st.distance_m,
+    "elevation_m" => |sc, t, st, e, m| sc.route.elevation_at(st.distance_m),
+    "grade_percent" => |sc, t, st, e, m| e.grade_percent,
+    "speed_m_s" => |sc, t, st, e, m| st.speed_m_s,
+    "speed_km_h" => |sc, t, st, e, m| st.speed_m_s / KMH,
+    "propshaft_speed_rad_s" => |sc, t, st, e, m| e.omega_p,
+    "gear" => |sc, t, st, e, m| m.gear as f64,
+    "engine_speed_rpm" => |sc, t, st, e, m| sc.vehicle.gearbox.engine_rpm(m.gear, e.omega_p),
+    "brake_demand" => |sc, t, st, e, m| e.demand,
+    "filling" => |sc, t, st, e, m| e.filling,
+    "retarder_torque_nm" => |sc, t, st, e, m| e.retarder_torque_nm,
+    "retarder_power_w" => |sc, t, st, e, m| e.retarder_torque_nm * e.omega_p,
+    "drag_torque_nm" => |sc, t, st, e, m| e.drag_torque_nm,
+    "service_brake_force_n" => |sc, t, st, e, m| e.forces.service_n,
+    "acceleration_m_s2" => |sc, t, st, e, m| e.forces.accel_m_s2,
+    "rear_axle_load_n" => |sc, t, st, e, m| e.forces.rear_axle_n,
+    "front_axle_load_n" => |sc, t, st, e, m| e.forces.front_axle_n,
+    "adhesion_used" => |sc, t, st, e, m| adhesion_used(e),
+    "adhesion_exceeded" => |sc, t, st, e, m| if adhesion_used(e) > sc.road.adhesion { 1.0 } else { 0.0 },
+    "energy_gravity_j" => |sc, t, st, e, m| st.energy.gravity_j,
+    "energy_retarder_j" => |sc, t, st, e, m| st.energy.retarder_j,
+    "energy_drag_j" => |sc, t, st, e, m| st.energy.drag_j,
+    "energy_air_j" => |sc, t, st, e, m| st.energy.air_j,
+    "energy_rolling_j" => |sc, t, st, e, m| st.energy.rolling_j,
+    "energy_service_j" => |sc, t, st, e, m| st.energy.service_j,
+    "energy_final_drive_j" => |sc, t, st, e, m| st.energy.final_drive_j,
+    "kinetic_energy_j" => |sc, t, st, e, m| kinetic_energy(sc, st.speed_m_s),
+}
+
+/// Rear-axle adhesion use `μ = (F_driveline + F_service,rear)/F_ra` (MODEL.md §1); the
+/// service brakes act on all wheels, their rear share is taken as the rear load's share.
+fn adhesion_used(e: &Evaluation) -> f64 {
+    let f = &e.forces;
+    let total = f.rear_axle_n + f.front_axle_n;
+    let service_rear = if total > 0.0 {
+        f.service_n * f.rear_axle_n / total
+    } else {
+        0.0
+    };
+    if f.rear_axle_n > 0.0 {
+        (f.driveline_n + service_rear).abs() / f.rear_axle_n
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Kinetic energy with rotating inertia, `½·(m + J_w/r²)·v²` [J].
+pub fn kinetic_energy(sc: &Scenario, v: f64) -> f64 {
+    0.5 * sc.vehicle.equivalent_mass() * v * v
+}
+
+/// Simulates the vehicle level.
+pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimError> {
+    let mut sys = VehicleSystem::new(sc);
+    let t_end = sc.simulation.duration_s;
+    let dt_out = sc.simulation.output_interval_s;
+    let x0 = VehicleState {
+        distance_m: sc.initial.distance_m,
+        speed_m_s: sc.initial.speed_m_s,
+        energy: Energies::default(),
+    };
+    let mut solver = Dopri5::new(0.0, x0.pack(), sc.simulation.solver);
+    let mut series = TimeSeries::new(COLUMNS);
+    series
+        .data
+        .reserve(((t_end / dt_out) as usize + 2).min(10_000_000) * COLUMNS.len());
+
+    // Time stops: demand-signal breakpoints and controller samples.
+    let mut breakpoints: Vec<f64> = match &sc.control.mode {
+        ControlMode::Filling { demand } => demand
+            .breakpoints()
+            .into_iter()
+            .filter(|&b| b > 0.0 && b < t_end)
+            .collect(),
+        _ => vec![],
+    };
+    breakpoints.sort_by(f64::total_cmp);
+    let mut next_bp = 0usize;
+    let mut pid = match &sc.control.mode {
+        ControlMode::ConstantSpeed { pid, .. } => Some(Pid::new(*pid)),
+        _ => None,
+    };
+    let set_speed = match &sc.control.mode {
+        ControlMode::ConstantSpeed { set_speed_m_s, .. } => Some(*set_speed_m_s),
+        _ => None,
+    };
+    let mut sample_k: u64 = 0;
+    let sample_time = pid
+        .as_ref()
+        .map_or(f64::INFINITY, |p| p.params.sample_time_s);
+    let sample = |k: u64| {
+        if sample_time.is_finite() {
+            k as f64 * sample_time
+        } else {
+            f64::INFINITY
+        }
+    };
+
+    let mut next_out_k: u64 = 0;
+    let mut shifts = 0u32;
+    let mut t = 0.0;
+    let end_reason;
+    loop {
+        // Discrete updates at this instant: controller sample.
+        if let (Some(p), Some(vset)) = (pid.as_mut(), set_speed) {
+            if t >= sample(sample_k) - 1e-12 {
+                let st = VehicleState::unpack(solver.state());
+                let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
+                let u_max = sc.retarder.filling_limit(omega);
+                sys.mode.held_demand = p.update(st.speed_m_s - vset, u_max);
+                sample_k += 1;
+                // The solver stands at a time stop here and was restarted there.
+            }
+        }
+        while next_bp < breakpoints.len() && breakpoints[next_bp] <= t + 1e-12 {
+            next_bp += 1;
+        }
+        let t_stop = t_end
+            .min(sample(sample_k))
+            .min(breakpoints.get(next_bp).copied().unwrap_or(f64::INFINITY));
+        let outcome = {
+            let sys_ref = &sys;
+            solver.advance(sys_ref, t_stop, |dense, t_valid| {
+                while (next_out_k as f64) * dt_out <= t_valid + 1e-9 * dt_out {
+                    let to = (next_out_k as f64 * dt_out).min(t_valid);
+                    let st = VehicleState::unpack(&dense.eval(to));
+                    let e = sys_ref.evaluate(to, &st);
+                    push_row(sc, to, &st, &e, &sys_ref.mode, &mut series.data);
+                    next_out_k += 1;
+                }
+                progress((t_valid / t_end).min(1.0));
+            })?
+        };
+        t = solver.time();
+        match outcome {
+            Outcome::Reached => {
+                if t >= t_end {
+                    end_reason = EndReason::Duration;
+                    break;
+                }
+                // A breakpoint or a sample: the demand changes, the RHS jumps.
+                solver.restart(t, *solver.state());
+            }
+            Outcome::Event { index } => {
+                let y = *solver.state();
+                match index {
+                    ev::PIECE_END => {
+                        let st = VehicleState::unpack(&y);
+                        sys.mode.piece = (sys.mode.piece + 1).max(sc.route.piece_at(st.distance_m));
+                    }
+                    ev::ROUTE_END => {
+                        end_reason = EndReason::RouteEnd;
+                        break;
+                    }
+                    ev::STOP => {
+                        end_reason = EndReason::Stopped;
+                        break;
+                    }
+                    ev::UPSHIFT => {
+                        sys.mode.gear = sys.upshift_gear().map_or(sys.mode.gear, |(_, g)| g);
+                        shifts += 1;
+                    }
+                    ev::DOWNSHIFT => {
+                        sys.mode.gear = sys.downshift_gear().map_or(sys.mode.gear, |(_, g)| g);
+                        shifts += 1;
+                    }
+                    _ => unreachable!("vehicle level has {} events", ev::COUNT),
+                }
+                solver.restart(t, y);
+            }
+        }
+    }
+    // The final instant, if it is not on the output grid.
+    let last_t = series.last("time_s").unwrap_or(f64::NEG_INFINITY);
+    let final_state = VehicleState::unpack(solver.state());
+    if t > last_t + 1e-9 * dt_out {
+        let e = sys.evaluate(t, &final_state);
+        push_row(sc, t, &final_state, &e, &sys.mode, &mut series.data);
+    }
+    progress(1.0);
+    let summary = summarize(&SummaryInput {
+        scenario: sc,
+        series: &series,
+        end_reason,
+        end_time_s: t,
+        final_energy: final_state.energy,
+        initial_kinetic_j: kinetic_energy(sc, sc.initial.speed_m_s),
+        final_kinetic_j: kinetic_energy(sc, final_state.speed_m_s),
+        gear_shifts: shifts,
+        set_speed_m_s: set_speed,
+        stats: solver.stats,
+    });
+    Ok(RunResult { series, summary })
+}

@@ -1,0 +1,565 @@
+//! Dormand–Prince 5(4) with dense output and event location.
+//!
+//! Butcher tableau of Dormand & Prince (1980), error estimate `y₅ − y₄`, step control
+//! `h_new = h·min(5, max(0.1, 0.9·err^(−0.17)·err_old^(0.04)))` (Hairer's PI controller,
+//! β = 0.04), `err = ‖(y₅ − y₄)/(atol + rtol·max(|y_n|, |y_{n+1}|))‖_RMS`. Dense output is
+//! Hairer's 4th-order continuous extension (`CONTD5` in `dopri5.f`):
+//!
+//! ```text
+//! y(t_n + θh) = r₁ + θ·(r₂ + (1−θ)·(r₃ + θ·(r₄ + (1−θ)·r₅)))
+//! ```
+//! Events: after each accepted step the event functions are compared with their values at
+//! the step's start; a crossing is located on the dense output by the Illinois variant of
+//! regula falsi to ~1e-12 s, and the step is cut there (the returned time lies just *after*
+//! the crossing, so the event function already has its new sign).
+
+use super::{OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
+
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+const SAFETY: f64 = 0.9;
+const BETA: f64 = 0.04;
+const EXPO1: f64 = 0.2 - BETA * 0.75;
+const FAC_MIN: f64 = 0.2; // h may grow at most 5×
+const FAC_MAX: f64 = 10.0; // and shrink at most 10× per step
+
+/// One accepted step's interpolant on `[t0, t0 + h]`.
+#[derive(Debug, Clone, Copy)]
+pub struct DenseStep<const N: usize> {
+    /// Start of the step [s].
+    pub t0: f64,
+    /// Step size [s].
+    pub h: f64,
+    r: [[f64; N]; 5],
+}
+
+impl<const N: usize> DenseStep<N> {
+    /// The interpolated state at `t ∈ [t0, t0 + h]`.
+    pub fn eval(&self, t: f64) -> [f64; N] {
+        let th = (t - self.t0) / self.h;
+        let th1 = 1.0 - th;
+        let mut y = [0.0; N];
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi = self.r[0][i]
+                + th * (self.r[1][i]
+                    + th1 * (self.r[2][i] + th * (self.r[3][i] + th1 * self.r[4][i])));
+        }
+        y
+    }
+}
+
+/// How [`Dopri5::advance`] ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// The stop time was reached.
+    Reached,
+    /// Event `index` occurred; the integrator stands at the event.
+    Event {
+        /// Which event function crossed zero.
+        index: usize,
+    },
+}
+
+/// The integrator's state between calls.
+#[derive(Debug, Clone)]
+pub struct Dopri5<const N: usize> {
+    t: f64,
+    y: [f64; N],
+    f: [f64; N],
+    f_valid: bool,
+    h: f64,
+    err_old: f64,
+    opts: SolverOptions,
+    /// Work counters.
+    pub stats: SolverStats,
+}
+
+fn axpy<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f64; N] {
+    let mut out = *y;
+    for (c, k) in terms {
+        let hc = h * c;
+        for i in 0..N {
+            out[i] += hc * k[i];
+        }
+    }
+    out
+}
+
+impl<const N: usize> Dopri5<N> {
+    /// An integrator at `(t0, y0)`.
+    pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
+        Self {
+            t: t0,
+            y: y0,
+            f: [0.0; N],
+            f_valid: false,
+            h: 0.0,
+            err_old: 1e-4,
+            opts,
+            stats: SolverStats::default(),
+        }
+    }
+
+    /// Current time [s].
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Current state.
+    pub fn state(&self) -> &[f64; N] {
+        &self.y
+    }
+
+    /// Restarts at `(t, y)` after a discrete change: the stored derivative is dropped, the
+    /// step size is kept.
+    pub fn restart(&mut self, t: f64, y: [f64; N]) {
+        self.t = t;
+        self.y = y;
+        self.f_valid = false;
+        self.stats.restarts += 1;
+    }
+
+    fn scale(&self, a: f64, b: f64) -> f64 {
+        self.opts.atol + self.opts.rtol * a.abs().max(b.abs())
+    }
+
+    fn norm(&self, v: &[f64; N], y: &[f64; N]) -> f64 {
+        let s: f64 = (0..N)
+            .map(|i| (v[i] / self.scale(y[i], y[i])).powi(2))
+            .sum();
+        (s / N as f64).sqrt()
+    }
+
+    /// Hairer's starting step (`HINIT`).
+    fn initial_step<S: OdeSystem<N>>(&mut self, sys: &S, span: f64) -> f64 {
+        let d0 = self.norm(&self.y, &self.y);
+        let d1 = self.norm(&self.f, &self.y);
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
+        let h0 = h0.min(span).min(self.opts.max_step);
+        let y1 = axpy(&self.y, h0, &[(1.0, &self.f)]);
+        let mut f1 = [0.0; N];
+        sys.rhs(self.t + h0, &y1, &mut f1);
+        self.stats.rhs_evaluations += 1;
+        let mut df = [0.0; N];
+        for i in 0..N {
+            df[i] = f1[i] - self.f[i];
+        }
+        let d2 = self.norm(&df, &self.y) / h0;
+        let dm = d1.max(d2);
+        let h1 = if dm <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / dm).powf(0.2)
+        };
+        (100.0 * h0).min(h1).min(self.opts.max_step)
+    }
+
+    /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step
+    /// (`t_end` is where the step's valid part ends: the step's end or an event).
+    pub fn advance<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t_stop: f64,
+        mut on_step: impl FnMut(&DenseStep<N>, f64),
+    ) -> Result<Outcome, SolverError> {
+        if !self.f_valid {
+            sys.rhs(self.t, &self.y, &mut self.f);
+            self.stats.rhs_evaluations += 1;
+            self.f_valid = true;
+            if !self.f.iter().all(|v| v.is_finite()) {
+                return Err(SolverError::NonFinite {
+                    time_s: self.t,
+                    state: self.y.to_vec(),
+                });
+            }
+        }
+        if self.h <= 0.0 {
+            self.h = self.initial_step(sys, t_stop - self.t);
+        }
+        let ne = sys.event_count();
+        let mut g0 = [0.0; MAX_EVENTS];
+        let mut g1 = [0.0; MAX_EVENTS];
+        sys.events(self.t, &self.y, &mut g0[..ne]);
+        let mut rejected_last = false;
+        while self.t < t_stop {
+            if self.stats.steps + self.stats.rejected_steps >= self.opts.max_steps {
+                return Err(SolverError::TooManySteps {
+                    time_s: self.t,
+                    max_steps: self.opts.max_steps,
+                });
+            }
+            let mut h = self.h.min(self.opts.max_step);
+            let remaining = t_stop - self.t;
+            if h >= remaining * (1.0 - 1e-12) {
+                h = remaining;
+            }
+            let floor = 16.0 * f64::EPSILON * self.t.abs().max(1.0);
+            if h < floor {
+                if remaining < floor {
+                    // Closer to the stop than the time resolution: snap.
+                    self.t = t_stop;
+                    break;
+                }
+                return Err(SolverError::StepSizeTooSmall {
+                    time_s: self.t,
+                    step_s: h,
+                    state: self.y.to_vec(),
+                });
+            }
+            let t = self.t;
+            let y = &self.y;
+            let k1 = &self.f;
+            let mut k2 = [0.0; N];
+            let mut k3 = [0.0; N];
+            let mut k4 = [0.0; N];
+            let mut k5 = [0.0; N];
+            let mut k6 = [0.0; N];
+            let mut k7 = [0.0; N];
+            sys.rhs(t + C2 * h, &axpy(y, h, &[(A21, k1)]), &mut k2);
+            sys.rhs(t + C3 * h, &axpy(y, h, &[(A31, k1), (A32, &k2)]), &mut k3);
+            sys.rhs(
+                t + C4 * h,
+                &axpy(y, h, &[(A41, k1), (A42, &k2), (A43, &k3)]),
+                &mut k4,
+            );
+            sys.rhs(
+                t + C5 * h,
+                &axpy(y, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
+                &mut k5,
+            );
+            let t_new = t + h;
+            sys.rhs(
+                t_new,
+                &axpy(
+                    y,
+                    h,
+                    &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
+                ),
+                &mut k6,
+            );
+            let y_new = axpy(
+                y,
+                h,
+                &[(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
+            );
+            sys.rhs(t_new, &y_new, &mut k7);
+            self.stats.rhs_evaluations += 6;
+            let mut err_sum = 0.0;
+            for i in 0..N {
+                let e = h
+                    * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                let sc = self.scale(y[i], y_new[i]);
+                err_sum += (e / sc) * (e / sc);
+            }
+            let err = (err_sum / N as f64).sqrt();
+            if !err.is_finite() {
+                // A stage left the domain of the model (NaN): retry much smaller.
+                self.stats.rejected_steps += 1;
+                self.h = h * 0.1;
+                rejected_last = true;
+                if self.h < floor {
+                    return Err(SolverError::NonFinite {
+                        time_s: t,
+                        state: self.y.to_vec(),
+                    });
+                }
+                continue;
+            }
+            let fac11 = err.powf(EXPO1);
+            if err <= 1.0 {
+                let fac = (fac11 / self.err_old.powf(BETA) / SAFETY).clamp(FAC_MIN, FAC_MAX);
+                let mut h_next = h / fac;
+                if rejected_last {
+                    h_next = h_next.min(h);
+                }
+                self.err_old = err.max(1e-4);
+                self.stats.steps += 1;
+                let mut r = [[0.0; N]; 5];
+                for i in 0..N {
+                    let ydiff = y_new[i] - y[i];
+                    let bspl = h * k1[i] - ydiff;
+                    r[0][i] = y[i];
+                    r[1][i] = ydiff;
+                    r[2][i] = bspl;
+                    r[3][i] = ydiff - h * k7[i] - bspl;
+                    r[4][i] = h
+                        * (D1 * k1[i]
+                            + D3 * k3[i]
+                            + D4 * k4[i]
+                            + D5 * k5[i]
+                            + D6 * k6[i]
+                            + D7 * k7[i]);
+                }
+                let dense = DenseStep { t0: t, h, r };
+                // Do not let a step that only had to reach t_stop shrink the next one.
+                if h < self.h {
+                    h_next = h_next.max(self.h);
+                }
+                self.h = h_next;
+                if ne > 0 {
+                    sys.events(t_new, &y_new, &mut g1[..ne]);
+                    if let Some((index, te)) = self.locate(sys, &dense, &g0[..ne], &g1[..ne]) {
+                        on_step(&dense, te);
+                        self.t = te;
+                        self.y = dense.eval(te);
+                        self.f_valid = false;
+                        self.stats.events += 1;
+                        return Ok(Outcome::Event { index });
+                    }
+                    g0 = g1;
+                }
+                on_step(&dense, t_new);
+                self.t = if t_new >= t_stop { t_stop } else { t_new };
+                self.y = y_new;
+                self.f = k7;
+                rejected_last = false;
+            } else {
+                self.stats.rejected_steps += 1;
+                self.h = h / (fac11 / SAFETY).min(1.0 / FAC_MIN);
+                rejected_last = true;
+            }
+        }
+        Ok(Outcome::Reached)
+    }
+
+    /// Earliest crossing among the events in this step: (index, time just after it).
+    fn locate<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        dense: &DenseStep<N>,
+        g0: &[f64],
+        g1: &[f64],
+    ) -> Option<(usize, f64)> {
+        let mut best: Option<(usize, f64)> = None;
+        let mut gbuf = [0.0; MAX_EVENTS];
+        let ne = g0.len();
+        for i in 0..ne {
+            let dir = sys.event_direction(i);
+            if !dir.crosses(g0[i], g1[i]) {
+                continue;
+            }
+            // Illinois regula falsi on g_i(dense(t)); keeps a bracket [a, b] with b on the
+            // "after" side.
+            let (mut a, mut b) = (dense.t0, dense.t0 + dense.h);
+            let (mut ga, mut gb) = (g0[i], g1[i]);
+            let tol = 1e-12 * b.abs().max(1.0);
+            let mut side = 0i32;
+            for _ in 0..200 {
+                if b - a <= tol {
+                    break;
+                }
+                let mut c = (a * gb - b * ga) / (gb - ga);
+                if !(c > a && c < b) {
+                    c = 0.5 * (a + b);
+                }
+                sys.events(c, &dense.eval(c), &mut gbuf[..ne]);
+                let gc = gbuf[i];
+                if dir.crosses(ga, gc) || (gc == 0.0) {
+                    b = c;
+                    gb = gc;
+                    if side == -1 {
+                        ga *= 0.5;
+                    }
+                    side = -1;
+                } else {
+                    a = c;
+                    ga = gc;
+                    if side == 1 {
+                        gb *= 0.5;
+                    }
+                    side = 1;
+                }
+            }
+            if best.is_none_or(|(_, tb)| b < tb) {
+                best = Some((i, b));
+            }
+        }
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Direction;
+    use super::*;
+
+    /// y' = −y, y(0) = 1 → y = e^{−t}.
+    struct Decay;
+    impl OdeSystem<1> for Decay {
+        fn rhs(&self, _t: f64, y: &[f64; 1], dy: &mut [f64; 1]) {
+            dy[0] = -y[0];
+        }
+    }
+
+    /// Harmonic oscillator x'' = −x, x(0) = 1, x'(0) = 0 → x = cos t; event at x = 0 falling.
+    struct Oscillator;
+    impl OdeSystem<2> for Oscillator {
+        fn rhs(&self, _t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        }
+        fn event_count(&self) -> usize {
+            1
+        }
+        fn events(&self, _t: f64, y: &[f64; 2], g: &mut [f64]) {
+            g[0] = y[0];
+        }
+        fn event_direction(&self, _i: usize) -> Direction {
+            Direction::Falling
+        }
+    }
+
+    fn opts(rtol: f64) -> SolverOptions {
+        SolverOptions {
+            rtol,
+            atol: rtol * 1e-3,
+            ..SolverOptions::default()
+        }
+    }
+
+    #[test]
+    fn exponential_decay_to_tolerance() {
+        for &rtol in &[1e-4, 1e-6, 1e-8, 1e-10] {
+            let mut s = Dopri5::new(0.0, [1.0], opts(rtol));
+            assert_eq!(
+                s.advance(&Decay, 10.0, |_, _| {}).unwrap(),
+                Outcome::Reached
+            );
+            let exact = (-10.0_f64).exp();
+            let rel = (s.state()[0] - exact).abs() / exact;
+            // Global error of a tolerance-controlled method stays within a modest multiple
+            // of rtol over 10 time constants.
+            assert!(rel < 50.0 * rtol, "rtol {rtol}: rel err {rel}");
+            assert_eq!(s.time(), 10.0);
+        }
+    }
+
+    #[test]
+    fn global_error_falls_with_order_five() {
+        // Fixed-ratio tolerance sweep: error ∝ rtol^(5/5)... for an order-p method with
+        // local error control (error per step) the global error scales like tol^(p/(p+1))
+        // in the step size; measured against the step count N the error falls like N^−5.
+        let mut pts = vec![];
+        for &rtol in &[1e-5, 1e-7, 1e-9] {
+            let mut s = Dopri5::new(0.0, [1.0, 0.0], opts(rtol));
+            s.advance(&NoEventOscillator, 20.0, |_, _| {}).unwrap();
+            let err = ((s.state()[0] - 20.0_f64.cos()).powi(2)
+                + (s.state()[1] + 20.0_f64.sin()).powi(2))
+            .sqrt();
+            pts.push((s.stats.steps as f64, err));
+        }
+        for w in pts.windows(2) {
+            let order = -(w[1].1 / w[0].1).ln() / (w[1].0 / w[0].0).ln();
+            assert!(
+                order > 4.0 && order < 6.5,
+                "observed order {order} from {pts:?}"
+            );
+        }
+    }
+
+    struct NoEventOscillator;
+    impl OdeSystem<2> for NoEventOscillator {
+        fn rhs(&self, t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
+            Oscillator.rhs(t, y, dy)
+        }
+    }
+
+    #[test]
+    fn dense_output_is_accurate_between_steps() {
+        let mut s = Dopri5::new(0.0, [1.0, 0.0], opts(1e-9));
+        let mut worst: f64 = 0.0;
+        s.advance(&NoEventOscillator, 6.0, |d, te| {
+            for k in 1..10 {
+                let t = d.t0 + (te - d.t0) * k as f64 / 10.0;
+                worst = worst.max((d.eval(t)[0] - t.cos()).abs());
+            }
+        })
+        .unwrap();
+        assert!(worst < 1e-7, "dense output error {worst}");
+    }
+
+    #[test]
+    fn event_located_at_pi_over_two() {
+        let mut s = Dopri5::new(0.0, [1.0, 0.0], opts(1e-10));
+        let out = s.advance(&Oscillator, 10.0, |_, _| {}).unwrap();
+        assert_eq!(out, Outcome::Event { index: 0 });
+        assert!(
+            (s.time() - std::f64::consts::FRAC_PI_2).abs() < 1e-9,
+            "t = {}",
+            s.time()
+        );
+        assert!(s.state()[0] <= 0.0);
+        // Restarting continues to the next falling crossing, at 5π/2 (the rising one at 3π/2
+        // does not count).
+        let (t, y) = (s.time(), *s.state());
+        s.restart(t, y);
+        assert_eq!(
+            s.advance(&Oscillator, 10.0, |_, _| {}).unwrap(),
+            Outcome::Event { index: 0 }
+        );
+        assert!(
+            (s.time() - 2.5 * std::f64::consts::PI).abs() < 1e-8,
+            "t = {}",
+            s.time()
+        );
+    }
+
+    /// An RHS that turns NaN beyond t = 1 must give a typed error, never NaN in the state.
+    struct Blowup;
+    impl OdeSystem<1> for Blowup {
+        fn rhs(&self, t: f64, _y: &[f64; 1], dy: &mut [f64; 1]) {
+            dy[0] = if t > 1.0 { f64::NAN } else { 1.0 };
+        }
+    }
+
+    #[test]
+    fn non_finite_rhs_is_a_typed_error() {
+        let mut s = Dopri5::new(0.0, [0.0], opts(1e-6));
+        let e = s.advance(&Blowup, 2.0, |_, _| {}).unwrap_err();
+        match e {
+            SolverError::NonFinite { time_s, state } => {
+                assert!(time_s <= 1.0 + 1e-9 && state[0].is_finite());
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+}

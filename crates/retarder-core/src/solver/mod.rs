@@ -1,0 +1,97 @@
+//! Numerical integration (see `docs/numerics.md`).
+//!
+//! [`Dopri5`] is an explicit Dormand–Prince 5(4) pair (Dormand & Prince 1980; Hairer,
+//! Nørsett & Wanner, *Solving ODEs I*, §II.4–II.6) with FSAL, PI step-size control, Hairer's
+//! 4th-order dense output and event location on the dense output. The simulation drives it
+//! as a hybrid system: integrate until a time stop or an event, change the discrete mode,
+//! restart.
+
+pub mod dopri;
+pub mod error;
+
+pub use dopri::{DenseStep, Dopri5, Outcome};
+pub use error::SolverError;
+use serde::Serialize;
+
+/// The continuous part of a model, `dy/dt = f(t, y)`, with event functions `g_i(t, y)`
+/// whose zero crossings end a step.
+pub trait OdeSystem<const N: usize> {
+    /// Right-hand side `dy/dt = f(t, y)`.
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]);
+    /// Number of event functions (at most [`MAX_EVENTS`]).
+    fn event_count(&self) -> usize {
+        0
+    }
+    /// Values of the event functions at `(t, y)`, written to `g[..event_count()]`.
+    fn events(&self, _t: f64, _y: &[f64; N], _g: &mut [f64]) {}
+    /// Which crossings of event `i` count.
+    fn event_direction(&self, _i: usize) -> Direction {
+        Direction::Either
+    }
+}
+
+/// Most event functions a system may have.
+pub const MAX_EVENTS: usize = 8;
+
+/// Direction of a zero crossing that triggers an event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    /// From negative to non-negative.
+    Rising,
+    /// From positive to non-positive.
+    Falling,
+    /// Either.
+    Either,
+}
+
+impl Direction {
+    /// Whether the change from `g0` to `g1` is a crossing in this direction.
+    pub fn crosses(self, g0: f64, g1: f64) -> bool {
+        let up = g0 < 0.0 && g1 >= 0.0;
+        let down = g0 > 0.0 && g1 <= 0.0;
+        match self {
+            Direction::Rising => up,
+            Direction::Falling => down,
+            Direction::Either => up || down,
+        }
+    }
+}
+
+/// Integrator settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SolverOptions {
+    /// Relative tolerance (`simulation.rtol`).
+    pub rtol: f64,
+    /// Absolute tolerance, in each state's SI unit (`simulation.atol`).
+    pub atol: f64,
+    /// Largest step [s] (`simulation.max_step_s`; infinite by default).
+    pub max_step: f64,
+    /// Most steps (accepted and rejected) in one run before giving up.
+    pub max_steps: u64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-6,
+            atol: 1e-6,
+            max_step: f64::INFINITY,
+            max_steps: 50_000_000,
+        }
+    }
+}
+
+/// Work counters of an integration.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct SolverStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps.
+    pub rejected_steps: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: u64,
+    /// Events located.
+    pub events: u64,
+    /// Restarts after a discrete change (events, samples, breakpoints).
+    pub restarts: u64,
+}

@@ -1,0 +1,229 @@
+//! Longitudinal forces, axle loads and acceleration (MODEL.md §1, eq V1; paper eqs 5–10).
+//!
+//! ```text
+//! M·dv/dt = F_grade − F_roll − F_air − i_fd·(T_drag + T_ret)/(η_fd·r) − F_service        (V1)
+//! M       = m + J_w/r²
+//! F_grade = −m·g·sin θ                  (positive on a descent)
+//! F_air   = ½·ρ_a·C_D·A·(v − v_wind)·|v − v_wind|                                        (7)
+//! F_roll  = (c_r0 + c_r2·v²)·F_N·tanh(v/v_reg)                                            (5)
+//! F_ra    = [ l_f·m·g·cos θ − h_g·(F_grade − m·a) + h_a·F_air ] / L                      (10)
+//! F_fa    = m·g·cos θ − F_ra                                                              (9)
+//! ```
+//!
+//! Two places where this code departs from `MODEL.md`'s text, because the physics says so:
+//!
+//! * **Final-drive efficiency.** On a descent power flows from the wheels into the
+//!   propeller shaft, so the wheels must supply `T·ω_p/η_fd`: the braking force is
+//!   `i_fd·T/(η_fd·r)`, not `i_fd·η_fd·T/r`. The difference `(1/η_fd − 1)·T·ω_p` is the
+//!   final drive's loss and is accounted as its own energy. With the paper's η_fd = 1 the
+//!   two agree.
+//! * **Sign of the load-transfer term.** Taking moments about the rear contact point, the
+//!   forward pull of gravity along the road at the centre of gravity (and the d'Alembert
+//!   force `−m·a`) pitches the vehicle nose-down, so the rear load *falls* by
+//!   `h_g·(F_grade − m·a)/L`; MODEL.md writes `+`. The paper's eq 10 has
+//!   `−h_g·m·g·sin α` with α the descent angle, which is this sign; its eq 16 (K_sin, K_4)
+//!   agrees as well.
+//!
+//! With `F_N = F_ra` the acceleration appears on both sides; the equation is linear in `a`
+//! and solved explicitly here.
+
+use super::params::{Ambient, RollingLoad, VehicleParams};
+use crate::constants::G;
+
+/// The inputs to the force balance at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LongitudinalInput {
+    /// Vehicle speed v [m/s], forward positive.
+    pub speed_m_s: f64,
+    /// `sin θ` of the road angle, negative downhill.
+    pub sin_theta: f64,
+    /// `cos θ` of the road angle.
+    pub cos_theta: f64,
+    /// Propeller-shaft braking torque from the retarder [N m], positive braking.
+    pub retarder_torque_nm: f64,
+    /// Propeller-shaft braking torque from the engine drag [N m], positive braking.
+    pub drag_torque_nm: f64,
+    /// Friction (service) brake force at the wheels [N], positive braking.
+    pub service_force_n: f64,
+}
+
+/// Every force of the balance at one instant (outputs and power terms use the same values).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Forces {
+    /// Gravity along the road F_grade [N], positive forward (on a descent).
+    pub grade_n: f64,
+    /// Rolling resistance F_roll [N], positive opposing forward motion.
+    pub rolling_n: f64,
+    /// Air drag F_air [N], positive opposing forward motion.
+    pub air_n: f64,
+    /// Braking force of the propeller-shaft torques at the wheels [N], positive braking.
+    pub driveline_n: f64,
+    /// Service brake force [N], positive braking.
+    pub service_n: f64,
+    /// Rear (driven) axle load F_ra [N].
+    pub rear_axle_n: f64,
+    /// Front axle load F_fa [N].
+    pub front_axle_n: f64,
+    /// Acceleration dv/dt [m/s²].
+    pub accel_m_s2: f64,
+}
+
+/// Solves eq V1 and the axle loads for one instant.
+pub fn longitudinal(veh: &VehicleParams, amb: &Ambient, inp: &LongitudinalInput) -> Forces {
+    let m = veh.mass_kg;
+    let v = inp.speed_m_s;
+    let big_m = veh.equivalent_mass();
+    let weight_normal = m * G * inp.cos_theta;
+    let grade_n = -m * G * inp.sin_theta;
+    let v_rel = v - amb.wind_speed_m_s;
+    let air_n = 0.5
+        * amb.air_density_kg_m3
+        * veh.drag_coefficient
+        * veh.frontal_area_m2
+        * v_rel
+        * v_rel.abs();
+    let driveline_n = veh.final_drive_ratio * (inp.drag_torque_nm + inp.retarder_torque_nm)
+        / (veh.final_drive_efficiency * veh.wheel_radius_m);
+    // Rolling-resistance coefficient times its regularised sign: F_roll = c·F_N.
+    let c =
+        (veh.rolling_c0 + veh.rolling_c2_s2_m2 * v * v) * (v / veh.regularisation_speed_m_s).tanh();
+    let l = veh.wheelbase_m;
+    let hg = veh.cog_height_m;
+    // Rear load without the inertial term, F_ra0 = [l_f·m·g·cosθ − h_g·F_grade + h_a·F_air]/L;
+    // the full load is F_ra = F_ra0 + h_g·m·a/L.
+    let rear0 =
+        (veh.cog_to_front_axle_m * weight_normal - hg * grade_n + veh.drag_height_m * air_n) / l;
+    let others = grade_n - air_n - driveline_n - inp.service_force_n;
+    let accel = match veh.rolling_load {
+        RollingLoad::AllWheels => (others - c * weight_normal) / big_m,
+        RollingLoad::DrivenAxle => (others - c * rear0) / (big_m + c * hg * m / l),
+    };
+    let rear_axle_n = rear0 + hg * m * accel / l;
+    let rolling_n = match veh.rolling_load {
+        RollingLoad::AllWheels => c * weight_normal,
+        RollingLoad::DrivenAxle => c * rear_axle_n,
+    };
+    Forces {
+        grade_n,
+        rolling_n,
+        air_n,
+        driveline_n,
+        service_n: inp.service_force_n,
+        rear_axle_n,
+        front_axle_n: weight_normal - rear_axle_n,
+        accel_m_s2: accel,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn input(v: f64, grade_percent: f64, t_ret: f64, t_drag: f64) -> LongitudinalInput {
+        let th = (grade_percent / 100.0_f64).atan();
+        LongitudinalInput {
+            speed_m_s: v,
+            sin_theta: th.sin(),
+            cos_theta: th.cos(),
+            retarder_torque_nm: t_ret,
+            drag_torque_nm: t_drag,
+            service_force_n: 0.0,
+        }
+    }
+
+    /// The paper's eq (13), written out from its eq (16) coefficients (the printed eq 13 is
+    /// garbled; eq 16 fixes its signs), with `i_fd = 1`, `F_N = F_ra` and no inertial load
+    /// transfer. Multiplying V1 by `r·L`:
+    /// `(m r² + J)·L·ω̇ = −L·(T_drag + T_ret) − (L + C_r h_a)·r·F_air
+    ///                   + (L + C_r h_g)·r·F_grade − C_r·r·l_f·m·g·cos θ`.
+    fn paper_eq13_omega_dot(
+        veh: &VehicleParams,
+        amb: &Ambient,
+        omega: f64,
+        theta: f64,
+        t_ret: f64,
+        t_drag: f64,
+    ) -> f64 {
+        let r = veh.wheel_radius_m;
+        let l = veh.wheelbase_m;
+        let m = veh.mass_kg;
+        let cr = veh.rolling_c0;
+        let f_air = 0.5
+            * veh.drag_coefficient
+            * amb.air_density_kg_m3
+            * veh.frontal_area_m2
+            * (omega * r).powi(2);
+        let f_grade = -m * G * theta.sin();
+        let rhs = -l * (t_drag + t_ret) - (l + cr * veh.drag_height_m) * r * f_air
+            + (l + cr * veh.cog_height_m) * r * f_grade
+            - cr * r * veh.cog_to_front_axle_m * m * G * theta.cos();
+        rhs / ((m * r * r + veh.wheel_inertia_kg_m2) * l)
+    }
+
+    #[test]
+    fn driven_axle_model_reduces_to_paper_eq13() {
+        let veh = VehicleParams {
+            rolling_load: RollingLoad::DrivenAxle,
+            ..VehicleParams::default()
+        };
+        let amb = Ambient::default();
+        let m = veh.mass_kg;
+        let cr = veh.rolling_c0;
+        for &(v, grade, t_ret) in &[
+            (13.9, -1.2, 300.0),
+            (20.0, -6.0, 900.0),
+            (8.0, -3.0, 0.0),
+            (25.0, 2.0, 1500.0),
+        ] {
+            let omega = v / veh.wheel_radius_m;
+            let t_drag = veh.gearbox.drag_torque(4, omega, 1.0e-9);
+            let f = longitudinal(&veh, &amb, &input(v, grade, t_ret, t_drag));
+            let paper =
+                paper_eq13_omega_dot(&veh, &amb, omega, (grade / 100.0_f64).atan(), t_ret, t_drag);
+            // The general model adds the inertial load transfer h_g·m·a/L to F_ra, so
+            // (M + C_r·h_g·m/L)·a = M·a_paper exactly (v ≫ v_reg, tanh = 1).
+            let big_m = veh.equivalent_mass();
+            let expected = paper * veh.wheel_radius_m * big_m
+                / (big_m + cr * veh.cog_height_m * m / veh.wheelbase_m);
+            assert_relative_eq!(f.accel_m_s2, expected, max_relative = 1e-12);
+        }
+    }
+
+    #[test]
+    fn axle_loads_sum_to_the_normal_weight_and_shift_forward_downhill() {
+        let veh = VehicleParams::default();
+        let amb = Ambient::default();
+        let flat = longitudinal(&veh, &amb, &input(0.0, 0.0, 0.0, 0.0));
+        // At rest on the flat: F_ra = l_f·m·g/L = m·g/2 with l_f = 3, L = 6.
+        assert_relative_eq!(
+            flat.rear_axle_n,
+            0.5 * veh.mass_kg * G,
+            max_relative = 1e-12
+        );
+        let down = longitudinal(&veh, &amb, &input(15.0, -7.0, 2000.0, 50.0));
+        let th = (-0.07_f64).atan();
+        assert_relative_eq!(
+            down.rear_axle_n + down.front_axle_n,
+            veh.mass_kg * G * th.cos(),
+            max_relative = 1e-12
+        );
+        assert!(down.front_axle_n > down.rear_axle_n);
+    }
+
+    #[test]
+    fn final_drive_loss_increases_the_braking_force() {
+        let veh = VehicleParams {
+            final_drive_ratio: 4.0,
+            final_drive_efficiency: 0.95,
+            ..VehicleParams::default()
+        };
+        let amb = Ambient::default();
+        let f = longitudinal(&veh, &amb, &input(15.0, -5.0, 1000.0, 0.0));
+        assert_relative_eq!(
+            f.driveline_n,
+            4.0 * 1000.0 / (0.95 * 0.54),
+            max_relative = 1e-12
+        );
+    }
+}

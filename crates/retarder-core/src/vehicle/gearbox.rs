@@ -1,0 +1,122 @@
+//! Gearbox, engine drag ("shuffle torque", paper eq 12) and automatic shifting (MODEL.md §1).
+//!
+//! ```text
+//! T_drag = G·(c_0·tanh(ω_p/ω_reg) + c_1·ω_p)   in gear,   0 in neutral           (12)
+//! ```
+//! The paper writes `c_0` without the tanh; it is the regularised sign of MODEL.md §0 so that
+//! the engine's friction does not push a vehicle at rest backwards.
+
+use crate::constants::RPM_PER_RAD_S;
+use serde::Serialize;
+
+/// Fixed gear or automatic shifting (`vehicle.gearbox.mode`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum ShiftMode {
+    /// The gear `vehicle.gearbox.gear` (1-based) stays engaged; 0 is neutral.
+    Fixed {
+        /// Engaged gear, 1-based; 0 = neutral.
+        gear: usize,
+    },
+    /// Shift up when the engine speed `G·ω_p` exceeds `upshift_rpm`, down when it falls
+    /// below `downshift_rpm` (events with hysteresis).
+    Automatic {
+        /// Engine speed that triggers an upshift [rpm].
+        upshift_rpm: f64,
+        /// Engine speed that triggers a downshift [rpm].
+        downshift_rpm: f64,
+    },
+}
+
+/// Gearbox parameters (`vehicle.gearbox.*`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GearboxParams {
+    /// Gear ratios G, first gear first, strictly decreasing [-] (`vehicle.gearbox.ratios`).
+    pub ratios: Vec<f64>,
+    /// Shift mode and its setting.
+    pub shift: ShiftMode,
+    /// Constant part of the engine drag c_0 [N m] (`vehicle.gearbox.drag_c0_nm`).
+    pub drag_c0_nm: f64,
+    /// Speed-proportional part of the engine drag c_1 [N m s/rad] (`vehicle.gearbox.drag_c1_nm_s_rad`).
+    pub drag_c1_nm_s_rad: f64,
+}
+
+impl Default for GearboxParams {
+    fn default() -> Self {
+        Self {
+            ratios: vec![3.51, 1.9, 1.43, 1.0, 0.74, 0.64],
+            shift: ShiftMode::Fixed { gear: 4 },
+            drag_c0_nm: 20.0,
+            drag_c1_nm_s_rad: 1.52,
+        }
+    }
+}
+
+impl GearboxParams {
+    /// Ratio of the 1-based gear `gear`; `None` in neutral (gear 0).
+    pub fn ratio(&self, gear: usize) -> Option<f64> {
+        if gear == 0 {
+            None
+        } else {
+            self.ratios.get(gear - 1).copied()
+        }
+    }
+
+    /// Engine drag at the gearbox output [N m], positive braking a forward-turning shaft
+    /// (eq 12), for propshaft speed `omega_p` [rad/s]; `omega_reg` regularises the sign.
+    pub fn drag_torque(&self, gear: usize, omega_p: f64, omega_reg: f64) -> f64 {
+        match self.ratio(gear) {
+            None => 0.0,
+            Some(g) => {
+                g * (self.drag_c0_nm * (omega_p / omega_reg).tanh()
+                    + self.drag_c1_nm_s_rad * omega_p)
+            }
+        }
+    }
+
+    /// Engine speed [rpm] in `gear` at propshaft speed `omega_p` [rad/s] (0 in neutral).
+    pub fn engine_rpm(&self, gear: usize, omega_p: f64) -> f64 {
+        self.ratio(gear)
+            .map_or(0.0, |g| g * omega_p * RPM_PER_RAD_S)
+    }
+
+    /// Initial gear at propshaft speed `omega_p`: the fixed gear, or in automatic mode the
+    /// lowest gear whose engine speed does not exceed the upshift speed.
+    pub fn initial_gear(&self, omega_p: f64) -> usize {
+        match self.shift {
+            ShiftMode::Fixed { gear } => gear,
+            ShiftMode::Automatic { upshift_rpm, .. } => (1..=self.ratios.len())
+                .find(|&g| self.engine_rpm(g, omega_p) <= upshift_rpm)
+                .unwrap_or(self.ratios.len()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn drag_is_eq_12_in_gear_and_zero_in_neutral() {
+        let g = GearboxParams::default();
+        // Gear 1: 3.51·(20 + 1.52·30) = 230.256 N m at ω_p = 30 rad/s (tanh(3000) = 1).
+        let t = g.drag_torque(1, 30.0, 0.01);
+        assert!((t - 3.51 * (20.0 + 1.52 * 30.0)).abs() < 1e-9);
+        assert_eq!(g.drag_torque(0, 30.0, 0.01), 0.0);
+    }
+
+    #[test]
+    fn automatic_initial_gear_respects_upshift_speed() {
+        let g = GearboxParams {
+            shift: ShiftMode::Automatic {
+                upshift_rpm: 2100.0,
+                downshift_rpm: 1000.0,
+            },
+            ..GearboxParams::default()
+        };
+        // ω_p = 50 rad/s: engine rpm in gears 1..: 1676, ... → gear 1 fits (≤ 2100).
+        assert_eq!(g.initial_gear(50.0), 1);
+        // ω_p = 100 rad/s: gear 1 3352, gear 2 1814 → gear 2.
+        assert_eq!(g.initial_gear(100.0), 2);
+    }
+}
