@@ -1,0 +1,371 @@
+//! Physics checks of the vehicle level against closed forms and conservation laws.
+
+use retarder_core::constants::{G, KMH};
+use retarder_core::control::{ControlMode, PidParams, Signal};
+use retarder_core::retarder::LambdaLaw;
+use retarder_core::route::Route;
+use retarder_core::scenario::Scenario;
+use retarder_core::sim::{run, EndReason, RunResult};
+use retarder_core::vehicle::{RollingLoad, ShiftMode};
+
+fn quiet(sc: &Scenario) -> RunResult {
+    run(sc, &mut |_| {}).expect("run")
+}
+
+fn filling(p: f64) -> ControlMode {
+    ControlMode::Filling {
+        demand: Signal::Constant(p),
+    }
+}
+
+/// A vehicle with no retarder, no engine drag (neutral), no air drag: only gravity and the
+/// constant rolling force act, so `a = (−m·g·sinθ − c_r0·m·g·cosθ)/M` is constant and
+/// `v = v0 + a·t`, `x = cosθ·(v0·t + ½·a·t²)`.
+#[test]
+fn coasting_under_constant_forces_matches_closed_form() {
+    let mut sc = Scenario::default();
+    sc.vehicle.drag_coefficient = 0.0;
+    sc.vehicle.gearbox.shift = ShiftMode::Fixed { gear: 0 };
+    sc.retarder.lambda = LambdaLaw::Linear {
+        lambda0: 0.0,
+        lambda1: 0.0,
+    };
+    sc.route = Route::constant(-5.0, None);
+    sc.initial.speed_m_s = 10.0;
+    sc.simulation.duration_s = 100.0;
+    sc.simulation.solver.rtol = 1e-10;
+    sc.simulation.solver.atol = 1e-10;
+    let r = quiet(&sc);
+    let th = (-0.05f64).atan();
+    let m = sc.vehicle.mass_kg;
+    let a = (-m * G * th.sin() - 0.007 * m * G * th.cos()) / sc.vehicle.equivalent_mass();
+    let t = 100.0;
+    let v = 10.0 + a * t;
+    let x = th.cos() * (10.0 * t + 0.5 * a * t * t);
+    let v_sim = r.series.last("speed_m_s").unwrap();
+    let x_sim = r.series.last("distance_m").unwrap();
+    assert!((v_sim - v).abs() / v < 1e-9, "v {v_sim} vs {v}");
+    assert!((x_sim - x).abs() / x < 1e-9, "x {x_sim} vs {x}");
+}
+
+/// Gravity against quadratic air drag alone (no rolling, no driveline): with
+/// `F = −m·g·sinθ` and `k = ½ρC_DA`, `M·v̇ = F − k·v²` has
+/// `v(t) = v_t·tanh(atanh(v0/v_t) + t·k·v_t/M)`, `v_t = √(F/k)` (for v0 < v_t).
+#[test]
+fn gravity_against_air_drag_matches_tanh_law() {
+    let mut sc = Scenario::default();
+    sc.vehicle.rolling_c0 = 0.0;
+    sc.vehicle.gearbox.shift = ShiftMode::Fixed { gear: 0 };
+    sc.retarder.lambda = LambdaLaw::Linear {
+        lambda0: 0.0,
+        lambda1: 0.0,
+    };
+    sc.route = Route::constant(-3.0, None);
+    sc.initial.speed_m_s = 5.0;
+    sc.simulation.duration_s = 300.0;
+    sc.simulation.solver.rtol = 1e-10;
+    sc.simulation.solver.atol = 1e-10;
+    let r = quiet(&sc);
+    let th = (-0.03f64).atan();
+    let f = -sc.vehicle.mass_kg * G * th.sin();
+    let k = 0.5 * 1.25 * 0.7 * 6.4;
+    let big_m = sc.vehicle.equivalent_mass();
+    let vt = (f / k).sqrt();
+    let t = r.series.column("time_s");
+    let v = r.series.column("speed_m_s");
+    for i in (0..t.len()).step_by(37) {
+        let exact = vt * ((5.0 / vt).atanh() + t[i] * k * vt / big_m).tanh();
+        assert!(
+            (v[i] - exact).abs() / exact < 1e-8,
+            "t={} v={} exact={}",
+            t[i],
+            v[i],
+            exact
+        );
+    }
+}
+
+/// Steady speed of the force balance on a constant grade at constant filling, solved here by
+/// bisection: `m·g·sin|θ| = c_r0·m·g·cosθ + ½ρC_DA·v² + (G·(c0 + c1·ω) + λ(p)ρD⁵ω²)/r`,
+/// `ω = v/r` (i_fd = 1, gear 4).
+#[test]
+fn terminal_speed_is_the_root_of_the_force_balance() {
+    for &(grade, p) in &[(-4.0, 0.5), (-7.0, 1.0), (-2.5, 0.2)] {
+        let mut sc = Scenario::default();
+        sc.route = Route::constant(grade, None);
+        sc.control.mode = filling(p);
+        // The plant alone: no control-unit torque limit.
+        sc.retarder.max_torque_nm = f64::INFINITY;
+        sc.initial.speed_m_s = 15.0;
+        sc.simulation.duration_s = 4000.0;
+        sc.simulation.output_interval_s = 10.0;
+        let r = quiet(&sc);
+        let th = (grade / 100.0f64).atan();
+        let m = sc.vehicle.mass_kg;
+        let net = |v: f64| {
+            let w = v / 0.54;
+            let t_ret = (0.025 + 0.28 * p) * 850.0 * 0.32f64.powi(5) * w * w;
+            let t_drag = 1.0 * (20.0 + 1.52 * w);
+            -m * G * th.sin()
+                - 0.007 * m * G * th.cos()
+                - 0.5 * 1.25 * 0.7 * 6.4 * v * v
+                - (t_ret + t_drag) / 0.54
+        };
+        let (mut lo, mut hi) = (0.1, 200.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if net(mid) > 0.0 {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        let v_root = 0.5 * (lo + hi);
+        let v_end = r.series.last("speed_m_s").unwrap();
+        assert!(
+            (v_end - v_root).abs() / v_root < 1e-6,
+            "grade {grade} p {p}: {v_end} vs {v_root}"
+        );
+    }
+}
+
+/// A real-looking descent with grade changes, a sine demand and automatic shifting: gravity's
+/// work equals ΔE_kin + every dissipation to 1e-6, and equals m·g·Δz.
+#[test]
+fn energy_closes_on_a_descent() {
+    let mut sc = Scenario::default();
+    sc.route = Route::from_segments(
+        &[
+            (800.0, -3.0),
+            (1500.0, -7.5),
+            (400.0, -1.0),
+            (2500.0, -6.0),
+            (300.0, 1.0),
+        ],
+        1200.0,
+    );
+    sc.control.mode = ControlMode::Filling {
+        demand: Signal::Sine {
+            offset: 0.2,
+            amplitude: 0.15,
+            omega_rad_s: 0.05,
+            phase_rad: 0.0,
+        },
+    };
+    sc.vehicle.rolling_c2_s2_m2 = 2e-6;
+    sc.vehicle.final_drive_ratio = 2.5;
+    sc.vehicle.final_drive_efficiency = 0.96;
+    sc.vehicle.gearbox.shift = ShiftMode::Automatic {
+        upshift_rpm: 2100.0,
+        downshift_rpm: 1000.0,
+    };
+    sc.ambient.wind_speed_m_s = -3.0;
+    sc.initial.speed_m_s = 40.0 * KMH;
+    sc.simulation.duration_s = 3000.0;
+    // The balance is not an invariant the method keeps exactly (E_kin is quadratic in v):
+    // it closes to the integration error, so tighten the tolerance to 1e-8.
+    sc.simulation.solver.rtol = 1e-8;
+    sc.simulation.solver.atol = 1e-8;
+    let r = quiet(&sc);
+    assert_eq!(r.summary.end_reason, EndReason::RouteEnd);
+    let e = &r.summary.energy;
+    assert!(e.relative_residual < 1e-6, "residual {:?}", e);
+    let dz = r.summary.elevation_drop_m;
+    let mg_dz = sc.vehicle.mass_kg * G * dz;
+    assert!(
+        (e.gravity_j - mg_dz).abs() / mg_dz < 1e-6,
+        "{} vs {}",
+        e.gravity_j,
+        mg_dz
+    );
+    assert!(e.final_drive_j > 0.0 && e.retarder_j > 0.0);
+    assert!(r.summary.gear_shifts > 0);
+}
+
+/// The same run with the paper's rolling-load choice closes as well (F_N = F_ra depends on a).
+#[test]
+fn energy_closes_with_driven_axle_rolling_load() {
+    let mut sc = Scenario::default();
+    sc.vehicle.rolling_load = RollingLoad::DrivenAxle;
+    sc.route = Route::sine(-4.0, 3.0, 900.0, 0.0, Some(6000.0));
+    sc.control.mode = filling(0.7);
+    sc.simulation.duration_s = 2000.0;
+    let r = quiet(&sc);
+    assert!(
+        r.summary.energy.relative_residual < 1e-6,
+        "{:?}",
+        r.summary.energy
+    );
+}
+
+/// Error against a tight reference falls with the step count like the method's order (5).
+#[test]
+fn convergence_follows_the_order_of_the_method() {
+    let base = || {
+        let mut sc = Scenario::default();
+        sc.route = Route::sine(-5.0, 3.0, 700.0, 0.3, None);
+        sc.control.mode = ControlMode::Filling {
+            demand: Signal::Sine {
+                offset: 0.5,
+                amplitude: 0.4,
+                omega_rad_s: 0.2,
+                phase_rad: 0.0,
+            },
+        };
+        sc.initial.speed_m_s = 12.0;
+        sc.simulation.duration_s = 300.0;
+        sc.simulation.output_interval_s = 300.0;
+        sc
+    };
+    let with_tol = |rtol: f64| {
+        let mut sc = base();
+        sc.simulation.solver.rtol = rtol;
+        sc.simulation.solver.atol = rtol;
+        let r = quiet(&sc);
+        (
+            r.series.last("distance_m").unwrap(),
+            r.summary.solver.steps as f64,
+        )
+    };
+    let (x_ref, _) = with_tol(1e-13);
+    let pts: Vec<(f64, f64)> = [1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+        .iter()
+        .map(|&tol| {
+            let (x, n) = with_tol(tol);
+            ((x - x_ref).abs(), n)
+        })
+        .collect();
+    assert!(
+        pts.windows(2).all(|w| w[1].0 < w[0].0),
+        "error must fall with rtol: {pts:?}"
+    );
+    // Least-squares slope of ln(error) over ln(steps): −order.
+    let (lx, ly): (Vec<f64>, Vec<f64>) = pts.iter().map(|(e, n)| (n.ln(), e.ln())).unzip();
+    let mx = lx.iter().sum::<f64>() / lx.len() as f64;
+    let my = ly.iter().sum::<f64>() / ly.len() as f64;
+    let slope = lx
+        .iter()
+        .zip(&ly)
+        .map(|(x, y)| (x - mx) * (y - my))
+        .sum::<f64>()
+        / lx.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
+    assert!(
+        (4.3..6.0).contains(&-slope),
+        "observed order {}: {pts:?}",
+        -slope
+    );
+}
+
+/// The default PID holds the paper bus at 50 km/h on −1.2 % within 0.5 km/h after the
+/// initial transient (the foundation issue's acceptance case).
+#[test]
+fn default_pid_holds_50_kmh_on_minus_1_2_percent() {
+    let mut sc = Scenario::default();
+    sc.route = Route::constant(-1.2, None);
+    sc.initial.speed_m_s = 50.0 * KMH;
+    sc.control.mode = ControlMode::ConstantSpeed {
+        set_speed_m_s: 50.0 * KMH,
+        pid: PidParams::default(),
+    };
+    sc.simulation.duration_s = 600.0;
+    let r = quiet(&sc);
+    let h = r.summary.speed_hold.expect("speed hold");
+    let settle = h.settling_time_s.expect("settles");
+    assert!(settle < 120.0, "settling {settle}");
+    assert!(h.max_error_after_settling_km_h.unwrap() < 0.5);
+    // At steady state the filling equals the force balance's: p ≈ 0.53 (docs/control.md).
+    let p = r.series.last("filling").unwrap();
+    assert!((p - 0.53).abs() < 0.02, "filling {p}");
+    assert!(h.mean_error_second_half_km_h.abs() < 0.05);
+}
+
+/// The PID demand is capped by the torque limit and the integral does not wind up: the small
+/// brake cannot hold 50 km/h on −1.6 %, so the speed rises and the filling sits at 1.
+#[test]
+fn small_brake_saturates_without_windup() {
+    let mut sc = Scenario::default();
+    sc.retarder = retarder_core::retarder::RetarderParams::paper_small();
+    sc.route = Route::from_segments(&[(3000.0, -1.6), (3000.0, 0.5)], 0.0);
+    sc.control.mode = ControlMode::ConstantSpeed {
+        set_speed_m_s: 50.0 * KMH,
+        pid: PidParams::default(),
+    };
+    sc.simulation.duration_s = 2000.0;
+    let r = quiet(&sc);
+    let v = r.series.column("speed_km_h");
+    let x = r.series.column("distance_m");
+    let p = r.series.column("brake_demand");
+    let i_end_descent = x.iter().position(|&d| d >= 3000.0).unwrap();
+    assert!(
+        v[i_end_descent] > 51.0,
+        "speed must rise beyond the set speed on the descent"
+    );
+    assert!((p[i_end_descent - 1] - 1.0).abs() < 1e-12);
+    // On the climb the speed falls back; once it is below the set speed the demand must drop
+    // within a few seconds. A wound-up integral would keep braking for a long time.
+    let t = r.series.column("time_s");
+    let i_below = (i_end_descent..v.len())
+        .find(|&i| v[i] < 50.0)
+        .expect("speed falls back");
+    let i_release = (i_below..p.len())
+        .find(|&i| p[i] < 0.6)
+        .expect("demand released");
+    assert!(
+        t[i_release] - t[i_below] < 5.0,
+        "release took {} s",
+        t[i_release] - t[i_below]
+    );
+}
+
+/// Upshifts happen when the engine speed reaches the upshift speed (events, not samples).
+#[test]
+fn automatic_gearbox_shifts_at_the_set_engine_speed() {
+    let mut sc = Scenario::default();
+    sc.vehicle.final_drive_ratio = 4.5;
+    sc.vehicle.gearbox.shift = ShiftMode::Automatic {
+        upshift_rpm: 2000.0,
+        downshift_rpm: 900.0,
+    };
+    sc.route = Route::constant(-6.0, None);
+    sc.control.mode = filling(0.0);
+    sc.initial.speed_m_s = 3.0;
+    sc.simulation.duration_s = 200.0;
+    sc.simulation.output_interval_s = 0.05;
+    let r = quiet(&sc);
+    let gear = r.series.column("gear");
+    let rpm = r.series.column("engine_speed_rpm");
+    assert!(r.summary.gear_shifts >= 2);
+    for i in 1..gear.len() {
+        if gear[i] > gear[i - 1] {
+            // The row before the shift is within one output step of 2000 rpm.
+            assert!(
+                rpm[i - 1] <= 2000.0 + 1e-6 && rpm[i - 1] > 1950.0,
+                "rpm before shift {}",
+                rpm[i - 1]
+            );
+        }
+    }
+    assert!(rpm.iter().all(|&n| n <= 2000.0 + 1e-6));
+}
+
+/// Output rows take the grade of the segment they lie in (segment boundaries are events).
+#[test]
+fn grade_column_follows_the_route() {
+    let mut sc = Scenario::default();
+    sc.route = Route::from_segments(&[(500.0, -2.0), (500.0, -8.0), (500.0, -4.0)], 100.0);
+    sc.control.mode = filling(1.0);
+    sc.simulation.output_interval_s = 0.5;
+    let r = quiet(&sc);
+    let x = r.series.column("distance_m");
+    let g = r.series.column("grade_percent");
+    let z = r.series.column("elevation_m");
+    for i in 0..x.len() - 1 {
+        if (x[i] - 500.0).abs() > 1e-6 && (x[i] - 1000.0).abs() > 1e-6 {
+            assert_eq!(g[i], sc.route.grade_at(x[i]), "x = {}", x[i]);
+        }
+        assert!((z[i] - sc.route.elevation_at(x[i])).abs() < 1e-9);
+    }
+    assert_eq!(r.summary.end_reason, EndReason::RouteEnd);
+    assert!((x[x.len() - 1] - 1500.0).abs() < 1e-6);
+    assert!((r.summary.elevation_drop_m - 70.0).abs() < 1e-6);
+}
