@@ -1,1 +1,81 @@
-fn main() {}
+//! `retarder`: simulate a heavy vehicle braking with a hydrodynamic retarder.
+//!
+//! A thin front end: arguments are parsed here, scenarios are loaded and checked by
+//! `retarder-io`, simulated by `retarder-core`, drawn by `retarder-plot`.
+
+mod check;
+mod progress;
+mod simulate;
+mod study;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Exit code for bad input (scenario, arguments).
+pub const EXIT_INPUT: u8 = 2;
+/// Exit code for a run that failed (solver error, I/O).
+pub const EXIT_RUN: u8 = 1;
+
+#[derive(Parser)]
+#[command(name = "retarder", version, about = "Heavy vehicle with a hydrodynamic retarder on downhill routes", long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario: writes timeseries.csv, summary.json, scenario.json and plots.
+    Simulate {
+        /// Scenario file (TOML).
+        file: PathBuf,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scenario key: --set vehicle.mass_kg=18000 (TOML value syntax).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Do not write plots.
+        #[arg(long)]
+        no_plot: bool,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Validate a scenario without running it and print the resolved parameters.
+    Check {
+        /// Scenario file (TOML).
+        file: PathBuf,
+        /// Override a scenario key (as for simulate).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
+    /// Run the project's named studies (the paper's figures).
+    Study {
+        /// Study name (see --list).
+        name: Option<String>,
+        /// List the studies.
+        #[arg(long)]
+        list: bool,
+        /// Run every study.
+        #[arg(long)]
+        all: bool,
+        /// Output folder (default: out/studies/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate { file, out, sets, no_plot, quiet } => simulate::run(&file, out, &sets, !no_plot, quiet),
+        Command::Check { file, sets } => check::run(&file, &sets),
+        Command::Study { name, list, all, out } => study::run(name.as_deref(), list, all, out),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(code) => ExitCode::from(code),
+    }
+}

@@ -53,9 +53,7 @@ impl LambdaLaw {
     /// The filling whose λ equals `target`, clamped to [0, 1] (inverse of a monotone law).
     pub fn filling_for_lambda(&self, target: f64) -> f64 {
         match self {
-            LambdaLaw::Linear { lambda0, lambda1 } => {
-                ((target - lambda0) / lambda1).clamp(0.0, 1.0)
-            }
+            LambdaLaw::Linear { lambda0, lambda1 } => ((target - lambda0) / lambda1).clamp(0.0, 1.0),
             LambdaLaw::Table { filling, lambda } => {
                 if target <= lambda[0] {
                     return filling[0].max(0.0);
@@ -114,10 +112,7 @@ impl Default for RetarderParams {
         Self {
             rotor_diameter_m: 0.32,
             oil_density_kg_m3: 850.0,
-            lambda: LambdaLaw::Linear {
-                lambda0: 0.025,
-                lambda1: 0.28,
-            },
+            lambda: LambdaLaw::Linear { lambda0: 0.025, lambda1: 0.28 },
             max_torque_nm: 4000.0,
             max_power_w: f64::INFINITY,
         }
@@ -127,11 +122,7 @@ impl Default for RetarderParams {
 impl RetarderParams {
     /// The paper's smaller brake: D = 0.250 m rated 2000 N m.
     pub fn paper_small() -> Self {
-        Self {
-            rotor_diameter_m: 0.25,
-            max_torque_nm: 2000.0,
-            ..Self::default()
-        }
+        Self { rotor_diameter_m: 0.25, max_torque_nm: 2000.0, ..Self::default() }
     }
 
     /// `ρ_oil·D⁵` [kg m²], the torque per unit λ and ω².
@@ -191,10 +182,7 @@ mod tests {
 
     #[test]
     fn filling_limit_keeps_torque_at_the_limit() {
-        let r = RetarderParams {
-            max_power_w: 200e3,
-            ..RetarderParams::default()
-        };
+        let r = RetarderParams { max_power_w: 200e3, ..RetarderParams::default() };
         for &w in &[40.0, 60.0, 80.0, 120.0] {
             let p = r.filling_limit(w);
             let t = r.torque(p, w);
@@ -211,14 +199,8 @@ mod tests {
 
     #[test]
     fn table_law_matches_linear_law_on_its_nodes() {
-        let lin = LambdaLaw::Linear {
-            lambda0: 0.025,
-            lambda1: 0.28,
-        };
-        let tab = LambdaLaw::Table {
-            filling: vec![0.0, 0.5, 1.0],
-            lambda: vec![0.025, 0.165, 0.305],
-        };
+        let lin = LambdaLaw::Linear { lambda0: 0.025, lambda1: 0.28 };
+        let tab = LambdaLaw::Table { filling: vec![0.0, 0.5, 1.0], lambda: vec![0.025, 0.165, 0.305] };
         for &p in &[0.0, 0.1, 0.5, 0.77, 1.0] {
             assert_relative_eq!(lin.lambda(p), tab.lambda(p), max_relative = 1e-12);
             assert_relative_eq!(tab.filling_for_lambda(tab.lambda(p)), p, epsilon = 1e-12);

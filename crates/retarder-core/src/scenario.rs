@@ -63,11 +63,7 @@ pub struct SimulationParams {
 
 impl Default for SimulationParams {
     fn default() -> Self {
-        Self {
-            duration_s: 600.0,
-            output_interval_s: 1.0,
-            solver: SolverOptions::default(),
-        }
+        Self { duration_s: 600.0, output_interval_s: 1.0, solver: SolverOptions::default() }
     }
 }
 
@@ -82,10 +78,7 @@ pub struct InitialState {
 
 impl Default for InitialState {
     fn default() -> Self {
-        Self {
-            speed_m_s: 50.0 * crate::constants::KMH,
-            distance_m: 0.0,
-        }
+        Self { speed_m_s: 50.0 * crate::constants::KMH, distance_m: 0.0 }
     }
 }
 

@@ -1,6 +1,9 @@
 //! Physics checks of the vehicle level against closed forms and conservation laws.
+// Tests start from the paper default and change what each case needs, field by field.
+#![allow(clippy::field_reassign_with_default)]
 
 use retarder_core::constants::{G, KMH};
+use retarder_core::control::pid::DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S;
 use retarder_core::control::{ControlMode, PidParams, Signal};
 use retarder_core::retarder::LambdaLaw;
 use retarder_core::route::Route;
@@ -12,10 +15,13 @@ fn quiet(sc: &Scenario) -> RunResult {
     run(sc, &mut |_| {}).expect("run")
 }
 
+/// The default (SIMC) gains for the scenario's vehicle at 50 km/h.
+fn simc(sc: &Scenario) -> PidParams {
+    PidParams::simc(&sc.vehicle, &sc.retarder, 50.0 * KMH, DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, 0.1)
+}
+
 fn filling(p: f64) -> ControlMode {
-    ControlMode::Filling {
-        demand: Signal::Constant(p),
-    }
+    ControlMode::Filling { demand: Signal::Constant(p) }
 }
 
 /// A vehicle with no retarder, no engine drag (neutral), no air drag: only gravity and the
@@ -26,10 +32,7 @@ fn coasting_under_constant_forces_matches_closed_form() {
     let mut sc = Scenario::default();
     sc.vehicle.drag_coefficient = 0.0;
     sc.vehicle.gearbox.shift = ShiftMode::Fixed { gear: 0 };
-    sc.retarder.lambda = LambdaLaw::Linear {
-        lambda0: 0.0,
-        lambda1: 0.0,
-    };
+    sc.retarder.lambda = LambdaLaw::Linear { lambda0: 0.0, lambda1: 0.0 };
     sc.route = Route::constant(-5.0, None);
     sc.initial.speed_m_s = 10.0;
     sc.simulation.duration_s = 100.0;
@@ -56,10 +59,7 @@ fn gravity_against_air_drag_matches_tanh_law() {
     let mut sc = Scenario::default();
     sc.vehicle.rolling_c0 = 0.0;
     sc.vehicle.gearbox.shift = ShiftMode::Fixed { gear: 0 };
-    sc.retarder.lambda = LambdaLaw::Linear {
-        lambda0: 0.0,
-        lambda1: 0.0,
-    };
+    sc.retarder.lambda = LambdaLaw::Linear { lambda0: 0.0, lambda1: 0.0 };
     sc.route = Route::constant(-3.0, None);
     sc.initial.speed_m_s = 5.0;
     sc.simulation.duration_s = 300.0;
@@ -75,13 +75,7 @@ fn gravity_against_air_drag_matches_tanh_law() {
     let v = r.series.column("speed_m_s");
     for i in (0..t.len()).step_by(37) {
         let exact = vt * ((5.0 / vt).atanh() + t[i] * k * vt / big_m).tanh();
-        assert!(
-            (v[i] - exact).abs() / exact < 1e-8,
-            "t={} v={} exact={}",
-            t[i],
-            v[i],
-            exact
-        );
+        assert!((v[i] - exact).abs() / exact < 1e-8, "t={} v={} exact={}", t[i], v[i], exact);
     }
 }
 
@@ -106,10 +100,7 @@ fn terminal_speed_is_the_root_of_the_force_balance() {
             let w = v / 0.54;
             let t_ret = (0.025 + 0.28 * p) * 850.0 * 0.32f64.powi(5) * w * w;
             let t_drag = 1.0 * (20.0 + 1.52 * w);
-            -m * G * th.sin()
-                - 0.007 * m * G * th.cos()
-                - 0.5 * 1.25 * 0.7 * 6.4 * v * v
-                - (t_ret + t_drag) / 0.54
+            -m * G * th.sin() - 0.007 * m * G * th.cos() - 0.5 * 1.25 * 0.7 * 6.4 * v * v - (t_ret + t_drag) / 0.54
         };
         let (mut lo, mut hi) = (0.1, 200.0);
         for _ in 0..200 {
@@ -122,10 +113,7 @@ fn terminal_speed_is_the_root_of_the_force_balance() {
         }
         let v_root = 0.5 * (lo + hi);
         let v_end = r.series.last("speed_m_s").unwrap();
-        assert!(
-            (v_end - v_root).abs() / v_root < 1e-6,
-            "grade {grade} p {p}: {v_end} vs {v_root}"
-        );
+        assert!((v_end - v_root).abs() / v_root < 1e-6, "grade {grade} p {p}: {v_end} vs {v_root}");
     }
 }
 
@@ -134,31 +122,15 @@ fn terminal_speed_is_the_root_of_the_force_balance() {
 #[test]
 fn energy_closes_on_a_descent() {
     let mut sc = Scenario::default();
-    sc.route = Route::from_segments(
-        &[
-            (800.0, -3.0),
-            (1500.0, -7.5),
-            (400.0, -1.0),
-            (2500.0, -6.0),
-            (300.0, 1.0),
-        ],
-        1200.0,
-    );
+    sc.route =
+        Route::from_segments(&[(800.0, -3.0), (1500.0, -7.5), (400.0, -1.0), (2500.0, -6.0), (300.0, 1.0)], 1200.0);
     sc.control.mode = ControlMode::Filling {
-        demand: Signal::Sine {
-            offset: 0.2,
-            amplitude: 0.15,
-            omega_rad_s: 0.05,
-            phase_rad: 0.0,
-        },
+        demand: Signal::Sine { offset: 0.2, amplitude: 0.15, omega_rad_s: 0.05, phase_rad: 0.0 },
     };
     sc.vehicle.rolling_c2_s2_m2 = 2e-6;
     sc.vehicle.final_drive_ratio = 2.5;
     sc.vehicle.final_drive_efficiency = 0.96;
-    sc.vehicle.gearbox.shift = ShiftMode::Automatic {
-        upshift_rpm: 2100.0,
-        downshift_rpm: 1000.0,
-    };
+    sc.vehicle.gearbox.shift = ShiftMode::Automatic { upshift_rpm: 2100.0, downshift_rpm: 1000.0 };
     sc.ambient.wind_speed_m_s = -3.0;
     sc.initial.speed_m_s = 40.0 * KMH;
     sc.simulation.duration_s = 3000.0;
@@ -172,12 +144,7 @@ fn energy_closes_on_a_descent() {
     assert!(e.relative_residual < 1e-6, "residual {:?}", e);
     let dz = r.summary.elevation_drop_m;
     let mg_dz = sc.vehicle.mass_kg * G * dz;
-    assert!(
-        (e.gravity_j - mg_dz).abs() / mg_dz < 1e-6,
-        "{} vs {}",
-        e.gravity_j,
-        mg_dz
-    );
+    assert!((e.gravity_j - mg_dz).abs() / mg_dz < 1e-6, "{} vs {}", e.gravity_j, mg_dz);
     assert!(e.final_drive_j > 0.0 && e.retarder_j > 0.0);
     assert!(r.summary.gear_shifts > 0);
 }
@@ -191,11 +158,7 @@ fn energy_closes_with_driven_axle_rolling_load() {
     sc.control.mode = filling(0.7);
     sc.simulation.duration_s = 2000.0;
     let r = quiet(&sc);
-    assert!(
-        r.summary.energy.relative_residual < 1e-6,
-        "{:?}",
-        r.summary.energy
-    );
+    assert!(r.summary.energy.relative_residual < 1e-6, "{:?}", r.summary.energy);
 }
 
 /// Error against a tight reference falls with the step count like the method's order (5).
@@ -205,12 +168,7 @@ fn convergence_follows_the_order_of_the_method() {
         let mut sc = Scenario::default();
         sc.route = Route::sine(-5.0, 3.0, 700.0, 0.3, None);
         sc.control.mode = ControlMode::Filling {
-            demand: Signal::Sine {
-                offset: 0.5,
-                amplitude: 0.4,
-                omega_rad_s: 0.2,
-                phase_rad: 0.0,
-            },
+            demand: Signal::Sine { offset: 0.5, amplitude: 0.4, omega_rad_s: 0.2, phase_rad: 0.0 },
         };
         sc.initial.speed_m_s = 12.0;
         sc.simulation.duration_s = 300.0;
@@ -222,10 +180,7 @@ fn convergence_follows_the_order_of_the_method() {
         sc.simulation.solver.rtol = rtol;
         sc.simulation.solver.atol = rtol;
         let r = quiet(&sc);
-        (
-            r.series.last("distance_m").unwrap(),
-            r.summary.solver.steps as f64,
-        )
+        (r.series.last("distance_m").unwrap(), r.summary.solver.steps as f64)
     };
     let (x_ref, _) = with_tol(1e-13);
     let pts: Vec<(f64, f64)> = [1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
@@ -235,25 +190,14 @@ fn convergence_follows_the_order_of_the_method() {
             ((x - x_ref).abs(), n)
         })
         .collect();
-    assert!(
-        pts.windows(2).all(|w| w[1].0 < w[0].0),
-        "error must fall with rtol: {pts:?}"
-    );
+    assert!(pts.windows(2).all(|w| w[1].0 < w[0].0), "error must fall with rtol: {pts:?}");
     // Least-squares slope of ln(error) over ln(steps): −order.
     let (lx, ly): (Vec<f64>, Vec<f64>) = pts.iter().map(|(e, n)| (n.ln(), e.ln())).unzip();
     let mx = lx.iter().sum::<f64>() / lx.len() as f64;
     let my = ly.iter().sum::<f64>() / ly.len() as f64;
-    let slope = lx
-        .iter()
-        .zip(&ly)
-        .map(|(x, y)| (x - mx) * (y - my))
-        .sum::<f64>()
+    let slope = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum::<f64>()
         / lx.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
-    assert!(
-        (4.3..6.0).contains(&-slope),
-        "observed order {}: {pts:?}",
-        -slope
-    );
+    assert!((4.3..6.0).contains(&-slope), "observed order {}: {pts:?}", -slope);
 }
 
 /// The default PID holds the paper bus at 50 km/h on −1.2 % within 0.5 km/h after the
@@ -263,10 +207,7 @@ fn default_pid_holds_50_kmh_on_minus_1_2_percent() {
     let mut sc = Scenario::default();
     sc.route = Route::constant(-1.2, None);
     sc.initial.speed_m_s = 50.0 * KMH;
-    sc.control.mode = ControlMode::ConstantSpeed {
-        set_speed_m_s: 50.0 * KMH,
-        pid: PidParams::default(),
-    };
+    sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 50.0 * KMH, pid: simc(&sc) };
     sc.simulation.duration_s = 600.0;
     let r = quiet(&sc);
     let h = r.summary.speed_hold.expect("speed hold");
@@ -286,35 +227,21 @@ fn small_brake_saturates_without_windup() {
     let mut sc = Scenario::default();
     sc.retarder = retarder_core::retarder::RetarderParams::paper_small();
     sc.route = Route::from_segments(&[(3000.0, -1.6), (3000.0, 0.5)], 0.0);
-    sc.control.mode = ControlMode::ConstantSpeed {
-        set_speed_m_s: 50.0 * KMH,
-        pid: PidParams::default(),
-    };
+    sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 50.0 * KMH, pid: simc(&sc) };
     sc.simulation.duration_s = 2000.0;
     let r = quiet(&sc);
     let v = r.series.column("speed_km_h");
     let x = r.series.column("distance_m");
     let p = r.series.column("brake_demand");
     let i_end_descent = x.iter().position(|&d| d >= 3000.0).unwrap();
-    assert!(
-        v[i_end_descent] > 51.0,
-        "speed must rise beyond the set speed on the descent"
-    );
+    assert!(v[i_end_descent] > 51.0, "speed must rise beyond the set speed on the descent");
     assert!((p[i_end_descent - 1] - 1.0).abs() < 1e-12);
     // On the climb the speed falls back; once it is below the set speed the demand must drop
     // within a few seconds. A wound-up integral would keep braking for a long time.
     let t = r.series.column("time_s");
-    let i_below = (i_end_descent..v.len())
-        .find(|&i| v[i] < 50.0)
-        .expect("speed falls back");
-    let i_release = (i_below..p.len())
-        .find(|&i| p[i] < 0.6)
-        .expect("demand released");
-    assert!(
-        t[i_release] - t[i_below] < 5.0,
-        "release took {} s",
-        t[i_release] - t[i_below]
-    );
+    let i_below = (i_end_descent..v.len()).find(|&i| v[i] < 50.0).expect("speed falls back");
+    let i_release = (i_below..p.len()).find(|&i| p[i] < 0.6).expect("demand released");
+    assert!(t[i_release] - t[i_below] < 5.0, "release took {} s", t[i_release] - t[i_below]);
 }
 
 /// Upshifts happen when the engine speed reaches the upshift speed (events, not samples).
@@ -322,10 +249,7 @@ fn small_brake_saturates_without_windup() {
 fn automatic_gearbox_shifts_at_the_set_engine_speed() {
     let mut sc = Scenario::default();
     sc.vehicle.final_drive_ratio = 4.5;
-    sc.vehicle.gearbox.shift = ShiftMode::Automatic {
-        upshift_rpm: 2000.0,
-        downshift_rpm: 900.0,
-    };
+    sc.vehicle.gearbox.shift = ShiftMode::Automatic { upshift_rpm: 2000.0, downshift_rpm: 900.0 };
     sc.route = Route::constant(-6.0, None);
     sc.control.mode = filling(0.0);
     sc.initial.speed_m_s = 3.0;
@@ -338,11 +262,7 @@ fn automatic_gearbox_shifts_at_the_set_engine_speed() {
     for i in 1..gear.len() {
         if gear[i] > gear[i - 1] {
             // The row before the shift is within one output step of 2000 rpm.
-            assert!(
-                rpm[i - 1] <= 2000.0 + 1e-6 && rpm[i - 1] > 1950.0,
-                "rpm before shift {}",
-                rpm[i - 1]
-            );
+            assert!(rpm[i - 1] <= 2000.0 + 1e-6 && rpm[i - 1] > 1950.0, "rpm before shift {}", rpm[i - 1]);
         }
     }
     assert!(rpm.iter().all(|&n| n <= 2000.0 + 1e-6));

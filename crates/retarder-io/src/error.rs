@@ -33,14 +33,10 @@ pub struct ConfigError {
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match &self.origin {
-            Origin::File {
-                path,
-                line_col: Some((l, c)),
-            } => write!(f, "{path}:{l}:{c}: {}: {}", self.key, self.message),
-            Origin::File {
-                path,
-                line_col: None,
-            } => write!(f, "{path}: {}: {}", self.key, self.message),
+            Origin::File { path, line_col: Some((l, c)) } => {
+                write!(f, "{path}:{l}:{c}: {}: {}", self.key, self.message)
+            }
+            Origin::File { path, line_col: None } => write!(f, "{path}: {}: {}", self.key, self.message),
             Origin::Override(s) => write!(f, "--set {s}: {}: {}", self.key, self.message),
             Origin::Builtin => write!(f, "{}: {}", self.key, self.message),
         }

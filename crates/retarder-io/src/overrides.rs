@@ -20,22 +20,13 @@ pub struct Override {
 
 /// Parses `key=value`.
 pub fn parse(arg: &str) -> Result<Override, ScenarioError> {
-    let bad = |m: &str| ScenarioError::Override {
-        arg: arg.to_string(),
-        message: m.to_string(),
-    };
-    let (key, raw) = arg
-        .split_once('=')
-        .ok_or_else(|| bad("expected key=value, e.g. vehicle.mass_kg=18000"))?;
+    let bad = |m: &str| ScenarioError::Override { arg: arg.to_string(), message: m.to_string() };
+    let (key, raw) = arg.split_once('=').ok_or_else(|| bad("expected key=value, e.g. vehicle.mass_kg=18000"))?;
     let key = key.trim();
     if key.is_empty()
-        || key
-            .split('.')
-            .any(|p| p.is_empty() || !p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
+        || key.split('.').any(|p| p.is_empty() || !p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
     {
-        return Err(bad(
-            "the key must be a dotted path of names, e.g. control.pid.kp",
-        ));
+        return Err(bad("the key must be a dotted path of names, e.g. control.pid.kp"));
     }
     let raw = raw.trim();
     if raw.is_empty() {
@@ -43,20 +34,12 @@ pub fn parse(arg: &str) -> Result<Override, ScenarioError> {
     }
     let value = match format!("v = {raw}").parse::<Table>() {
         Ok(mut t) => t.remove("v").expect("parsed key"),
-        Err(_)
-            if raw
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "_-./".contains(c)) =>
-        {
+        Err(_) if raw.chars().all(|c| c.is_ascii_alphanumeric() || "_-./".contains(c)) => {
             Value::String(raw.to_string())
         }
         Err(e) => return Err(bad(&format!("not a TOML value: {}", e.message()))),
     };
-    Ok(Override {
-        arg: arg.to_string(),
-        key: key.to_string(),
-        value,
-    })
+    Ok(Override { arg: arg.to_string(), key: key.to_string(), value })
 }
 
 /// Writes the override into the table, creating tables on the way.
@@ -70,9 +53,7 @@ pub fn apply(root: &mut Table, ov: &Override) -> Result<(), ScenarioError> {
             walked.push('.');
         }
         walked.push_str(p);
-        let entry = table
-            .entry(p.to_string())
-            .or_insert_with(|| Value::Table(Table::new()));
+        let entry = table.entry(p.to_string()).or_insert_with(|| Value::Table(Table::new()));
         table = match entry {
             Value::Table(t) => t,
             _ => {
@@ -93,18 +74,9 @@ mod tests {
 
     #[test]
     fn parses_values_and_bare_strings() {
-        assert_eq!(
-            parse("vehicle.mass_kg=18000").unwrap().value,
-            Value::Integer(18000)
-        );
-        assert_eq!(
-            parse("control.mode=stage").unwrap().value,
-            Value::String("stage".into())
-        );
-        assert_eq!(
-            parse("control.mode=\"stage\"").unwrap().value,
-            Value::String("stage".into())
-        );
+        assert_eq!(parse("vehicle.mass_kg=18000").unwrap().value, Value::Integer(18000));
+        assert_eq!(parse("control.mode=stage").unwrap().value, Value::String("stage".into()));
+        assert_eq!(parse("control.mode=\"stage\"").unwrap().value, Value::String("stage".into()));
         assert!(parse("a..b=1").is_err());
         assert!(parse("novalue").is_err());
         let mut t = Table::new();

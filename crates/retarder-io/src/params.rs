@@ -31,10 +31,7 @@ pub fn unit_of(key: &str) -> &'static str {
         ("_rad", "rad"),
     ];
     let base = key.split('[').next().unwrap_or(key);
-    SUFFIXES
-        .iter()
-        .find(|(s, _)| base.ends_with(s))
-        .map_or("-", |(_, u)| u)
+    SUFFIXES.iter().find(|(s, _)| base.ends_with(s)).map_or("-", |(_, u)| u)
 }
 
 fn fmt(x: f64) -> String {
@@ -48,57 +45,30 @@ fn fmt(x: f64) -> String {
 fn signal_str(s: &Signal) -> String {
     match s {
         Signal::Constant(c) => fmt(*c),
-        Signal::Step {
-            time_s,
-            before,
-            after,
-        } => format!("step {before} → {after} at {time_s} s"),
-        Signal::Ramp {
-            start_s,
-            end_s,
-            from,
-            to,
-        } => format!("ramp {from} → {to} from {start_s} s to {end_s} s"),
-        Signal::Sine {
-            offset,
-            amplitude,
-            omega_rad_s,
-            phase_rad,
-        } => format!("{offset} + {amplitude}·sin({omega_rad_s}·t + {phase_rad})"),
-        Signal::Table { time_s, hold, .. } => format!(
-            "table of {} points{}",
-            time_s.len(),
-            if *hold { " (held)" } else { "" }
-        ),
+        Signal::Step { time_s, before, after } => format!("step {before} → {after} at {time_s} s"),
+        Signal::Ramp { start_s, end_s, from, to } => format!("ramp {from} → {to} from {start_s} s to {end_s} s"),
+        Signal::Sine { offset, amplitude, omega_rad_s, phase_rad } => {
+            format!("{offset} + {amplitude}·sin({omega_rad_s}·t + {phase_rad})")
+        }
+        Signal::Table { time_s, hold, .. } => {
+            format!("table of {} points{}", time_s.len(), if *hold { " (held)" } else { "" })
+        }
     }
 }
 
 /// Every resolved parameter as (key, value, unit, set-explicitly).
-pub fn resolved(
-    sc: &Scenario,
-    explicit: &BTreeSet<String>,
-) -> Vec<(String, String, &'static str, bool)> {
+pub fn resolved(sc: &Scenario, explicit: &BTreeSet<String>) -> Vec<(String, String, &'static str, bool)> {
     let mut out: Vec<(String, String)> = Vec::new();
     let mut push = |k: &str, v: String| out.push((k.to_string(), v));
     let v = &sc.vehicle;
     push("name", sc.name.clone());
     push("model.level", sc.level.name().into());
     push("simulation.duration_s", fmt(sc.simulation.duration_s));
-    push(
-        "simulation.output_interval_s",
-        fmt(sc.simulation.output_interval_s),
-    );
+    push("simulation.output_interval_s", fmt(sc.simulation.output_interval_s));
     push("simulation.rtol", fmt(sc.simulation.solver.rtol));
     push("simulation.atol", fmt(sc.simulation.solver.atol));
     push("simulation.max_step_s", fmt(sc.simulation.solver.max_step));
-    push(
-        "initial.speed_m_s",
-        format!(
-            "{} ({:.2} km/h)",
-            sc.initial.speed_m_s,
-            sc.initial.speed_m_s * 3.6
-        ),
-    );
+    push("initial.speed_m_s", format!("{} ({:.2} km/h)", sc.initial.speed_m_s, sc.initial.speed_m_s * 3.6));
     push("initial.distance_m", fmt(sc.initial.distance_m));
     push("vehicle.mass_kg", fmt(v.mass_kg));
     push("vehicle.wheel_radius_m", fmt(v.wheel_radius_m));
@@ -106,10 +76,7 @@ pub fn resolved(
     push("vehicle.drag_coefficient", fmt(v.drag_coefficient));
     push("vehicle.frontal_area_m2", fmt(v.frontal_area_m2));
     push("vehicle.rolling_resistance.c0", fmt(v.rolling_c0));
-    push(
-        "vehicle.rolling_resistance.c2_s2_m2",
-        fmt(v.rolling_c2_s2_m2),
-    );
+    push("vehicle.rolling_resistance.c2_s2_m2", fmt(v.rolling_c2_s2_m2));
     push(
         "vehicle.rolling_resistance_load",
         match v.rolling_load {
@@ -123,45 +90,23 @@ pub fn resolved(
     push("vehicle.cog_height_m", fmt(v.cog_height_m));
     push("vehicle.drag_height_m", fmt(v.drag_height_m));
     push("vehicle.final_drive_ratio", fmt(v.final_drive_ratio));
-    push(
-        "vehicle.final_drive_efficiency",
-        fmt(v.final_drive_efficiency),
-    );
-    push(
-        "vehicle.regularisation_speed_m_s",
-        fmt(v.regularisation_speed_m_s),
-    );
+    push("vehicle.final_drive_efficiency", fmt(v.final_drive_efficiency));
+    push("vehicle.regularisation_speed_m_s", fmt(v.regularisation_speed_m_s));
     push("vehicle.gearbox.ratios", format!("{:?}", v.gearbox.ratios));
     match v.gearbox.shift {
         ShiftMode::Fixed { gear } => {
             push("vehicle.gearbox.mode", "fixed".into());
-            push(
-                "vehicle.gearbox.gear",
-                if gear == 0 {
-                    "0 (neutral)".into()
-                } else {
-                    gear.to_string()
-                },
-            );
+            push("vehicle.gearbox.gear", if gear == 0 { "0 (neutral)".into() } else { gear.to_string() });
         }
-        ShiftMode::Automatic {
-            upshift_rpm,
-            downshift_rpm,
-        } => {
+        ShiftMode::Automatic { upshift_rpm, downshift_rpm } => {
             push("vehicle.gearbox.mode", "automatic".into());
             push("vehicle.gearbox.upshift_rpm", fmt(upshift_rpm));
             push("vehicle.gearbox.downshift_rpm", fmt(downshift_rpm));
         }
     }
     push("vehicle.gearbox.drag_c0_nm", fmt(v.gearbox.drag_c0_nm));
-    push(
-        "vehicle.gearbox.drag_c1_nm_s_rad",
-        fmt(v.gearbox.drag_c1_nm_s_rad),
-    );
-    push(
-        "ambient.air_density_kg_m3",
-        fmt(sc.ambient.air_density_kg_m3),
-    );
+    push("vehicle.gearbox.drag_c1_nm_s_rad", fmt(v.gearbox.drag_c1_nm_s_rad));
+    push("ambient.air_density_kg_m3", fmt(sc.ambient.air_density_kg_m3));
     push("ambient.wind_speed_m_s", fmt(sc.ambient.wind_speed_m_s));
     push("ambient.pressure_pa", fmt(sc.ambient.pressure_pa));
     let r = &sc.retarder;
@@ -172,10 +117,9 @@ pub fn resolved(
             push("retarder.lambda0", fmt(*lambda0));
             push("retarder.lambda1", fmt(*lambda1));
         }
-        LambdaLaw::Table { filling, lambda } => push(
-            "retarder.lambda_table",
-            format!("filling {filling:?} → λ {lambda:?}"),
-        ),
+        LambdaLaw::Table { filling, lambda } => {
+            push("retarder.lambda_table", format!("filling {filling:?} → λ {lambda:?}"))
+        }
     }
     push("retarder.max_torque_nm", fmt(r.max_torque_nm));
     push("retarder.max_power_w", fmt(r.max_power_w));
@@ -186,29 +130,13 @@ pub fn resolved(
         }
         RouteProfile::Segments { segments } => push(
             "route.segments",
-            format!(
-                "{} pieces from {} (steepest {} %)",
-                segments.len(),
-                sc.route.source,
-                sc.route.steepest_grade()
-            ),
+            format!("{} pieces from {} (steepest {} %)", segments.len(), sc.route.source, sc.route.steepest_grade()),
         ),
-        RouteProfile::Sine {
-            mean_percent,
-            amplitude_percent,
-            wavelength_m,
-            phase_rad,
-        } => push(
-            "route.sine",
-            format!(
-                "{mean_percent} + {amplitude_percent}·sin(2π·x/{wavelength_m} + {phase_rad}) %"
-            ),
-        ),
+        RouteProfile::Sine { mean_percent, amplitude_percent, wavelength_m, phase_rad } => {
+            push("route.sine", format!("{mean_percent} + {amplitude_percent}·sin(2π·x/{wavelength_m} + {phase_rad}) %"))
+        }
     }
-    push(
-        "route.length_m",
-        sc.route.length_m.map_or("unbounded".into(), fmt),
-    );
+    push("route.length_m", sc.route.length_m.map_or("unbounded".into(), fmt));
     push("route.start_elevation_m", fmt(sc.route.start_elevation_m));
     let c = &sc.control;
     match &c.mode {
@@ -223,10 +151,7 @@ pub fn resolved(
         }
         ControlMode::ConstantSpeed { set_speed_m_s, pid } => {
             push("control.mode", "constant_speed".into());
-            push(
-                "control.set_speed_m_s",
-                format!("{} ({:.2} km/h)", set_speed_m_s, set_speed_m_s * 3.6),
-            );
+            push("control.set_speed_m_s", format!("{} ({:.2} km/h)", set_speed_m_s, set_speed_m_s * 3.6));
             push("control.pid.kp", fmt(pid.kp));
             push("control.pid.ki", fmt(pid.ki));
             push("control.pid.kd", fmt(pid.kd));

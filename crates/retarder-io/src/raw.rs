@@ -192,4 +192,5 @@ pub struct RawPid {
     pub ki: Option<f64>,
     pub kd: Option<f64>,
     pub sample_time_s: Option<f64>,
+    pub closed_loop_time_constant_s: Option<f64>,
 }

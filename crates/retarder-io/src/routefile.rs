@@ -60,34 +60,29 @@ fn check_increasing(points: &[ProfilePoint], what: &str) -> Result<(), String> {
 
 /// Reads a CSV profile.
 pub fn read_csv(path: &Path) -> Result<CsvProfile, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read '{}': {e}", path.display()))?;
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read '{}': {e}", path.display()))?;
     parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Parses a CSV profile from text.
 pub fn parse_csv(text: &str) -> Result<CsvProfile, String> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(text.as_bytes());
+    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes());
     let header = rdr.headers().map_err(|e| format!("header: {e}"))?.clone();
     let find = |name: &str| header.iter().position(|h| h.eq_ignore_ascii_case(name));
-    let (dist_col, dist_scale) =
-        match (find("distance_m"), find("distance_km")) {
-            (Some(i), _) => (i, 1.0),
-            (None, Some(i)) => (i, 1000.0),
-            _ => return Err(format!(
+    let (dist_col, dist_scale) = match (find("distance_m"), find("distance_km")) {
+        (Some(i), _) => (i, 1.0),
+        (None, Some(i)) => (i, 1000.0),
+        _ => {
+            return Err(format!(
                 "the header must name a distance column 'distance_m' or 'distance_km' (found: {})",
                 header.iter().collect::<Vec<_>>().join(", ")
-            )),
-        };
+            ))
+        }
+    };
     let (val_col, is_grade) = match (find("elevation_m"), find("grade_percent")) {
         (Some(i), None) => (i, false),
         (None, Some(i)) => (i, true),
-        (Some(_), Some(_)) => {
-            return Err("give either 'elevation_m' or 'grade_percent', not both".into())
-        }
+        (Some(_), Some(_)) => return Err("give either 'elevation_m' or 'grade_percent', not both".into()),
         (None, None) => {
             return Err(format!(
                 "the header must name 'elevation_m' or 'grade_percent' (found: {})",
@@ -101,9 +96,7 @@ pub fn parse_csv(text: &str) -> Result<CsvProfile, String> {
         let line = rec.position().map_or(0, |p| p.line());
         let num = |col: usize, name: &str| -> Result<f64, String> {
             let s = rec.get(col).unwrap_or("");
-            let v: f64 = s
-                .parse()
-                .map_err(|_| format!("line {line}: {name} '{s}' is not a number"))?;
+            let v: f64 = s.parse().map_err(|_| format!("line {line}: {name} '{s}' is not a number"))?;
             if !v.is_finite() {
                 return Err(format!("line {line}: {name} must be finite"));
             }
@@ -114,38 +107,24 @@ pub fn parse_csv(text: &str) -> Result<CsvProfile, String> {
         if is_grade && v.abs() > 50.0 {
             return Err(format!("line {line}: grade {v} % is outside ±50 %"));
         }
-        points.push(ProfilePoint {
-            distance_m: d,
-            value: v,
-        });
+        points.push(ProfilePoint { distance_m: d, value: v });
     }
     check_increasing(&points, "rows")?;
-    Ok(if is_grade {
-        CsvProfile::Grade(points)
-    } else {
-        CsvProfile::Elevation(points)
-    })
+    Ok(if is_grade { CsvProfile::Grade(points) } else { CsvProfile::Elevation(points) })
 }
 
 /// Reads a GPX file into distance–elevation points (not yet smoothed).
 pub fn read_gpx(path: &Path) -> Result<Vec<ProfilePoint>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read '{}': {e}", path.display()))?;
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read '{}': {e}", path.display()))?;
     parse_gpx(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Parses GPX text into distance–elevation points.
 pub fn parse_gpx(text: &str) -> Result<Vec<ProfilePoint>, String> {
     let doc = roxmltree::Document::parse(text).map_err(|e| format!("not valid XML: {e}"))?;
-    let mut pts: Vec<roxmltree::Node> = doc
-        .descendants()
-        .filter(|n| n.has_tag_name("trkpt"))
-        .collect();
+    let mut pts: Vec<roxmltree::Node> = doc.descendants().filter(|n| n.has_tag_name("trkpt")).collect();
     if pts.is_empty() {
-        pts = doc
-            .descendants()
-            .filter(|n| n.has_tag_name("rtept"))
-            .collect();
+        pts = doc.descendants().filter(|n| n.has_tag_name("rtept")).collect();
     }
     if pts.is_empty() {
         return Err("no track points (<trkpt>) or route points (<rtept>)".into());
@@ -156,49 +135,27 @@ pub fn parse_gpx(text: &str) -> Result<Vec<ProfilePoint>, String> {
     for (i, n) in pts.iter().enumerate() {
         let line = doc.text_pos_at(n.range().start).row;
         let attr = |name: &str| -> Result<f64, String> {
-            let s = n
-                .attribute(name)
-                .ok_or_else(|| format!("line {line}: point {} has no '{name}'", i + 1))?;
+            let s = n.attribute(name).ok_or_else(|| format!("line {line}: point {} has no '{name}'", i + 1))?;
             s.trim()
                 .parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    format!(
-                        "line {line}: point {}: '{name}' = '{s}' is not a number",
-                        i + 1
-                    )
-                })
+                .ok_or_else(|| format!("line {line}: point {}: '{name}' = '{s}' is not a number", i + 1))
         };
         let (lat, lon) = (attr("lat")?, attr("lon")?);
         if lat.abs() > 90.0 || lon.abs() > 180.0 {
-            return Err(format!(
-                "line {line}: point {}: lat/lon out of range",
-                i + 1
-            ));
+            return Err(format!("line {line}: point {}: lat/lon out of range", i + 1));
         }
-        let ele = n
-            .children()
-            .find(|c| c.has_tag_name("ele"))
-            .and_then(|c| c.text())
-            .ok_or_else(|| {
-                format!(
-                    "line {line}: point {} has no elevation (<ele>); a route needs elevation",
-                    i + 1
-                )
+        let ele =
+            n.children().find(|c| c.has_tag_name("ele")).and_then(|c| c.text()).ok_or_else(|| {
+                format!("line {line}: point {} has no elevation (<ele>); a route needs elevation", i + 1)
             })?;
         let z: f64 = ele
             .trim()
             .parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
-            .ok_or_else(|| {
-                format!(
-                    "line {line}: point {}: elevation '{}' is not a number",
-                    i + 1,
-                    ele.trim()
-                )
-            })?;
+            .ok_or_else(|| format!("line {line}: point {}: elevation '{}' is not a number", i + 1, ele.trim()))?;
         if let Some((la, lo)) = last {
             let d = haversine_m(la, lo, lat, lon);
             if d < 0.01 {
@@ -207,10 +164,7 @@ pub fn parse_gpx(text: &str) -> Result<Vec<ProfilePoint>, String> {
             dist += d;
         }
         last = Some((lat, lon));
-        out.push(ProfilePoint {
-            distance_m: dist,
-            value: z,
-        });
+        out.push(ProfilePoint { distance_m: dist, value: z });
     }
     check_increasing(&out, "distinct points")?;
     Ok(out)
@@ -231,35 +185,23 @@ mod tests {
 
     #[test]
     fn csv_needs_named_columns() {
-        assert!(parse_csv("a,b\n0,1\n1,2\n")
-            .unwrap_err()
-            .contains("distance"));
-        assert!(parse_csv("distance_m,elevation_m\n0,100\n0,90\n")
-            .unwrap_err()
-            .contains("increase"));
+        assert!(parse_csv("a,b\n0,1\n1,2\n").unwrap_err().contains("distance"));
+        assert!(parse_csv("distance_m,elevation_m\n0,100\n0,90\n").unwrap_err().contains("increase"));
         let p = parse_csv("distance_km,grade_percent\n0,-5\n1.5,-7\n3,0\n").unwrap();
         assert_eq!(
             p,
             CsvProfile::Grade(vec![
-                ProfilePoint {
-                    distance_m: 0.0,
-                    value: -5.0
-                },
-                ProfilePoint {
-                    distance_m: 1500.0,
-                    value: -7.0
-                },
-                ProfilePoint {
-                    distance_m: 3000.0,
-                    value: 0.0
-                },
+                ProfilePoint { distance_m: 0.0, value: -5.0 },
+                ProfilePoint { distance_m: 1500.0, value: -7.0 },
+                ProfilePoint { distance_m: 3000.0, value: 0.0 },
             ])
         );
     }
 
     #[test]
     fn gpx_without_elevation_is_an_error() {
-        let g = r#"<gpx><trk><trkseg><trkpt lat="45" lon="7"></trkpt><trkpt lat="45.01" lon="7"/></trkseg></trk></gpx>"#;
+        let g =
+            r#"<gpx><trk><trkseg><trkpt lat="45" lon="7"></trkpt><trkpt lat="45.01" lon="7"/></trkseg></trk></gpx>"#;
         let e = parse_gpx(g).unwrap_err();
         assert!(e.contains("no elevation"), "{e}");
     }

@@ -60,9 +60,7 @@ impl Node<'_> {
 impl SpanIndex {
     /// Indexes `text` (an unparsable text gives an empty index).
     pub fn new(text: &str) -> Self {
-        Self {
-            doc: ImDocument::parse(text.to_string()).ok(),
-        }
+        Self { doc: ImDocument::parse(text.to_string()).ok() }
     }
 
     /// An index that knows no positions.
@@ -80,14 +78,10 @@ impl SpanIndex {
             let next = match (&node, part) {
                 (Node::Table(t), Part::Key(k)) => t.get(k).map(Node::Item),
                 (Node::Item(Item::Table(t)), Part::Key(k)) => t.get(k).map(Node::Item),
-                (Node::Item(Item::Value(Value::InlineTable(t))), Part::Key(k)) => {
-                    t.get(k).map(Node::Value)
-                }
+                (Node::Item(Item::Value(Value::InlineTable(t))), Part::Key(k)) => t.get(k).map(Node::Value),
                 (Node::Value(Value::InlineTable(t)), Part::Key(k)) => t.get(k).map(Node::Value),
                 (Node::Item(Item::ArrayOfTables(a)), Part::Index(i)) => a.get(i).map(Node::Table),
-                (Node::Item(Item::Value(Value::Array(a))), Part::Index(i)) => {
-                    a.get(i).map(Node::Value)
-                }
+                (Node::Item(Item::Value(Value::Array(a))), Part::Index(i)) => a.get(i).map(Node::Value),
                 (Node::Value(Value::Array(a)), Part::Index(i)) => a.get(i).map(Node::Value),
                 _ => None,
             };

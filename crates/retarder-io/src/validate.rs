@@ -7,9 +7,8 @@ use crate::raw::*;
 use crate::routefile::{self, CsvProfile};
 use crate::spans::{line_col, SpanIndex};
 use retarder_core::constants::KMH;
-use retarder_core::control::{
-    default_stage_demands, ControlMode, ControlParams, PidParams, Signal,
-};
+use retarder_core::control::pid::{DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S};
+use retarder_core::control::{default_stage_demands, ControlMode, ControlParams, PidParams, Signal};
 use retarder_core::retarder::{LambdaLaw, RetarderParams};
 use retarder_core::route::{smooth_elevation, ProfilePoint, Route};
 use retarder_core::scenario::{InitialState, ModelLevel, Road, Scenario, SimulationParams};
@@ -35,14 +34,8 @@ pub struct Loaded {
 /// Loads and validates a scenario file with `--set` overrides.
 pub fn load_scenario(path: &Path, sets: &[String]) -> Result<Loaded, ScenarioError> {
     let label = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-        path: label.clone(),
-        source,
-    })?;
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "scenario".into());
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: label.clone(), source })?;
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scenario".into());
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     load_scenario_str(&text, &label, &stem, &base, sets)
 }
@@ -58,12 +51,7 @@ pub fn load_scenario_str(
 ) -> Result<Loaded, ScenarioError> {
     let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
         let (line, col) = e.span().map_or((1, 1), |s| line_col(text, s.start));
-        ScenarioError::Syntax {
-            path: label.to_string(),
-            line,
-            col,
-            message: e.message().trim().to_string(),
-        }
+        ScenarioError::Syntax { path: label.to_string(), line, col, message: e.message().trim().to_string() }
     })?;
     let mut overridden = HashMap::new();
     for s in sets {
@@ -98,11 +86,7 @@ pub fn load_scenario_str(
     };
     let scenario = ctx.scenario(raw, stem);
     if ctx.errors.is_empty() {
-        Ok(Loaded {
-            scenario,
-            warnings: ctx.warnings,
-            explicit_keys: explicit,
-        })
+        Ok(Loaded { scenario, warnings: ctx.warnings, explicit_keys: explicit })
     } else {
         Err(ScenarioError::Invalid(ctx.errors))
     }
@@ -136,10 +120,7 @@ fn serde_message(msg: &str) -> String {
         let expected: Vec<&str> = first[i..].split('`').skip(1).step_by(2).collect();
         if let Some(best) = expected.iter().min_by_key(|c| edit_distance(&u, c)) {
             if edit_distance(&u, best) <= 3 {
-                return format!(
-                    "unknown key `{u}` (did you mean `{best}`?); {}",
-                    &first[i..]
-                );
+                return format!("unknown key `{u}` (did you mean `{best}`?); {}", &first[i..]);
             }
         }
         return format!("unknown key `{u}`; {}", &first[i..]);
@@ -159,9 +140,7 @@ fn edit_distance(a: &str, b: &str) -> usize {
     for (i, ca) in a.chars().enumerate() {
         let mut cur = vec![i + 1; b.len() + 1];
         for j in 0..b.len() {
-            cur[j + 1] = (prev[j] + usize::from(ca != b[j]))
-                .min(prev[j + 1] + 1)
-                .min(cur[j] + 1);
+            cur[j + 1] = (prev[j] + usize::from(ca != b[j])).min(prev[j + 1] + 1).min(cur[j] + 1);
         }
         prev = cur;
     }
@@ -236,27 +215,16 @@ impl Ctx {
                 None => break,
             }
         }
-        Origin::File {
-            path: self.label.clone(),
-            line_col: self.spans.span(key).map(|s| line_col(&self.text, s.start)),
-        }
+        Origin::File { path: self.label.clone(), line_col: self.spans.span(key).map(|s| line_col(&self.text, s.start)) }
     }
 
     fn err(&mut self, key: &str, msg: impl Into<String>) {
         let origin = self.origin(key);
-        self.errors.push(ConfigError {
-            origin,
-            key: key.to_string(),
-            message: msg.into(),
-        });
+        self.errors.push(ConfigError { origin, key: key.to_string(), message: msg.into() });
     }
 
     fn warn(&mut self, key: &str, msg: &str) {
-        let e = ConfigError {
-            origin: self.origin(key),
-            key: key.to_string(),
-            message: msg.to_string(),
-        };
+        let e = ConfigError { origin: self.origin(key), key: key.to_string(), message: msg.to_string() };
         self.warnings.push(format!("warning: {e}"));
     }
 
@@ -277,13 +245,7 @@ impl Ctx {
         }
     }
 
-    fn choice<'a>(
-        &mut self,
-        key: &str,
-        v: &Option<String>,
-        options: &[&'a str],
-        default: &'a str,
-    ) -> &'a str {
+    fn choice<'a>(&mut self, key: &str, v: &Option<String>, options: &[&'a str], default: &'a str) -> &'a str {
         match v {
             None => default,
             Some(s) => match options.iter().find(|o| **o == s) {
@@ -293,11 +255,7 @@ impl Ctx {
                         key,
                         format!(
                             "expected one of {}, got \"{s}\"",
-                            options
-                                .iter()
-                                .map(|o| format!("\"{o}\""))
-                                .collect::<Vec<_>>()
-                                .join(", ")
+                            options.iter().map(|o| format!("\"{o}\"")).collect::<Vec<_>>().join(", ")
                         ),
                     );
                     default
@@ -316,21 +274,14 @@ impl Ctx {
     }
 
     fn scenario(&mut self, raw: RawScenario, stem: &str) -> Scenario {
-        let level = match self.choice(
-            "model.level",
-            &raw.model.level,
-            &["vehicle", "valve", "brake", "full"],
-            "vehicle",
-        ) {
-            "vehicle" => ModelLevel::Vehicle,
-            other => {
-                self.err(
-                    "model.level",
-                    format!("\"{other}\" is not available in this version; use \"vehicle\""),
-                );
-                ModelLevel::Vehicle
-            }
-        };
+        let level =
+            match self.choice("model.level", &raw.model.level, &["vehicle", "valve", "brake", "full"], "vehicle") {
+                "vehicle" => ModelLevel::Vehicle,
+                other => {
+                    self.err("model.level", format!("\"{other}\" is not available in this version; use \"vehicle\""));
+                    ModelLevel::Vehicle
+                }
+            };
         let name = match raw.name {
             Some(n) if n.trim().is_empty() || n.contains(['/', '\\']) => {
                 self.err("name", "expected a non-empty name without path separators");
@@ -342,40 +293,17 @@ impl Ctx {
         let vehicle = self.vehicle(&raw.vehicle);
         let ambient = self.ambient(&raw.ambient);
         let retarder = self.retarder(&raw.retarder);
-        let road = Road {
-            adhesion: self.num(
-                "road.adhesion",
-                raw.road.adhesion,
-                0.8,
-                Rule::OpenClosed(0.0, 2.0),
-            ),
-        };
+        let road = Road { adhesion: self.num("road.adhesion", raw.road.adhesion, 0.8, Rule::OpenClosed(0.0, 2.0)) };
         let route = self.route(&raw.route);
         let simulation = self.simulation(&raw.simulation);
         let initial = self.initial(&raw.initial, &route);
-        let control = self.control(&raw.control, initial.speed_m_s, simulation.duration_s);
-        Scenario {
-            name,
-            level,
-            vehicle,
-            ambient,
-            retarder,
-            road,
-            route,
-            control,
-            simulation,
-            initial,
-        }
+        let control = self.control(&raw.control, initial.speed_m_s, simulation.duration_s, &vehicle, &retarder);
+        Scenario { name, level, vehicle, ambient, retarder, road, route, control, simulation, initial }
     }
 
     fn vehicle(&mut self, r: &RawVehicle) -> VehicleParams {
         let d = VehicleParams::default();
-        let wheelbase = self.num(
-            "vehicle.wheelbase_m",
-            r.wheelbase_m,
-            d.wheelbase_m,
-            Rule::Positive,
-        );
+        let wheelbase = self.num("vehicle.wheelbase_m", r.wheelbase_m, d.wheelbase_m, Rule::Positive);
         let rolling_load = match self.choice(
             "vehicle.rolling_resistance_load",
             &r.rolling_resistance_load,
@@ -387,12 +315,7 @@ impl Ctx {
         };
         VehicleParams {
             mass_kg: self.num("vehicle.mass_kg", r.mass_kg, d.mass_kg, Rule::Positive),
-            wheel_radius_m: self.num(
-                "vehicle.wheel_radius_m",
-                r.wheel_radius_m,
-                d.wheel_radius_m,
-                Rule::Positive,
-            ),
+            wheel_radius_m: self.num("vehicle.wheel_radius_m", r.wheel_radius_m, d.wheel_radius_m, Rule::Positive),
             wheel_inertia_kg_m2: self.num(
                 "vehicle.wheel_inertia_kg_m2",
                 r.wheel_inertia_kg_m2,
@@ -431,18 +354,8 @@ impl Ctx {
                 d.cog_to_front_axle_m.min(wheelbase),
                 Rule::Closed(0.0, wheelbase),
             ),
-            cog_height_m: self.num(
-                "vehicle.cog_height_m",
-                r.cog_height_m,
-                d.cog_height_m,
-                Rule::NonNegative,
-            ),
-            drag_height_m: self.num(
-                "vehicle.drag_height_m",
-                r.drag_height_m,
-                d.drag_height_m,
-                Rule::NonNegative,
-            ),
+            cog_height_m: self.num("vehicle.cog_height_m", r.cog_height_m, d.cog_height_m, Rule::NonNegative),
+            drag_height_m: self.num("vehicle.drag_height_m", r.drag_height_m, d.drag_height_m, Rule::NonNegative),
             final_drive_ratio: self.num(
                 "vehicle.final_drive_ratio",
                 r.final_drive_ratio,
@@ -477,41 +390,20 @@ impl Ctx {
                 ok &= self.check(&format!("vehicle.gearbox.ratios[{i}]"), g, Rule::Positive);
             }
             if ok && rs.windows(2).any(|w| w[1] >= w[0]) {
-                self.err(
-                    "vehicle.gearbox.ratios",
-                    "expected strictly decreasing ratios, first gear first",
-                );
+                self.err("vehicle.gearbox.ratios", "expected strictly decreasing ratios, first gear first");
                 ok = false;
             }
             if ok {
                 ratios = rs.clone();
             }
         }
-        let shift = match self.choice(
-            "vehicle.gearbox.mode",
-            &r.mode,
-            &["fixed", "automatic"],
-            "fixed",
-        ) {
+        let shift = match self.choice("vehicle.gearbox.mode", &r.mode, &["fixed", "automatic"], "fixed") {
             "automatic" => {
-                let up = self.num(
-                    "vehicle.gearbox.upshift_rpm",
-                    r.upshift_rpm,
-                    2100.0,
-                    Rule::Positive,
-                );
-                let down = self.num(
-                    "vehicle.gearbox.downshift_rpm",
-                    r.downshift_rpm,
-                    1000.0,
-                    Rule::Positive,
-                );
+                let up = self.num("vehicle.gearbox.upshift_rpm", r.upshift_rpm, 2100.0, Rule::Positive);
+                let down = self.num("vehicle.gearbox.downshift_rpm", r.downshift_rpm, 1000.0, Rule::Positive);
                 // After an upshift the engine speed falls to up·G_{n+1}/G_n; it must stay
                 // above the downshift speed or the gearbox hunts.
-                let worst = ratios
-                    .windows(2)
-                    .map(|w| up * w[1] / w[0])
-                    .fold(f64::INFINITY, f64::min);
+                let worst = ratios.windows(2).map(|w| up * w[1] / w[0]).fold(f64::INFINITY, f64::min);
                 if down >= worst {
                     self.err(
                         "vehicle.gearbox.downshift_rpm",
@@ -524,10 +416,7 @@ impl Ctx {
                         "not used in automatic mode (the initial gear is chosen from the speed)",
                     );
                 }
-                ShiftMode::Automatic {
-                    upshift_rpm: up,
-                    downshift_rpm: down,
-                }
+                ShiftMode::Automatic { upshift_rpm: up, downshift_rpm: down }
             }
             _ => {
                 let gear = match r.gear {
@@ -536,10 +425,7 @@ impl Ctx {
                     Some(g) => {
                         self.err(
                             "vehicle.gearbox.gear",
-                            format!(
-                                "expected 0 (neutral) to {} (the number of ratios), got {g}",
-                                ratios.len()
-                            ),
+                            format!("expected 0 (neutral) to {} (the number of ratios), got {g}", ratios.len()),
                         );
                         4.min(ratios.len())
                     }
@@ -550,12 +436,7 @@ impl Ctx {
         GearboxParams {
             ratios,
             shift,
-            drag_c0_nm: self.num(
-                "vehicle.gearbox.drag_c0_nm",
-                r.drag_c0_nm,
-                d.drag_c0_nm,
-                Rule::NonNegative,
-            ),
+            drag_c0_nm: self.num("vehicle.gearbox.drag_c0_nm", r.drag_c0_nm, d.drag_c0_nm, Rule::NonNegative),
             drag_c1_nm_s_rad: self.num(
                 "vehicle.gearbox.drag_c1_nm_s_rad",
                 r.drag_c1_nm_s_rad,
@@ -580,12 +461,7 @@ impl Ctx {
                 d.wind_speed_m_s,
                 Rule::Closed(-60.0, 60.0),
             ),
-            pressure_pa: self.num(
-                "ambient.pressure_pa",
-                r.pressure_pa,
-                d.pressure_pa,
-                Rule::Positive,
-            ),
+            pressure_pa: self.num("ambient.pressure_pa", r.pressure_pa, d.pressure_pa, Rule::Positive),
         }
     }
 
@@ -593,20 +469,14 @@ impl Ctx {
         let d = RetarderParams::default();
         let lambda = match (&r.lambda_table, r.lambda0.is_some() || r.lambda1.is_some()) {
             (Some(_), true) => {
-                self.err(
-                    "retarder.lambda_table",
-                    "give either lambda0/lambda1 or lambda_table, not both",
-                );
+                self.err("retarder.lambda_table", "give either lambda0/lambda1 or lambda_table, not both");
                 d.lambda.clone()
             }
             (Some(t), false) => self.lambda_table(t).unwrap_or(d.lambda.clone()),
             (None, _) => {
                 let l0 = self.num("retarder.lambda0", r.lambda0, 0.025, Rule::NonNegative);
                 let l1 = self.num("retarder.lambda1", r.lambda1, 0.28, Rule::NonNegative);
-                LambdaLaw::Linear {
-                    lambda0: l0,
-                    lambda1: l1,
-                }
+                LambdaLaw::Linear { lambda0: l0, lambda1: l1 }
             }
         };
         RetarderParams {
@@ -623,25 +493,22 @@ impl Ctx {
                 Rule::Positive,
             ),
             lambda,
-            max_torque_nm: self.num(
-                "retarder.max_torque_nm",
-                r.max_torque_nm,
-                d.max_torque_nm,
-                Rule::Positive,
-            ),
-            max_power_w: self.num(
-                "retarder.max_power_w",
-                r.max_power_w,
-                d.max_power_w,
-                Rule::PositiveOrInf,
-            ),
+            max_torque_nm: self.num("retarder.max_torque_nm", r.max_torque_nm, d.max_torque_nm, Rule::Positive),
+            max_power_w: self.num("retarder.max_power_w", r.max_power_w, d.max_power_w, Rule::PositiveOrInf),
         }
     }
 
     fn lambda_table(&mut self, t: &RawLambdaTable) -> Option<LambdaLaw> {
         let key = "retarder.lambda_table";
         if t.filling.len() != t.lambda.len() || t.filling.len() < 2 {
-            self.err(key, format!("expected equally long 'filling' and 'lambda' arrays of at least 2 values, got {} and {}", t.filling.len(), t.lambda.len()));
+            self.err(
+                key,
+                format!(
+                    "expected equally long 'filling' and 'lambda' arrays of at least 2 values, got {} and {}",
+                    t.filling.len(),
+                    t.lambda.len()
+                ),
+            );
             return None;
         }
         let mut ok = true;
@@ -655,23 +522,14 @@ impl Ctx {
             return None;
         }
         if t.filling.windows(2).any(|w| w[1] <= w[0]) || t.lambda.windows(2).any(|w| w[1] <= w[0]) {
-            self.err(
-                key,
-                "expected 'filling' and 'lambda' both strictly increasing",
-            );
+            self.err(key, "expected 'filling' and 'lambda' both strictly increasing");
             return None;
         }
         if t.filling[0] != 0.0 || t.filling[t.filling.len() - 1] != 1.0 {
-            self.err(
-                &format!("{key}.filling"),
-                "expected the table to span fillings 0 to 1",
-            );
+            self.err(&format!("{key}.filling"), "expected the table to span fillings 0 to 1");
             return None;
         }
-        Some(LambdaLaw::Table {
-            filling: t.filling.clone(),
-            lambda: t.lambda.clone(),
-        })
+        Some(LambdaLaw::Table { filling: t.filling.clone(), lambda: t.lambda.clone() })
     }
 
     fn grade(&mut self, key: &str, g: f64) -> bool {
@@ -690,21 +548,11 @@ impl Ctx {
         .map(|(n, _)| *n)
         .collect();
         if forms.len() > 1 {
-            self.err(
-                &format!("route.{}", forms[1]),
-                format!("give one route form, found {}", forms.join(" and ")),
-            );
+            self.err(&format!("route.{}", forms[1]), format!("give one route form, found {}", forms.join(" and ")));
             return Route::constant(-1.2, None);
         }
-        let length = r
-            .length_m
-            .and_then(|l| self.check("route.length_m", l, Rule::Positive).then_some(l));
-        let z0 = self.num(
-            "route.start_elevation_m",
-            r.start_elevation_m,
-            0.0,
-            Rule::Finite,
-        );
+        let length = r.length_m.and_then(|l| self.check("route.length_m", l, Rule::Positive).then_some(l));
+        let z0 = self.num("route.start_elevation_m", r.start_elevation_m, 0.0, Rule::Finite);
         if r.smoothing_window_m.is_some() && r.file.is_none() {
             self.warn("route.smoothing_window_m", "only used with route.file");
         }
@@ -726,49 +574,28 @@ impl Ctx {
                 }
                 let mut ok = true;
                 for (i, s) in segs.iter().enumerate() {
-                    ok &= self.check(
-                        &format!("route.segments[{i}].length_m"),
-                        s.length_m,
-                        Rule::Positive,
-                    );
-                    ok &= self.grade(
-                        &format!("route.segments[{i}].grade_percent"),
-                        s.grade_percent,
-                    );
+                    ok &= self.check(&format!("route.segments[{i}].length_m"), s.length_m, Rule::Positive);
+                    ok &= self.grade(&format!("route.segments[{i}].grade_percent"), s.grade_percent);
                 }
                 if !ok {
                     return Route::constant(-1.2, None);
                 }
-                let pieces: Vec<(f64, f64)> =
-                    segs.iter().map(|s| (s.length_m, s.grade_percent)).collect();
+                let pieces: Vec<(f64, f64)> = segs.iter().map(|s| (s.length_m, s.grade_percent)).collect();
                 Route::from_segments(&pieces, z0)
             }
             Some("sine") => {
                 let s = r.sine.as_ref().expect("checked");
                 let ok = self.grade("route.sine.mean_percent", s.mean_percent)
-                    & self.check(
-                        "route.sine.amplitude_percent",
-                        s.amplitude_percent,
-                        Rule::Closed(0.0, 50.0),
-                    )
+                    & self.check("route.sine.amplitude_percent", s.amplitude_percent, Rule::Closed(0.0, 50.0))
                     & self.check("route.sine.wavelength_m", s.wavelength_m, Rule::Positive)
                     & self.check("route.sine.phase_rad", s.phase_rad, Rule::Finite);
                 if !ok {
                     return Route::constant(-1.2, None);
                 }
                 if (s.mean_percent.abs() + s.amplitude_percent) > 50.0 {
-                    self.err(
-                        "route.sine.amplitude_percent",
-                        "mean ± amplitude must stay within ±50 %",
-                    );
+                    self.err("route.sine.amplitude_percent", "mean ± amplitude must stay within ±50 %");
                 }
-                let mut rt = Route::sine(
-                    s.mean_percent,
-                    s.amplitude_percent,
-                    s.wavelength_m,
-                    s.phase_rad,
-                    length,
-                );
+                let mut rt = Route::sine(s.mean_percent, s.amplitude_percent, s.wavelength_m, s.phase_rad, length);
                 rt.start_elevation_m = z0;
                 rt
             }
@@ -779,10 +606,7 @@ impl Ctx {
         };
         if let (Some(l), Some(own)) = (length, route_own_length(&route, r)) {
             if l > own + 1e-9 {
-                self.err(
-                    "route.length_m",
-                    format!("expected at most the route's own length {own} m, got {l}"),
-                );
+                self.err("route.length_m", format!("expected at most the route's own length {own} m, got {l}"));
             } else {
                 route.length_m = Some(l);
             }
@@ -794,23 +618,13 @@ impl Ctx {
         let key = "route.file";
         let file = r.file.as_ref().expect("checked");
         let path = self.path(file);
-        let ext = path
-            .extension()
-            .map(|e| e.to_string_lossy().to_ascii_lowercase())
-            .unwrap_or_default();
-        let window = r
-            .smoothing_window_m
-            .map(|w| self.num("route.smoothing_window_m", Some(w), 0.0, Rule::NonNegative));
+        let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+        let window =
+            r.smoothing_window_m.map(|w| self.num("route.smoothing_window_m", Some(w), 0.0, Rule::NonNegative));
         if r.start_elevation_m.is_some() {
-            self.warn(
-                "route.start_elevation_m",
-                "not used with route.file (the file gives the elevation)",
-            );
+            self.warn("route.start_elevation_m", "not used with route.file (the file gives the elevation)");
         }
-        let name = Path::new(file)
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let name = Path::new(file).file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let result = match ext.as_str() {
             "csv" => routefile::read_csv(&path).map(|p| match p {
                 CsvProfile::Elevation(pts) => {
@@ -818,10 +632,8 @@ impl Ctx {
                     Route::from_elevation_points(&pts, &name)
                 }
                 CsvProfile::Grade(pts) => {
-                    let pieces: Vec<(f64, f64)> = pts
-                        .windows(2)
-                        .map(|w| (w[1].distance_m - w[0].distance_m, w[0].value))
-                        .collect();
+                    let pieces: Vec<(f64, f64)> =
+                        pts.windows(2).map(|w| (w[1].distance_m - w[0].distance_m, w[0].value)).collect();
                     let mut rt = Route::from_segments(&pieces, self_z0(r));
                     rt.source = name.clone();
                     rt
@@ -844,12 +656,7 @@ impl Ctx {
 
     fn simulation(&mut self, r: &RawSimulation) -> SimulationParams {
         let d = SimulationParams::default();
-        let duration = self.num(
-            "simulation.duration_s",
-            r.duration_s,
-            d.duration_s,
-            Rule::OpenClosed(0.0, 1e8),
-        );
+        let duration = self.num("simulation.duration_s", r.duration_s, d.duration_s, Rule::OpenClosed(0.0, 1e8));
         let dt = self.num(
             "simulation.output_interval_s",
             r.output_interval_s,
@@ -859,39 +666,16 @@ impl Ctx {
         if duration / dt > 2e7 {
             self.err(
                 "simulation.output_interval_s",
-                format!(
-                    "{} output rows would be written; expected at most 2e7",
-                    (duration / dt) as u64
-                ),
+                format!("{} output rows would be written; expected at most 2e7", (duration / dt) as u64),
             );
         }
-        let rtol = self.num(
-            "simulation.rtol",
-            r.rtol,
-            d.solver.rtol,
-            Rule::Closed(1e-14, 0.1),
-        );
-        let atol = self.num(
-            "simulation.atol",
-            r.atol,
-            d.solver.atol,
-            Rule::OpenClosed(0.0, 1e3),
-        );
-        let max_step = self.num(
-            "simulation.max_step_s",
-            r.max_step_s,
-            f64::INFINITY,
-            Rule::PositiveOrInf,
-        );
+        let rtol = self.num("simulation.rtol", r.rtol, d.solver.rtol, Rule::Closed(1e-14, 0.1));
+        let atol = self.num("simulation.atol", r.atol, d.solver.atol, Rule::OpenClosed(0.0, 1e3));
+        let max_step = self.num("simulation.max_step_s", r.max_step_s, f64::INFINITY, Rule::PositiveOrInf);
         SimulationParams {
             duration_s: duration,
             output_interval_s: dt,
-            solver: SolverOptions {
-                rtol,
-                atol,
-                max_step,
-                ..SolverOptions::default()
-            },
+            solver: SolverOptions { rtol, atol, max_step, ..SolverOptions::default() },
         }
     }
 
@@ -899,55 +683,36 @@ impl Ctx {
         let d = InitialState::default();
         let speed = match (r.speed_m_s, r.speed_km_h) {
             (Some(_), Some(_)) => {
-                self.err(
-                    "initial.speed_km_h",
-                    "give either initial.speed_m_s or initial.speed_km_h",
-                );
+                self.err("initial.speed_km_h", "give either initial.speed_m_s or initial.speed_km_h");
                 d.speed_m_s
             }
             (None, Some(k)) => {
-                self.num(
-                    "initial.speed_km_h",
-                    Some(k),
-                    d.speed_m_s / KMH,
-                    Rule::Closed(0.0, 300.0),
-                ) * KMH
+                self.num("initial.speed_km_h", Some(k), d.speed_m_s / KMH, Rule::Closed(0.0, 300.0)) * KMH
             }
             (s, None) => self.num("initial.speed_m_s", s, d.speed_m_s, Rule::Closed(0.0, 85.0)),
         };
         let max_x = route.length_m.unwrap_or(f64::INFINITY);
         let x = self.num("initial.distance_m", r.distance_m, 0.0, Rule::NonNegative);
         if x >= max_x {
-            self.err(
-                "initial.distance_m",
-                format!("expected less than the route's length {max_x} m, got {x}"),
-            );
+            self.err("initial.distance_m", format!("expected less than the route's length {max_x} m, got {x}"));
         }
-        InitialState {
-            speed_m_s: speed,
-            distance_m: x,
-        }
+        InitialState { speed_m_s: speed, distance_m: x }
     }
 
-    fn control(&mut self, r: &RawControl, initial_speed: f64, duration: f64) -> ControlParams {
-        let max_current_a = self.num(
-            "control.max_current_a",
-            r.max_current_a,
-            1.0,
-            Rule::Positive,
-        );
-        let mode_name = self.choice(
-            "control.mode",
-            &r.mode,
-            &["filling", "stage", "constant_speed", "current"],
-            "filling",
-        );
+    fn control(
+        &mut self,
+        r: &RawControl,
+        initial_speed: f64,
+        duration: f64,
+        vehicle: &VehicleParams,
+        retarder: &RetarderParams,
+    ) -> ControlParams {
+        let max_current_a = self.num("control.max_current_a", r.max_current_a, 1.0, Rule::Positive);
+        let mode_name =
+            self.choice("control.mode", &r.mode, &["filling", "stage", "constant_speed", "current"], "filling");
         let unused = |ctx: &mut Ctx, present: bool, key: &str| {
             if present {
-                ctx.warn(
-                    key,
-                    &format!("not used with control.mode = \"{mode_name}\""),
-                );
+                ctx.warn(key, &format!("not used with control.mode = \"{mode_name}\""));
             }
         };
         let mode = match mode_name {
@@ -965,11 +730,7 @@ impl Ctx {
                     Some(v) => {
                         let mut ok = true;
                         for (i, &u) in v.iter().enumerate() {
-                            ok &= self.check(
-                                &format!("control.stage_demands[{i}]"),
-                                u,
-                                Rule::Closed(0.0, 1.0),
-                            );
+                            ok &= self.check(&format!("control.stage_demands[{i}]"), u, Rule::Closed(0.0, 1.0));
                         }
                         if ok {
                             v.clone()
@@ -980,10 +741,7 @@ impl Ctx {
                 };
                 let stage = match r.stage {
                     None => {
-                        self.err(
-                            "control.stage",
-                            "control.mode = \"stage\" needs control.stage (0 = off, 1 to 5)",
-                        );
+                        self.err("control.stage", "control.mode = \"stage\" needs control.stage (0 = off, 1 to 5)");
                         0
                     }
                     Some(s) if (0..=5).contains(&s) => s as usize,
@@ -1006,40 +764,39 @@ impl Ctx {
                         initial_speed
                     }
                     (None, Some(k)) => {
-                        self.num(
-                            "control.set_speed_km_h",
-                            Some(k),
-                            initial_speed / KMH,
-                            Rule::OpenClosed(0.0, 300.0),
-                        ) * KMH
+                        self.num("control.set_speed_km_h", Some(k), initial_speed / KMH, Rule::OpenClosed(0.0, 300.0))
+                            * KMH
                     }
-                    (s, None) => self.num(
-                        "control.set_speed_m_s",
-                        s,
-                        initial_speed,
-                        Rule::OpenClosed(0.0, 85.0),
-                    ),
+                    (s, None) => self.num("control.set_speed_m_s", s, initial_speed, Rule::OpenClosed(0.0, 85.0)),
                 };
                 if set <= 0.0 {
-                    self.err("control.set_speed_m_s", "the set speed defaults to the initial speed, which is 0; give control.set_speed_m_s");
+                    self.err(
+                        "control.set_speed_m_s",
+                        "the set speed defaults to the initial speed, which is 0; give control.set_speed_m_s",
+                    );
                 }
-                let d = PidParams::default();
                 let p = &r.pid;
+                let tau = self.num(
+                    "control.pid.closed_loop_time_constant_s",
+                    p.closed_loop_time_constant_s,
+                    DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S,
+                    Rule::Positive,
+                );
+                let ts = self.num(
+                    "control.pid.sample_time_s",
+                    p.sample_time_s,
+                    DEFAULT_SAMPLE_TIME_S.min(duration),
+                    Rule::OpenClosed(0.0, duration),
+                );
+                // Absent gains take the SIMC values for this vehicle at the set speed.
+                let d = PidParams::simc(vehicle, retarder, set.max(0.1), tau, ts);
                 let pid = PidParams {
                     kp: self.num("control.pid.kp", p.kp, d.kp, Rule::NonNegative),
                     ki: self.num("control.pid.ki", p.ki, d.ki, Rule::NonNegative),
                     kd: self.num("control.pid.kd", p.kd, d.kd, Rule::NonNegative),
-                    sample_time_s: self.num(
-                        "control.pid.sample_time_s",
-                        p.sample_time_s,
-                        d.sample_time_s,
-                        Rule::OpenClosed(0.0, duration),
-                    ),
+                    sample_time_s: ts,
                 };
-                ControlMode::ConstantSpeed {
-                    set_speed_m_s: set,
-                    pid,
-                }
+                ControlMode::ConstantSpeed { set_speed_m_s: set, pid }
             }
             "current" => {
                 self.err("control.mode", "\"current\" drives the valve and needs model.level = \"valve\" or \"brake\", which this version does not have yet");
@@ -1049,25 +806,17 @@ impl Ctx {
                 unused(self, r.stage.is_some(), "control.stage");
                 let demand = match &r.filling {
                     None => Signal::Constant(0.5),
-                    Some(v) => self
-                        .signal("control.filling", v, Rule::Closed(0.0, 1.0))
-                        .unwrap_or(Signal::Constant(0.5)),
+                    Some(v) => {
+                        self.signal("control.filling", v, Rule::Closed(0.0, 1.0)).unwrap_or(Signal::Constant(0.5))
+                    }
                 };
                 ControlMode::Filling { demand }
             }
         };
-        if mode_name != "constant_speed"
-            && (r.set_speed_m_s.is_some() || r.set_speed_km_h.is_some())
-        {
-            self.warn(
-                "control.set_speed_m_s",
-                &format!("not used with control.mode = \"{mode_name}\""),
-            );
+        if mode_name != "constant_speed" && (r.set_speed_m_s.is_some() || r.set_speed_km_h.is_some()) {
+            self.warn("control.set_speed_m_s", &format!("not used with control.mode = \"{mode_name}\""));
         }
-        ControlParams {
-            mode,
-            max_current_a,
-        }
+        ControlParams { mode, max_current_a }
     }
 
     /// A signal: a number, or a table `{ kind = "step" | "ramp" | "sine" | "table", … }`.
@@ -1091,10 +840,7 @@ impl Ctx {
             };
             self.err(
                 key,
-                format!(
-                    "expected values in {}, {what}",
-                    range.expected().trim_start_matches("a number in ")
-                ),
+                format!("expected values in {}, {what}", range.expected().trim_start_matches("a number in ")),
             );
             return None;
         }
@@ -1105,7 +851,10 @@ impl Ctx {
         let kind = match t.get("kind").and_then(|k| k.as_str()) {
             Some(k) => k.to_string(),
             None => {
-                self.err(&format!("{key}.kind"), "a signal table needs kind = \"constant\" | \"step\" | \"ramp\" | \"sine\" | \"table\"");
+                self.err(
+                    &format!("{key}.kind"),
+                    "a signal table needs kind = \"constant\" | \"step\" | \"ramp\" | \"sine\" | \"table\"",
+                );
                 return None;
             }
         };
@@ -1116,7 +865,10 @@ impl Ctx {
             "sine" => &["kind", "offset", "amplitude", "omega_rad_s", "phase_rad"],
             "table" => &["kind", "time_s", "value", "file", "hold"],
             other => {
-                self.err(&format!("{key}.kind"), format!("expected \"constant\", \"step\", \"ramp\", \"sine\" or \"table\", got \"{other}\""));
+                self.err(
+                    &format!("{key}.kind"),
+                    format!("expected \"constant\", \"step\", \"ramp\", \"sine\" or \"table\", got \"{other}\""),
+                );
                 return None;
             }
         };
@@ -1124,10 +876,7 @@ impl Ctx {
             if !allowed.contains(&k.as_str()) {
                 self.err(
                     &format!("{key}.{k}"),
-                    format!(
-                        "unknown key `{k}` for a \"{kind}\" signal; expected {}",
-                        allowed[1..].join(", ")
-                    ),
+                    format!("unknown key `{k}` for a \"{kind}\" signal; expected {}", allowed[1..].join(", ")),
                 );
                 return None;
             }
@@ -1169,10 +918,7 @@ impl Ctx {
                 };
                 if let Signal::Ramp { start_s, end_s, .. } = s {
                     if end_s <= start_s {
-                        self.err(
-                            &format!("{key}.end_s"),
-                            format!("expected end_s > start_s = {start_s}, got {end_s}"),
-                        );
+                        self.err(&format!("{key}.end_s"), format!("expected end_s > start_s = {start_s}, got {end_s}"));
                         return None;
                     }
                 }
@@ -1194,21 +940,21 @@ impl Ctx {
                     }
                 };
                 let (times, values) = match (t.get("file"), t.get("time_s"), t.get("value")) {
-                    (Some(toml::Value::String(f)), None, None) => {
-                        match read_signal_csv(&self.path(f)) {
-                            Ok(tv) => tv,
-                            Err(e) => {
-                                self.err(&format!("{key}.file"), e);
-                                return None;
-                            }
+                    (Some(toml::Value::String(f)), None, None) => match read_signal_csv(&self.path(f)) {
+                        Ok(tv) => tv,
+                        Err(e) => {
+                            self.err(&format!("{key}.file"), e);
+                            return None;
                         }
+                    },
+                    (None, Some(ts), Some(vs)) => {
+                        (self.num_array(&format!("{key}.time_s"), ts)?, self.num_array(&format!("{key}.value"), vs)?)
                     }
-                    (None, Some(ts), Some(vs)) => (
-                        self.num_array(&format!("{key}.time_s"), ts)?,
-                        self.num_array(&format!("{key}.value"), vs)?,
-                    ),
                     _ => {
-                        self.err(key, "a \"table\" signal needs either file = \"….csv\" or both time_s = […] and value = […]");
+                        self.err(
+                            key,
+                            "a \"table\" signal needs either file = \"….csv\" or both time_s = […] and value = […]",
+                        );
                         return None;
                     }
                 };
@@ -1224,17 +970,10 @@ impl Ctx {
                     return None;
                 }
                 if times.windows(2).any(|w| w[1] <= w[0]) {
-                    self.err(
-                        &format!("{key}.time_s"),
-                        "expected strictly increasing times",
-                    );
+                    self.err(&format!("{key}.time_s"), "expected strictly increasing times");
                     return None;
                 }
-                Signal::Table {
-                    time_s: times,
-                    value: values,
-                    hold,
-                }
+                Signal::Table { time_s: times, value: values, hold }
             }
         };
         ok.then_some(sig)
@@ -1244,10 +983,7 @@ impl Ctx {
         let arr = match v.as_array() {
             Some(a) => a,
             None => {
-                self.err(
-                    key,
-                    format!("expected an array of numbers, got {}", v.type_str()),
-                );
+                self.err(key, format!("expected an array of numbers, got {}", v.type_str()));
                 return None;
             }
         };
@@ -1300,22 +1036,14 @@ fn route_own_length(route: &Route, r: &RawRoute) -> Option<f64> {
 
 /// Reads a `time_s,value` CSV for table signals.
 fn read_signal_csv(path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read '{}': {e}", path.display()))?;
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(text.as_bytes());
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read '{}': {e}", path.display()))?;
+    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes());
     let header = rdr.headers().map_err(|e| e.to_string())?.clone();
-    let tcol = header.iter().position(|h| h == "time_s").ok_or_else(|| {
-        format!(
-            "{}: the header must name 'time_s' and a value column",
-            path.display()
-        )
-    })?;
-    let vcol = (0..header.len())
-        .find(|&i| i != tcol)
-        .ok_or_else(|| format!("{}: no value column", path.display()))?;
+    let tcol = header
+        .iter()
+        .position(|h| h == "time_s")
+        .ok_or_else(|| format!("{}: the header must name 'time_s' and a value column", path.display()))?;
+    let vcol = (0..header.len()).find(|&i| i != tcol).ok_or_else(|| format!("{}: no value column", path.display()))?;
     let (mut ts, mut vs) = (vec![], vec![]);
     for rec in rdr.records() {
         let rec = rec.map_err(|e| e.to_string())?;

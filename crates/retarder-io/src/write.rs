@@ -47,24 +47,15 @@ pub struct Staging {
 impl Staging {
     /// Starts writing a result folder that will replace `target`.
     pub fn new(target: &Path) -> io::Result<Self> {
-        let parent = target
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
+        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         fs::create_dir_all(parent)?;
-        let name = target
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "out".into());
+        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
         let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
         if tmp.exists() {
             fs::remove_dir_all(&tmp)?;
         }
         fs::create_dir_all(&tmp)?;
-        Ok(Self {
-            tmp,
-            target: target.to_path_buf(),
-        })
+        Ok(Self { tmp, target: target.to_path_buf() })
     }
 
     /// Path of a file inside the staging folder.

@@ -25,24 +25,15 @@ fn empty_file_is_the_paper_default() {
 #[test]
 fn out_of_range_filling_names_key_line_and_column() {
     let e = err("[control]\nmode = \"filling\"\nfilling = 1.7\n");
-    assert_eq!(
-        e,
-        "s.toml:3:11: control.filling: expected values in [0, 1], got 1.7"
-    );
+    assert_eq!(e, "s.toml:3:11: control.filling: expected values in [0, 1], got 1.7");
 }
 
 #[test]
 fn negative_and_nan_values() {
     let e = err("[vehicle]\nmass_kg = -3\n");
-    assert!(
-        e.starts_with("s.toml:2:11: vehicle.mass_kg: expected a finite number > 0, got -3"),
-        "{e}"
-    );
+    assert!(e.starts_with("s.toml:2:11: vehicle.mass_kg: expected a finite number > 0, got -3"), "{e}");
     let e = err("[vehicle]\nwheel_radius_m = nan\n");
-    assert!(
-        e.starts_with("s.toml:2:18: vehicle.wheel_radius_m: expected a finite number > 0, got NaN"),
-        "{e}"
-    );
+    assert!(e.starts_with("s.toml:2:18: vehicle.wheel_radius_m: expected a finite number > 0, got NaN"), "{e}");
 }
 
 #[test]
@@ -52,10 +43,7 @@ fn unknown_key_suggests_the_right_one() {
     assert!(e.contains("did you mean `filling`"), "{e}");
     assert!(e.starts_with("s.toml:"), "{e}");
     let e = err("[vehicel]\nmass_kg = 1\n");
-    assert!(
-        e.contains("vehicel") && e.contains("did you mean `vehicle`"),
-        "{e}"
-    );
+    assert!(e.contains("vehicel") && e.contains("did you mean `vehicle`"), "{e}");
 }
 
 #[test]
@@ -79,17 +67,16 @@ fn several_errors_are_all_reported() {
 
 #[test]
 fn segment_errors_index_the_segment() {
-    let e = err("[route]\nsegments = [ { length_m = 100, grade_percent = -4 }, { length_m = -5, grade_percent = -2 } ]\n");
-    assert!(
-        e.contains("route.segments[1].length_m: expected a finite number > 0, got -5"),
-        "{e}"
-    );
+    let e =
+        err("[route]\nsegments = [ { length_m = 100, grade_percent = -4 }, { length_m = -5, grade_percent = -2 } ]\n");
+    assert!(e.contains("route.segments[1].length_m: expected a finite number > 0, got -5"), "{e}");
     assert!(e.starts_with("s.toml:2:"), "{e}");
 }
 
 #[test]
 fn two_route_forms_are_rejected() {
-    let e = err("[route]\ngrade_percent = -3\nsine = { mean_percent = -3, amplitude_percent = 1, wavelength_m = 500 }\n");
+    let e =
+        err("[route]\ngrade_percent = -3\nsine = { mean_percent = -3, amplitude_percent = 1, wavelength_m = 500 }\n");
     assert!(e.contains("give one route form"), "{e}");
 }
 
@@ -107,10 +94,7 @@ fn gpx_without_elevation() {
     let toml = dir.path().join("s.toml");
     std::fs::write(&toml, "[route]\nfile = \"flat.gpx\"\n").unwrap();
     let e = load_scenario(&toml, &[]).unwrap_err().to_string();
-    assert!(
-        e.contains("route.file") && e.contains("no elevation"),
-        "{e}"
-    );
+    assert!(e.contains("route.file") && e.contains("no elevation"), "{e}");
 }
 
 #[test]
@@ -120,49 +104,21 @@ fn overrides_apply_and_are_blamed() {
         "s.toml",
         "s",
         Path::new("."),
-        &[
-            "vehicle.mass_kg=18000".into(),
-            "control.mode=stage".into(),
-            "control.stage=3".into(),
-        ],
+        &["vehicle.mass_kg=18000".into(), "control.mode=stage".into(), "control.stage=3".into()],
     )
     .unwrap();
     assert_eq!(l.scenario.vehicle.mass_kg, 18000.0);
-    let e = load_scenario_str(
-        "",
-        "s.toml",
-        "s",
-        Path::new("."),
-        &["control.filling=1.7".into()],
-    )
-    .unwrap_err()
-    .to_string();
-    assert_eq!(
-        e,
-        "--set control.filling=1.7: control.filling: expected values in [0, 1], got 1.7"
-    );
-    let e = load_scenario_str(
-        "",
-        "s.toml",
-        "s",
-        Path::new("."),
-        &["vehicle.mass=1".into()],
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains("vehicle.mass") && e.contains("did you mean `mass_kg`"),
-        "{e}"
-    );
+    let e =
+        load_scenario_str("", "s.toml", "s", Path::new("."), &["control.filling=1.7".into()]).unwrap_err().to_string();
+    assert_eq!(e, "--set control.filling=1.7: control.filling: expected values in [0, 1], got 1.7");
+    let e = load_scenario_str("", "s.toml", "s", Path::new("."), &["vehicle.mass=1".into()]).unwrap_err().to_string();
+    assert!(e.contains("vehicle.mass") && e.contains("did you mean `mass_kg`"), "{e}");
 }
 
 #[test]
 fn signal_errors() {
     let e = err("[control]\nfilling = { kind = \"sine\", offset = 0.5, amplitude = 0.7, omega_rad_s = 1 }\n");
-    assert!(
-        e.contains("control.filling") && e.contains("[-0.2, 1.2]"),
-        "{e}"
-    );
+    assert!(e.contains("control.filling") && e.contains("[-0.2, 1.2]"), "{e}");
     let e = err("[control]\nfilling = { kind = \"step\", time_s = 3, before = 0.1 }\n");
     assert!(e.contains("control.filling.after"), "{e}");
     let e = err("[control]\nfilling = { kind = \"steep\" }\n");
@@ -171,19 +127,12 @@ fn signal_errors() {
 
 #[test]
 fn gearbox_hunting_is_rejected() {
-    let e =
-        err("[vehicle.gearbox]\nmode = \"automatic\"\nupshift_rpm = 2000\ndownshift_rpm = 1500\n");
-    assert!(
-        e.contains("vehicle.gearbox.downshift_rpm") && e.contains("hunts"),
-        "{e}"
-    );
+    let e = err("[vehicle.gearbox]\nmode = \"automatic\"\nupshift_rpm = 2000\ndownshift_rpm = 1500\n");
+    assert!(e.contains("vehicle.gearbox.downshift_rpm") && e.contains("hunts"), "{e}");
 }
 
 #[test]
 fn stage_mode_needs_a_stage_in_range() {
     let e = err("[control]\nmode = \"stage\"\nstage = 6\n");
-    assert!(
-        e.contains("control.stage: expected 0 (off) to 5, got 6"),
-        "{e}"
-    );
+    assert!(e.contains("control.stage: expected 0 (off) to 5, got 6"), "{e}");
 }

@@ -1,1 +1,29 @@
+//! # retarder-studies
+//!
+//! The project's named studies: each reproduces a figure of the paper (MODEL.md §9) with
+//! this model, writes the time series of every run, a figure and a `summary.json`, and
+//! states its finding in numbers. `retarder study --list` shows them.
 
+mod paper_ch2;
+mod runner;
+
+pub use runner::{Study, StudyOutput};
+
+use anyhow::{bail, Result};
+use std::path::Path;
+
+/// All studies, in the paper's order.
+pub fn all() -> Vec<Study> {
+    paper_ch2::studies()
+}
+
+/// Runs the study `name` into `out_dir`.
+pub fn run(name: &str, out_dir: &Path) -> Result<StudyOutput> {
+    match all().into_iter().find(|s| s.name == name) {
+        Some(s) => runner::execute(&s, out_dir),
+        None => bail!(
+            "no study named '{name}'; `retarder study --list` shows them: {}",
+            all().iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}

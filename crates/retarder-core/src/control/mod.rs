@@ -52,12 +52,7 @@ pub struct ControlParams {
 
 impl Default for ControlParams {
     fn default() -> Self {
-        Self {
-            mode: ControlMode::Filling {
-                demand: Signal::Constant(0.5),
-            },
-            max_current_a: 1.0,
-        }
+        Self { mode: ControlMode::Filling { demand: Signal::Constant(0.5) }, max_current_a: 1.0 }
     }
 }
 

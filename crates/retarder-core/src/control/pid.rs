@@ -13,7 +13,15 @@
 //!
 //! Units: `K_p` [1/(m/s)], `K_i` [1/m], `K_d` [s/m]; the demand is dimensionless.
 
+use crate::retarder::RetarderParams;
+use crate::vehicle::VehicleParams;
 use serde::Serialize;
+
+/// Default closed-loop time constant of the SIMC rule [s] (`control.pid.closed_loop_time_constant_s`).
+pub const DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S: f64 = 3.0;
+
+/// Default sample time of the control unit [s] (`control.pid.sample_time_s`).
+pub const DEFAULT_SAMPLE_TIME_S: f64 = 0.1;
 
 /// PID gains and sample time (`control.pid.*`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -28,19 +36,28 @@ pub struct PidParams {
     pub sample_time_s: f64,
 }
 
-impl Default for PidParams {
-    /// Gains for the paper bus (see `docs/control.md`): the speed loop is nearly an
-    /// integrator, `δv̇ ≈ b·δu` with `b = −∂F/∂p / M ≈ −0.038 m/s²` at 50 km/h with the
-    /// 0.32 m brake (i_fd = 1). SIMC for an integrating plant with closed-loop time constant
-    /// τ_c = 8 s: `K_p = 1/(|b|·τ_c) ≈ 3.3`, `T_i = 4·τ_c = 32 s`, `K_i = K_p/T_i ≈ 0.1`;
-    /// no derivative action (speed measurements are noisy on a real bus).
-    fn default() -> Self {
-        Self {
-            kp: 3.0,
-            ki: 0.1,
-            kd: 0.0,
-            sample_time_s: 0.1,
-        }
+impl PidParams {
+    /// Default gains by the SIMC rule (Skogestad 2003) for the speed loop at `v_set`.
+    ///
+    /// Near a steady descent the speed loop is nearly an integrator: the plant's own time
+    /// constant `M/(∂F/∂v)` is minutes, the loop's is seconds. Its gain is the braking force
+    /// per unit demand over the equivalent mass:
+    ///
+    /// ```text
+    /// b = i_fd·(∂T_ret/∂p)/(η_fd·r·M),   ∂T_ret/∂p = λ'(p)·ρ·D⁵·ω_set²,   ω_set = i_fd·v_set/r
+    /// K_p = 1/(b·τ_c),   T_i = 4·τ_c,   K_i = K_p/T_i,   K_d = 0
+    /// ```
+    /// (SIMC for an integrating process with no delay; `λ'` taken at p = 0.5.) For the paper
+    /// bus at 50 km/h with the 0.32 m brake: b = 0.0379 m/s² and, with the default
+    /// τ_c = 3 s (three times the paper's 1 s brake response, which this level does not
+    /// model), K_p = 8.79 /(m/s), K_i = 0.732 /m. No derivative action: measured speed is noisy.
+    pub fn simc(veh: &VehicleParams, ret: &RetarderParams, v_set: f64, tau_c: f64, sample_time_s: f64) -> Self {
+        let omega = veh.propshaft_speed(v_set);
+        let dt_dp = ret.lambda.dlambda_dp(0.5) * ret.torque_scale() * omega * omega;
+        let b =
+            veh.final_drive_ratio * dt_dp / (veh.final_drive_efficiency * veh.wheel_radius_m * veh.equivalent_mass());
+        let kp = if b > 0.0 { 1.0 / (b * tau_c) } else { 0.0 };
+        Self { kp, ki: kp / (4.0 * tau_c), kd: 0.0, sample_time_s }
     }
 }
 
@@ -58,19 +75,13 @@ pub struct Pid {
 impl Pid {
     /// A PID with zero integral.
     pub fn new(params: PidParams) -> Self {
-        Self {
-            params,
-            integral: 0.0,
-            last_error: None,
-        }
+        Self { params, integral: 0.0, last_error: None }
     }
 
     /// One sample: error `e` [m/s], output limit `u_max` → demand in [0, u_max].
     pub fn update(&mut self, error: f64, u_max: f64) -> f64 {
         let p = &self.params;
-        let de = self
-            .last_error
-            .map_or(0.0, |e0| (error - e0) / p.sample_time_s);
+        let de = self.last_error.map_or(0.0, |e0| (error - e0) / p.sample_time_s);
         self.last_error = Some(error);
         let raw = p.kp * error + self.integral + p.kd * de;
         let u = raw.clamp(0.0, u_max);
@@ -88,25 +99,24 @@ mod tests {
     use super::*;
 
     #[test]
+    fn simc_gains_of_the_paper_bus() {
+        // b = 0.28·850·0.32⁵·(13.889/0.54)²/(0.54·(25650 + 40/0.54²)) = 0.03794 m/s²;
+        // τ_c = 3 s: K_p = 1/(0.03794·3) = 8.786, K_i = K_p/12 = 0.7322.
+        let p = PidParams::simc(&VehicleParams::default(), &RetarderParams::default(), 50.0 / 3.6, 3.0, 0.1);
+        assert!((p.kp - 8.786).abs() < 0.01, "kp {}", p.kp);
+        assert!((p.ki - 0.7322).abs() < 0.001, "ki {}", p.ki);
+    }
+
+    #[test]
     fn integral_stops_while_saturated() {
-        let mut pid = Pid::new(PidParams {
-            kp: 1.0,
-            ki: 1.0,
-            kd: 0.0,
-            sample_time_s: 0.1,
-        });
+        let mut pid = Pid::new(PidParams { kp: 1.0, ki: 1.0, kd: 0.0, sample_time_s: 0.1 });
         for _ in 0..100 {
             assert_eq!(pid.update(5.0, 1.0), 1.0);
         }
         // Saturated from the first sample (kp·e = 5 > 1): the integral never grew.
         assert_eq!(pid.integral, 0.0);
         // Unsaturated: I grows by ki·Ts·e per sample.
-        let mut pid = Pid::new(PidParams {
-            kp: 0.1,
-            ki: 1.0,
-            kd: 0.0,
-            sample_time_s: 0.1,
-        });
+        let mut pid = Pid::new(PidParams { kp: 0.1, ki: 1.0, kd: 0.0, sample_time_s: 0.1 });
         pid.update(0.5, 1.0);
         assert!((pid.integral - 0.05).abs() < 1e-15);
     }

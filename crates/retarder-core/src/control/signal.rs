@@ -59,23 +59,14 @@ impl Signal {
     pub fn value(&self, t: f64) -> f64 {
         match self {
             Signal::Constant(c) => *c,
-            Signal::Step {
-                time_s,
-                before,
-                after,
-            } => {
+            Signal::Step { time_s, before, after } => {
                 if t < *time_s {
                     *before
                 } else {
                     *after
                 }
             }
-            Signal::Ramp {
-                start_s,
-                end_s,
-                from,
-                to,
-            } => {
+            Signal::Ramp { start_s, end_s, from, to } => {
                 if t <= *start_s {
                     *from
                 } else if t >= *end_s {
@@ -84,17 +75,10 @@ impl Signal {
                     from + (to - from) * (t - start_s) / (end_s - start_s)
                 }
             }
-            Signal::Sine {
-                offset,
-                amplitude,
-                omega_rad_s,
-                phase_rad,
-            } => offset + amplitude * (omega_rad_s * t + phase_rad).sin(),
-            Signal::Table {
-                time_s,
-                value,
-                hold,
-            } => {
+            Signal::Sine { offset, amplitude, omega_rad_s, phase_rad } => {
+                offset + amplitude * (omega_rad_s * t + phase_rad).sin()
+            }
+            Signal::Table { time_s, value, hold } => {
                 if *hold {
                     let k = time_s.partition_point(|&ti| ti <= t);
                     value[k.saturating_sub(1)]
@@ -121,14 +105,10 @@ impl Signal {
             Signal::Constant(c) => (*c, *c),
             Signal::Step { before, after, .. } => (before.min(*after), before.max(*after)),
             Signal::Ramp { from, to, .. } => (from.min(*to), from.max(*to)),
-            Signal::Sine {
-                offset, amplitude, ..
-            } => (offset - amplitude.abs(), offset + amplitude.abs()),
-            Signal::Table { value, .. } => value
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                    (lo.min(v), hi.max(v))
-                }),
+            Signal::Sine { offset, amplitude, .. } => (offset - amplitude.abs(), offset + amplitude.abs()),
+            Signal::Table { value, .. } => {
+                value.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+            }
         }
     }
 }
@@ -139,39 +119,17 @@ mod tests {
 
     #[test]
     fn signal_values() {
-        let s = Signal::Step {
-            time_s: 2.0,
-            before: 0.1,
-            after: 0.9,
-        };
+        let s = Signal::Step { time_s: 2.0, before: 0.1, after: 0.9 };
         assert_eq!(s.value(1.999), 0.1);
         assert_eq!(s.value(2.0), 0.9);
-        let r = Signal::Ramp {
-            start_s: 1.0,
-            end_s: 3.0,
-            from: 0.0,
-            to: 1.0,
-        };
+        let r = Signal::Ramp { start_s: 1.0, end_s: 3.0, from: 0.0, to: 1.0 };
         assert_eq!(r.value(2.0), 0.5);
-        let t = Signal::Table {
-            time_s: vec![0.0, 10.0, 20.0],
-            value: vec![0.2, 0.4, 0.8],
-            hold: true,
-        };
+        let t = Signal::Table { time_s: vec![0.0, 10.0, 20.0], value: vec![0.2, 0.4, 0.8], hold: true };
         assert_eq!(t.value(15.0), 0.4);
         assert_eq!(t.value(25.0), 0.8);
-        let l = Signal::Table {
-            time_s: vec![0.0, 10.0, 20.0],
-            value: vec![0.2, 0.4, 0.8],
-            hold: false,
-        };
+        let l = Signal::Table { time_s: vec![0.0, 10.0, 20.0], value: vec![0.2, 0.4, 0.8], hold: false };
         assert!((l.value(15.0) - 0.6).abs() < 1e-15);
-        let w = Signal::Sine {
-            offset: 0.5,
-            amplitude: 0.5,
-            omega_rad_s: 10.0,
-            phase_rad: 0.0,
-        };
+        let w = Signal::Sine { offset: 0.5, amplitude: 0.5, omega_rad_s: 10.0, phase_rad: 0.0 };
         assert_eq!(w.range(), (0.0, 1.0));
         assert!((w.value(std::f64::consts::FRAC_PI_2 / 10.0) - 1.0).abs() < 1e-15);
     }

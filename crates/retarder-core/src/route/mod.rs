@@ -81,9 +81,7 @@ impl Route {
             start_elevation_m: 0.0,
         };
         Self {
-            profile: RouteProfile::Segments {
-                segments: vec![seg],
-            },
+            profile: RouteProfile::Segments { segments: vec![seg] },
             length_m,
             start_elevation_m: 0.0,
             source: "constant".into(),
@@ -95,12 +93,7 @@ impl Route {
         let mut segments = Vec::with_capacity(pieces.len());
         let (mut x, mut z) = (0.0, z0);
         for &(len, grade) in pieces {
-            segments.push(Segment {
-                start_m: x,
-                length_m: len,
-                grade_percent: grade,
-                start_elevation_m: z,
-            });
+            segments.push(Segment { start_m: x, length_m: len, grade_percent: grade, start_elevation_m: z });
             x += len;
             z += grade / 100.0 * len;
         }
@@ -120,8 +113,7 @@ impl Route {
             .map(|w| Segment {
                 start_m: w[0].distance_m - points[0].distance_m,
                 length_m: w[1].distance_m - w[0].distance_m,
-                grade_percent: 100.0 * (w[1].value - w[0].value)
-                    / (w[1].distance_m - w[0].distance_m),
+                grade_percent: 100.0 * (w[1].value - w[0].value) / (w[1].distance_m - w[0].distance_m),
                 start_elevation_m: w[0].value,
             })
             .collect();
@@ -143,12 +135,7 @@ impl Route {
         length_m: Option<f64>,
     ) -> Self {
         Self {
-            profile: RouteProfile::Sine {
-                mean_percent,
-                amplitude_percent,
-                wavelength_m,
-                phase_rad,
-            },
+            profile: RouteProfile::Sine { mean_percent, amplitude_percent, wavelength_m, phase_rad },
             length_m,
             start_elevation_m: 0.0,
             source: "sine".into(),
@@ -166,9 +153,7 @@ impl Route {
     /// Index of the piece holding distance `x` (the last piece beyond the end).
     pub fn piece_at(&self, x: f64) -> usize {
         match &self.profile {
-            RouteProfile::Segments { segments } => segments
-                .partition_point(|s| s.end_m() <= x)
-                .min(segments.len() - 1),
+            RouteProfile::Segments { segments } => segments.partition_point(|s| s.end_m() <= x).min(segments.len() - 1),
             RouteProfile::Sine { .. } => 0,
         }
     }
@@ -191,15 +176,8 @@ impl Route {
     pub fn grade_in(&self, piece: usize, x: f64) -> f64 {
         match &self.profile {
             RouteProfile::Segments { segments } => segments[piece].grade_percent,
-            RouteProfile::Sine {
-                mean_percent,
-                amplitude_percent,
-                wavelength_m,
-                phase_rad,
-            } => {
-                mean_percent
-                    + amplitude_percent
-                        * (std::f64::consts::TAU * x / wavelength_m + phase_rad).sin()
+            RouteProfile::Sine { mean_percent, amplitude_percent, wavelength_m, phase_rad } => {
+                mean_percent + amplitude_percent * (std::f64::consts::TAU * x / wavelength_m + phase_rad).sin()
             }
         }
     }
@@ -216,12 +194,7 @@ impl Route {
                 let s = &segments[self.piece_at(x)];
                 s.start_elevation_m + s.grade_percent / 100.0 * (x - s.start_m)
             }
-            RouteProfile::Sine {
-                mean_percent,
-                amplitude_percent,
-                wavelength_m,
-                phase_rad,
-            } => {
+            RouteProfile::Sine { mean_percent, amplitude_percent, wavelength_m, phase_rad } => {
                 let k = std::f64::consts::TAU / wavelength_m;
                 self.start_elevation_m + mean_percent / 100.0 * x
                     - amplitude_percent / 100.0 / k * ((k * x + phase_rad).cos() - phase_rad.cos())
@@ -237,15 +210,10 @@ impl Route {
     /// Steepest descent on the route [%] (most negative grade; sampled for sine routes).
     pub fn steepest_grade(&self) -> f64 {
         match &self.profile {
-            RouteProfile::Segments { segments } => segments
-                .iter()
-                .map(|s| s.grade_percent)
-                .fold(f64::INFINITY, f64::min),
-            RouteProfile::Sine {
-                mean_percent,
-                amplitude_percent,
-                ..
-            } => mean_percent - amplitude_percent.abs(),
+            RouteProfile::Segments { segments } => {
+                segments.iter().map(|s| s.grade_percent).fold(f64::INFINITY, f64::min)
+            }
+            RouteProfile::Sine { mean_percent, amplitude_percent, .. } => mean_percent - amplitude_percent.abs(),
         }
     }
 }
@@ -264,11 +232,7 @@ mod tests {
         assert_eq!(r.piece_at(999.0), 0);
         assert_eq!(r.piece_at(1000.0), 1);
         assert_eq!(r.piece_at(1e9), 2);
-        assert_relative_eq!(
-            r.elevation_at(1250.0),
-            800.0 - 50.0 + 5.0,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(r.elevation_at(1250.0), 800.0 - 50.0 + 5.0, max_relative = 1e-12);
     }
 
     #[test]

@@ -22,10 +22,7 @@ pub struct ProfilePoint {
 /// Integral of the piecewise-linear profile from `points[0]` to `x` (cumulative trapezoids
 /// `cum` precomputed for the nodes).
 fn integral_to(points: &[ProfilePoint], cum: &[f64], x: f64) -> f64 {
-    let i = points
-        .partition_point(|p| p.distance_m <= x)
-        .clamp(1, points.len() - 1)
-        - 1;
+    let i = points.partition_point(|p| p.distance_m <= x).clamp(1, points.len() - 1) - 1;
     let (a, b) = (points[i], points[i + 1]);
     let t = x - a.distance_m;
     let slope = (b.value - a.value) / (b.distance_m - a.distance_m);
@@ -47,20 +44,13 @@ pub fn smooth_elevation(points: &[ProfilePoint], window_m: f64) -> Vec<ProfilePo
     points
         .iter()
         .map(|p| {
-            let a = (0.5 * window_m)
-                .min(p.distance_m - x0)
-                .min(xn - p.distance_m);
+            let a = (0.5 * window_m).min(p.distance_m - x0).min(xn - p.distance_m);
             let value = if a <= 0.0 {
                 p.value
             } else {
-                (integral_to(points, &cum, p.distance_m + a)
-                    - integral_to(points, &cum, p.distance_m - a))
-                    / (2.0 * a)
+                (integral_to(points, &cum, p.distance_m + a) - integral_to(points, &cum, p.distance_m - a)) / (2.0 * a)
             };
-            ProfilePoint {
-                distance_m: p.distance_m,
-                value,
-            }
+            ProfilePoint { distance_m: p.distance_m, value }
         })
         .collect()
 }
@@ -73,10 +63,7 @@ mod tests {
     fn smoothing_keeps_ends_and_linear_profiles() {
         // A straight line is its own moving average.
         let pts: Vec<_> = (0..50)
-            .map(|i| ProfilePoint {
-                distance_m: i as f64 * 10.0,
-                value: 500.0 - 0.05 * i as f64 * 10.0,
-            })
+            .map(|i| ProfilePoint { distance_m: i as f64 * 10.0, value: 500.0 - 0.05 * i as f64 * 10.0 })
             .collect();
         let s = smooth_elevation(&pts, 100.0);
         for (a, b) in pts.iter().zip(&s) {
@@ -89,10 +76,7 @@ mod tests {
         let pts: Vec<_> = (0..201)
             .map(|i| {
                 let x = i as f64 * 5.0;
-                ProfilePoint {
-                    distance_m: x,
-                    value: 300.0 - 0.06 * x + if i % 2 == 0 { 0.5 } else { -0.5 },
-                }
+                ProfilePoint { distance_m: x, value: 300.0 - 0.06 * x + if i % 2 == 0 { 0.5 } else { -0.5 } }
             })
             .collect();
         let s = smooth_elevation(&pts, 60.0);
@@ -101,11 +85,7 @@ mod tests {
         // In the interior the ±0.5 m zig-zag averages out to within a few centimetres.
         for (i, p) in s.iter().enumerate().skip(10).take(180) {
             let line = 300.0 - 0.06 * p.distance_m;
-            assert!(
-                (p.value - line).abs() < 0.05,
-                "i={i} z={} line={line}",
-                p.value
-            );
+            assert!((p.value - line).abs() < 0.05, "i={i} z={} line={line}", p.value);
         }
     }
 }

@@ -12,10 +12,7 @@ pub struct TimeSeries {
 impl TimeSeries {
     /// An empty series with these columns.
     pub fn new(columns: &[&'static str]) -> Self {
-        Self {
-            columns: columns.to_vec(),
-            data: Vec::new(),
-        }
+        Self { columns: columns.to_vec(), data: Vec::new() }
     }
 
     /// Number of rows.

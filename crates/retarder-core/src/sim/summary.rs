@@ -165,18 +165,13 @@ fn time_mean(t: &[f64], y: &[f64]) -> f64 {
     if t.len() < 2 || t[t.len() - 1] <= t[0] {
         return y.first().copied().unwrap_or(0.0);
     }
-    let area: f64 = t
-        .windows(2)
-        .zip(y.windows(2))
-        .map(|(tw, yw)| 0.5 * (yw[0] + yw[1]) * (tw[1] - tw[0]))
-        .sum();
+    let area: f64 = t.windows(2).zip(y.windows(2)).map(|(tw, yw)| 0.5 * (yw[0] + yw[1]) * (tw[1] - tw[0])).sum();
     area / (t[t.len() - 1] - t[0])
 }
 
 /// The energy balance from the final cumulative energies.
 pub fn energy_balance(e: &Energies, kinetic_change_j: f64) -> EnergyBalance {
-    let dissipated =
-        e.retarder_j + e.drag_j + e.air_j + e.rolling_j + e.service_j + e.final_drive_j;
+    let dissipated = e.retarder_j + e.drag_j + e.air_j + e.rolling_j + e.service_j + e.final_drive_j;
     let residual = e.gravity_j - (kinetic_change_j + dissipated);
     let scale = e.gravity_j.abs().max(
         kinetic_change_j.abs()
@@ -196,16 +191,8 @@ pub fn energy_balance(e: &Energies, kinetic_change_j: f64) -> EnergyBalance {
         final_drive_j: e.final_drive_j,
         kinetic_change_j,
         residual_j: residual,
-        relative_residual: if scale > 0.0 {
-            residual.abs() / scale
-        } else {
-            0.0
-        },
-        retarder_share: if e.gravity_j.abs() > 0.0 {
-            e.retarder_j / e.gravity_j
-        } else {
-            0.0
-        },
+        relative_residual: if scale > 0.0 { residual.abs() / scale } else { 0.0 },
+        retarder_share: if e.gravity_j.abs() > 0.0 { e.retarder_j / e.gravity_j } else { 0.0 },
     }
 }
 
@@ -214,16 +201,10 @@ pub fn speed_hold(t: &[f64], v: &[f64], v_set: f64) -> SpeedHold {
     let err: Vec<f64> = v.iter().map(|x| x - v_set).collect();
     let last_out = err.iter().rposition(|e| e.abs() > SPEED_BAND_M_S);
     let (settling, after) = match last_out {
-        None => (
-            Some(t[0]),
-            Some(max_of(&err.iter().map(|e| e.abs()).collect::<Vec<_>>())),
-        ),
-        Some(i) if i + 1 < t.len() => (
-            Some(t[i + 1]),
-            Some(max_of(
-                &err[i + 1..].iter().map(|e| e.abs()).collect::<Vec<_>>(),
-            )),
-        ),
+        None => (Some(t[0]), Some(max_of(&err.iter().map(|e| e.abs()).collect::<Vec<_>>()))),
+        Some(i) if i + 1 < t.len() => {
+            (Some(t[i + 1]), Some(max_of(&err[i + 1..].iter().map(|e| e.abs()).collect::<Vec<_>>())))
+        }
         Some(_) => (None, None),
     };
     let half = t.len() / 2;
@@ -267,11 +248,7 @@ pub fn summarize(inp: &SummaryInput<'_>) -> RunSummary {
         }
     }
     intervals.extend(open);
-    let limited = demand
-        .iter()
-        .zip(&filling)
-        .filter(|(d, f)| **d > **f + 1e-12)
-        .count();
+    let limited = demand.iter().zip(&filling).filter(|(d, f)| **d > **f + 1e-12).count();
     let z0 = sc.route.elevation_at(sc.initial.distance_m);
     let x_end = x.last().copied().unwrap_or(sc.initial.distance_m);
     let z1 = sc.route.elevation_at(x_end);
@@ -297,20 +274,13 @@ pub fn summarize(inp: &SummaryInput<'_>) -> RunSummary {
         max_retarder_power_w: max_of(&power),
         mean_retarder_power_w: time_mean(&t, &power),
         max_filling: max_of(&filling),
-        torque_limited_fraction: if t.is_empty() {
-            0.0
-        } else {
-            limited as f64 / t.len() as f64
-        },
+        torque_limited_fraction: if t.is_empty() { 0.0 } else { limited as f64 / t.len() as f64 },
         gear_shifts: inp.gear_shifts,
         max_adhesion_used: max_of(&mu),
         road_adhesion: sc.road.adhesion,
         adhesion_exceeded: intervals,
         speed_hold,
-        energy: energy_balance(
-            &inp.final_energy,
-            inp.final_kinetic_j - inp.initial_kinetic_j,
-        ),
+        energy: energy_balance(&inp.final_energy, inp.final_kinetic_j - inp.initial_kinetic_j),
         solver: inp.stats,
         output_rows: s.len(),
     }

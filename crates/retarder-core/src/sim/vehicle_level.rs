@@ -148,14 +148,7 @@ impl<'a> VehicleSystem<'a> {
         let omega0 = sc.vehicle.propshaft_speed(sc.initial.speed_m_s);
         let (demand_signal, held) = match &sc.control.mode {
             ControlMode::Filling { demand } => (Some(demand), 0.0),
-            ControlMode::Stage { stage, demands } => (
-                None,
-                if *stage == 0 {
-                    0.0
-                } else {
-                    demands[*stage - 1]
-                },
-            ),
+            ControlMode::Stage { stage, demands } => (None, if *stage == 0 { 0.0 } else { demands[*stage - 1] }),
             ControlMode::ConstantSpeed { .. } => (None, 0.0),
         };
         let mode = Mode {
@@ -163,11 +156,7 @@ impl<'a> VehicleSystem<'a> {
             gear: sc.vehicle.gearbox.initial_gear(omega0),
             held_demand: held,
         };
-        Self {
-            sc,
-            mode,
-            demand_signal,
-        }
+        Self { sc, mode, demand_signal }
     }
 
     /// Evaluates the model at `(t, state)` in the current mode.
@@ -214,9 +203,7 @@ impl<'a> VehicleSystem<'a> {
 
     fn upshift_gear(&self) -> Option<(f64, usize)> {
         match self.sc.vehicle.gearbox.shift {
-            ShiftMode::Automatic { upshift_rpm, .. }
-                if self.mode.gear < self.sc.vehicle.gearbox.ratios.len() =>
-            {
+            ShiftMode::Automatic { upshift_rpm, .. } if self.mode.gear < self.sc.vehicle.gearbox.ratios.len() => {
                 Some((upshift_rpm, self.mode.gear + 1))
             }
             _ => None,
@@ -275,11 +262,7 @@ impl OdeSystem<N> for VehicleSystem<'_> {
         let st = VehicleState::unpack(y);
         let sc = self.sc;
         let end = sc.route.piece_end(self.mode.piece);
-        g[ev::PIECE_END] = if end.is_finite() {
-            st.distance_m - end
-        } else {
-            -1.0
-        };
+        g[ev::PIECE_END] = if end.is_finite() { st.distance_m - end } else { -1.0 };
         g[ev::ROUTE_END] = sc.route.length_m.map_or(-1.0, |l| st.distance_m - l);
         g[ev::STOP] = st.speed_m_s - STOP_SPEED_M_S;
         let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
@@ -343,11 +326,7 @@ vehicle_columns! {
 fn adhesion_used(e: &Evaluation) -> f64 {
     let f = &e.forces;
     let total = f.rear_axle_n + f.front_axle_n;
-    let service_rear = if total > 0.0 {
-        f.service_n * f.rear_axle_n / total
-    } else {
-        0.0
-    };
+    let service_rear = if total > 0.0 { f.service_n * f.rear_axle_n / total } else { 0.0 };
     if f.rear_axle_n > 0.0 {
         (f.driveline_n + service_rear).abs() / f.rear_axle_n
     } else {
@@ -372,17 +351,11 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimE
     };
     let mut solver = Dopri5::new(0.0, x0.pack(), sc.simulation.solver);
     let mut series = TimeSeries::new(COLUMNS);
-    series
-        .data
-        .reserve(((t_end / dt_out) as usize + 2).min(10_000_000) * COLUMNS.len());
+    series.data.reserve(((t_end / dt_out) as usize + 2).min(10_000_000) * COLUMNS.len());
 
     // Time stops: demand-signal breakpoints and controller samples.
     let mut breakpoints: Vec<f64> = match &sc.control.mode {
-        ControlMode::Filling { demand } => demand
-            .breakpoints()
-            .into_iter()
-            .filter(|&b| b > 0.0 && b < t_end)
-            .collect(),
+        ControlMode::Filling { demand } => demand.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect(),
         _ => vec![],
     };
     breakpoints.sort_by(f64::total_cmp);
@@ -396,9 +369,7 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimE
         _ => None,
     };
     let mut sample_k: u64 = 0;
-    let sample_time = pid
-        .as_ref()
-        .map_or(f64::INFINITY, |p| p.params.sample_time_s);
+    let sample_time = pid.as_ref().map_or(f64::INFINITY, |p| p.params.sample_time_s);
     let sample = |k: u64| {
         if sample_time.is_finite() {
             k as f64 * sample_time
@@ -426,9 +397,7 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimE
         while next_bp < breakpoints.len() && breakpoints[next_bp] <= t + 1e-12 {
             next_bp += 1;
         }
-        let t_stop = t_end
-            .min(sample(sample_k))
-            .min(breakpoints.get(next_bp).copied().unwrap_or(f64::INFINITY));
+        let t_stop = t_end.min(sample(sample_k)).min(breakpoints.get(next_bp).copied().unwrap_or(f64::INFINITY));
         let outcome = {
             let sys_ref = &sys;
             solver.advance(sys_ref, t_stop, |dense, t_valid| {

@@ -75,9 +75,7 @@ impl<const N: usize> DenseStep<N> {
         let th1 = 1.0 - th;
         let mut y = [0.0; N];
         for (i, yi) in y.iter_mut().enumerate() {
-            *yi = self.r[0][i]
-                + th * (self.r[1][i]
-                    + th1 * (self.r[2][i] + th * (self.r[3][i] + th1 * self.r[4][i])));
+            *yi = self.r[0][i] + th * (self.r[1][i] + th1 * (self.r[2][i] + th * (self.r[3][i] + th1 * self.r[4][i])));
         }
         y
     }
@@ -123,16 +121,7 @@ fn axpy<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f6
 impl<const N: usize> Dopri5<N> {
     /// An integrator at `(t0, y0)`.
     pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
-        Self {
-            t: t0,
-            y: y0,
-            f: [0.0; N],
-            f_valid: false,
-            h: 0.0,
-            err_old: 1e-4,
-            opts,
-            stats: SolverStats::default(),
-        }
+        Self { t: t0, y: y0, f: [0.0; N], f_valid: false, h: 0.0, err_old: 1e-4, opts, stats: SolverStats::default() }
     }
 
     /// Current time [s].
@@ -159,9 +148,7 @@ impl<const N: usize> Dopri5<N> {
     }
 
     fn norm(&self, v: &[f64; N], y: &[f64; N]) -> f64 {
-        let s: f64 = (0..N)
-            .map(|i| (v[i] / self.scale(y[i], y[i])).powi(2))
-            .sum();
+        let s: f64 = (0..N).map(|i| (v[i] / self.scale(y[i], y[i])).powi(2)).sum();
         (s / N as f64).sqrt()
     }
 
@@ -169,11 +156,7 @@ impl<const N: usize> Dopri5<N> {
     fn initial_step<S: OdeSystem<N>>(&mut self, sys: &S, span: f64) -> f64 {
         let d0 = self.norm(&self.y, &self.y);
         let d1 = self.norm(&self.f, &self.y);
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
-            1e-6
-        } else {
-            0.01 * d0 / d1
-        };
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
         let h0 = h0.min(span).min(self.opts.max_step);
         let y1 = axpy(&self.y, h0, &[(1.0, &self.f)]);
         let mut f1 = [0.0; N];
@@ -185,11 +168,7 @@ impl<const N: usize> Dopri5<N> {
         }
         let d2 = self.norm(&df, &self.y) / h0;
         let dm = d1.max(d2);
-        let h1 = if dm <= 1e-15 {
-            (h0 * 1e-3).max(1e-6)
-        } else {
-            (0.01 / dm).powf(0.2)
-        };
+        let h1 = if dm <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / dm).powf(0.2) };
         (100.0 * h0).min(h1).min(self.opts.max_step)
     }
 
@@ -206,10 +185,7 @@ impl<const N: usize> Dopri5<N> {
             self.stats.rhs_evaluations += 1;
             self.f_valid = true;
             if !self.f.iter().all(|v| v.is_finite()) {
-                return Err(SolverError::NonFinite {
-                    time_s: self.t,
-                    state: self.y.to_vec(),
-                });
+                return Err(SolverError::NonFinite { time_s: self.t, state: self.y.to_vec() });
             }
         }
         if self.h <= 0.0 {
@@ -222,10 +198,7 @@ impl<const N: usize> Dopri5<N> {
         let mut rejected_last = false;
         while self.t < t_stop {
             if self.stats.steps + self.stats.rejected_steps >= self.opts.max_steps {
-                return Err(SolverError::TooManySteps {
-                    time_s: self.t,
-                    max_steps: self.opts.max_steps,
-                });
+                return Err(SolverError::TooManySteps { time_s: self.t, max_steps: self.opts.max_steps });
             }
             let mut h = self.h.min(self.opts.max_step);
             let remaining = t_stop - self.t;
@@ -239,11 +212,7 @@ impl<const N: usize> Dopri5<N> {
                     self.t = t_stop;
                     break;
                 }
-                return Err(SolverError::StepSizeTooSmall {
-                    time_s: self.t,
-                    step_s: h,
-                    state: self.y.to_vec(),
-                });
+                return Err(SolverError::StepSizeTooSmall { time_s: self.t, step_s: h, state: self.y.to_vec() });
             }
             let t = self.t;
             let y = &self.y;
@@ -256,37 +225,16 @@ impl<const N: usize> Dopri5<N> {
             let mut k7 = [0.0; N];
             sys.rhs(t + C2 * h, &axpy(y, h, &[(A21, k1)]), &mut k2);
             sys.rhs(t + C3 * h, &axpy(y, h, &[(A31, k1), (A32, &k2)]), &mut k3);
-            sys.rhs(
-                t + C4 * h,
-                &axpy(y, h, &[(A41, k1), (A42, &k2), (A43, &k3)]),
-                &mut k4,
-            );
-            sys.rhs(
-                t + C5 * h,
-                &axpy(y, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
-                &mut k5,
-            );
+            sys.rhs(t + C4 * h, &axpy(y, h, &[(A41, k1), (A42, &k2), (A43, &k3)]), &mut k4);
+            sys.rhs(t + C5 * h, &axpy(y, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]), &mut k5);
             let t_new = t + h;
-            sys.rhs(
-                t_new,
-                &axpy(
-                    y,
-                    h,
-                    &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
-                ),
-                &mut k6,
-            );
-            let y_new = axpy(
-                y,
-                h,
-                &[(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
-            );
+            sys.rhs(t_new, &axpy(y, h, &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]), &mut k6);
+            let y_new = axpy(y, h, &[(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)]);
             sys.rhs(t_new, &y_new, &mut k7);
             self.stats.rhs_evaluations += 6;
             let mut err_sum = 0.0;
             for i in 0..N {
-                let e = h
-                    * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
                 let sc = self.scale(y[i], y_new[i]);
                 err_sum += (e / sc) * (e / sc);
             }
@@ -297,10 +245,7 @@ impl<const N: usize> Dopri5<N> {
                 self.h = h * 0.1;
                 rejected_last = true;
                 if self.h < floor {
-                    return Err(SolverError::NonFinite {
-                        time_s: t,
-                        state: self.y.to_vec(),
-                    });
+                    return Err(SolverError::NonFinite { time_s: t, state: self.y.to_vec() });
                 }
                 continue;
             }
@@ -321,13 +266,7 @@ impl<const N: usize> Dopri5<N> {
                     r[1][i] = ydiff;
                     r[2][i] = bspl;
                     r[3][i] = ydiff - h * k7[i] - bspl;
-                    r[4][i] = h
-                        * (D1 * k1[i]
-                            + D3 * k3[i]
-                            + D4 * k4[i]
-                            + D5 * k5[i]
-                            + D6 * k6[i]
-                            + D7 * k7[i]);
+                    r[4][i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
                 }
                 let dense = DenseStep { t0: t, h, r };
                 // Do not let a step that only had to reach t_stop shrink the next one.
@@ -449,21 +388,14 @@ mod tests {
     }
 
     fn opts(rtol: f64) -> SolverOptions {
-        SolverOptions {
-            rtol,
-            atol: rtol * 1e-3,
-            ..SolverOptions::default()
-        }
+        SolverOptions { rtol, atol: rtol * 1e-3, ..SolverOptions::default() }
     }
 
     #[test]
     fn exponential_decay_to_tolerance() {
         for &rtol in &[1e-4, 1e-6, 1e-8, 1e-10] {
             let mut s = Dopri5::new(0.0, [1.0], opts(rtol));
-            assert_eq!(
-                s.advance(&Decay, 10.0, |_, _| {}).unwrap(),
-                Outcome::Reached
-            );
+            assert_eq!(s.advance(&Decay, 10.0, |_, _| {}).unwrap(), Outcome::Reached);
             let exact = (-10.0_f64).exp();
             let rel = (s.state()[0] - exact).abs() / exact;
             // Global error of a tolerance-controlled method stays within a modest multiple
@@ -482,17 +414,12 @@ mod tests {
         for &rtol in &[1e-5, 1e-7, 1e-9] {
             let mut s = Dopri5::new(0.0, [1.0, 0.0], opts(rtol));
             s.advance(&NoEventOscillator, 20.0, |_, _| {}).unwrap();
-            let err = ((s.state()[0] - 20.0_f64.cos()).powi(2)
-                + (s.state()[1] + 20.0_f64.sin()).powi(2))
-            .sqrt();
+            let err = ((s.state()[0] - 20.0_f64.cos()).powi(2) + (s.state()[1] + 20.0_f64.sin()).powi(2)).sqrt();
             pts.push((s.stats.steps as f64, err));
         }
         for w in pts.windows(2) {
             let order = -(w[1].1 / w[0].1).ln() / (w[1].0 / w[0].0).ln();
-            assert!(
-                order > 4.0 && order < 6.5,
-                "observed order {order} from {pts:?}"
-            );
+            assert!(order > 4.0 && order < 6.5, "observed order {order} from {pts:?}");
         }
     }
 
@@ -522,25 +449,14 @@ mod tests {
         let mut s = Dopri5::new(0.0, [1.0, 0.0], opts(1e-10));
         let out = s.advance(&Oscillator, 10.0, |_, _| {}).unwrap();
         assert_eq!(out, Outcome::Event { index: 0 });
-        assert!(
-            (s.time() - std::f64::consts::FRAC_PI_2).abs() < 1e-9,
-            "t = {}",
-            s.time()
-        );
+        assert!((s.time() - std::f64::consts::FRAC_PI_2).abs() < 1e-9, "t = {}", s.time());
         assert!(s.state()[0] <= 0.0);
         // Restarting continues to the next falling crossing, at 5π/2 (the rising one at 3π/2
         // does not count).
         let (t, y) = (s.time(), *s.state());
         s.restart(t, y);
-        assert_eq!(
-            s.advance(&Oscillator, 10.0, |_, _| {}).unwrap(),
-            Outcome::Event { index: 0 }
-        );
-        assert!(
-            (s.time() - 2.5 * std::f64::consts::PI).abs() < 1e-8,
-            "t = {}",
-            s.time()
-        );
+        assert_eq!(s.advance(&Oscillator, 10.0, |_, _| {}).unwrap(), Outcome::Event { index: 0 });
+        assert!((s.time() - 2.5 * std::f64::consts::PI).abs() < 1e-8, "t = {}", s.time());
     }
 
     /// An RHS that turns NaN beyond t = 1 must give a typed error, never NaN in the state.

@@ -72,12 +72,7 @@ pub struct SolverOptions {
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        Self {
-            rtol: 1e-6,
-            atol: 1e-6,
-            max_step: f64::INFINITY,
-            max_steps: 50_000_000,
-        }
+        Self { rtol: 1e-6, atol: 1e-6, max_step: f64::INFINITY, max_steps: 50_000_000 }
     }
 }
 

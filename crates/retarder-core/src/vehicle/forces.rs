@@ -76,23 +76,16 @@ pub fn longitudinal(veh: &VehicleParams, amb: &Ambient, inp: &LongitudinalInput)
     let weight_normal = m * G * inp.cos_theta;
     let grade_n = -m * G * inp.sin_theta;
     let v_rel = v - amb.wind_speed_m_s;
-    let air_n = 0.5
-        * amb.air_density_kg_m3
-        * veh.drag_coefficient
-        * veh.frontal_area_m2
-        * v_rel
-        * v_rel.abs();
+    let air_n = 0.5 * amb.air_density_kg_m3 * veh.drag_coefficient * veh.frontal_area_m2 * v_rel * v_rel.abs();
     let driveline_n = veh.final_drive_ratio * (inp.drag_torque_nm + inp.retarder_torque_nm)
         / (veh.final_drive_efficiency * veh.wheel_radius_m);
     // Rolling-resistance coefficient times its regularised sign: F_roll = c·F_N.
-    let c =
-        (veh.rolling_c0 + veh.rolling_c2_s2_m2 * v * v) * (v / veh.regularisation_speed_m_s).tanh();
+    let c = (veh.rolling_c0 + veh.rolling_c2_s2_m2 * v * v) * (v / veh.regularisation_speed_m_s).tanh();
     let l = veh.wheelbase_m;
     let hg = veh.cog_height_m;
     // Rear load without the inertial term, F_ra0 = [l_f·m·g·cosθ − h_g·F_grade + h_a·F_air]/L;
     // the full load is F_ra = F_ra0 + h_g·m·a/L.
-    let rear0 =
-        (veh.cog_to_front_axle_m * weight_normal - hg * grade_n + veh.drag_height_m * air_n) / l;
+    let rear0 = (veh.cog_to_front_axle_m * weight_normal - hg * grade_n + veh.drag_height_m * air_n) / l;
     let others = grade_n - air_n - driveline_n - inp.service_force_n;
     let accel = match veh.rolling_load {
         RollingLoad::AllWheels => (others - c * weight_normal) / big_m,
@@ -149,11 +142,7 @@ mod tests {
         let l = veh.wheelbase_m;
         let m = veh.mass_kg;
         let cr = veh.rolling_c0;
-        let f_air = 0.5
-            * veh.drag_coefficient
-            * amb.air_density_kg_m3
-            * veh.frontal_area_m2
-            * (omega * r).powi(2);
+        let f_air = 0.5 * veh.drag_coefficient * amb.air_density_kg_m3 * veh.frontal_area_m2 * (omega * r).powi(2);
         let f_grade = -m * G * theta.sin();
         let rhs = -l * (t_drag + t_ret) - (l + cr * veh.drag_height_m) * r * f_air
             + (l + cr * veh.cog_height_m) * r * f_grade
@@ -163,29 +152,19 @@ mod tests {
 
     #[test]
     fn driven_axle_model_reduces_to_paper_eq13() {
-        let veh = VehicleParams {
-            rolling_load: RollingLoad::DrivenAxle,
-            ..VehicleParams::default()
-        };
+        let veh = VehicleParams { rolling_load: RollingLoad::DrivenAxle, ..VehicleParams::default() };
         let amb = Ambient::default();
         let m = veh.mass_kg;
         let cr = veh.rolling_c0;
-        for &(v, grade, t_ret) in &[
-            (13.9, -1.2, 300.0),
-            (20.0, -6.0, 900.0),
-            (8.0, -3.0, 0.0),
-            (25.0, 2.0, 1500.0),
-        ] {
+        for &(v, grade, t_ret) in &[(13.9, -1.2, 300.0), (20.0, -6.0, 900.0), (8.0, -3.0, 0.0), (25.0, 2.0, 1500.0)] {
             let omega = v / veh.wheel_radius_m;
             let t_drag = veh.gearbox.drag_torque(4, omega, 1.0e-9);
             let f = longitudinal(&veh, &amb, &input(v, grade, t_ret, t_drag));
-            let paper =
-                paper_eq13_omega_dot(&veh, &amb, omega, (grade / 100.0_f64).atan(), t_ret, t_drag);
+            let paper = paper_eq13_omega_dot(&veh, &amb, omega, (grade / 100.0_f64).atan(), t_ret, t_drag);
             // The general model adds the inertial load transfer h_g·m·a/L to F_ra, so
             // (M + C_r·h_g·m/L)·a = M·a_paper exactly (v ≫ v_reg, tanh = 1).
             let big_m = veh.equivalent_mass();
-            let expected = paper * veh.wheel_radius_m * big_m
-                / (big_m + cr * veh.cog_height_m * m / veh.wheelbase_m);
+            let expected = paper * veh.wheel_radius_m * big_m / (big_m + cr * veh.cog_height_m * m / veh.wheelbase_m);
             assert_relative_eq!(f.accel_m_s2, expected, max_relative = 1e-12);
         }
     }
@@ -196,34 +175,18 @@ mod tests {
         let amb = Ambient::default();
         let flat = longitudinal(&veh, &amb, &input(0.0, 0.0, 0.0, 0.0));
         // At rest on the flat: F_ra = l_f·m·g/L = m·g/2 with l_f = 3, L = 6.
-        assert_relative_eq!(
-            flat.rear_axle_n,
-            0.5 * veh.mass_kg * G,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(flat.rear_axle_n, 0.5 * veh.mass_kg * G, max_relative = 1e-12);
         let down = longitudinal(&veh, &amb, &input(15.0, -7.0, 2000.0, 50.0));
         let th = (-0.07_f64).atan();
-        assert_relative_eq!(
-            down.rear_axle_n + down.front_axle_n,
-            veh.mass_kg * G * th.cos(),
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(down.rear_axle_n + down.front_axle_n, veh.mass_kg * G * th.cos(), max_relative = 1e-12);
         assert!(down.front_axle_n > down.rear_axle_n);
     }
 
     #[test]
     fn final_drive_loss_increases_the_braking_force() {
-        let veh = VehicleParams {
-            final_drive_ratio: 4.0,
-            final_drive_efficiency: 0.95,
-            ..VehicleParams::default()
-        };
+        let veh = VehicleParams { final_drive_ratio: 4.0, final_drive_efficiency: 0.95, ..VehicleParams::default() };
         let amb = Ambient::default();
         let f = longitudinal(&veh, &amb, &input(15.0, -5.0, 1000.0, 0.0));
-        assert_relative_eq!(
-            f.driveline_n,
-            4.0 * 1000.0 / (0.95 * 0.54),
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(f.driveline_n, 4.0 * 1000.0 / (0.95 * 0.54), max_relative = 1e-12);
     }
 }

@@ -67,17 +67,13 @@ impl GearboxParams {
     pub fn drag_torque(&self, gear: usize, omega_p: f64, omega_reg: f64) -> f64 {
         match self.ratio(gear) {
             None => 0.0,
-            Some(g) => {
-                g * (self.drag_c0_nm * (omega_p / omega_reg).tanh()
-                    + self.drag_c1_nm_s_rad * omega_p)
-            }
+            Some(g) => g * (self.drag_c0_nm * (omega_p / omega_reg).tanh() + self.drag_c1_nm_s_rad * omega_p),
         }
     }
 
     /// Engine speed [rpm] in `gear` at propshaft speed `omega_p` [rad/s] (0 in neutral).
     pub fn engine_rpm(&self, gear: usize, omega_p: f64) -> f64 {
-        self.ratio(gear)
-            .map_or(0.0, |g| g * omega_p * RPM_PER_RAD_S)
+        self.ratio(gear).map_or(0.0, |g| g * omega_p * RPM_PER_RAD_S)
     }
 
     /// Initial gear at propshaft speed `omega_p`: the fixed gear, or in automatic mode the
@@ -108,10 +104,7 @@ mod tests {
     #[test]
     fn automatic_initial_gear_respects_upshift_speed() {
         let g = GearboxParams {
-            shift: ShiftMode::Automatic {
-                upshift_rpm: 2100.0,
-                downshift_rpm: 1000.0,
-            },
+            shift: ShiftMode::Automatic { upshift_rpm: 2100.0, downshift_rpm: 1000.0 },
             ..GearboxParams::default()
         };
         // ω_p = 50 rad/s: engine rpm in gears 1..: 1676, ... → gear 1 fits (≤ 2100).

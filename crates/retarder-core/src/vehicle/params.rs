@@ -105,10 +105,6 @@ pub struct Ambient {
 
 impl Default for Ambient {
     fn default() -> Self {
-        Self {
-            air_density_kg_m3: 1.25,
-            wind_speed_m_s: 0.0,
-            pressure_pa: crate::constants::P_ATM,
-        }
+        Self { air_density_kg_m3: 1.25, wind_speed_m_s: 0.0, pressure_pa: crate::constants::P_ATM }
     }
 }

@@ -1,0 +1,122 @@
+//! `retarder simulate`: load, run, write, summarise.
+
+use crate::progress::Progress;
+use crate::{EXIT_INPUT, EXIT_RUN};
+use retarder_core::sim::{run as run_sim, RunResult};
+use retarder_io::write::{write_csv, write_json, Staging};
+use retarder_io::{load_scenario, Loaded};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Loads and validates, printing errors and warnings; exit code 2 on bad input.
+pub fn load(file: &Path, sets: &[String]) -> Result<Loaded, u8> {
+    match load_scenario(file, sets) {
+        Ok(l) => {
+            for w in &l.warnings {
+                eprintln!("{w}");
+            }
+            Ok(l)
+        }
+        Err(e) => {
+            for line in e.to_string().lines() {
+                eprintln!("error: {line}");
+            }
+            Err(EXIT_INPUT)
+        }
+    }
+}
+
+fn fail(msg: impl std::fmt::Display) -> u8 {
+    eprintln!("error: {msg}");
+    EXIT_RUN
+}
+
+/// Runs a scenario file.
+pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet: bool) -> Result<(), u8> {
+    let loaded = load(file, sets)?;
+    let sc = &loaded.scenario;
+    let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+    let mut progress = Progress::new(quiet);
+    let t0 = Instant::now();
+    let result = run_sim(sc, &mut |f| progress.update(f));
+    progress.finish();
+    let wall = t0.elapsed().as_secs_f64();
+    let result = result.map_err(|e| fail(format!("{}: simulation failed: {e}", file.display())))?;
+    write_outputs(&out_dir, &loaded, &result, wall, plot).map_err(fail)?;
+    if !quiet {
+        print_summary(&result, wall, &out_dir);
+    }
+    Ok(())
+}
+
+fn write_outputs(dir: &Path, loaded: &Loaded, r: &RunResult, wall_s: f64, plot: bool) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let stage = Staging::new(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    write_csv(&stage.file("timeseries.csv"), &r.series).context("cannot write timeseries.csv")?;
+    let mut summary = serde_json::to_value(&r.summary)?;
+    summary["wall_time_s"] = wall_s.into();
+    summary["real_time_factor"] = (r.summary.end_time_s / wall_s.max(1e-9)).into();
+    summary["warnings"] = loaded.warnings.clone().into();
+    write_json(&stage.file("summary.json"), &summary).context("cannot write summary.json")?;
+    write_json(&stage.file("scenario.json"), &loaded.scenario).context("cannot write scenario.json")?;
+    if plot {
+        let name = &loaded.scenario.name;
+        retarder_plot::save(&retarder_plot::time_figure(&r.series, name), &stage.file("over_time"))?;
+        retarder_plot::save(&retarder_plot::distance_figure(&r.series, name), &stage.file("over_distance"))?;
+    }
+    stage.commit().with_context(|| format!("cannot move results into {}", dir.display()))?;
+    Ok(())
+}
+
+fn print_summary(r: &RunResult, wall_s: f64, dir: &Path) {
+    let s = &r.summary;
+    let end = serde_json::to_value(s.end_reason).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+    println!(
+        "{}: {} after {:.1} s, {:.2} km, elevation drop {:.1} m",
+        s.scenario,
+        end.replace('_', " "),
+        s.end_time_s,
+        s.distance_m / 1000.0,
+        s.elevation_drop_m
+    );
+    println!(
+        "  speed {:.1} → {:.1} km/h (min {:.1}, max {:.1}, mean {:.1})",
+        s.initial_speed_km_h, s.final_speed_km_h, s.min_speed_km_h, s.max_speed_km_h, s.mean_speed_km_h
+    );
+    println!(
+        "  retarder: {:.0} % of the gravity work, max {:.0} N m, max {:.0} kW, mean {:.0} kW, torque-limited {:.0} % of the time",
+        100.0 * s.energy.retarder_share,
+        s.max_retarder_torque_nm,
+        s.max_retarder_power_w / 1000.0,
+        s.mean_retarder_power_w / 1000.0,
+        100.0 * s.torque_limited_fraction
+    );
+    if let Some(h) = &s.speed_hold {
+        match (h.settling_time_s, h.max_error_after_settling_km_h) {
+            (Some(t), Some(e)) => println!(
+                "  constant speed {:.1} km/h: within ±{:.1} km/h after {:.0} s (max error then {:.2} km/h)",
+                h.set_speed_km_h, h.band_km_h, t, e
+            ),
+            _ => println!(
+                "  constant speed {:.1} km/h: NOT held within ±{:.1} km/h (max error {:.1} km/h)",
+                h.set_speed_km_h, h.band_km_h, h.max_error_km_h
+            ),
+        }
+    }
+    let adhesion = if s.adhesion_exceeded.is_empty() {
+        "ok".to_string()
+    } else {
+        format!("EXCEEDED in {} interval(s)", s.adhesion_exceeded.len())
+    };
+    println!("  adhesion use max {:.2} (road {:.2}): {adhesion}", s.max_adhesion_used, s.road_adhesion);
+    println!(
+        "  energy closure {:.1e} (relative); {} steps, {} rejected, {} events; {:.3} s wall ({:.0}× real time)",
+        s.energy.relative_residual,
+        s.solver.steps,
+        s.solver.rejected_steps,
+        s.solver.events,
+        wall_s,
+        s.end_time_s / wall_s.max(1e-9)
+    );
+    println!("  wrote {}", dir.display());
+}

@@ -1,0 +1,49 @@
+//! `retarder study`: list and run the named studies.
+
+use crate::{EXIT_INPUT, EXIT_RUN};
+use std::path::PathBuf;
+
+/// Lists, runs one, or runs all studies.
+pub fn run(name: Option<&str>, list: bool, all: bool, out: Option<PathBuf>) -> Result<(), u8> {
+    let studies = retarder_studies::all();
+    if list || (name.is_none() && !all) {
+        let w = studies.iter().map(|s| s.name.len()).max().unwrap_or(0);
+        for s in &studies {
+            println!("{:<w$}  {}", s.name, s.description);
+        }
+        if !list {
+            eprintln!("error: give a study name, --all or --list");
+            return Err(EXIT_INPUT);
+        }
+        return Ok(());
+    }
+    let names: Vec<&str> = if all {
+        studies.iter().map(|s| s.name).collect()
+    } else {
+        let n = name.unwrap_or_default();
+        if !studies.iter().any(|s| s.name == n) {
+            eprintln!("error: no study named '{n}'; `retarder study --list` shows them");
+            return Err(EXIT_INPUT);
+        }
+        vec![n]
+    };
+    let root = out.clone().unwrap_or_else(|| PathBuf::from("out").join("studies"));
+    for n in names {
+        // One study: --out is its folder; --all: --out holds one folder per study.
+        let dir = match (&out, all) {
+            (Some(o), false) => o.clone(),
+            _ => root.join(n),
+        };
+        match retarder_studies::run(n, &dir) {
+            Ok(o) => {
+                println!("{n}: wrote {}", o.dir.display());
+                println!("  {}", serde_json::to_string(&o.findings).unwrap_or_default());
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                return Err(EXIT_RUN);
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,245 @@
+//! The paper's §2 studies: Fig 2.6 (filling varies, slope constant), Fig 2.7 (filling
+//! constant, slope varies), Fig 2.9 and 2.10 (constant-speed PID on a constant and on a sine
+//! slope). The paper bus (m = 25 650 kg, i_fd = 1, gear 4) with both brakes: D = 0.32 m
+//! rated 4000 N m and D = 0.25 m rated 2000 N m.
+//!
+//! With `i_fd = 1` (the paper's ω_p = ω_w) the propeller shaft turns at only 25 rad/s at
+//! 50 km/h, where the 0.32 m brake gives at most 575 N m: the retarder alone holds the laden
+//! bus at 50 km/h only down to about −1.4 % (−1.1 % with the 0.25 m brake). The slopes below
+//! are chosen in that range so that the studies show the behaviour the paper describes.
+
+use crate::runner::Study;
+use retarder_core::constants::KMH;
+use retarder_core::control::pid::{DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S};
+use retarder_core::control::{ControlMode, PidParams, Signal};
+use retarder_core::retarder::RetarderParams;
+use retarder_core::route::Route;
+use retarder_core::scenario::Scenario;
+use retarder_core::sim::RunResult;
+use retarder_plot::{Figure, Panel, Series};
+use serde_json::{json, Value};
+
+/// Both brakes of the paper, labelled.
+fn brakes() -> [(&'static str, RetarderParams); 2] {
+    [("D=0.32 m, 4000 N m", RetarderParams::default()), ("D=0.25 m, 2000 N m", RetarderParams::paper_small())]
+}
+
+fn base(name: &str, duration: f64) -> Scenario {
+    let mut sc = Scenario { name: name.into(), ..Scenario::default() };
+    sc.simulation.duration_s = duration;
+    sc.simulation.output_interval_s = 1.0;
+    sc
+}
+
+fn panel(results: &[(String, RunResult)], col: &str, y_label: &str, scale: f64) -> Panel {
+    Panel {
+        y_label: y_label.into(),
+        series: results
+            .iter()
+            .map(|(l, r)| {
+                Series::new(
+                    l.clone(),
+                    r.series.column("time_s"),
+                    r.series.column(col).iter().map(|v| v * scale).collect(),
+                )
+            })
+            .collect(),
+    }
+}
+
+/// Mean of a column over rows with `t0 < t ≤ t1`.
+fn mean_between(r: &RunResult, col: &str, t0: f64, t1: f64) -> f64 {
+    let t = r.series.column("time_s");
+    let v = r.series.column(col);
+    let sel: Vec<f64> = t.iter().zip(&v).filter(|(ti, _)| **ti > t0 && **ti <= t1).map(|(_, x)| *x).collect();
+    sel.iter().sum::<f64>() / sel.len().max(1) as f64
+}
+
+const FIG26_HOLD_S: f64 = 400.0;
+const FIG26_FILLINGS: [f64; 4] = [0.25, 0.5, 0.75, 1.0];
+
+fn fig26_scenarios() -> Vec<(String, Scenario)> {
+    let times: Vec<f64> = (0..FIG26_FILLINGS.len()).map(|k| k as f64 * FIG26_HOLD_S).collect();
+    let demand = Signal::Table { time_s: times, value: FIG26_FILLINGS.to_vec(), hold: true };
+    let mut runs = vec![];
+    for (label, brake) in brakes() {
+        let mut sc = base("paper-fig-2.6", FIG26_HOLD_S * FIG26_FILLINGS.len() as f64);
+        sc.retarder = brake;
+        sc.route = Route::constant(-2.0, None);
+        sc.initial.speed_m_s = 80.0 * KMH;
+        sc.control.mode = ControlMode::Filling { demand: demand.clone() };
+        runs.push((format!("{label}, laden"), sc));
+    }
+    let mut empty = runs[0].1.clone();
+    empty.vehicle.mass_kg = 18_000.0;
+    runs.push(("D=0.32 m, 4000 N m, empty".into(), empty));
+    runs
+}
+
+fn fig26_figure(results: &[(String, RunResult)]) -> Figure {
+    Figure {
+        title: "Fig 2.6: filling varies, slope constant (−2 %)".into(),
+        x_label: "time [s]".into(),
+        panels: vec![
+            panel(results, "propshaft_speed_rad_s", "ω_p [rad/s]", 1.0),
+            panel(results, "retarder_torque_nm", "retarder torque [N m]", 1.0),
+            panel(results, "filling", "filling [-]", 1.0),
+        ],
+    }
+}
+
+fn fig26_findings(results: &[(String, RunResult)]) -> Value {
+    // Speed at the end of each hold (last quarter of the hold, near steady state).
+    let per_run: Vec<Value> = results
+        .iter()
+        .map(|(l, r)| {
+            let speeds: Vec<f64> = (0..FIG26_FILLINGS.len())
+                .map(|k| {
+                    mean_between(r, "speed_km_h", (k as f64 + 0.75) * FIG26_HOLD_S, (k as f64 + 1.0) * FIG26_HOLD_S)
+                })
+                .collect();
+            json!({"run": l, "filling": FIG26_FILLINGS, "speed_end_of_hold_km_h": speeds})
+        })
+        .collect();
+    json!({
+        "note": "speed falls as the filling rises; the smaller brake holds a higher speed at every filling; the empty bus (18 t) runs slower than the laden one (paper: the lighter the vehicle, the bigger the velocity loss)",
+        "runs": per_run,
+    })
+}
+
+fn fig27_scenarios() -> Vec<(String, Scenario)> {
+    brakes()
+        .into_iter()
+        .map(|(label, brake)| {
+            let mut sc = base("paper-fig-2.7", 1200.0);
+            sc.retarder = brake;
+            sc.route = Route::sine(-2.0, 1.0, 2000.0, 0.0, None);
+            sc.initial.speed_m_s = 70.0 * KMH;
+            sc.control.mode = ControlMode::Filling { demand: Signal::Constant(0.6) };
+            (label.to_string(), sc)
+        })
+        .collect()
+}
+
+fn fig27_figure(results: &[(String, RunResult)]) -> Figure {
+    Figure {
+        title: "Fig 2.7: filling constant (0.6), slope varies (−2 ± 1 %, wavelength 2 km)".into(),
+        x_label: "time [s]".into(),
+        panels: vec![
+            panel(results, "propshaft_speed_rad_s", "ω_p [rad/s]", 1.0),
+            panel(results, "retarder_torque_nm", "retarder torque [N m]", 1.0),
+            panel(results, "grade_percent", "grade [%]", 1.0),
+        ],
+    }
+}
+
+fn swing(r: &RunResult, col: &str, t0: f64) -> f64 {
+    let t = r.series.column("time_s");
+    let v = r.series.column(col);
+    let sel: Vec<f64> = t.iter().zip(&v).filter(|(ti, _)| **ti >= t0).map(|(_, x)| *x).collect();
+    sel.iter().copied().fold(f64::NEG_INFINITY, f64::max) - sel.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+fn fig27_findings(results: &[(String, RunResult)]) -> Value {
+    json!({
+        "note": "the speed follows the slope; peak-to-peak swing after the first 400 s",
+        "runs": results.iter().map(|(l, r)| json!({"run": l, "speed_swing_km_h": swing(r, "speed_km_h", 400.0), "mean_speed_km_h": mean_between(r, "speed_km_h", 400.0, 1200.0)})).collect::<Vec<_>>(),
+    })
+}
+
+fn pid_scenarios(name: &str, route: Route) -> Vec<(String, Scenario)> {
+    brakes()
+        .into_iter()
+        .map(|(label, brake)| {
+            let mut sc = base(name, 900.0);
+            sc.retarder = brake;
+            sc.route = route.clone();
+            sc.initial.speed_m_s = 50.0 * KMH;
+            let pid = PidParams::simc(
+                &sc.vehicle,
+                &sc.retarder,
+                50.0 * KMH,
+                DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S,
+                DEFAULT_SAMPLE_TIME_S,
+            );
+            sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 50.0 * KMH, pid };
+            (label.to_string(), sc)
+        })
+        .collect()
+}
+
+fn fig29_scenarios() -> Vec<(String, Scenario)> {
+    pid_scenarios("paper-fig-2.9", Route::constant(-1.2, None))
+}
+
+fn fig210_scenarios() -> Vec<(String, Scenario)> {
+    pid_scenarios("paper-fig-2.10", Route::sine(-0.9, 0.3, 1500.0, 0.0, None))
+}
+
+fn pid_figure(title: &str, results: &[(String, RunResult)]) -> Figure {
+    Figure {
+        title: title.into(),
+        x_label: "time [s]".into(),
+        panels: vec![
+            panel(results, "speed_km_h", "speed [km/h]", 1.0),
+            panel(results, "propshaft_speed_rad_s", "ω_p [rad/s]", 1.0),
+            panel(results, "retarder_torque_nm", "retarder torque [N m]", 1.0),
+            panel(results, "filling", "filling [-]", 1.0),
+            panel(results, "grade_percent", "grade [%]", 1.0),
+        ],
+    }
+}
+
+fn fig29_figure(results: &[(String, RunResult)]) -> Figure {
+    pid_figure("Fig 2.9: constant speed 50 km/h, PID, constant slope −1.2 %", results)
+}
+
+fn fig210_figure(results: &[(String, RunResult)]) -> Figure {
+    pid_figure("Fig 2.10: constant speed 50 km/h, PID, slope −0.9 ± 0.3 % (wavelength 1.5 km)", results)
+}
+
+fn pid_findings(results: &[(String, RunResult)]) -> Value {
+    json!({
+        "note": "speed_hold: settling into ±0.5 km/h and the largest error after it; torque_limited_fraction > 0 means the brake ran out of torque",
+        "runs": results.iter().map(|(l, r)| json!({
+            "run": l,
+            "speed_hold": r.summary.speed_hold,
+            "max_filling": r.summary.max_filling,
+            "max_speed_km_h": r.summary.max_speed_km_h,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+/// The §2 studies.
+pub fn studies() -> Vec<Study> {
+    vec![
+        Study {
+            name: "paper-fig-2.6",
+            description: "Fig 2.6: filling steps 0.25→1 on a constant −2 % slope, both brakes, laden and empty bus",
+            scenarios: fig26_scenarios,
+            figure: fig26_figure,
+            findings: fig26_findings,
+        },
+        Study {
+            name: "paper-fig-2.7",
+            description: "Fig 2.7: constant filling 0.6 on a sine slope −2 ± 1 %, both brakes",
+            scenarios: fig27_scenarios,
+            figure: fig27_figure,
+            findings: fig27_findings,
+        },
+        Study {
+            name: "paper-fig-2.9",
+            description: "Fig 2.9: constant-speed PID at 50 km/h on a constant −1.2 % slope, both brakes",
+            scenarios: fig29_scenarios,
+            figure: fig29_figure,
+            findings: pid_findings,
+        },
+        Study {
+            name: "paper-fig-2.10",
+            description: "Fig 2.10: constant-speed PID at 50 km/h on a sine slope −0.9 ± 0.3 %, both brakes",
+            scenarios: fig210_scenarios,
+            figure: fig210_figure,
+            findings: pid_findings,
+        },
+    ]
+}

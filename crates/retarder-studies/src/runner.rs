@@ -1,0 +1,61 @@
+//! Running a study: its scenarios, their outputs, the figure and the summary.
+
+use anyhow::{Context, Result};
+use retarder_core::scenario::Scenario;
+use retarder_core::sim::{run, RunResult};
+use retarder_io::write::{write_csv, write_json, Staging};
+use retarder_plot::{save, Figure};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+/// A named study.
+pub struct Study {
+    /// Name used on the command line, e.g. `paper-fig-2.6`.
+    pub name: &'static str,
+    /// One line saying what it shows.
+    pub description: &'static str,
+    /// The runs: (label, scenario).
+    pub scenarios: fn() -> Vec<(String, Scenario)>,
+    /// The figure from the runs.
+    pub figure: fn(&[(String, RunResult)]) -> Figure,
+    /// Study-specific numbers (the finding).
+    pub findings: fn(&[(String, RunResult)]) -> Value,
+}
+
+/// What a study wrote.
+pub struct StudyOutput {
+    /// The folder.
+    pub dir: PathBuf,
+    /// The findings.
+    pub findings: Value,
+}
+
+/// A file-name-safe version of a label.
+fn slug(s: &str) -> String {
+    s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '-' { c } else { '_' }).collect()
+}
+
+/// Runs every scenario of the study and writes `<run>.csv`, `figure.png/svg`, `summary.json`.
+pub fn execute(study: &Study, out_dir: &Path) -> Result<StudyOutput> {
+    let mut results = Vec::new();
+    for (label, sc) in (study.scenarios)() {
+        let r = run(&sc, &mut |_| {}).with_context(|| format!("study {}: run '{label}'", study.name))?;
+        results.push((label, r));
+    }
+    let stage = Staging::new(out_dir).with_context(|| format!("cannot create {}", out_dir.display()))?;
+    for (label, r) in &results {
+        let p = stage.file(&format!("{}.csv", slug(label)));
+        write_csv(&p, &r.series).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    save(&(study.figure)(&results), &stage.file("figure"))?;
+    let findings = (study.findings)(&results);
+    let summary = json!({
+        "study": study.name,
+        "description": study.description,
+        "findings": findings,
+        "runs": results.iter().map(|(l, r)| json!({"label": l, "file": format!("{}.csv", slug(l)), "summary": r.summary})).collect::<Vec<_>>(),
+    });
+    write_json(&stage.file("summary.json"), &summary)?;
+    let dir = stage.commit()?;
+    Ok(StudyOutput { dir, findings })
+}
