@@ -89,21 +89,26 @@ fn fig26_figure(results: &[(String, RunResult)]) -> Figure {
 }
 
 fn fig26_findings(results: &[(String, RunResult)]) -> Value {
-    // Speed at the end of each hold (last quarter of the hold, near steady state).
-    let per_run: Vec<Value> = results
+    // Speed over the last quarter of each hold (near steady state).
+    let speeds: Vec<Vec<f64>> = results
         .iter()
-        .map(|(l, r)| {
-            let speeds: Vec<f64> = (0..FIG26_FILLINGS.len())
+        .map(|(_, r)| {
+            (0..FIG26_FILLINGS.len())
                 .map(|k| {
                     mean_between(r, "speed_km_h", (k as f64 + 0.75) * FIG26_HOLD_S, (k as f64 + 1.0) * FIG26_HOLD_S)
                 })
-                .collect();
-            json!({"run": l, "filling": FIG26_FILLINGS, "speed_end_of_hold_km_h": speeds})
+                .collect()
         })
         .collect();
+    let falls = speeds.iter().all(|v| v.windows(2).all(|w| w[1] < w[0]));
+    // Runs: 0 large brake laden, 1 small brake laden, 2 large brake empty.
+    let small_faster = speeds[1].iter().zip(&speeds[0]).all(|(s, l)| s > l);
+    let empty_slower = speeds[2].iter().zip(&speeds[0]).all(|(e, l)| e < l);
     json!({
-        "note": "speed falls as the filling rises; the smaller brake holds a higher speed at every filling; the empty bus (18 t) runs slower than the laden one (paper: the lighter the vehicle, the bigger the velocity loss)",
-        "runs": per_run,
+        "speed_falls_as_filling_rises": falls,
+        "small_brake_holds_higher_speed_at_every_filling": small_faster,
+        "empty_bus_slower_than_laden_at_every_filling": empty_slower,
+        "runs": results.iter().zip(&speeds).map(|((l, _), v)| json!({"run": l, "filling": FIG26_FILLINGS, "speed_end_of_hold_km_h": v})).collect::<Vec<_>>(),
     })
 }
 
@@ -142,7 +147,7 @@ fn swing(r: &RunResult, col: &str, t0: f64) -> f64 {
 
 fn fig27_findings(results: &[(String, RunResult)]) -> Value {
     json!({
-        "note": "the speed follows the slope; peak-to-peak swing after the first 400 s",
+        "note": "peak-to-peak speed swing after the first 400 s, while the grade swings by 2 %",
         "runs": results.iter().map(|(l, r)| json!({"run": l, "speed_swing_km_h": swing(r, "speed_km_h", 400.0), "mean_speed_km_h": mean_between(r, "speed_km_h", 400.0, 1200.0)})).collect::<Vec<_>>(),
     })
 }
@@ -173,7 +178,7 @@ fn fig29_scenarios() -> Vec<(String, Scenario)> {
 }
 
 fn fig210_scenarios() -> Vec<(String, Scenario)> {
-    pid_scenarios("paper-fig-2.10", Route::sine(-0.9, 0.3, 1500.0, 0.0, None))
+    pid_scenarios("paper-fig-2.10", Route::sine(-1.15, 0.2, 1500.0, 0.0, None))
 }
 
 fn pid_figure(title: &str, results: &[(String, RunResult)]) -> Figure {
@@ -195,14 +200,15 @@ fn fig29_figure(results: &[(String, RunResult)]) -> Figure {
 }
 
 fn fig210_figure(results: &[(String, RunResult)]) -> Figure {
-    pid_figure("Fig 2.10: constant speed 50 km/h, PID, slope −0.9 ± 0.3 % (wavelength 1.5 km)", results)
+    pid_figure("Fig 2.10: constant speed 50 km/h, PID, slope −1.15 ± 0.2 % (wavelength 1.5 km)", results)
 }
 
 fn pid_findings(results: &[(String, RunResult)]) -> Value {
     json!({
-        "note": "speed_hold: settling into ±0.5 km/h and the largest error after it; torque_limited_fraction > 0 means the brake ran out of torque",
+        "note": "speed_hold: settling into ±0.5 km/h and the largest error after it; a brake that reaches filling 1 has run out of torque",
         "runs": results.iter().map(|(l, r)| json!({
             "run": l,
+            "holds_within_band": r.summary.speed_hold.and_then(|h| h.max_error_after_settling_km_h).is_some(),
             "speed_hold": r.summary.speed_hold,
             "max_filling": r.summary.max_filling,
             "max_speed_km_h": r.summary.max_speed_km_h,
@@ -236,7 +242,7 @@ pub fn studies() -> Vec<Study> {
         },
         Study {
             name: "paper-fig-2.10",
-            description: "Fig 2.10: constant-speed PID at 50 km/h on a sine slope −0.9 ± 0.3 %, both brakes",
+            description: "Fig 2.10: constant-speed PID at 50 km/h on a sine slope −1.15 ± 0.2 %, both brakes",
             scenarios: fig210_scenarios,
             figure: fig210_figure,
             findings: pid_findings,

@@ -1,0 +1,153 @@
+//! The binary end to end: outputs on success; on bad input exit code 2, one line per
+//! problem naming the key, nothing written, no panic.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_retarder"))
+}
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+fn run(args: &[&str], dir: &Path) -> Output {
+    bin().args(args).current_dir(dir).output().expect("run retarder")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn simulate_writes_series_summary_and_plots() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("res");
+    let ex = examples().join("paper-bus-descent.toml");
+    let o = run(
+        &["simulate", ex.to_str().unwrap(), "--out", out.to_str().unwrap(), "--set", "simulation.duration_s=120"],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "timeseries.csv",
+        "summary.json",
+        "scenario.json",
+        "over_time.png",
+        "over_time.svg",
+        "over_distance.png",
+        "over_distance.svg",
+    ] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for col in [
+        "time_s",
+        "distance_m",
+        "speed_m_s",
+        "filling",
+        "retarder_torque_nm",
+        "rear_axle_load_n",
+        "adhesion_used",
+        "energy_gravity_j",
+        "kinetic_energy_j",
+    ] {
+        assert!(header.contains(&col), "missing column {col}");
+    }
+    // 120 s at 0.5 s: 241 rows and the header; no NaN anywhere.
+    assert_eq!(csv.lines().count(), 242);
+    assert!(!csv.contains("NaN"));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["end_reason"], "duration");
+    assert!(summary["energy"]["relative_residual"].as_f64().unwrap() < 1e-6);
+    // The summary's final speed is the CSV's last speed.
+    let last = csv.lines().last().unwrap().split(',').collect::<Vec<_>>();
+    let j = header.iter().position(|c| *c == "speed_km_h").unwrap();
+    let v: f64 = last[j].parse().unwrap();
+    assert!((summary["final_speed_km_h"].as_f64().unwrap() - v).abs() < 1e-9);
+}
+
+fn bad_input_case(body: &str, sets: &[&str], expect: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("bad.toml");
+    std::fs::write(&file, body).unwrap();
+    let mut args = vec!["simulate", "bad.toml", "--out", "res"];
+    for s in sets {
+        args.push("--set");
+        args.push(s);
+    }
+    let o = run(&args, tmp.path());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(expect), "expected '{expect}' in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(err.lines().all(|l| l.starts_with("error: ") || l.starts_with("warning: ")), "{err}");
+    // Nothing written: neither the result folder nor a partial one.
+    let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+}
+
+#[test]
+fn bad_inputs_fail_cleanly() {
+    bad_input_case(
+        "[control]\nfilling = 1.7\n",
+        &[],
+        "bad.toml:2:11: control.filling: expected values in [0, 1], got 1.7",
+    );
+    bad_input_case("[vehicle]\nmass_kg = -25650\n", &[], "bad.toml:2:11: vehicle.mass_kg");
+    bad_input_case("[vehicle]\nmass_kg = nan\n", &[], "vehicle.mass_kg: expected a finite number > 0, got NaN");
+    bad_input_case("[vehicle]\nmas_kg = 1\n", &[], "did you mean `mass_kg`");
+    bad_input_case("[vehicle\nmass_kg = 1\n", &[], "bad.toml:1:");
+    bad_input_case("[route]\nfile = \"missing.gpx\"\n", &[], "bad.toml:2:8: route.file: cannot read");
+    bad_input_case("", &["control.filling=1.7"], "--set control.filling=1.7: control.filling");
+    bad_input_case("", &["vehicle.mass_kg"], "expected key=value");
+}
+
+#[test]
+fn missing_file_is_an_input_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = run(&["simulate", "nope.toml"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nope.toml: cannot read"));
+}
+
+#[test]
+fn check_prints_resolved_parameters_with_units() {
+    let ex = examples().join("paper-bus-descent.toml");
+    let o = run(&["check", ex.to_str().unwrap(), "--set", "vehicle.mass_kg=18000"], Path::new("."));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("vehicle.mass_kg") && s.contains("18000 [kg]"), "{s}");
+    assert!(s.contains("vehicle.wheel_radius_m") && s.contains("0.54 [m]") && s.contains("(default)"), "{s}");
+}
+
+#[test]
+fn study_list_names_the_paper_figures() {
+    let o = run(&["study", "--list"], Path::new("."));
+    assert!(o.status.success());
+    let s = String::from_utf8_lossy(&o.stdout);
+    for n in ["paper-fig-2.6", "paper-fig-2.7", "paper-fig-2.9", "paper-fig-2.10"] {
+        assert!(s.contains(n), "{s}");
+    }
+    let o = run(&["study", "no-such-study"], Path::new("."));
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn study_writes_runs_figure_and_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("s");
+    let o = run(&["study", "paper-fig-2.9", "--out", out.to_str().unwrap()], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("figure.png").is_file() && out.join("figure.svg").is_file());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let runs = summary["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for r in runs {
+        assert!(out.join(r["file"].as_str().unwrap()).is_file());
+    }
+}
