@@ -103,6 +103,16 @@ fn print_summary(r: &RunResult, wall_s: f64, dir: &Path) {
             ),
         }
     }
+    if s.service_brake_time_s > 0.0 {
+        println!(
+            "  service brakes: applied {:.0} s, max {:.1} kN, {:.0} % of the gravity work",
+            s.service_brake_time_s,
+            s.max_service_brake_force_n / 1000.0,
+            100.0 * s.energy.service_j / s.energy.gravity_j.max(1e-9)
+        );
+    } else {
+        println!("  service brakes: not used");
+    }
     let adhesion = if s.adhesion_exceeded.is_empty() {
         "ok".to_string()
     } else {

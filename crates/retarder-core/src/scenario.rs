@@ -4,7 +4,7 @@
 //! into it) and is then trusted by the models: every value is finite and within its range.
 //! `Scenario::default()` is the paper's bus with the 0.32 m brake on a −1.2 % grade.
 
-use crate::control::ControlParams;
+use crate::control::{ControlParams, DriverParams};
 use crate::retarder::RetarderParams;
 use crate::route::Route;
 use crate::solver::SolverOptions;
@@ -101,6 +101,8 @@ pub struct Scenario {
     pub route: Route,
     /// The control unit.
     pub control: ControlParams,
+    /// The driver's use of the service brakes.
+    pub driver: DriverParams,
     /// Run settings.
     pub simulation: SimulationParams,
     /// Initial state.
@@ -118,6 +120,7 @@ impl Default for Scenario {
             road: Road::default(),
             route: Route::constant(-1.2, None),
             control: ControlParams::default(),
+            driver: DriverParams::for_vehicle(&VehicleParams::default()),
             simulation: SimulationParams::default(),
             initial: InitialState::default(),
         }

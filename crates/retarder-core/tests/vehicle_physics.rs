@@ -228,6 +228,8 @@ fn small_brake_saturates_without_windup() {
     sc.retarder = retarder_core::retarder::RetarderParams::paper_small();
     sc.route = Route::from_segments(&[(3000.0, -1.6), (3000.0, 0.5)], 0.0);
     sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 50.0 * KMH, pid: simc(&sc) };
+    // The retarder alone: the driver keeps off the service brakes.
+    sc.driver.service_brakes = false;
     sc.simulation.duration_s = 2000.0;
     let r = quiet(&sc);
     let v = r.series.column("speed_km_h");
@@ -288,4 +290,59 @@ fn grade_column_follows_the_route() {
     assert_eq!(r.summary.end_reason, EndReason::RouteEnd);
     assert!((x[x.len() - 1] - 1500.0).abs() < 1e-6);
     assert!((r.summary.elevation_drop_m - 70.0).abs() < 1e-6);
+}
+
+/// Where the retarder runs out of torque the driver holds the speed at the set speed plus the
+/// margin with the service brakes; their energy enters the balance.
+#[test]
+fn service_brakes_hold_the_margin_when_the_retarder_is_saturated() {
+    let mut sc = Scenario::default();
+    sc.retarder = retarder_core::retarder::RetarderParams::paper_small();
+    sc.route = Route::constant(-3.0, Some(8000.0));
+    sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 50.0 * KMH, pid: simc(&sc) };
+    sc.simulation.duration_s = 1200.0;
+    sc.simulation.solver.rtol = 1e-8;
+    sc.simulation.solver.atol = 1e-8;
+    let r = quiet(&sc);
+    let v = r.series.column("speed_km_h");
+    let f = r.series.column("service_brake_force_n");
+    let t = r.series.column("time_s");
+    // Threshold 52 km/h: after the driver's PI has settled (the integral takes ~10 s) the
+    // speed stays within 0.2 km/h of it.
+    for i in 0..v.len() {
+        if t[i] > 120.0 {
+            assert!((v[i] - 52.0).abs() < 0.2, "t={} v={}", t[i], v[i]);
+        }
+    }
+    // Steady service force = the rest of the balance at 52 km/h on −3 % with full filling.
+    let last = *f.last().unwrap();
+    assert!(last > 3000.0, "service force {last}");
+    let e = &r.summary.energy;
+    assert!(e.service_j > 0.3 * e.gravity_j, "{e:?}");
+    assert!(e.relative_residual < 1e-6, "{e:?}");
+    // 8 km at 52 km/h take 554 s; the service brakes work from the first minute on.
+    assert!(r.summary.service_brake_time_s > 450.0, "{}", r.summary.service_brake_time_s);
+}
+
+/// On ice the retarder's braking force exceeds what the driven axle can transmit: the run
+/// flags it (column and summary intervals).
+#[test]
+fn adhesion_exceedance_is_flagged() {
+    let mut sc = Scenario::default();
+    sc.vehicle.final_drive_ratio = 4.1;
+    sc.road.adhesion = 0.1;
+    sc.route = Route::from_segments(&[(500.0, -2.0), (1500.0, -8.0)], 0.0);
+    sc.control.mode = filling(1.0);
+    sc.driver.service_brakes = false;
+    sc.initial.speed_m_s = 20.0;
+    sc.simulation.duration_s = 300.0;
+    let r = quiet(&sc);
+    let mu = r.series.column("adhesion_used");
+    let flag = r.series.column("adhesion_exceeded");
+    assert!(!r.summary.adhesion_exceeded.is_empty());
+    for (m, f) in mu.iter().zip(&flag) {
+        assert_eq!(*f == 1.0, *m > 0.1);
+    }
+    // 4000 N m behind a 4.1 axle = 30.4 kN on a rear load of about 120 kN: μ ≈ 0.25.
+    assert!(r.summary.max_adhesion_used > 0.2 && r.summary.max_adhesion_used < 0.3, "{}", r.summary.max_adhesion_used);
 }

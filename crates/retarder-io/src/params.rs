@@ -24,6 +24,9 @@ pub fn unit_of(key: &str) -> &'static str {
         ("_rpm", "rpm"),
         ("_pa", "Pa"),
         ("_w", "W"),
+        ("_n_s_m", "N s/m"),
+        ("_n_m", "N/m"),
+        ("_n", "N"),
         ("_a", "A"),
         ("_s", "s"),
         ("_m", "m"),
@@ -159,6 +162,19 @@ pub fn resolved(sc: &Scenario, explicit: &BTreeSet<String>) -> Vec<(String, Stri
         }
     }
     push("control.max_current_a", fmt(c.max_current_a));
+    let d = &sc.driver;
+    push("driver.service_brakes", d.service_brakes.to_string());
+    let target = match (&c.mode, d.target_speed_m_s) {
+        (_, Some(t)) => format!("{} ({:.2} km/h)", t, t * 3.6),
+        (ControlMode::ConstantSpeed { .. }, None) => "the set speed".into(),
+        _ => "none (no service braking)".into(),
+    };
+    push("driver.target_speed_m_s", target);
+    push("driver.service_brake_margin_m_s", fmt(d.margin_m_s));
+    push("driver.kp_n_s_m", fmt(d.kp_n_s_m));
+    push("driver.ki_n_m", fmt(d.ki_n_m));
+    push("driver.max_force_n", fmt(d.max_force_n));
+    push("driver.sample_time_s", fmt(d.sample_time_s));
     out.into_iter()
         .map(|(k, v)| {
             let set = explicit.iter().any(|e| {
@@ -166,6 +182,7 @@ pub fn resolved(sc: &Scenario, explicit: &BTreeSet<String>) -> Vec<(String, Stri
                     || e.starts_with(&format!("{k}."))
                     || (k == "initial.speed_m_s" && e == "initial.speed_km_h")
                     || (k == "control.set_speed_m_s" && e == "control.set_speed_km_h")
+                    || (k == "driver.target_speed_m_s" && e == "driver.target_speed_km_h")
             });
             let unit = unit_of(&k);
             (k, v, unit, set)

@@ -28,6 +28,8 @@ pub struct RawScenario {
     pub route: RawRoute,
     /// `[control]`.
     pub control: RawControl,
+    /// `[driver]`.
+    pub driver: RawDriver,
 }
 
 /// `[model]`.
@@ -193,4 +195,18 @@ pub struct RawPid {
     pub kd: Option<f64>,
     pub sample_time_s: Option<f64>,
     pub closed_loop_time_constant_s: Option<f64>,
+}
+
+/// `[driver]`: the service brakes.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawDriver {
+    pub service_brakes: Option<bool>,
+    pub target_speed_m_s: Option<f64>,
+    pub target_speed_km_h: Option<f64>,
+    pub service_brake_margin_m_s: Option<f64>,
+    pub kp_n_s_m: Option<f64>,
+    pub ki_n_m: Option<f64>,
+    pub max_force_n: Option<f64>,
+    pub sample_time_s: Option<f64>,
 }

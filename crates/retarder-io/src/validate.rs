@@ -8,7 +8,7 @@ use crate::routefile::{self, CsvProfile};
 use crate::spans::{line_col, SpanIndex};
 use retarder_core::constants::KMH;
 use retarder_core::control::pid::{DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S};
-use retarder_core::control::{default_stage_demands, ControlMode, ControlParams, PidParams, Signal};
+use retarder_core::control::{default_stage_demands, ControlMode, ControlParams, DriverParams, PidParams, Signal};
 use retarder_core::retarder::{LambdaLaw, RetarderParams};
 use retarder_core::route::{smooth_elevation, ProfilePoint, Route};
 use retarder_core::scenario::{InitialState, ModelLevel, Road, Scenario, SimulationParams};
@@ -298,7 +298,8 @@ impl Ctx {
         let simulation = self.simulation(&raw.simulation);
         let initial = self.initial(&raw.initial, &route);
         let control = self.control(&raw.control, initial.speed_m_s, simulation.duration_s, &vehicle, &retarder);
-        Scenario { name, level, vehicle, ambient, retarder, road, route, control, simulation, initial }
+        let driver = self.driver(&raw.driver, &vehicle, simulation.duration_s);
+        Scenario { name, level, vehicle, ambient, retarder, road, route, control, driver, simulation, initial }
     }
 
     fn vehicle(&mut self, r: &RawVehicle) -> VehicleParams {
@@ -375,6 +376,40 @@ impl Ctx {
                 Rule::Positive,
             ),
             gearbox: self.gearbox(&r.gearbox),
+        }
+    }
+
+    fn driver(&mut self, r: &RawDriver, vehicle: &VehicleParams, duration: f64) -> DriverParams {
+        let d = DriverParams::for_vehicle(vehicle);
+        let target = match (r.target_speed_m_s, r.target_speed_km_h) {
+            (Some(_), Some(_)) => {
+                self.err("driver.target_speed_km_h", "give either driver.target_speed_m_s or driver.target_speed_km_h");
+                None
+            }
+            (Some(v), None) => Some(self.num("driver.target_speed_m_s", Some(v), 1.0, Rule::OpenClosed(0.0, 85.0))),
+            (None, Some(k)) => {
+                Some(self.num("driver.target_speed_km_h", Some(k), 1.0, Rule::OpenClosed(0.0, 300.0)) * KMH)
+            }
+            (None, None) => None,
+        };
+        DriverParams {
+            service_brakes: r.service_brakes.unwrap_or(d.service_brakes),
+            target_speed_m_s: target,
+            margin_m_s: self.num(
+                "driver.service_brake_margin_m_s",
+                r.service_brake_margin_m_s,
+                d.margin_m_s,
+                Rule::NonNegative,
+            ),
+            kp_n_s_m: self.num("driver.kp_n_s_m", r.kp_n_s_m, d.kp_n_s_m, Rule::NonNegative),
+            ki_n_m: self.num("driver.ki_n_m", r.ki_n_m, d.ki_n_m, Rule::NonNegative),
+            max_force_n: self.num("driver.max_force_n", r.max_force_n, d.max_force_n, Rule::Positive),
+            sample_time_s: self.num(
+                "driver.sample_time_s",
+                r.sample_time_s,
+                d.sample_time_s.min(duration),
+                Rule::OpenClosed(0.0, duration),
+            ),
         }
     }
 

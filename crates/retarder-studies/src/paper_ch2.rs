@@ -168,6 +168,8 @@ fn pid_scenarios(name: &str, route: Route) -> Vec<(String, Scenario)> {
                 DEFAULT_SAMPLE_TIME_S,
             );
             sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 50.0 * KMH, pid };
+            // The paper's closed loop is the retarder alone: no service brakes.
+            sc.driver.service_brakes = false;
             (label.to_string(), sc)
         })
         .collect()

@@ -7,9 +7,11 @@
 //! level the filling `p = u`), capped so that the torque stays within
 //! `min(T_max, P_max/ω_p)` ([`crate::retarder::RetarderParams::filling_limit`]).
 
+pub mod driver;
 pub mod pid;
 pub mod signal;
 
+pub use driver::{Driver, DriverParams};
 pub use pid::{Pid, PidParams};
 use serde::Serialize;
 pub use signal::Signal;

@@ -112,6 +112,10 @@ pub struct RunSummary {
     pub torque_limited_fraction: f64,
     /// Number of gear shifts.
     pub gear_shifts: u32,
+    /// Highest service-brake force [N].
+    pub max_service_brake_force_n: f64,
+    /// Time with the service brakes applied (on the output grid) [s].
+    pub service_brake_time_s: f64,
     /// Highest adhesion use of the driven axle [-].
     pub max_adhesion_used: f64,
     /// Road adhesion [-].
@@ -248,6 +252,8 @@ pub fn summarize(inp: &SummaryInput<'_>) -> RunSummary {
         }
     }
     intervals.extend(open);
+    let service = s.column("service_brake_force_n");
+    let service_time: f64 = t.windows(2).zip(service.iter()).filter(|(_, f)| **f > 0.0).map(|(w, _)| w[1] - w[0]).sum();
     let limited = demand.iter().zip(&filling).filter(|(d, f)| **d > **f + 1e-12).count();
     let z0 = sc.route.elevation_at(sc.initial.distance_m);
     let x_end = x.last().copied().unwrap_or(sc.initial.distance_m);
@@ -276,6 +282,8 @@ pub fn summarize(inp: &SummaryInput<'_>) -> RunSummary {
         max_filling: max_of(&filling),
         torque_limited_fraction: if t.is_empty() { 0.0 } else { limited as f64 / t.len() as f64 },
         gear_shifts: inp.gear_shifts,
+        max_service_brake_force_n: max_of(&service).max(0.0),
+        service_brake_time_s: service_time,
         max_adhesion_used: max_of(&mu),
         road_adhesion: sc.road.adhesion,
         adhesion_exceeded: intervals,

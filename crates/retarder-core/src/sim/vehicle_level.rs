@@ -25,7 +25,7 @@ use super::series::TimeSeries;
 use super::summary::{summarize, SummaryInput};
 use super::{EndReason, Progress, RunResult, SimError};
 use crate::constants::KMH;
-use crate::control::{ControlMode, Pid, Signal};
+use crate::control::{ControlMode, Driver, Pid, Signal};
 use crate::scenario::Scenario;
 use crate::solver::{Direction, Dopri5, OdeSystem, Outcome};
 use crate::vehicle::{longitudinal, Forces, LongitudinalInput, ShiftMode};
@@ -111,6 +111,34 @@ pub struct Mode {
     /// Brake demand held by a sampled controller or the stage switch (unused when the demand
     /// is a signal).
     pub held_demand: f64,
+    /// Service-brake force held by the driver [N].
+    pub service_force_n: f64,
+}
+
+/// The sample instants `k·T_s` of a sampled controller (none if `period` is `None`).
+struct SampleClock {
+    period: Option<f64>,
+    k: u64,
+}
+
+impl SampleClock {
+    fn new(period: Option<f64>) -> Self {
+        Self { period, k: 0 }
+    }
+
+    /// The next sample instant [s] (infinite without a controller).
+    fn next(&self) -> f64 {
+        self.period.map_or(f64::INFINITY, |p| self.k as f64 * p)
+    }
+
+    /// Whether a sample is due at `t`; if so, it is consumed.
+    fn take_if_due(&mut self, t: f64) -> bool {
+        let due = t >= self.next() - 1e-12;
+        if due {
+            self.k += 1;
+        }
+        due
+    }
 }
 
 /// Everything computed at one instant (the RHS and the output rows use the same values).
@@ -155,6 +183,7 @@ impl<'a> VehicleSystem<'a> {
             piece: sc.route.piece_at(sc.initial.distance_m),
             gear: sc.vehicle.gearbox.initial_gear(omega0),
             held_demand: held,
+            service_force_n: 0.0,
         };
         Self { sc, mode, demand_signal }
     }
@@ -186,7 +215,7 @@ impl<'a> VehicleSystem<'a> {
                 cos_theta: cos_t,
                 retarder_torque_nm: t_ret,
                 drag_torque_nm: t_drag,
-                service_force_n: 0.0,
+                service_force_n: self.mode.service_force_n,
             },
         );
         Evaluation {
@@ -368,36 +397,37 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimE
         ControlMode::ConstantSpeed { set_speed_m_s, .. } => Some(*set_speed_m_s),
         _ => None,
     };
-    let mut sample_k: u64 = 0;
-    let sample_time = pid.as_ref().map_or(f64::INFINITY, |p| p.params.sample_time_s);
-    let sample = |k: u64| {
-        if sample_time.is_finite() {
-            k as f64 * sample_time
-        } else {
-            f64::INFINITY
-        }
-    };
+    let mut pid_clock = SampleClock::new(pid.as_ref().map(|p| p.params.sample_time_s));
+    let mut driver = Driver::new(sc.driver, set_speed);
+    let mut driver_clock = SampleClock::new(driver.as_ref().map(|d| d.params.sample_time_s));
 
     let mut next_out_k: u64 = 0;
     let mut shifts = 0u32;
     let mut t = 0.0;
     let end_reason;
     loop {
-        // Discrete updates at this instant: controller sample.
+        // Discrete updates at this instant (the solver stands at a time stop and was
+        // restarted there): the control unit's PID and the driver's service brakes.
+        let st = VehicleState::unpack(solver.state());
         if let (Some(p), Some(vset)) = (pid.as_mut(), set_speed) {
-            if t >= sample(sample_k) - 1e-12 {
-                let st = VehicleState::unpack(solver.state());
+            if pid_clock.take_if_due(t) {
                 let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
                 let u_max = sc.retarder.filling_limit(omega);
                 sys.mode.held_demand = p.update(st.speed_m_s - vset, u_max);
-                sample_k += 1;
-                // The solver stands at a time stop here and was restarted there.
+            }
+        }
+        if let Some(d) = driver.as_mut() {
+            if driver_clock.take_if_due(t) {
+                sys.mode.service_force_n = d.update(st.speed_m_s);
             }
         }
         while next_bp < breakpoints.len() && breakpoints[next_bp] <= t + 1e-12 {
             next_bp += 1;
         }
-        let t_stop = t_end.min(sample(sample_k)).min(breakpoints.get(next_bp).copied().unwrap_or(f64::INFINITY));
+        let t_stop = t_end
+            .min(pid_clock.next())
+            .min(driver_clock.next())
+            .min(breakpoints.get(next_bp).copied().unwrap_or(f64::INFINITY));
         let outcome = {
             let sys_ref = &sys;
             solver.advance(sys_ref, t_stop, |dense, t_valid| {
