@@ -12,7 +12,7 @@ pub use series::TimeSeries;
 pub use summary::RunSummary;
 
 use crate::scenario::{ModelLevel, Scenario};
-use crate::solver::{SolverError, SolverStats};
+use crate::solver::SolverError;
 use thiserror::Error;
 
 /// Why a run failed.
@@ -57,6 +57,3 @@ pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunResult, Sim
         other => Err(SimError::UnsupportedLevel(other.name())),
     }
 }
-
-/// Solver work of a run, with the wall-clock time left to the caller.
-pub type Stats = SolverStats;
