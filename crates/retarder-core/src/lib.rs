@@ -11,6 +11,7 @@
 //!
 //! Layout (one module per physical component, each a parameter struct and its equations):
 //! - [`vehicle`]: longitudinal dynamics, resistances, axle loads, gearbox (MODEL.md §1)
+//! - [`pneumatics`]: the proportional valve, its ports, orifice flow and air chamber (MODEL.md §4)
 //! - [`retarder`]: the torque law `T = λ(p)·ρ·ω²·D⁵` (MODEL.md §2)
 //! - [`route`]: grade and elevation over distance (MODEL.md §8)
 //! - [`control`]: signals, the control unit's limits, the constant-speed PID (MODEL.md §6)
@@ -20,6 +21,8 @@
 
 pub mod constants;
 pub mod control;
+pub mod pneumatics;
+pub mod real;
 pub mod retarder;
 pub mod route;
 pub mod scenario;

@@ -1,0 +1,139 @@
+//! Compressible flow through an orifice (MODEL.md §4, paper eqs 20–21).
+//!
+//! ```text
+//! ṁ = C_f·A·P_u/√T·ψ(r),   r = P_d/P_u ∈ [0, 1]
+//! ψ(r) = C_1                                          r ≤ P_cr          (choked)
+//! ψ(r) = C_2·r^(1/k)·√(1 − r^((k−1)/k))              P_cr < r ≤ r_lam
+//! ψ(r) = ψ(r_lam)·(1 − r)/(1 − r_lam)                 r > r_lam         (laminar regularisation)
+//! C_1 = √(k/R·(2/(k+1))^((k+1)/(k−1))),  C_2 = √(2k/(R(k−1))),  P_cr = (2/(k+1))^(k/(k−1))
+//! ```
+//! Flow reverses when `P_d > P_u`. ψ is continuous with a continuous derivative at P_cr (the
+//! unchoked branch has its maximum there, equal to C_1); the laminar branch (MODEL.md
+//! **Decision**, as in Simscape's gas orifices) keeps the derivative finite at zero pressure
+//! difference, where the turbulent branch's slope is infinite.
+
+use crate::real::{c, Real};
+use serde::Serialize;
+
+/// Air properties (`pneumatic.*`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Air {
+    /// Specific gas constant R [J/(kg K)] (`pneumatic.gas_constant_j_kg_k`).
+    pub gas_constant_j_kg_k: f64,
+    /// Heat capacity ratio k [-] (`pneumatic.heat_capacity_ratio`).
+    pub heat_capacity_ratio: f64,
+    /// Air temperature T [K], supply and chamber (`pneumatic.air_temperature_k`).
+    pub temperature_k: f64,
+    /// Pressure ratio above which the flow is linear in (1 − r) (`pneumatic.laminar_ratio`).
+    pub laminar_ratio: f64,
+}
+
+impl Default for Air {
+    fn default() -> Self {
+        Self { gas_constant_j_kg_k: 287.05, heat_capacity_ratio: 1.4, temperature_k: 293.15, laminar_ratio: 0.999 }
+    }
+}
+
+impl Air {
+    /// C_1 [√K·s/m] of eq 21.
+    pub fn c1(&self) -> f64 {
+        let (k, r) = (self.heat_capacity_ratio, self.gas_constant_j_kg_k);
+        (k / r * (2.0 / (k + 1.0)).powf((k + 1.0) / (k - 1.0))).sqrt()
+    }
+
+    /// C_2 [√K·s/m] of eq 21.
+    pub fn c2(&self) -> f64 {
+        let (k, r) = (self.heat_capacity_ratio, self.gas_constant_j_kg_k);
+        (2.0 * k / (r * (k - 1.0))).sqrt()
+    }
+
+    /// Critical pressure ratio P_cr of eq 21.
+    pub fn p_cr(&self) -> f64 {
+        let k = self.heat_capacity_ratio;
+        (2.0 / (k + 1.0)).powf(k / (k - 1.0))
+    }
+
+    /// The flow function ψ(r) for `r ∈ [0, 1]`.
+    pub fn psi<D: Real>(&self, r: D) -> D {
+        let k = self.heat_capacity_ratio;
+        let rr = r.re();
+        if rr <= self.p_cr() {
+            c(self.c1())
+        } else if rr <= self.laminar_ratio {
+            r.powf(1.0 / k) * (c::<D>(1.0) - r.powf((k - 1.0) / k)).sqrt() * self.c2()
+        } else {
+            let rl = self.laminar_ratio;
+            let psi_l = self.c2() * rl.powf(1.0 / k) * (1.0 - rl.powf((k - 1.0) / k)).sqrt();
+            (c::<D>(1.0) - r) * (psi_l / (1.0 - rl))
+        }
+    }
+
+    /// Mass flow [kg/s] from `p1` to `p2` (absolute pressures [Pa]) through effective area
+    /// `cf·area` [m²]; negative when the flow goes from `p2` to `p1`.
+    pub fn mass_flow<D: Real>(&self, cf_area: D, p1: D, p2: D) -> D {
+        let sqrt_t = self.temperature_k.sqrt();
+        if p1.re() >= p2.re() {
+            if p1.re() <= 0.0 {
+                return c(0.0);
+            }
+            cf_area * p1 * self.psi(p2 / p1) / sqrt_t
+        } else {
+            -(cf_area * p2 * self.psi(p1 / p2) / sqrt_t)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_dual::Dual64;
+
+    fn d(p: f64) -> Dual64 {
+        Dual64::new(p, 1.0)
+    }
+
+    #[test]
+    fn constants_for_air() {
+        let a = Air::default();
+        assert!((a.c1() - 0.040415).abs() < 5e-7, "{}", a.c1());
+        assert!((a.c2() - 0.156160).abs() < 5e-7, "{}", a.c2());
+        assert!((a.p_cr() - 0.528282).abs() < 5e-7, "{}", a.p_cr());
+    }
+
+    #[test]
+    fn flow_and_slope_are_continuous_at_the_critical_ratio() {
+        let a = Air::default();
+        let (pu, eps) = (5e5, 1e-7);
+        let pd = a.p_cr() * pu;
+        let below = a.mass_flow(Dual64::from_re(1e-5), Dual64::from_re(pu), d(pd * (1.0 - eps)));
+        let above = a.mass_flow(Dual64::from_re(1e-5), Dual64::from_re(pu), d(pd * (1.0 + eps)));
+        assert!((below.re - above.re).abs() / below.re < 1e-9);
+        // dṁ/dP_d: zero on the choked side, and → 0 from the unchoked side (maximum of ψ).
+        assert_eq!(below.eps, 0.0);
+        let scale = below.re / pu;
+        assert!(above.eps.abs() / scale < 1e-3, "slope above P_cr {}", above.eps);
+    }
+
+    #[test]
+    fn zero_flow_and_finite_slope_at_equal_pressures() {
+        let a = Air::default();
+        let f = a.mass_flow(Dual64::from_re(1e-5), Dual64::from_re(3e5), d(3e5));
+        assert_eq!(f.re, 0.0);
+        assert!(f.eps.is_finite() && f.eps < 0.0);
+    }
+
+    #[test]
+    fn flow_reverses_and_is_monotone_in_downstream_pressure() {
+        let a = Air::default();
+        let f = |p2: f64| a.mass_flow(1e-5, 4e5, p2);
+        assert!((f(6e5) + a.mass_flow(1e-5, 6e5, 4e5)).abs() < 1e-18);
+        let mut last = f64::INFINITY;
+        for i in 0..=400 {
+            let p2 = 1e5 + i as f64 * 2e3;
+            let v = f(p2);
+            assert!(v <= last, "not monotone at {p2}: {v} after {last}");
+            last = v;
+        }
+        assert!(f(9e5) < 0.0);
+    }
+}

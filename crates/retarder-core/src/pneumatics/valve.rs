@@ -1,0 +1,88 @@
+//! The 3/3 proportional spool valve (MODEL.md §4, paper eq 19).
+//!
+//! ```text
+//! M_s·ẍ_s = F_c − 2·k_s·x_s − c_s·ẋ_s − F_f − A_fb·(P − p_atm),   F_c = K_fc·i_c        (19)
+//! ```
+//! `x_s > 0` opens supply → chamber, `x_s < 0` chamber → exhaust, both through the same
+//! port geometry. `F_f` is Coulomb friction `F_coulomb·sign(ẋ)` with stiction: the spool
+//! sticks while the other forces stay within ±F_coulomb (a Karnopp model whose switches are
+//! solver events, see `sim::valve_level`). End stops at ±x_max stop the spool dead.
+//!
+//! **Decision (MODEL.md):** the feedback area `A_fb` makes the valve a pressure regulator,
+//! `P − p_atm ≈ K_fc·i/A_fb`; `A_fb = 0` is the paper's balanced flow valve.
+
+use super::ports::PortGeometry;
+use crate::real::Real;
+use serde::Serialize;
+
+/// Valve parameters (`valve.*`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ValveParams {
+    /// Spool and armature mass M_s [kg] (`valve.spool_mass_kg`).
+    pub spool_mass_kg: f64,
+    /// Rate of each centring spring k_s [N/m]; the pair gives −2·k_s·x (`valve.spring_rate_n_m`).
+    pub spring_rate_n_m: f64,
+    /// Viscous friction c_s [N s/m] (`valve.viscous_friction_n_s_m`).
+    pub viscous_friction_n_s_m: f64,
+    /// Coulomb (and static) friction F_coulomb [N] (`valve.coulomb_friction_n`).
+    pub coulomb_friction_n: f64,
+    /// Coil force per current K_fc [N/A] (`valve.coil_force_n_a`).
+    pub coil_force_n_a: f64,
+    /// Coil time constant L/R [s]; 0 = ideal current source (`valve.coil_time_constant_s`).
+    pub coil_time_constant_s: f64,
+    /// Spool diameter D_k [m] (`valve.spool_diameter_m`; informative).
+    pub spool_diameter_m: f64,
+    /// Port geometry and area law.
+    pub ports: PortGeometry,
+    /// Pressure-feedback area A_fb [m²] (`valve.feedback_area_m2`).
+    pub feedback_area_m2: f64,
+    /// End-stop position x_max [m] (`valve.max_stroke_m`, default p_w + R_h).
+    pub max_stroke_m: f64,
+    /// Discharge coefficient C_f [-] (`valve.discharge_coefficient`).
+    pub discharge_coefficient: f64,
+    /// Supply (reservoir) gauge pressure [Pa] (`valve.supply_pressure_gauge_pa`).
+    pub supply_pressure_gauge_pa: f64,
+}
+
+impl Default for ValveParams {
+    fn default() -> Self {
+        let ports = PortGeometry::default();
+        Self {
+            spool_mass_kg: 0.02,
+            spring_rate_n_m: 100.0,
+            viscous_friction_n_s_m: 2.0,
+            coulomb_friction_n: 0.02,
+            coil_force_n_a: 2.78,
+            coil_time_constant_s: 0.0,
+            spool_diameter_m: 0.01,
+            max_stroke_m: ports.full_position(),
+            ports,
+            feedback_area_m2: 1.39e-5,
+            discharge_coefficient: 0.8,
+            supply_pressure_gauge_pa: 8e5,
+        }
+    }
+}
+
+impl ValveParams {
+    /// The forces on the spool other than friction and damping [N]: coil, springs, pressure
+    /// feedback, at position `x`, current `i`, chamber gauge pressure `p_gauge`.
+    pub fn driving_force<D: Real>(&self, x: D, current: D, p_gauge: D) -> D {
+        current * self.coil_force_n_a - x * (2.0 * self.spring_rate_n_m) - p_gauge * self.feedback_area_m2
+    }
+
+    /// Supply-port and exhaust-port areas [m²] at spool position `x`.
+    pub fn areas<D: Real>(&self, x: D) -> (D, D) {
+        (self.ports.area(x), self.ports.area(-x))
+    }
+
+    /// Steady gauge pressure the feedback regulates to at current `i` with the spool centred,
+    /// `K_fc·i/A_fb` [Pa] (infinite for a balanced valve).
+    pub fn regulated_pressure(&self, current: f64) -> f64 {
+        if self.feedback_area_m2 > 0.0 {
+            self.coil_force_n_a * current / self.feedback_area_m2
+        } else {
+            f64::INFINITY
+        }
+    }
+}
