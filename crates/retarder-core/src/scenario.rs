@@ -5,6 +5,9 @@
 //! `Scenario::default()` is the paper's bus with the 0.32 m brake on a −1.2 % grade.
 
 use crate::control::{ControlParams, DriverParams};
+use crate::oil::SumpParams;
+use crate::pneumatics::chamber::ChamberCoefficients;
+use crate::pneumatics::{Air, ValveParams};
 use crate::retarder::RetarderParams;
 use crate::route::Route;
 use crate::solver::SolverOptions;
@@ -74,11 +77,13 @@ pub struct InitialState {
     pub speed_m_s: f64,
     /// Horizontal distance along the route [m] (`initial.distance_m`).
     pub distance_m: f64,
+    /// Chamber gauge pressure [Pa] (`initial.chamber_pressure_gauge_pa`; valve level).
+    pub chamber_pressure_gauge_pa: f64,
 }
 
 impl Default for InitialState {
     fn default() -> Self {
-        Self { speed_m_s: 50.0 * crate::constants::KMH, distance_m: 0.0 }
+        Self { speed_m_s: 50.0 * crate::constants::KMH, distance_m: 0.0, chamber_pressure_gauge_pa: 0.0 }
     }
 }
 
@@ -97,6 +102,16 @@ pub struct Scenario {
     pub retarder: RetarderParams,
     /// The road surface.
     pub road: Road,
+    /// The proportional valve (`valve.*`).
+    pub valve: ValveParams,
+    /// Air properties (`pneumatic.*`).
+    pub air: Air,
+    /// The chamber's polytropic coefficients (`pneumatic.alpha_*`).
+    pub chamber: ChamberCoefficients,
+    /// The chamber's volume [m³] (`valve.chamber_volume_m3`, default the sump's air space).
+    pub chamber_volume_m3: f64,
+    /// The oil sump (`sump.*`).
+    pub sump: SumpParams,
     /// The route.
     pub route: Route,
     /// The control unit.
@@ -118,6 +133,11 @@ impl Default for Scenario {
             ambient: Ambient::default(),
             retarder: RetarderParams::default(),
             road: Road::default(),
+            valve: ValveParams::default(),
+            air: Air::default(),
+            chamber: ChamberCoefficients::default(),
+            chamber_volume_m3: SumpParams::default().air_volume(SumpParams::default().full_level()),
+            sump: SumpParams::default(),
             route: Route::constant(-1.2, None),
             control: ControlParams::default(),
             driver: DriverParams::for_vehicle(&VehicleParams::default()),

@@ -32,6 +32,11 @@ pub enum ControlMode {
         /// Demand of each stage 1…5 (`control.stage_demands`, default k/5).
         demands: Vec<f64>,
     },
+    /// The coil current is a signal of time (`control.current_a`; valve and brake levels).
+    Current {
+        /// Coil current [A].
+        current: Signal,
+    },
     /// "Constant speed": hold the set speed with a sampled PID (`control.set_speed_m_s`,
     /// `control.pid.*`).
     ConstantSpeed {

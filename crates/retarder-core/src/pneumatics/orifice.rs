@@ -22,7 +22,7 @@ pub struct Air {
     pub gas_constant_j_kg_k: f64,
     /// Heat capacity ratio k [-] (`pneumatic.heat_capacity_ratio`).
     pub heat_capacity_ratio: f64,
-    /// Air temperature T [K], supply and chamber (`pneumatic.air_temperature_k`).
+    /// Supply (and ambient) air temperature T_s [K] (`pneumatic.air_temperature_k`).
     pub temperature_k: f64,
     /// Pressure ratio above which the flow is linear in (1 − r) (`pneumatic.laminar_ratio`).
     pub laminar_ratio: f64,
@@ -68,18 +68,24 @@ impl Air {
         }
     }
 
-    /// Mass flow [kg/s] from `p1` to `p2` (absolute pressures [Pa]) through effective area
-    /// `cf·area` [m²]; negative when the flow goes from `p2` to `p1`.
-    pub fn mass_flow<D: Real>(&self, cf_area: D, p1: D, p2: D) -> D {
-        let sqrt_t = self.temperature_k.sqrt();
+    /// Mass flow [kg/s] from side 1 to side 2 (absolute pressures [Pa], temperatures [K])
+    /// through effective area `cf·area` [m²]; negative when the flow goes from 2 to 1. The
+    /// upstream side's temperature sets the flow.
+    pub fn mass_flow<D: Real>(&self, cf_area: D, p1: D, t1: D, p2: D, t2: D) -> D {
         if p1.re() >= p2.re() {
             if p1.re() <= 0.0 {
                 return c(0.0);
             }
-            cf_area * p1 * self.psi(p2 / p1) / sqrt_t
+            cf_area * p1 * self.psi(p2 / p1) / t1.sqrt()
         } else {
-            -(cf_area * p2 * self.psi(p1 / p2) / sqrt_t)
+            -(cf_area * p2 * self.psi(p1 / p2) / t2.sqrt())
         }
+    }
+
+    /// Mass flow at the supply temperature on both sides (see [`Self::mass_flow`]).
+    pub fn mass_flow_at_supply_temperature<D: Real>(&self, cf_area: D, p1: D, p2: D) -> D {
+        let t = c(self.temperature_k);
+        self.mass_flow(cf_area, p1, t, p2, t)
     }
 }
 
@@ -105,8 +111,8 @@ mod tests {
         let a = Air::default();
         let (pu, eps) = (5e5, 1e-7);
         let pd = a.p_cr() * pu;
-        let below = a.mass_flow(Dual64::from_re(1e-5), Dual64::from_re(pu), d(pd * (1.0 - eps)));
-        let above = a.mass_flow(Dual64::from_re(1e-5), Dual64::from_re(pu), d(pd * (1.0 + eps)));
+        let below = a.mass_flow_at_supply_temperature(Dual64::from_re(1e-5), Dual64::from_re(pu), d(pd * (1.0 - eps)));
+        let above = a.mass_flow_at_supply_temperature(Dual64::from_re(1e-5), Dual64::from_re(pu), d(pd * (1.0 + eps)));
         assert!((below.re - above.re).abs() / below.re < 1e-9);
         // dṁ/dP_d: zero on the choked side, and → 0 from the unchoked side (maximum of ψ).
         assert_eq!(below.eps, 0.0);
@@ -117,7 +123,7 @@ mod tests {
     #[test]
     fn zero_flow_and_finite_slope_at_equal_pressures() {
         let a = Air::default();
-        let f = a.mass_flow(Dual64::from_re(1e-5), Dual64::from_re(3e5), d(3e5));
+        let f = a.mass_flow_at_supply_temperature(Dual64::from_re(1e-5), Dual64::from_re(3e5), d(3e5));
         assert_eq!(f.re, 0.0);
         assert!(f.eps.is_finite() && f.eps < 0.0);
     }
@@ -125,8 +131,8 @@ mod tests {
     #[test]
     fn flow_reverses_and_is_monotone_in_downstream_pressure() {
         let a = Air::default();
-        let f = |p2: f64| a.mass_flow(1e-5, 4e5, p2);
-        assert!((f(6e5) + a.mass_flow(1e-5, 6e5, 4e5)).abs() < 1e-18);
+        let f = |p2: f64| a.mass_flow_at_supply_temperature(1e-5, 4e5, p2);
+        assert!((f(6e5) + a.mass_flow_at_supply_temperature(1e-5, 6e5, 4e5)).abs() < 1e-18);
         let mut last = f64::INFINITY;
         for i in 0..=400 {
             let p2 = 1e5 + i as f64 * 2e3;

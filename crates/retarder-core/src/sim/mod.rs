@@ -4,8 +4,10 @@
 //! place, its `pack`/`unpack`) plus a discrete mode (route piece, gear, held demand) that
 //! changes only at events and time stops. [`run`] picks the level's driver.
 
+pub mod response;
 pub mod series;
 pub mod summary;
+pub mod valve_level;
 pub mod vehicle_level;
 
 pub use series::TimeSeries;
@@ -22,8 +24,11 @@ pub enum SimError {
     #[error(transparent)]
     Solver(#[from] SolverError),
     /// The level is not implemented yet.
-    #[error("model.level = \"{0}\" is not available yet (this version simulates \"vehicle\")")]
+    #[error("model.level = \"{0}\" is not available yet (this version simulates \"vehicle\" and \"valve\")")]
     UnsupportedLevel(&'static str),
+    /// The valve level needs `control.mode = "current"`.
+    #[error("model.level = \"valve\" needs control.mode = \"current\"")]
+    NeedsCurrent,
 }
 
 /// Why a run ended.
@@ -50,10 +55,38 @@ pub struct RunResult {
 /// Progress callback: fraction of the run done, in [0, 1].
 pub type Progress<'a> = &'a mut dyn FnMut(f64);
 
-/// Runs a scenario at its model level.
+/// Runs a vehicle-level scenario.
 pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimError> {
     match scenario.level {
         ModelLevel::Vehicle => vehicle_level::simulate(scenario, progress),
+        other => Err(SimError::UnsupportedLevel(other.name())),
+    }
+}
+
+/// The outcome of a run at any level.
+#[derive(Debug, Clone)]
+pub enum LevelResult {
+    /// `model.level = "vehicle"`.
+    Vehicle(RunResult),
+    /// `model.level = "valve"`.
+    Valve(valve_level::ValveRunResult),
+}
+
+impl LevelResult {
+    /// The time series.
+    pub fn series(&self) -> &TimeSeries {
+        match self {
+            LevelResult::Vehicle(r) => &r.series,
+            LevelResult::Valve(r) => &r.series,
+        }
+    }
+}
+
+/// Runs a scenario at its model level.
+pub fn run_level(scenario: &Scenario, progress: Progress<'_>) -> Result<LevelResult, SimError> {
+    match scenario.level {
+        ModelLevel::Vehicle => vehicle_level::simulate(scenario, progress).map(LevelResult::Vehicle),
+        ModelLevel::Valve => valve_level::simulate(scenario, progress).map(LevelResult::Valve),
         other => Err(SimError::UnsupportedLevel(other.name())),
     }
 }

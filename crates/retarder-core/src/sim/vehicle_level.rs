@@ -177,7 +177,7 @@ impl<'a> VehicleSystem<'a> {
         let (demand_signal, held) = match &sc.control.mode {
             ControlMode::Filling { demand } => (Some(demand), 0.0),
             ControlMode::Stage { stage, demands } => (None, if *stage == 0 { 0.0 } else { demands[*stage - 1] }),
-            ControlMode::ConstantSpeed { .. } => (None, 0.0),
+            ControlMode::ConstantSpeed { .. } | ControlMode::Current { .. } => (None, 0.0),
         };
         let mode = Mode {
             piece: sc.route.piece_at(sc.initial.distance_m),

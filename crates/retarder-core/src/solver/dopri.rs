@@ -13,6 +13,7 @@
 //! regula falsi to ~1e-12 s, and the step is cut there (the returned time lies just *after*
 //! the crossing, so the event function already has its new sign).
 
+use super::events::locate;
 use super::{OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
 
 const C2: f64 = 1.0 / 5.0;
@@ -276,7 +277,7 @@ impl<const N: usize> Dopri5<N> {
                 self.h = h_next;
                 if ne > 0 {
                     sys.events(t_new, &y_new, &mut g1[..ne]);
-                    if let Some((index, te)) = self.locate(sys, &dense, &g0[..ne], &g1[..ne]) {
+                    if let Some((index, te)) = locate(sys, |t| dense.eval(t), t, t_new, &g0[..ne], &g1[..ne]) {
                         on_step(&dense, te);
                         self.t = te;
                         self.y = dense.eval(te);
@@ -298,61 +299,6 @@ impl<const N: usize> Dopri5<N> {
             }
         }
         Ok(Outcome::Reached)
-    }
-
-    /// Earliest crossing among the events in this step: (index, time just after it).
-    fn locate<S: OdeSystem<N>>(
-        &mut self,
-        sys: &S,
-        dense: &DenseStep<N>,
-        g0: &[f64],
-        g1: &[f64],
-    ) -> Option<(usize, f64)> {
-        let mut best: Option<(usize, f64)> = None;
-        let mut gbuf = [0.0; MAX_EVENTS];
-        let ne = g0.len();
-        for i in 0..ne {
-            let dir = sys.event_direction(i);
-            if !dir.crosses(g0[i], g1[i]) {
-                continue;
-            }
-            // Illinois regula falsi on g_i(dense(t)); keeps a bracket [a, b] with b on the
-            // "after" side.
-            let (mut a, mut b) = (dense.t0, dense.t0 + dense.h);
-            let (mut ga, mut gb) = (g0[i], g1[i]);
-            let tol = 1e-12 * b.abs().max(1.0);
-            let mut side = 0i32;
-            for _ in 0..200 {
-                if b - a <= tol {
-                    break;
-                }
-                let mut c = (a * gb - b * ga) / (gb - ga);
-                if !(c > a && c < b) {
-                    c = 0.5 * (a + b);
-                }
-                sys.events(c, &dense.eval(c), &mut gbuf[..ne]);
-                let gc = gbuf[i];
-                if dir.crosses(ga, gc) || (gc == 0.0) {
-                    b = c;
-                    gb = gc;
-                    if side == -1 {
-                        ga *= 0.5;
-                    }
-                    side = -1;
-                } else {
-                    a = c;
-                    ga = gc;
-                    if side == 1 {
-                        gb *= 0.5;
-                    }
-                    side = 1;
-                }
-            }
-            if best.is_none_or(|(_, tb)| b < tb) {
-                best = Some((i, b));
-            }
-        }
-        best
     }
 }
 

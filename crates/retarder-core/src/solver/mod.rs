@@ -8,10 +8,14 @@
 
 pub mod dopri;
 pub mod error;
+pub mod events;
+pub mod linalg;
+pub mod trbdf2;
 
 pub use dopri::{DenseStep, Dopri5, Outcome};
 pub use error::SolverError;
 use serde::Serialize;
+pub use trbdf2::TrBdf2;
 
 /// The continuous part of a model, `dy/dt = f(t, y)`, with event functions `g_i(t, y)`
 /// whose zero crossings end a step.
@@ -27,6 +31,22 @@ pub trait OdeSystem<const N: usize> {
     /// Which crossings of event `i` count.
     fn event_direction(&self, _i: usize) -> Direction {
         Direction::Either
+    }
+    /// The Jacobian `∂f/∂y` at `(t, y)`, row-major (`jac[i][j] = ∂f_i/∂y_j`). The default is
+    /// a forward difference; models override it with forward-mode AD.
+    fn jacobian(&self, t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
+        let mut f0 = [0.0; N];
+        self.rhs(t, y, &mut f0);
+        for j in 0..N {
+            let h = 1e-7 * y[j].abs().max(1e-6);
+            let mut yp = *y;
+            yp[j] += h;
+            let mut f1 = [0.0; N];
+            self.rhs(t, &yp, &mut f1);
+            for i in 0..N {
+                jac[i][j] = (f1[i] - f0[i]) / h;
+            }
+        }
     }
 }
 
@@ -89,4 +109,12 @@ pub struct SolverStats {
     pub events: u64,
     /// Restarts after a discrete change (events, samples, breakpoints).
     pub restarts: u64,
+    /// Jacobian evaluations (implicit methods).
+    pub jacobian_evaluations: u64,
+    /// LU factorisations of the iteration matrix (implicit methods).
+    pub lu_decompositions: u64,
+    /// Newton iterations (implicit methods).
+    pub newton_iterations: u64,
+    /// Steps rejected because Newton did not converge (implicit methods).
+    pub newton_failures: u64,
 }

@@ -1,0 +1,503 @@
+//! `model.level = "valve"`: coil current → spool → chamber pressure (MODEL.md §4, paper §3).
+//!
+//! Continuous state (packed only by [`ValveState::pack`]/[`ValveState::unpack`]):
+//!
+//! ```text
+//! dx_s/dt  = v_s                                           (0 while stuck or at a stop)
+//! M_s·dv_s = F_drive − c_s·v_s − F_coulomb·s               (eq 19; 0 while stuck/at a stop)
+//! F_drive  = K_fc·i_c − 2k_s·x_s − A_fb·(P − p_atm)
+//! dP/dt    = (R·T/V)·(α_in·ṁ_in − α_out·ṁ_out)             (eq 18, fixed volume)
+//! di_c/dt  = (i_cmd − i_c)/τ_coil                          (τ_coil = 0: i_c = i_cmd)
+//! dm_in/dt = ṁ_in,   dm_out/dt = ṁ_out                     (cumulative air mass, for the balance)
+//! ṁ_in = ṁ(C_f·A(x_s), P_s, P),   ṁ_out = ṁ(C_f·A(−x_s), P, p_atm)   (eqs 20–22)
+//! ```
+//! Friction is a Karnopp model with the switches as solver events (mode [`Spool`]): a stuck
+//! spool has ẋ = 0 exactly until |F_drive| exceeds F_coulomb; a sliding spool sticks when its
+//! velocity passes through zero with |F_drive| ≤ F_coulomb, or turns round; the end stops at
+//! ±x_max stop it dead (v = 0) until the net force pulls it away. The port edges (where the
+//! area law has a kink in slope or curvature) are events too, so no step straddles one.
+//! Integrated by TR-BDF2 with the Jacobian by forward-mode AD (num-dual) of the same code.
+
+use super::response::{staircase_metrics, step_metrics, StaircaseMetrics, StepMetrics};
+use super::series::TimeSeries;
+use super::{Progress, SimError};
+use crate::control::{ControlMode, Signal};
+use crate::pneumatics::chamber::{pressure_rate, Flow};
+use crate::real::{c, Real};
+use crate::scenario::Scenario;
+use crate::solver::{Direction, OdeSystem, Outcome, SolverStats, TrBdf2};
+use num_dual::Dual64;
+use serde::Serialize;
+
+/// Number of continuous states.
+pub const N: usize = 6;
+
+/// The continuous state of the valve level.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ValveState<T> {
+    /// Spool displacement x_s [m], > 0 towards supply.
+    pub spool_position_m: T,
+    /// Spool velocity [m/s].
+    pub spool_velocity_m_s: T,
+    /// Chamber pressure, absolute [Pa].
+    pub chamber_pressure_pa: T,
+    /// Coil current [A] (the command when the coil has no lag).
+    pub coil_current_a: T,
+    /// Air mass that has entered through the supply port [kg].
+    pub air_in_kg: T,
+    /// Air mass that has left through the exhaust port [kg].
+    pub air_out_kg: T,
+}
+
+impl<T: Copy> ValveState<T> {
+    /// The solver's state vector (the only place that knows the order).
+    pub fn pack(&self) -> [T; N] {
+        [
+            self.spool_position_m,
+            self.spool_velocity_m_s,
+            self.chamber_pressure_pa,
+            self.coil_current_a,
+            self.air_in_kg,
+            self.air_out_kg,
+        ]
+    }
+
+    /// Inverse of [`Self::pack`].
+    pub fn unpack(y: &[T; N]) -> Self {
+        Self {
+            spool_position_m: y[0],
+            spool_velocity_m_s: y[1],
+            chamber_pressure_pa: y[2],
+            coil_current_a: y[3],
+            air_in_kg: y[4],
+            air_out_kg: y[5],
+        }
+    }
+}
+
+/// The spool's friction / end-stop mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Spool {
+    /// Held by static friction.
+    Stuck,
+    /// Moving; the sign of the velocity (+1 or −1), which sets the friction's direction.
+    Sliding(f64),
+    /// Against the end stop on this side (+1 or −1).
+    AtStop(f64),
+}
+
+impl Spool {
+    /// −2, −1, 0, 1, 2 for the output column `spool_mode`.
+    fn code(self) -> f64 {
+        match self {
+            Spool::Stuck => 0.0,
+            Spool::Sliding(s) => s,
+            Spool::AtStop(s) => 2.0 * s,
+        }
+    }
+}
+
+/// Everything computed at one instant.
+#[derive(Debug, Clone, Copy)]
+pub struct ValveEval<T> {
+    /// Commanded current [A].
+    pub current_command_a: f64,
+    /// Driving force (coil, springs, feedback) [N].
+    pub drive_force_n: T,
+    /// Supply-port area [m²].
+    pub supply_area_m2: T,
+    /// Exhaust-port area [m²].
+    pub exhaust_area_m2: T,
+    /// Air flow in through the supply port [kg/s].
+    pub flow_in_kg_s: T,
+    /// Air flow out through the exhaust port [kg/s].
+    pub flow_out_kg_s: T,
+    /// Chamber temperature [K].
+    pub chamber_temperature_k: T,
+    /// Time derivatives of the state.
+    pub rate: ValveState<T>,
+}
+
+/// The valve level as an ODE system in a given spool mode.
+pub struct ValveSystem<'a> {
+    sc: &'a Scenario,
+    current: &'a Signal,
+    /// The spool's mode.
+    pub spool: Spool,
+    edges: Vec<f64>,
+    /// Air mass in the chamber at t = 0 [kg].
+    initial_air_kg: f64,
+}
+
+/// The tiny offsets that make a switching function start strictly on its "before" side.
+const F_EPS: f64 = 1e-12;
+const V_EPS: f64 = 1e-12;
+
+impl<'a> ValveSystem<'a> {
+    /// The system of a scenario (its control mode must be `current`).
+    pub fn new(sc: &'a Scenario, current: &'a Signal) -> Self {
+        let g = &sc.valve.ports;
+        let edges = match g.shape {
+            crate::pneumatics::PortShape::Table { .. } => vec![],
+            _ => {
+                let (a, b) = (g.opening_position(), g.full_position());
+                vec![a, b, -a, -b]
+            }
+        };
+        let p0 = sc.ambient.pressure_pa + sc.initial.chamber_pressure_gauge_pa;
+        let initial_air_kg = p0 * sc.chamber_volume_m3 / (sc.air.gas_constant_j_kg_k * sc.air.temperature_k);
+        Self { sc, current, spool: Spool::Stuck, edges, initial_air_kg }
+    }
+
+    /// Evaluates the model at `(t, y)` for any number type (f64 or dual).
+    pub fn evaluate<D: Real>(&self, t: f64, st: &ValveState<D>) -> ValveEval<D> {
+        let sc = self.sc;
+        let v = &sc.valve;
+        let p_atm = sc.ambient.pressure_pa;
+        let i_cmd = self.current.value(t);
+        let tau = v.coil_time_constant_s;
+        let current = if tau > 0.0 { st.coil_current_a } else { c(i_cmd) };
+        let x = st.spool_position_m;
+        let p = st.chamber_pressure_pa;
+        let drive = v.driving_force(x, current, p - p_atm);
+        let (a_s, a_e) = v.areas(x);
+        let cf = v.discharge_coefficient;
+        let p_s = c::<D>(p_atm + v.supply_pressure_gauge_pa);
+        // Chamber temperature from its air mass: T_c = P·V/(R·m), m = m₀ + in − out.
+        let mass = st.air_in_kg - st.air_out_kg + self.initial_air_kg;
+        let t_c = p * (sc.chamber_volume_m3 / sc.air.gas_constant_j_kg_k) / mass;
+        let t_s = c::<D>(sc.air.temperature_k);
+        let m_in = sc.air.mass_flow(a_s * cf, p_s, t_s, p, t_c);
+        let m_out = sc.air.mass_flow(a_e * cf, p, t_c, c(p_atm), t_s);
+        let inflow = Flow { mass_kg_s: m_in, temperature_k: if m_in.re() >= 0.0 { t_s } else { t_c } };
+        let outflow = Flow { mass_kg_s: m_out, temperature_k: if m_out.re() >= 0.0 { t_c } else { t_s } };
+        let (dx, dv) = match self.spool {
+            Spool::Sliding(s) => (
+                st.spool_velocity_m_s,
+                (drive - st.spool_velocity_m_s * v.viscous_friction_n_s_m - c::<D>(s * v.coulomb_friction_n))
+                    * (1.0 / v.spool_mass_kg),
+            ),
+            Spool::Stuck | Spool::AtStop(_) => (c(0.0), c(0.0)),
+        };
+        let dp = pressure_rate(&sc.air, &sc.chamber, p, sc.chamber_volume_m3, c(0.0), inflow, outflow);
+        let di = if tau > 0.0 { (c::<D>(i_cmd) - st.coil_current_a) * (1.0 / tau) } else { c(0.0) };
+        ValveEval {
+            current_command_a: i_cmd,
+            drive_force_n: drive,
+            supply_area_m2: a_s,
+            exhaust_area_m2: a_e,
+            flow_in_kg_s: m_in,
+            flow_out_kg_s: m_out,
+            chamber_temperature_k: t_c,
+            rate: ValveState {
+                spool_position_m: dx,
+                spool_velocity_m_s: dv,
+                chamber_pressure_pa: dp,
+                coil_current_a: di,
+                air_in_kg: m_in,
+                air_out_kg: m_out,
+            },
+        }
+    }
+
+    /// The spool mode that holds at a state with zero velocity: stuck if the driving force is
+    /// within the friction, else sliding in its direction.
+    pub fn mode_at_rest(&self, drive: f64) -> Spool {
+        if drive.abs() <= self.sc.valve.coulomb_friction_n {
+            Spool::Stuck
+        } else {
+            Spool::Sliding(drive.signum())
+        }
+    }
+}
+
+/// Event slots of [`ValveSystem`] (their meaning depends on the spool mode).
+mod ev {
+    /// Stuck: the driving force exceeds +F_c. AtStop(s): the force pulls the spool away.
+    pub const SLIP_UP: usize = 0;
+    /// Stuck: the driving force exceeds −F_c.
+    pub const SLIP_DOWN: usize = 1;
+    /// Sliding: the velocity passes through zero.
+    pub const VELOCITY_ZERO: usize = 2;
+    /// Sliding: the spool reaches the end stop.
+    pub const END_STOP: usize = 3;
+    /// First of the port-edge events.
+    pub const EDGE0: usize = 4;
+    /// Slots in all.
+    pub const COUNT: usize = 8;
+}
+
+impl OdeSystem<N> for ValveSystem<'_> {
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
+        *dy = self.evaluate(t, &ValveState::unpack(y)).rate.pack();
+    }
+
+    fn jacobian(&self, t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
+        for j in 0..N {
+            let yd: [Dual64; N] = std::array::from_fn(|i| Dual64::new(y[i], if i == j { 1.0 } else { 0.0 }));
+            let r = self.evaluate(t, &ValveState::unpack(&yd)).rate.pack();
+            for i in 0..N {
+                jac[i][j] = r[i].eps;
+            }
+        }
+    }
+
+    fn event_count(&self) -> usize {
+        ev::COUNT
+    }
+
+    fn events(&self, t: f64, y: &[f64; N], g: &mut [f64]) {
+        let st = ValveState::unpack(y);
+        let e = self.evaluate(t, &st);
+        let fc = self.sc.valve.coulomb_friction_n;
+        g.iter_mut().for_each(|v| *v = -1.0);
+        match self.spool {
+            Spool::Stuck => {
+                g[ev::SLIP_UP] = e.drive_force_n - fc - F_EPS;
+                g[ev::SLIP_DOWN] = -e.drive_force_n - fc - F_EPS;
+            }
+            Spool::AtStop(s) => g[ev::SLIP_UP] = -s * e.drive_force_n - fc - F_EPS,
+            Spool::Sliding(s) => {
+                g[ev::VELOCITY_ZERO] = s * st.spool_velocity_m_s + V_EPS;
+                g[ev::END_STOP] = s * st.spool_position_m - self.sc.valve.max_stroke_m;
+                for (k, edge) in self.edges.iter().enumerate() {
+                    g[ev::EDGE0 + k] = st.spool_position_m - edge;
+                }
+            }
+        }
+    }
+
+    fn event_direction(&self, i: usize) -> Direction {
+        match i {
+            ev::VELOCITY_ZERO => Direction::Falling,
+            i if i >= ev::EDGE0 => Direction::Either,
+            _ => Direction::Rising,
+        }
+    }
+}
+
+/// What a valve-level run reports in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ValveSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Model level.
+    pub level: &'static str,
+    /// Simulated time [s].
+    pub end_time_s: f64,
+    /// Final chamber gauge pressure [Pa].
+    pub final_pressure_gauge_pa: f64,
+    /// Highest chamber gauge pressure [Pa].
+    pub max_pressure_gauge_pa: f64,
+    /// The regulated pressure K_fc·i/A_fb at the final current [Pa] (None for A_fb = 0).
+    pub regulated_pressure_gauge_pa: Option<f64>,
+    /// Step response of the chamber pressure (current is a step).
+    pub pressure_step: Option<StepMetrics>,
+    /// Step response of the supply-port area (current is a step).
+    pub area_step: Option<StepMetrics>,
+    /// Static characteristic (current is a held table, a staircase).
+    pub staircase: Option<StaircaseMetrics>,
+    /// Isothermal air mass balance: |m(end) − m(0) − (in − out)| / m(end) with m = P·V/(R·T_s);
+    /// a conservation check for α_in = α_out = 1 (else the chamber temperature moves).
+    pub air_mass_balance_relative: f64,
+    /// Final chamber temperature [K].
+    pub final_chamber_temperature_k: f64,
+    /// Spool mode switches (stick, slip, end stop).
+    pub spool_mode_switches: u64,
+    /// Solver work.
+    pub solver: SolverStats,
+    /// Number of output rows.
+    pub output_rows: usize,
+}
+
+/// Column names of the valve level's time series.
+pub const COLUMNS: &[&str] = &[
+    "time_s",
+    "coil_current_a",
+    "spool_position_m",
+    "spool_velocity_m_s",
+    "spool_mode",
+    "supply_area_m2",
+    "exhaust_area_m2",
+    "air_mass_flow_in_kg_s",
+    "air_mass_flow_out_kg_s",
+    "sump_pressure_gauge_pa",
+    "chamber_temperature_k",
+    "air_mass_kg",
+];
+
+fn push_row(sc: &Scenario, t: f64, st: &ValveState<f64>, e: &ValveEval<f64>, spool: Spool, out: &mut Vec<f64>) {
+    let rt = sc.air.gas_constant_j_kg_k * sc.air.temperature_k;
+    let current = if sc.valve.coil_time_constant_s > 0.0 { st.coil_current_a } else { e.current_command_a };
+    out.extend_from_slice(&[
+        t,
+        current,
+        st.spool_position_m,
+        st.spool_velocity_m_s,
+        spool.code(),
+        e.supply_area_m2,
+        e.exhaust_area_m2,
+        e.flow_in_kg_s,
+        e.flow_out_kg_s,
+        st.chamber_pressure_pa - sc.ambient.pressure_pa,
+        e.chamber_temperature_k,
+        st.chamber_pressure_pa * sc.chamber_volume_m3 / rt,
+    ]);
+}
+
+/// The outcome of a valve-level run.
+#[derive(Debug, Clone)]
+pub struct ValveRunResult {
+    /// Output rows.
+    pub series: TimeSeries,
+    /// Figures of merit.
+    pub summary: ValveSummary,
+}
+
+/// Simulates the valve level.
+pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult, SimError> {
+    let current = match &sc.control.mode {
+        ControlMode::Current { current } => current,
+        _ => return Err(SimError::NeedsCurrent),
+    };
+    let mut sys = ValveSystem::new(sc, current);
+    let p_atm = sc.ambient.pressure_pa;
+    let t_end = sc.simulation.duration_s;
+    let dt_out = sc.simulation.output_interval_s;
+    let x0 = ValveState {
+        spool_position_m: 0.0,
+        spool_velocity_m_s: 0.0,
+        chamber_pressure_pa: p_atm + sc.initial.chamber_pressure_gauge_pa,
+        coil_current_a: current.value(0.0),
+        air_in_kg: 0.0,
+        air_out_kg: 0.0,
+    };
+    let e0 = sys.evaluate(0.0, &x0);
+    sys.spool = sys.mode_at_rest(e0.drive_force_n);
+    let mut solver = TrBdf2::new(0.0, x0.pack(), sc.simulation.solver);
+    let mut series = TimeSeries::new(COLUMNS);
+    let mut breakpoints: Vec<f64> = current.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect();
+    breakpoints.sort_by(f64::total_cmp);
+    let mut next_bp = 0usize;
+    let mut next_out_k: u64 = 0;
+    let mut switches = 0u64;
+    let mut t = 0.0;
+    loop {
+        while next_bp < breakpoints.len() && breakpoints[next_bp] <= t + 1e-12 {
+            next_bp += 1;
+        }
+        let t_stop = t_end.min(breakpoints.get(next_bp).copied().unwrap_or(f64::INFINITY));
+        let outcome = {
+            let sys_ref = &sys;
+            solver.advance(sys_ref, t_stop, |step, t_valid| {
+                while (next_out_k as f64) * dt_out <= t_valid + 1e-9 * dt_out {
+                    let to = (next_out_k as f64 * dt_out).min(t_valid);
+                    let st = ValveState::unpack(&step.eval(to));
+                    let e = sys_ref.evaluate(to, &st);
+                    push_row(sc, to, &st, &e, sys_ref.spool, &mut series.data);
+                    next_out_k += 1;
+                }
+                progress((t_valid / t_end).min(1.0));
+            })?
+        };
+        t = solver.time();
+        let mut y = *solver.state();
+        match outcome {
+            Outcome::Reached if t >= t_end => break,
+            Outcome::Reached => {}
+            Outcome::Event { index } => {
+                let st = ValveState::unpack(&y);
+                let drive = sys.evaluate(t, &st).drive_force_n;
+                let before = sys.spool;
+                sys.spool = match (sys.spool, index) {
+                    (Spool::Stuck, ev::SLIP_UP) => Spool::Sliding(1.0),
+                    (Spool::Stuck, ev::SLIP_DOWN) => Spool::Sliding(-1.0),
+                    (Spool::AtStop(s), ev::SLIP_UP) => Spool::Sliding(-s),
+                    (Spool::Sliding(_), ev::VELOCITY_ZERO) => {
+                        y[1] = 0.0;
+                        sys.mode_at_rest(drive)
+                    }
+                    (Spool::Sliding(s), ev::END_STOP) => {
+                        y[0] = s * sc.valve.max_stroke_m;
+                        y[1] = 0.0;
+                        if -s * drive > sc.valve.coulomb_friction_n {
+                            Spool::Sliding(-s)
+                        } else {
+                            Spool::AtStop(s)
+                        }
+                    }
+                    (mode, _) => mode, // a port edge: restart only
+                };
+                if sys.spool != before {
+                    switches += 1;
+                }
+            }
+        }
+        solver.restart(t, y);
+    }
+    let final_state = ValveState::unpack(solver.state());
+    if t > series.last("time_s").unwrap_or(f64::NEG_INFINITY) + 1e-9 * dt_out {
+        let e = sys.evaluate(t, &final_state);
+        push_row(sc, t, &final_state, &e, sys.spool, &mut series.data);
+    }
+    progress(1.0);
+    let summary = summarize(sc, current, &series, &final_state, t, switches, solver.stats);
+    Ok(ValveRunResult { series, summary })
+}
+
+fn summarize(
+    sc: &Scenario,
+    current: &Signal,
+    s: &TimeSeries,
+    fin: &ValveState<f64>,
+    t_end: f64,
+    switches: u64,
+    stats: SolverStats,
+) -> ValveSummary {
+    let t = s.column("time_s");
+    let p = s.column("sump_pressure_gauge_pa");
+    let a = s.column("supply_area_m2");
+    let (pressure_step, area_step) = match current {
+        Signal::Step { time_s, .. } => (step_metrics(&t, &p, *time_s, t_end), step_metrics(&t, &a, *time_s, t_end)),
+        _ => (None, None),
+    };
+    let staircase = match current {
+        Signal::Table { time_s, value, hold: true } if time_s.len() >= 2 => {
+            // The steady value of each level: the last output row before the next level.
+            let ends: Vec<f64> = time_s[1..].iter().copied().chain(std::iter::once(t_end)).collect();
+            let levels: Vec<(f64, f64)> = value
+                .iter()
+                .zip(&ends)
+                .filter_map(|(&i, &te)| {
+                    t.iter().rposition(|&ti| ti < te - 1e-9 || (te == t_end && ti <= te)).map(|k| (i, p[k]))
+                })
+                .collect();
+            staircase_metrics(&levels)
+        }
+        _ => None,
+    };
+    let rt = sc.air.gas_constant_j_kg_k * sc.air.temperature_k;
+    let m0 = (sc.ambient.pressure_pa + sc.initial.chamber_pressure_gauge_pa) * sc.chamber_volume_m3 / rt;
+    let m1 = fin.chamber_pressure_pa * sc.chamber_volume_m3 / rt;
+    let i_end = current.value(t_end);
+    ValveSummary {
+        scenario: sc.name.clone(),
+        level: sc.level.name(),
+        end_time_s: t_end,
+        final_pressure_gauge_pa: fin.chamber_pressure_pa - sc.ambient.pressure_pa,
+        max_pressure_gauge_pa: p.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        regulated_pressure_gauge_pa: sc
+            .valve
+            .regulated_pressure(i_end)
+            .is_finite()
+            .then(|| sc.valve.regulated_pressure(i_end)),
+        pressure_step,
+        area_step,
+        staircase,
+        air_mass_balance_relative: ((m1 - m0) - (fin.air_in_kg - fin.air_out_kg)).abs() / m1,
+        final_chamber_temperature_k: s.last("chamber_temperature_k").unwrap_or(sc.air.temperature_k),
+        spool_mode_switches: switches,
+        solver: stats,
+        output_rows: s.len(),
+    }
+}

@@ -1,0 +1,342 @@
+//! TR-BDF2: a stiff, L-stable, one-step ESDIRK method of order 2 with an embedded order-3
+//! estimate (Hosea & Shampine 1996, "Analysis and implementation of TR-BDF2"; MATLAB's
+//! `ode23tb`). For the pneumatic levels (spool at ~100 rad/s, pressure-feedback loop,
+//! choked/unchoked flow).
+//!
+//! ```text
+//! γ = 2 − √2,  d = γ/2,  w = √2/4
+//! c = (0, γ, 1);   A = [0 0 0; d d 0; w w d];   b = (w, w, d)  (stiffly accurate)
+//! b̂ = ((1 − w)/3, (3w + 1)/3, d/3)                               (order 3)
+//! ```
+//! Stage 1 is explicit (FSAL); stages 2 and 3 are solved by simplified Newton with the one
+//! iteration matrix `I − d·h·J` (J at the step's start, from the model's `jacobian`, which
+//! the pneumatic models give by forward-mode AD). The error estimate is Shampine's filtered
+//! `(I − d·h·J)⁻¹·h·Σ(b̂ᵢ − bᵢ)·kᵢ`, bounded for stiff components; the step size follows
+//! `h·min(5, max(0.2, 0.9·err^(−1/3)))`. Dense output is the cubic Hermite interpolant on
+//! `(yₙ, fₙ, yₙ₊₁, fₙ₊₁)`. Events as in Dormand–Prince ([`super::events`]).
+
+use super::events::locate;
+use super::linalg::Lu;
+use super::{OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
+
+const SQRT2: f64 = std::f64::consts::SQRT_2;
+const GAMMA: f64 = 2.0 - SQRT2;
+const D: f64 = GAMMA / 2.0;
+const W: f64 = SQRT2 / 4.0;
+const BH1: f64 = (1.0 - W) / 3.0;
+const BH2: f64 = (3.0 * W + 1.0) / 3.0;
+const BH3: f64 = D / 3.0;
+const NEWTON_MAX: usize = 7;
+
+/// One accepted step's cubic Hermite interpolant.
+#[derive(Debug, Clone, Copy)]
+pub struct HermiteStep<const N: usize> {
+    /// Start [s].
+    pub t0: f64,
+    /// Step size [s].
+    pub h: f64,
+    y0: [f64; N],
+    y1: [f64; N],
+    f0: [f64; N],
+    f1: [f64; N],
+}
+
+impl<const N: usize> HermiteStep<N> {
+    /// The state at `t ∈ [t0, t0 + h]`.
+    pub fn eval(&self, t: f64) -> [f64; N] {
+        let s = (t - self.t0) / self.h;
+        let h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s);
+        let h10 = s * (1.0 - s) * (1.0 - s);
+        let h01 = s * s * (3.0 - 2.0 * s);
+        let h11 = s * s * (s - 1.0);
+        let mut y = [0.0; N];
+        for i in 0..N {
+            y[i] = h00 * self.y0[i] + h10 * self.h * self.f0[i] + h01 * self.y1[i] + h11 * self.h * self.f1[i];
+        }
+        y
+    }
+}
+
+/// The integrator's state between calls.
+#[derive(Debug, Clone)]
+pub struct TrBdf2<const N: usize> {
+    t: f64,
+    y: [f64; N],
+    f: [f64; N],
+    f_valid: bool,
+    h: f64,
+    opts: SolverOptions,
+    /// Work counters.
+    pub stats: SolverStats,
+}
+
+impl<const N: usize> TrBdf2<N> {
+    /// An integrator at `(t0, y0)`.
+    pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
+        Self { t: t0, y: y0, f: [0.0; N], f_valid: false, h: 0.0, opts, stats: SolverStats::default() }
+    }
+
+    /// Current time [s].
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Current state.
+    pub fn state(&self) -> &[f64; N] {
+        &self.y
+    }
+
+    /// Restarts at `(t, y)` after a discrete change.
+    pub fn restart(&mut self, t: f64, y: [f64; N]) {
+        self.t = t;
+        self.y = y;
+        self.f_valid = false;
+        self.stats.restarts += 1;
+    }
+
+    fn scale(&self, y: f64) -> f64 {
+        self.opts.atol + self.opts.rtol * y.abs()
+    }
+
+    fn norm(&self, v: &[f64; N], y: &[f64; N]) -> f64 {
+        let s: f64 = (0..N).map(|i| (v[i] / self.scale(y[i])).powi(2)).sum();
+        (s / N as f64).sqrt()
+    }
+
+    /// Solves `z = base + h·d·f(t, z)` by simplified Newton from `z`; returns `(z, k)` with
+    /// `k = f(t, z)` recovered from the relation, or `None` if it does not converge.
+    fn newton<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        lu: &Lu<N>,
+        t: f64,
+        base: &[f64; N],
+        mut z: [f64; N],
+        hd: f64,
+    ) -> Option<([f64; N], [f64; N])> {
+        let mut last = f64::INFINITY;
+        for it in 0..NEWTON_MAX {
+            let mut fz = [0.0; N];
+            sys.rhs(t, &z, &mut fz);
+            self.stats.rhs_evaluations += 1;
+            self.stats.newton_iterations += 1;
+            let mut res = [0.0; N];
+            for i in 0..N {
+                res[i] = base[i] + hd * fz[i] - z[i];
+            }
+            let dz = lu.solve(&res);
+            for i in 0..N {
+                z[i] += dz[i];
+            }
+            if !z.iter().all(|v| v.is_finite()) {
+                return None;
+            }
+            let n = self.norm(&dz, &z);
+            let rate = if it > 0 { n / last } else { 0.0 };
+            if rate >= 1.0 {
+                return None;
+            }
+            if n < 1e-3 || (it > 0 && rate / (1.0 - rate) * n < 0.03) {
+                let mut k = [0.0; N];
+                for i in 0..N {
+                    k[i] = (z[i] - base[i]) / hd;
+                }
+                return Some((z, k));
+            }
+            last = n;
+        }
+        None
+    }
+
+    /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step.
+    pub fn advance<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t_stop: f64,
+        mut on_step: impl FnMut(&HermiteStep<N>, f64),
+    ) -> Result<super::Outcome, SolverError> {
+        if !self.f_valid {
+            sys.rhs(self.t, &self.y, &mut self.f);
+            self.stats.rhs_evaluations += 1;
+            self.f_valid = true;
+            if !self.f.iter().all(|v| v.is_finite()) {
+                return Err(SolverError::NonFinite { time_s: self.t, state: self.y.to_vec() });
+            }
+        }
+        if self.h <= 0.0 {
+            let d1 = self.norm(&self.f, &self.y).max(1e-10);
+            self.h = (0.01 / d1).min(t_stop - self.t).min(self.opts.max_step).max(1e-10);
+        }
+        let ne = sys.event_count();
+        let mut g0 = [0.0; MAX_EVENTS];
+        let mut g1 = [0.0; MAX_EVENTS];
+        sys.events(self.t, &self.y, &mut g0[..ne]);
+        let mut jac = [[0.0; N]; N];
+        let mut jac_valid = false;
+        while self.t < t_stop {
+            if self.stats.steps + self.stats.rejected_steps >= self.opts.max_steps {
+                return Err(SolverError::TooManySteps { time_s: self.t, max_steps: self.opts.max_steps });
+            }
+            let mut h = self.h.min(self.opts.max_step);
+            let remaining = t_stop - self.t;
+            if h >= remaining * (1.0 - 1e-12) {
+                h = remaining;
+            }
+            let floor = 16.0 * f64::EPSILON * self.t.abs().max(1.0);
+            if h < floor {
+                if remaining < floor {
+                    self.t = t_stop;
+                    break;
+                }
+                return Err(SolverError::StepSizeTooSmall { time_s: self.t, step_s: h, state: self.y.to_vec() });
+            }
+            let (t, y, k1) = (self.t, self.y, self.f);
+            if !jac_valid {
+                sys.jacobian(t, &y, &mut jac);
+                self.stats.jacobian_evaluations += 1;
+                jac_valid = true;
+            }
+            let hd = h * D;
+            let mut m = [[0.0; N]; N];
+            for i in 0..N {
+                for j in 0..N {
+                    m[i][j] = if i == j { 1.0 } else { 0.0 } - hd * jac[i][j];
+                }
+            }
+            self.stats.lu_decompositions += 1;
+            let lu = match Lu::new(m) {
+                Some(lu) => lu,
+                None => {
+                    self.stats.rejected_steps += 1;
+                    self.h = h * 0.25;
+                    continue;
+                }
+            };
+            // Stage 2 (trapezoidal rule to t + γh).
+            let mut base2 = y;
+            let mut guess2 = y;
+            for i in 0..N {
+                base2[i] += hd * k1[i];
+                guess2[i] += GAMMA * h * k1[i];
+            }
+            let Some((_, k2)) = self.newton(sys, &lu, t + GAMMA * h, &base2, guess2, hd) else {
+                self.stats.newton_failures += 1;
+                self.stats.rejected_steps += 1;
+                self.h = h * 0.25;
+                jac_valid = false;
+                continue;
+            };
+            // Stage 3 (BDF2 to t + h).
+            let mut base3 = y;
+            let mut guess3 = y;
+            for i in 0..N {
+                base3[i] += h * W * (k1[i] + k2[i]);
+                guess3[i] += h * (W * k1[i] + (W + D) * k2[i]);
+            }
+            let Some((y_new, k3)) = self.newton(sys, &lu, t + h, &base3, guess3, hd) else {
+                self.stats.newton_failures += 1;
+                self.stats.rejected_steps += 1;
+                self.h = h * 0.25;
+                jac_valid = false;
+                continue;
+            };
+            let mut est = [0.0; N];
+            for i in 0..N {
+                est[i] = h * ((BH1 - W) * k1[i] + (BH2 - W) * k2[i] + (BH3 - D) * k3[i]);
+            }
+            let filtered = lu.solve(&est);
+            let mut err_sum = 0.0;
+            for i in 0..N {
+                let sc = self.opts.atol + self.opts.rtol * y[i].abs().max(y_new[i].abs());
+                err_sum += (filtered[i] / sc).powi(2);
+            }
+            let err = (err_sum / N as f64).sqrt();
+            let fac = if err > 0.0 { 0.9 * err.powf(-1.0 / 3.0) } else { 5.0 };
+            if err <= 1.0 && err.is_finite() {
+                self.stats.steps += 1;
+                // The stage derivative k3 solves the implicit relation; re-evaluate f at
+                // y_new for the next step's explicit stage and the interpolant.
+                let mut f_new = [0.0; N];
+                sys.rhs(t + h, &y_new, &mut f_new);
+                self.stats.rhs_evaluations += 1;
+                let step = HermiteStep { t0: t, h, y0: y, y1: y_new, f0: k1, f1: f_new };
+                let t_new = t + h;
+                let h_next = h * fac.clamp(0.2, 5.0);
+                self.h = if h < self.h { h_next.max(self.h) } else { h_next };
+                jac_valid = false;
+                if ne > 0 {
+                    sys.events(t_new, &y_new, &mut g1[..ne]);
+                    if let Some((index, te)) = locate(sys, |tt| step.eval(tt), t, t_new, &g0[..ne], &g1[..ne]) {
+                        on_step(&step, te);
+                        self.t = te;
+                        self.y = step.eval(te);
+                        self.f_valid = false;
+                        self.stats.events += 1;
+                        return Ok(super::Outcome::Event { index });
+                    }
+                    g0 = g1;
+                }
+                on_step(&step, t_new);
+                self.t = if t_new >= t_stop { t_stop } else { t_new };
+                self.y = y_new;
+                self.f = f_new;
+            } else {
+                self.stats.rejected_steps += 1;
+                self.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };
+            }
+        }
+        Ok(super::Outcome::Reached)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Prothero–Robinson problem y' = λ(y − cos t) − sin t, y(0) = 1, exact y = cos t,
+    /// with λ = −1e6: stiff; an explicit method would need h < 3e-6.
+    struct Prothero;
+    impl OdeSystem<1> for Prothero {
+        fn rhs(&self, t: f64, y: &[f64; 1], dy: &mut [f64; 1]) {
+            dy[0] = -1e6 * (y[0] - t.cos()) - t.sin();
+        }
+    }
+
+    #[test]
+    fn stiff_problem_with_few_steps() {
+        let opts = SolverOptions { rtol: 1e-6, atol: 1e-8, ..SolverOptions::default() };
+        let mut s = TrBdf2::new(0.0, [1.0], opts);
+        let mut worst: f64 = 0.0;
+        s.advance(&Prothero, 10.0, |st, te| {
+            worst = worst.max((st.eval(te)[0] - te.cos()).abs());
+        })
+        .unwrap();
+        assert!((s.state()[0] - 10f64.cos()).abs() < 1e-5);
+        assert!(worst < 1e-5, "{worst}");
+        assert!(s.stats.steps < 2000, "{:?}", s.stats);
+    }
+
+    /// Order 2: measured against the number of steps N, the global error falls like N^−2.
+    #[test]
+    fn observed_order_two_on_a_linear_oscillator() {
+        struct Osc;
+        impl OdeSystem<2> for Osc {
+            fn rhs(&self, _t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
+                dy[0] = y[1];
+                dy[1] = -y[0];
+            }
+        }
+        let mut pts = vec![];
+        for &tol in &[1e-4, 1e-6, 1e-8] {
+            let opts = SolverOptions { rtol: tol, atol: tol, ..SolverOptions::default() };
+            let mut s = TrBdf2::new(0.0, [1.0, 0.0], opts);
+            s.advance(&Osc, 10.0, |_, _| {}).unwrap();
+            let e = ((s.state()[0] - 10f64.cos()).powi(2) + (s.state()[1] + 10f64.sin()).powi(2)).sqrt();
+            pts.push((s.stats.steps as f64, e));
+        }
+        for w in pts.windows(2) {
+            let order = -(w[1].1 / w[0].1).ln() / (w[1].0 / w[0].0).ln();
+            assert!((1.6..3.2).contains(&order), "order {order}: {pts:?}");
+        }
+    }
+}
