@@ -7,6 +7,7 @@ mod check;
 mod progress;
 mod simulate;
 mod study;
+mod valve_curve;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -51,6 +52,18 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
+    /// The valve's static curve (pressure over current, rising and falling) and the port area
+    /// over spool position, for circular and rectangular ports.
+    ValveCurve {
+        /// Scenario whose valve to use (default: the paper's valve).
+        file: Option<PathBuf>,
+        /// Output folder (default: out/valve-curve).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scenario key (as for simulate).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
     /// Run the project's named studies (the paper's figures).
     Study {
         /// Study name (see --list).
@@ -73,6 +86,7 @@ fn main() -> ExitCode {
         Command::Simulate { file, out, sets, no_plot, quiet } => simulate::run(&file, out, &sets, !no_plot, quiet),
         Command::Check { file, sets } => check::run(&file, &sets),
         Command::Study { name, list, all, out } => study::run(name.as_deref(), list, all, out),
+        Command::ValveCurve { file, out, sets } => valve_curve::run(file.as_deref(), out, &sets),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,7 +2,8 @@
 
 use crate::progress::Progress;
 use crate::{EXIT_INPUT, EXIT_RUN};
-use retarder_core::sim::{run as run_sim, RunResult};
+use retarder_core::sim::valve_level::ValveRunResult;
+use retarder_core::sim::{run_level, LevelResult, RunResult};
 use retarder_io::write::{write_csv, write_json, Staging};
 use retarder_io::{load_scenario, Loaded};
 use std::path::{Path, PathBuf};
@@ -38,31 +39,44 @@ pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet
     let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
     let mut progress = Progress::new(quiet);
     let t0 = Instant::now();
-    let result = run_sim(sc, &mut |f| progress.update(f));
+    let result = run_level(sc, &mut |f| progress.update(f));
     progress.finish();
     let wall = t0.elapsed().as_secs_f64();
     let result = result.map_err(|e| fail(format!("{}: simulation failed: {e}", file.display())))?;
     write_outputs(&out_dir, &loaded, &result, wall, plot).map_err(fail)?;
     if !quiet {
-        print_summary(&result, wall, &out_dir);
+        match &result {
+            LevelResult::Vehicle(r) => print_summary(r, wall, &out_dir),
+            LevelResult::Valve(r) => print_valve_summary(r, wall, &out_dir),
+        }
     }
     Ok(())
 }
 
-fn write_outputs(dir: &Path, loaded: &Loaded, r: &RunResult, wall_s: f64, plot: bool) -> anyhow::Result<()> {
+fn write_outputs(dir: &Path, loaded: &Loaded, r: &LevelResult, wall_s: f64, plot: bool) -> anyhow::Result<()> {
     use anyhow::Context;
     let stage = Staging::new(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    write_csv(&stage.file("timeseries.csv"), &r.series).context("cannot write timeseries.csv")?;
-    let mut summary = serde_json::to_value(&r.summary)?;
+    write_csv(&stage.file("timeseries.csv"), r.series()).context("cannot write timeseries.csv")?;
+    let (mut summary, end_time) = match r {
+        LevelResult::Vehicle(v) => (serde_json::to_value(&v.summary)?, v.summary.end_time_s),
+        LevelResult::Valve(v) => (serde_json::to_value(&v.summary)?, v.summary.end_time_s),
+    };
     summary["wall_time_s"] = wall_s.into();
-    summary["real_time_factor"] = (r.summary.end_time_s / wall_s.max(1e-9)).into();
+    summary["real_time_factor"] = (end_time / wall_s.max(1e-9)).into();
     summary["warnings"] = loaded.warnings.clone().into();
     write_json(&stage.file("summary.json"), &summary).context("cannot write summary.json")?;
     write_json(&stage.file("scenario.json"), &loaded.scenario).context("cannot write scenario.json")?;
     if plot {
         let name = &loaded.scenario.name;
-        retarder_plot::save(&retarder_plot::time_figure(&r.series, name), &stage.file("over_time"))?;
-        retarder_plot::save(&retarder_plot::distance_figure(&r.series, name), &stage.file("over_distance"))?;
+        match r {
+            LevelResult::Vehicle(v) => {
+                retarder_plot::save(&retarder_plot::time_figure(&v.series, name), &stage.file("over_time"))?;
+                retarder_plot::save(&retarder_plot::distance_figure(&v.series, name), &stage.file("over_distance"))?;
+            }
+            LevelResult::Valve(v) => {
+                retarder_plot::save(&retarder_plot::valve_figure(&v.series, name), &stage.file("valve"))?;
+            }
+        }
     }
     stage.commit().with_context(|| format!("cannot move results into {}", dir.display()))?;
     Ok(())
@@ -127,6 +141,51 @@ fn print_summary(r: &RunResult, wall_s: f64, dir: &Path) {
         s.solver.events,
         wall_s,
         s.end_time_s / wall_s.max(1e-9)
+    );
+    println!("  wrote {}", dir.display());
+}
+
+fn print_valve_summary(r: &ValveRunResult, wall_s: f64, dir: &Path) {
+    let s = &r.summary;
+    println!(
+        "{}: valve, {:.2} s; chamber {:.3} bar gauge at the end (max {:.3}), {:.1} K",
+        s.scenario,
+        s.end_time_s,
+        s.final_pressure_gauge_pa / 1e5,
+        s.max_pressure_gauge_pa / 1e5,
+        s.final_chamber_temperature_k
+    );
+    if let Some(p) = s.regulated_pressure_gauge_pa {
+        println!("  regulated pressure K_fc·i/A_fb = {:.3} bar gauge", p / 1e5);
+    }
+    if let Some(m) = &s.pressure_step {
+        let f = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.3} s"));
+        println!(
+            "  pressure step at {} s: {:.3} → {:.3} bar, rise 10–90 % {}, t95 {}, overshoot {:.1} %",
+            m.step_time_s,
+            m.initial_value / 1e5,
+            m.final_value / 1e5,
+            f(m.rise_time_10_90_s),
+            f(m.t95_s),
+            m.overshoot_percent
+        );
+    }
+    if let Some(st) = &s.staircase {
+        println!(
+            "  staircase: gain {:.4} bar/A, linearity {:.2} % of span, hysteresis {}",
+            st.static_gain / 1e5,
+            st.linearity_percent,
+            st.hysteresis_percent.map_or("—".to_string(), |h| format!("{h:.2} % of span"))
+        );
+    }
+    println!(
+        "  spool mode switches {}; {} steps, {} rejected, {} Jacobians, {} events; {:.3} s wall",
+        s.spool_mode_switches,
+        s.solver.steps,
+        s.solver.rejected_steps,
+        s.solver.jacobian_evaluations,
+        s.solver.events,
+        wall_s
     );
     println!("  wrote {}", dir.display());
 }

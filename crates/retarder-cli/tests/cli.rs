@@ -151,3 +151,52 @@ fn study_writes_runs_figure_and_summary() {
         assert!(out.join(r["file"].as_str().unwrap()).is_file());
     }
 }
+
+#[test]
+fn valve_step_reports_its_figures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("v");
+    let ex = examples().join("valve-step.toml");
+    let o = run(
+        &["simulate", ex.to_str().unwrap(), "--out", out.to_str().unwrap(), "--set", "simulation.duration_s=3"],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("valve.png").is_file() && out.join("timeseries.csv").is_file());
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let step = &s["pressure_step"];
+    for k in ["final_value", "rise_time_10_90_s", "t95_s", "overshoot_percent"] {
+        assert!(step[k].is_number(), "{k}: {step}");
+    }
+    for k in ["steps", "rejected_steps", "rhs_evaluations", "jacobian_evaluations"] {
+        assert!(s["solver"][k].as_u64().unwrap() > 0, "{k}");
+    }
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for col in [
+        "spool_position_m",
+        "supply_area_m2",
+        "exhaust_area_m2",
+        "air_mass_flow_in_kg_s",
+        "air_mass_flow_out_kg_s",
+        "sump_pressure_gauge_pa",
+    ] {
+        assert!(header.contains(col), "{col}");
+    }
+}
+
+#[test]
+fn valve_curve_writes_branches_and_areas() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("vc");
+    let o = run(&["valve-curve", "--out", out.to_str().unwrap()], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("circular: gain") && s.contains("rectangular: gain"), "{s}");
+    for f in
+        ["static_curve.csv", "static_curve.png", "static_curve.svg", "port_area.csv", "port_area.png", "summary.json"]
+    {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+}

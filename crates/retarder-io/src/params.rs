@@ -1,15 +1,20 @@
 //! The resolved parameters of a scenario as `key = value [unit]` lines (`retarder check`).
 
 use retarder_core::control::{ControlMode, Signal};
+use retarder_core::pneumatics::PortShape;
 use retarder_core::retarder::LambdaLaw;
 use retarder_core::route::RouteProfile;
-use retarder_core::scenario::Scenario;
+use retarder_core::scenario::{ModelLevel, Scenario};
 use retarder_core::vehicle::{RollingLoad, ShiftMode};
 use std::collections::BTreeSet;
 
 /// The unit a key's suffix names.
 pub fn unit_of(key: &str) -> &'static str {
     const SUFFIXES: &[(&str, &str)] = &[
+        ("_j_kg_k", "J/(kg K)"),
+        ("_n_s_m", "N s/m"),
+        ("_n_m", "N/m"),
+        ("_n_a", "N/A"),
         ("_kg_m2", "kg m²"),
         ("_kg_m3", "kg/m³"),
         ("_nm_s_rad", "N m s/rad"),
@@ -24,8 +29,7 @@ pub fn unit_of(key: &str) -> &'static str {
         ("_rpm", "rpm"),
         ("_pa", "Pa"),
         ("_w", "W"),
-        ("_n_s_m", "N s/m"),
-        ("_n_m", "N/m"),
+        ("_k", "K"),
         ("_n", "N"),
         ("_a", "A"),
         ("_s", "s"),
@@ -152,6 +156,10 @@ pub fn resolved(sc: &Scenario, explicit: &BTreeSet<String>) -> Vec<(String, Stri
             push("control.stage", stage.to_string());
             push("control.stage_demands", format!("{demands:?}"));
         }
+        ControlMode::Current { current } => {
+            push("control.mode", "current".into());
+            push("control.current_a", signal_str(current));
+        }
         ControlMode::ConstantSpeed { set_speed_m_s, pid } => {
             push("control.mode", "constant_speed".into());
             push("control.set_speed_m_s", format!("{} ({:.2} km/h)", set_speed_m_s, set_speed_m_s * 3.6));
@@ -162,6 +170,43 @@ pub fn resolved(sc: &Scenario, explicit: &BTreeSet<String>) -> Vec<(String, Stri
         }
     }
     push("control.max_current_a", fmt(c.max_current_a));
+    if sc.level == ModelLevel::Valve {
+        let v = &sc.valve;
+        push("initial.chamber_pressure_gauge_pa", fmt(sc.initial.chamber_pressure_gauge_pa));
+        push("valve.spool_mass_kg", fmt(v.spool_mass_kg));
+        push("valve.spring_rate_n_m", fmt(v.spring_rate_n_m));
+        push("valve.viscous_friction_n_s_m", fmt(v.viscous_friction_n_s_m));
+        push("valve.coulomb_friction_n", fmt(v.coulomb_friction_n));
+        push("valve.coil_force_n_a", fmt(v.coil_force_n_a));
+        push("valve.coil_time_constant_s", fmt(v.coil_time_constant_s));
+        push("valve.spool_diameter_m", fmt(v.spool_diameter_m));
+        push("valve.spool_land_width_m", fmt(2.0 * v.ports.land_half_width_m));
+        push("valve.hole_radius_m", fmt(v.ports.hole_radius_m));
+        push("valve.hole_count", v.ports.hole_count.to_string());
+        match &v.ports.shape {
+            PortShape::Circular => push("valve.port_shape", "circular".into()),
+            PortShape::Rectangular { slot_width_m } => {
+                push("valve.port_shape", "rectangular".into());
+                push("valve.slot_width_m", fmt(*slot_width_m));
+            }
+            PortShape::Table { position_m, .. } => {
+                push("valve.port_shape", "table".into());
+                push("valve.area_table", format!("{} points", position_m.len()));
+            }
+        }
+        push("valve.feedback_area_m2", fmt(v.feedback_area_m2));
+        push("valve.max_stroke_m", fmt(v.max_stroke_m));
+        push("valve.discharge_coefficient", fmt(v.discharge_coefficient));
+        push("valve.supply_pressure_gauge_pa", fmt(v.supply_pressure_gauge_pa));
+        push("valve.chamber_volume_m3", fmt(sc.chamber_volume_m3));
+        push("pneumatic.gas_constant_j_kg_k", fmt(sc.air.gas_constant_j_kg_k));
+        push("pneumatic.heat_capacity_ratio", fmt(sc.air.heat_capacity_ratio));
+        push("pneumatic.air_temperature_k", fmt(sc.air.temperature_k));
+        push("pneumatic.laminar_ratio", fmt(sc.air.laminar_ratio));
+        push("pneumatic.alpha_in", fmt(sc.chamber.alpha_in));
+        push("pneumatic.alpha_out", fmt(sc.chamber.alpha_out));
+        push("pneumatic.alpha_volume", fmt(sc.chamber.alpha_volume));
+    }
     let d = &sc.driver;
     push("driver.service_brakes", d.service_brakes.to_string());
     let target = match (&c.mode, d.target_speed_m_s) {

@@ -30,6 +30,12 @@ pub struct RawScenario {
     pub control: RawControl,
     /// `[driver]`.
     pub driver: RawDriver,
+    /// `[valve]`.
+    pub valve: RawValve,
+    /// `[pneumatic]`.
+    pub pneumatic: RawPneumatic,
+    /// `[sump]`.
+    pub sump: RawSump,
 }
 
 /// `[model]`.
@@ -55,6 +61,7 @@ pub struct RawSimulation {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawInitial {
+    pub chamber_pressure_gauge_pa: Option<f64>,
     pub speed_m_s: Option<f64>,
     pub speed_km_h: Option<f64>,
     pub distance_m: Option<f64>,
@@ -178,6 +185,8 @@ pub struct RawControl {
     pub mode: Option<String>,
     /// A number or a signal table (`{ kind = "step", … }`), parsed by `validate::signal`.
     pub filling: Option<toml::Value>,
+    /// Coil current: a number or a signal table.
+    pub current_a: Option<toml::Value>,
     pub stage: Option<i64>,
     pub stage_demands: Option<Vec<f64>>,
     pub set_speed_m_s: Option<f64>,
@@ -209,4 +218,62 @@ pub struct RawDriver {
     pub ki_n_m: Option<f64>,
     pub max_force_n: Option<f64>,
     pub sample_time_s: Option<f64>,
+}
+
+/// `[valve]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawValve {
+    pub spool_mass_kg: Option<f64>,
+    pub spring_rate_n_m: Option<f64>,
+    pub viscous_friction_n_s_m: Option<f64>,
+    pub coulomb_friction_n: Option<f64>,
+    pub coil_force_n_a: Option<f64>,
+    pub coil_time_constant_s: Option<f64>,
+    pub spool_diameter_m: Option<f64>,
+    pub spool_land_width_m: Option<f64>,
+    pub hole_radius_m: Option<f64>,
+    pub hole_count: Option<i64>,
+    pub port_shape: Option<String>,
+    pub slot_width_m: Option<f64>,
+    pub area_table: Option<RawAreaTable>,
+    pub feedback_area_m2: Option<f64>,
+    pub max_stroke_m: Option<f64>,
+    pub discharge_coefficient: Option<f64>,
+    pub supply_pressure_gauge_pa: Option<f64>,
+    pub chamber_volume_m3: Option<f64>,
+}
+
+/// `valve.area_table`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAreaTable {
+    pub position_m: Vec<f64>,
+    pub area_m2: Vec<f64>,
+}
+
+/// `[pneumatic]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawPneumatic {
+    pub gas_constant_j_kg_k: Option<f64>,
+    pub heat_capacity_ratio: Option<f64>,
+    pub air_temperature_k: Option<f64>,
+    pub laminar_ratio: Option<f64>,
+    pub alpha_in: Option<f64>,
+    pub alpha_out: Option<f64>,
+    pub alpha_volume: Option<f64>,
+}
+
+/// `[sump]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawSump {
+    pub length_m: Option<f64>,
+    pub width_m: Option<f64>,
+    pub oil_volume_m3: Option<f64>,
+    pub top_height_m: Option<f64>,
+    pub dead_volume_m3: Option<f64>,
+    pub rotor_inlet_height_m: Option<f64>,
+    pub return_height_m: Option<f64>,
 }

@@ -9,6 +9,9 @@ use crate::spans::{line_col, SpanIndex};
 use retarder_core::constants::KMH;
 use retarder_core::control::pid::{DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S};
 use retarder_core::control::{default_stage_demands, ControlMode, ControlParams, DriverParams, PidParams, Signal};
+use retarder_core::oil::SumpParams;
+use retarder_core::pneumatics::chamber::ChamberCoefficients;
+use retarder_core::pneumatics::{Air, PortGeometry, PortShape, ValveParams};
 use retarder_core::retarder::{LambdaLaw, RetarderParams};
 use retarder_core::route::{smooth_elevation, ProfilePoint, Route};
 use retarder_core::scenario::{InitialState, ModelLevel, Road, Scenario, SimulationParams};
@@ -277,8 +280,12 @@ impl Ctx {
         let level =
             match self.choice("model.level", &raw.model.level, &["vehicle", "valve", "brake", "full"], "vehicle") {
                 "vehicle" => ModelLevel::Vehicle,
+                "valve" => ModelLevel::Valve,
                 other => {
-                    self.err("model.level", format!("\"{other}\" is not available in this version; use \"vehicle\""));
+                    self.err(
+                        "model.level",
+                        format!("\"{other}\" is not available in this version; use \"vehicle\" or \"valve\""),
+                    );
                     ModelLevel::Vehicle
                 }
             };
@@ -299,7 +306,43 @@ impl Ctx {
         let initial = self.initial(&raw.initial, &route);
         let control = self.control(&raw.control, initial.speed_m_s, simulation.duration_s, &vehicle, &retarder);
         let driver = self.driver(&raw.driver, &vehicle, simulation.duration_s);
-        Scenario { name, level, vehicle, ambient, retarder, road, route, control, driver, simulation, initial }
+        let air = self.air(&raw.pneumatic);
+        let chamber = self.chamber_coefficients(&raw.pneumatic, air.heat_capacity_ratio);
+        let sump = self.sump(&raw.sump);
+        let valve = self.valve(&raw.valve, ambient.pressure_pa);
+        let chamber_volume_m3 = match raw.valve.chamber_volume_m3 {
+            Some(v) => self.num("valve.chamber_volume_m3", Some(v), 1e-3, Rule::Positive),
+            None => sump.air_volume(sump.full_level()),
+        };
+        let is_current = matches!(control.mode, ControlMode::Current { .. });
+        match level {
+            ModelLevel::Valve if !is_current => self.err(
+                "control.mode",
+                "model.level = \"valve\" needs control.mode = \"current\" (and control.current_a)",
+            ),
+            ModelLevel::Vehicle if is_current => {
+                self.err("control.mode", "\"current\" drives the valve: set model.level = \"valve\"")
+            }
+            _ => {}
+        }
+        Scenario {
+            name,
+            level,
+            vehicle,
+            ambient,
+            retarder,
+            road,
+            valve,
+            air,
+            chamber,
+            chamber_volume_m3,
+            sump,
+            route,
+            control,
+            driver,
+            simulation,
+            initial,
+        }
     }
 
     fn vehicle(&mut self, r: &RawVehicle) -> VehicleParams {
@@ -377,6 +420,227 @@ impl Ctx {
             ),
             gearbox: self.gearbox(&r.gearbox),
         }
+    }
+
+    fn air(&mut self, r: &RawPneumatic) -> Air {
+        let d = Air::default();
+        Air {
+            gas_constant_j_kg_k: self.num(
+                "pneumatic.gas_constant_j_kg_k",
+                r.gas_constant_j_kg_k,
+                d.gas_constant_j_kg_k,
+                Rule::Positive,
+            ),
+            heat_capacity_ratio: self.num(
+                "pneumatic.heat_capacity_ratio",
+                r.heat_capacity_ratio,
+                d.heat_capacity_ratio,
+                Rule::OpenClosed(1.0, 2.0),
+            ),
+            temperature_k: self.num(
+                "pneumatic.air_temperature_k",
+                r.air_temperature_k,
+                d.temperature_k,
+                Rule::Positive,
+            ),
+            laminar_ratio: self.num(
+                "pneumatic.laminar_ratio",
+                r.laminar_ratio,
+                d.laminar_ratio,
+                Rule::Closed(0.9, 0.99999),
+            ),
+        }
+    }
+
+    fn chamber_coefficients(&mut self, r: &RawPneumatic, k: f64) -> ChamberCoefficients {
+        let d = ChamberCoefficients::default();
+        let range = Rule::Closed(1.0, k);
+        ChamberCoefficients {
+            alpha_in: self.num("pneumatic.alpha_in", r.alpha_in, d.alpha_in.min(k), range),
+            alpha_out: self.num("pneumatic.alpha_out", r.alpha_out, d.alpha_out.min(k), range),
+            alpha_volume: self.num("pneumatic.alpha_volume", r.alpha_volume, d.alpha_volume.min(k), range),
+        }
+    }
+
+    fn sump(&mut self, r: &RawSump) -> SumpParams {
+        let d = SumpParams::default();
+        let s = SumpParams {
+            length_m: self.num("sump.length_m", r.length_m, d.length_m, Rule::Positive),
+            width_m: self.num("sump.width_m", r.width_m, d.width_m, Rule::Positive),
+            oil_volume_m3: self.num("sump.oil_volume_m3", r.oil_volume_m3, d.oil_volume_m3, Rule::Positive),
+            top_height_m: self.num("sump.top_height_m", r.top_height_m, d.top_height_m, Rule::Positive),
+            dead_volume_m3: self.num("sump.dead_volume_m3", r.dead_volume_m3, d.dead_volume_m3, Rule::NonNegative),
+            rotor_inlet_height_m: self.num(
+                "sump.rotor_inlet_height_m",
+                r.rotor_inlet_height_m,
+                d.rotor_inlet_height_m,
+                Rule::Positive,
+            ),
+            return_height_m: self.num("sump.return_height_m", r.return_height_m, d.return_height_m, Rule::NonNegative),
+        };
+        if s.full_level() > s.top_height_m {
+            self.err(
+                "sump.oil_volume_m3",
+                format!(
+                    "the oil stands {:.3} m high in the sump (V_oil/(l·b)), above sump.top_height_m = {} m",
+                    s.full_level(),
+                    s.top_height_m
+                ),
+            );
+        }
+        if s.air_volume(s.full_level()) <= 0.0 {
+            self.err("sump.dead_volume_m3", "the sump leaves no air volume above the oil");
+        }
+        s
+    }
+
+    fn valve(&mut self, r: &RawValve, p_atm: f64) -> ValveParams {
+        let d = ValveParams::default();
+        let dg = PortGeometry::default();
+        let radius = self.num("valve.hole_radius_m", r.hole_radius_m, dg.hole_radius_m, Rule::Positive);
+        let land =
+            self.num("valve.spool_land_width_m", r.spool_land_width_m, 2.0 * dg.land_half_width_m, Rule::Positive);
+        let count = match r.hole_count {
+            None => dg.hole_count,
+            Some(n) if (1..=1000).contains(&n) => n as u32,
+            Some(n) => {
+                self.err("valve.hole_count", format!("expected 1 to 1000 holes, got {n}"));
+                dg.hole_count
+            }
+        };
+        let shape = match self.choice(
+            "valve.port_shape",
+            &r.port_shape,
+            &["circular", "rectangular", "table"],
+            "circular",
+        ) {
+            "rectangular" => PortShape::Rectangular {
+                slot_width_m: self.num("valve.slot_width_m", r.slot_width_m, 2.0 * radius, Rule::Positive),
+            },
+            "table" => match &r.area_table {
+                None => {
+                    self.err(
+                        "valve.area_table",
+                        "valve.port_shape = \"table\" needs valve.area_table = { position_m = […], area_m2 = […] }",
+                    );
+                    PortShape::Circular
+                }
+                Some(t) => self.area_table(t).unwrap_or(PortShape::Circular),
+            },
+            _ => PortShape::Circular,
+        };
+        if r.area_table.is_some() && !matches!(shape, PortShape::Table { .. }) {
+            self.warn("valve.area_table", "only used with valve.port_shape = \"table\"");
+        }
+        let ports = PortGeometry { shape, hole_radius_m: radius, hole_count: count, land_half_width_m: 0.5 * land };
+        let supply = match r.supply_pressure_gauge_pa {
+            Some(p) if p.is_finite() && p <= 0.0 => {
+                self.err(
+                    "valve.supply_pressure_gauge_pa",
+                    format!(
+                        "expected a supply above atmospheric (gauge > 0), got {p} Pa gauge ({} Pa absolute)",
+                        p + p_atm
+                    ),
+                );
+                d.supply_pressure_gauge_pa
+            }
+            other => self.num(
+                "valve.supply_pressure_gauge_pa",
+                other,
+                d.supply_pressure_gauge_pa,
+                Rule::OpenClosed(0.0, 1e8),
+            ),
+        };
+        ValveParams {
+            spool_mass_kg: self.num("valve.spool_mass_kg", r.spool_mass_kg, d.spool_mass_kg, Rule::Positive),
+            spring_rate_n_m: self.num("valve.spring_rate_n_m", r.spring_rate_n_m, d.spring_rate_n_m, Rule::Positive),
+            viscous_friction_n_s_m: self.num(
+                "valve.viscous_friction_n_s_m",
+                r.viscous_friction_n_s_m,
+                d.viscous_friction_n_s_m,
+                Rule::NonNegative,
+            ),
+            coulomb_friction_n: self.num(
+                "valve.coulomb_friction_n",
+                r.coulomb_friction_n,
+                d.coulomb_friction_n,
+                Rule::NonNegative,
+            ),
+            coil_force_n_a: self.num("valve.coil_force_n_a", r.coil_force_n_a, d.coil_force_n_a, Rule::Positive),
+            coil_time_constant_s: self.num(
+                "valve.coil_time_constant_s",
+                r.coil_time_constant_s,
+                0.0,
+                Rule::NonNegative,
+            ),
+            spool_diameter_m: self.num(
+                "valve.spool_diameter_m",
+                r.spool_diameter_m,
+                d.spool_diameter_m,
+                Rule::Positive,
+            ),
+            max_stroke_m: self.num(
+                "valve.max_stroke_m",
+                r.max_stroke_m,
+                ports.full_position().max(1e-6),
+                Rule::Positive,
+            ),
+            ports,
+            feedback_area_m2: self.num(
+                "valve.feedback_area_m2",
+                r.feedback_area_m2,
+                d.feedback_area_m2,
+                Rule::NonNegative,
+            ),
+            discharge_coefficient: self.num(
+                "valve.discharge_coefficient",
+                r.discharge_coefficient,
+                d.discharge_coefficient,
+                Rule::OpenClosed(0.0, 1.0),
+            ),
+            supply_pressure_gauge_pa: supply,
+        }
+    }
+
+    fn area_table(&mut self, t: &RawAreaTable) -> Option<PortShape> {
+        let key = "valve.area_table";
+        if t.position_m.len() != t.area_m2.len() || t.position_m.len() < 2 {
+            self.err(
+                key,
+                format!(
+                    "expected equally long position_m and area_m2 of at least 2 values, got {} and {}",
+                    t.position_m.len(),
+                    t.area_m2.len()
+                ),
+            );
+            return None;
+        }
+        let mut ok = true;
+        for (i, &x) in t.position_m.iter().enumerate() {
+            ok &= self.check(&format!("{key}.position_m[{i}]"), x, Rule::Finite);
+        }
+        for (i, &a) in t.area_m2.iter().enumerate() {
+            ok &= self.check(&format!("{key}.area_m2[{i}]"), a, Rule::NonNegative);
+        }
+        if !ok {
+            return None;
+        }
+        if let Some(i) = t.position_m.windows(2).position(|w| w[1] <= w[0]) {
+            self.err(&format!("{key}.position_m[{}]", i + 1), "expected strictly increasing positions");
+            return None;
+        }
+        if let Some(i) = t.area_m2.windows(2).position(|w| w[1] < w[0]) {
+            self.err(
+                &format!("{key}.area_m2[{}]", i + 1),
+                format!("expected a monotone (non-decreasing) area, got {} after {}", t.area_m2[i + 1], t.area_m2[i]),
+            );
+            return None;
+        }
+        if t.area_m2[0] != 0.0 {
+            self.err(&format!("{key}.area_m2[0]"), "expected 0: the port is closed before the table's first position");
+            return None;
+        }
+        Some(PortShape::Table { position_m: t.position_m.clone(), area_m2: t.area_m2.clone() })
     }
 
     fn driver(&mut self, r: &RawDriver, vehicle: &VehicleParams, duration: f64) -> DriverParams {
@@ -731,7 +995,9 @@ impl Ctx {
         if x >= max_x {
             self.err("initial.distance_m", format!("expected less than the route's length {max_x} m, got {x}"));
         }
-        InitialState { speed_m_s: speed, distance_m: x }
+        let p0 =
+            self.num("initial.chamber_pressure_gauge_pa", r.chamber_pressure_gauge_pa, 0.0, Rule::Closed(-0.99e5, 1e8));
+        InitialState { speed_m_s: speed, distance_m: x, chamber_pressure_gauge_pa: p0 }
     }
 
     fn control(
@@ -834,8 +1100,20 @@ impl Ctx {
                 ControlMode::ConstantSpeed { set_speed_m_s: set, pid }
             }
             "current" => {
-                self.err("control.mode", "\"current\" drives the valve and needs model.level = \"valve\" or \"brake\", which this version does not have yet");
-                ControlParams::default().mode
+                unused(self, r.filling.is_some(), "control.filling");
+                let current = match &r.current_a {
+                    None => {
+                        self.err(
+                            "control.current_a",
+                            "control.mode = \"current\" needs control.current_a (a number or a signal)",
+                        );
+                        Signal::Constant(0.0)
+                    }
+                    Some(v) => {
+                        self.signal("control.current_a", v, Rule::Closed(0.0, 100.0)).unwrap_or(Signal::Constant(0.0))
+                    }
+                };
+                ControlMode::Current { current }
             }
             _ => {
                 unused(self, r.stage.is_some(), "control.stage");

@@ -136,3 +136,29 @@ fn stage_mode_needs_a_stage_in_range() {
     let e = err("[control]\nmode = \"stage\"\nstage = 6\n");
     assert!(e.contains("control.stage: expected 0 (off) to 5, got 6"), "{e}");
 }
+
+const VALVE: &str = "[model]\nlevel = \"valve\"\n[control]\nmode = \"current\"\ncurrent_a = 0.5\n";
+
+#[test]
+fn valve_scenario_loads() {
+    let l = load(VALVE).unwrap();
+    assert!(matches!(l.scenario.control.mode, retarder_core::control::ControlMode::Current { .. }));
+    // The sump's air space at its initial level: 0.5e-3 + 0.03·(0.15 − 0.0833) = 2.5e-3 m³.
+    assert!((l.scenario.chamber_volume_m3 - 2.5e-3).abs() < 1e-12);
+}
+
+#[test]
+fn valve_bad_inputs_name_their_keys() {
+    let e = err(&format!("{VALVE}[valve]\nhole_radius_m = -0.002\n"));
+    assert!(e.contains("valve.hole_radius_m: expected a finite number > 0, got -0.002"), "{e}");
+    let e = err(&format!("{VALVE}[valve]\nport_shape = \"table\"\narea_table = {{ position_m = [0.0005, 0.001, 0.002], area_m2 = [0, 2e-5, 1e-5] }}\n"));
+    assert!(e.contains("valve.area_table.area_m2[2]") && e.contains("monotone"), "{e}");
+    let e = err(&format!("{VALVE}[valve]\nsupply_pressure_gauge_pa = -2e4\n"));
+    assert!(e.contains("valve.supply_pressure_gauge_pa") && e.contains("above atmospheric"), "{e}");
+    let e = err("[model]\nlevel = \"valve\"\n[control]\nmode = \"current\"\ncurrent_a = nan\n");
+    assert!(e.contains("control.current_a"), "{e}");
+    let e = err("[model]\nlevel = \"valve\"\n[control]\nmode = \"current\"\ncurrent_a = { kind = \"sine\", offset = 0.5, amplitude = nan, omega_rad_s = 1 }\n");
+    assert!(e.contains("control.current_a.amplitude"), "{e}");
+    let e = err("[model]\nlevel = \"valve\"\n");
+    assert!(e.contains("control.mode") && e.contains("current"), "{e}");
+}

@@ -8,4 +8,4 @@ pub mod figure;
 pub mod timeseries;
 
 pub use figure::{save, Figure, Panel, PlotError, Series};
-pub use timeseries::{distance_figure, time_figure};
+pub use timeseries::{distance_figure, time_figure, valve_figure};

@@ -34,3 +34,42 @@ pub fn distance_figure(s: &TimeSeries, title: &str) -> Figure {
     let x: Vec<f64> = s.column("distance_m").iter().map(|d| d / 1000.0).collect();
     Figure { title: format!("{title}: over distance"), x_label: "distance [km]".into(), panels: panels(s, &x) }
 }
+
+/// The valve level's figure: current, spool position, port areas, air flows, chamber pressure
+/// (the paper's Fig 5.x panels x_s, A_v, ṁ_v, p_y).
+pub fn valve_figure(s: &TimeSeries, title: &str) -> Figure {
+    let t = s.column("time_s");
+    let scaled = |n: &str, k: f64| s.column(n).iter().map(|v| v * k).collect::<Vec<f64>>();
+    Figure {
+        title: title.into(),
+        x_label: "time [s]".into(),
+        panels: vec![
+            Panel {
+                y_label: "coil current [A]".into(),
+                series: vec![Series::new("", t.clone(), s.column("coil_current_a"))],
+            },
+            Panel {
+                y_label: "spool x_s [mm]".into(),
+                series: vec![Series::new("", t.clone(), scaled("spool_position_m", 1e3))],
+            },
+            Panel {
+                y_label: "port area A_v [mm²]".into(),
+                series: vec![
+                    Series::new("supply", t.clone(), scaled("supply_area_m2", 1e6)),
+                    Series::new("exhaust", t.clone(), scaled("exhaust_area_m2", 1e6)),
+                ],
+            },
+            Panel {
+                y_label: "air flow ṁ_v [g/s]".into(),
+                series: vec![
+                    Series::new("in", t.clone(), scaled("air_mass_flow_in_kg_s", 1e3)),
+                    Series::new("out", t.clone(), scaled("air_mass_flow_out_kg_s", 1e3)),
+                ],
+            },
+            Panel {
+                y_label: "p_y [bar gauge]".into(),
+                series: vec![Series::new("", t, scaled("sump_pressure_gauge_pa", 1e-5))],
+            },
+        ],
+    }
+}

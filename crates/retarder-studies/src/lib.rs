@@ -6,6 +6,7 @@
 
 mod paper_ch2;
 mod runner;
+pub mod valve;
 
 pub use runner::{Study, StudyOutput};
 
@@ -14,7 +15,9 @@ use std::path::Path;
 
 /// All studies, in the paper's order.
 pub fn all() -> Vec<Study> {
-    paper_ch2::studies()
+    let mut all = paper_ch2::studies();
+    all.extend(valve::studies());
+    all
 }
 
 /// Runs the study `name` into `out_dir`.

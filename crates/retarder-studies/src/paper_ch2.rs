@@ -8,7 +8,7 @@
 //! bus at 50 km/h only down to about −1.4 % (−1.1 % with the 0.25 m brake). The slopes below
 //! are chosen in that range so that the studies show the behaviour the paper describes.
 
-use crate::runner::Study;
+use crate::runner::{vehicle_results, Study};
 use retarder_core::constants::KMH;
 use retarder_core::control::pid::{DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S};
 use retarder_core::control::{ControlMode, PidParams, Signal};
@@ -225,29 +225,29 @@ pub fn studies() -> Vec<Study> {
             name: "paper-fig-2.6",
             description: "Fig 2.6: filling steps 0.25→1 on a constant −2 % slope, both brakes, laden and empty bus",
             scenarios: fig26_scenarios,
-            figure: fig26_figure,
-            findings: fig26_findings,
+            figure: |r| fig26_figure(&vehicle_results(r)),
+            findings: |r| fig26_findings(&vehicle_results(r)),
         },
         Study {
             name: "paper-fig-2.7",
             description: "Fig 2.7: constant filling 0.6 on a sine slope −2 ± 1 %, both brakes",
             scenarios: fig27_scenarios,
-            figure: fig27_figure,
-            findings: fig27_findings,
+            figure: |r| fig27_figure(&vehicle_results(r)),
+            findings: |r| fig27_findings(&vehicle_results(r)),
         },
         Study {
             name: "paper-fig-2.9",
             description: "Fig 2.9: constant-speed PID at 50 km/h on a constant −1.2 % slope, both brakes",
             scenarios: fig29_scenarios,
-            figure: fig29_figure,
-            findings: pid_findings,
+            figure: |r| fig29_figure(&vehicle_results(r)),
+            findings: |r| pid_findings(&vehicle_results(r)),
         },
         Study {
             name: "paper-fig-2.10",
             description: "Fig 2.10: constant-speed PID at 50 km/h on a sine slope −1.15 ± 0.2 %, both brakes",
             scenarios: fig210_scenarios,
-            figure: fig210_figure,
-            findings: pid_findings,
+            figure: |r| fig210_figure(&vehicle_results(r)),
+            findings: |r| pid_findings(&vehicle_results(r)),
         },
     ]
 }

@@ -2,7 +2,7 @@
 
 use anyhow::{Context, Result};
 use retarder_core::scenario::Scenario;
-use retarder_core::sim::{run, RunResult};
+use retarder_core::sim::{run_level, LevelResult};
 use retarder_io::write::{write_csv, write_json, Staging};
 use retarder_plot::{save, Figure};
 use serde_json::{json, Value};
@@ -17,9 +17,9 @@ pub struct Study {
     /// The runs: (label, scenario).
     pub scenarios: fn() -> Vec<(String, Scenario)>,
     /// The figure from the runs.
-    pub figure: fn(&[(String, RunResult)]) -> Figure,
+    pub figure: fn(&[(String, LevelResult)]) -> Figure,
     /// Study-specific numbers (the finding).
-    pub findings: fn(&[(String, RunResult)]) -> Value,
+    pub findings: fn(&[(String, LevelResult)]) -> Value,
 }
 
 /// What a study wrote.
@@ -39,13 +39,13 @@ fn slug(s: &str) -> String {
 pub fn execute(study: &Study, out_dir: &Path) -> Result<StudyOutput> {
     let mut results = Vec::new();
     for (label, sc) in (study.scenarios)() {
-        let r = run(&sc, &mut |_| {}).with_context(|| format!("study {}: run '{label}'", study.name))?;
+        let r = run_level(&sc, &mut |_| {}).with_context(|| format!("study {}: run '{label}'", study.name))?;
         results.push((label, r));
     }
     let stage = Staging::new(out_dir).with_context(|| format!("cannot create {}", out_dir.display()))?;
     for (label, r) in &results {
         let p = stage.file(&format!("{}.csv", slug(label)));
-        write_csv(&p, &r.series).with_context(|| format!("cannot write {}", p.display()))?;
+        write_csv(&p, r.series()).with_context(|| format!("cannot write {}", p.display()))?;
     }
     save(&(study.figure)(&results), &stage.file("figure"))?;
     let findings = (study.findings)(&results);
@@ -53,9 +53,27 @@ pub fn execute(study: &Study, out_dir: &Path) -> Result<StudyOutput> {
         "study": study.name,
         "description": study.description,
         "findings": findings,
-        "runs": results.iter().map(|(l, r)| json!({"label": l, "file": format!("{}.csv", slug(l)), "summary": r.summary})).collect::<Vec<_>>(),
+        "runs": results.iter().map(|(l, r)| json!({"label": l, "file": format!("{}.csv", slug(l)), "summary": summary_of(r)})).collect::<Vec<_>>(),
     });
     write_json(&stage.file("summary.json"), &summary)?;
     let dir = stage.commit()?;
     Ok(StudyOutput { dir, findings })
+}
+
+fn summary_of(r: &LevelResult) -> Value {
+    match r {
+        LevelResult::Vehicle(v) => serde_json::to_value(&v.summary).unwrap_or(Value::Null),
+        LevelResult::Valve(v) => serde_json::to_value(&v.summary).unwrap_or(Value::Null),
+    }
+}
+
+/// The vehicle-level results of a study (the §2 studies run only that level).
+pub fn vehicle_results(results: &[(String, LevelResult)]) -> Vec<(String, retarder_core::sim::RunResult)> {
+    results
+        .iter()
+        .filter_map(|(l, r)| match r {
+            LevelResult::Vehicle(v) => Some((l.clone(), v.clone())),
+            LevelResult::Valve(_) => None,
+        })
+        .collect()
 }

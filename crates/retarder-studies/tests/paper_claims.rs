@@ -38,3 +38,27 @@ fn fig_2_9_and_2_10_large_brake_holds_small_brake_runs_out() {
         assert!(runs[1]["max_speed_km_h"].as_f64().unwrap() > 51.0, "{name}");
     }
 }
+
+/// §3: "for two step inputs the pressures are proportional with the inputs".
+#[test]
+fn fig_3_3_and_3_4_pressure_is_proportional_to_current() {
+    for name in ["paper-fig-3.3", "paper-fig-3.4"] {
+        let f = findings(name);
+        let ratio = f["pressure_ratio_1a_over_0_5a"].as_f64().unwrap();
+        assert!((ratio - 2.0).abs() < 0.1, "{name}: ratio {ratio}");
+    }
+}
+
+/// The valve's static curve: gain K_fc/A_fb = 2 bar/A within the overlap band.
+#[test]
+fn static_curve_gain_is_the_feedback_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = retarder_studies::valve::valve_curve(&retarder_core::scenario::Scenario::default(), &dir.path().join("vc"))
+        .unwrap();
+    for (name, m) in &c.metrics {
+        assert!((m.static_gain / 2e5 - 1.0).abs() < 0.03, "{name}: gain {}", m.static_gain);
+        // Hysteresis is bounded by the dead band 2·(2k_s·(p_w − R_h) + F_c)/A_fb over the span.
+        let band = 2.0 * (200.0 * 0.0005 + 0.02) / 1.39e-5;
+        assert!(m.hysteresis_percent.unwrap() <= 100.0 * band / 2e5, "{name}: {:?}", m.hysteresis_percent);
+    }
+}

@@ -17,6 +17,8 @@
 //! ±x_max stop it dead (v = 0) until the net force pulls it away. The port edges (where the
 //! area law has a kink in slope or curvature) are events too, so no step straddles one.
 //! Integrated by TR-BDF2 with the Jacobian by forward-mode AD (num-dual) of the same code.
+// Index loops over state components read like the maths (y_i, J_ij).
+#![allow(clippy::needless_range_loop)]
 
 use super::response::{staircase_metrics, step_metrics, StaircaseMetrics, StepMetrics};
 use super::series::TimeSeries;

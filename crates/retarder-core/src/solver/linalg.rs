@@ -1,4 +1,6 @@
 //! Dense LU with partial pivoting for the small iteration matrices of implicit methods.
+// Index loops over state components read like the maths (y_i, J_ij).
+#![allow(clippy::needless_range_loop)]
 
 /// An LU factorisation `P·A = L·U` of an N×N matrix, stored in place.
 #[derive(Debug, Clone, Copy)]
@@ -13,7 +15,7 @@ impl<const N: usize> Lu<N> {
         let mut piv = [0usize; N];
         for k in 0..N {
             let (p, max) = (k..N).map(|i| (i, a[i][k].abs())).fold((k, -1.0), |b, c| if c.1 > b.1 { c } else { b });
-            if !(max > 0.0) || !max.is_finite() {
+            if max.is_nan() || max <= 0.0 || max.is_infinite() {
                 return None;
             }
             piv[k] = p;

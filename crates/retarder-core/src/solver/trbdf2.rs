@@ -14,6 +14,8 @@
 //! `(I − d·h·J)⁻¹·h·Σ(b̂ᵢ − bᵢ)·kᵢ`, bounded for stiff components; the step size follows
 //! `h·min(5, max(0.2, 0.9·err^(−1/3)))`. Dense output is the cubic Hermite interpolant on
 //! `(yₙ, fₙ, yₙ₊₁, fₙ₊₁)`. Events as in Dormand–Prince ([`super::events`]).
+// Index loops over state components read like the maths (y_i, J_ij).
+#![allow(clippy::needless_range_loop)]
 
 use super::events::locate;
 use super::linalg::Lu;

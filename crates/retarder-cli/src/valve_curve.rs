@@ -1,0 +1,44 @@
+//! `retarder valve-curve`: the valve's static characteristic and port areas.
+
+use crate::EXIT_RUN;
+use retarder_core::scenario::Scenario;
+use std::path::{Path, PathBuf};
+
+/// Runs the static curve for the scenario's valve (or the paper's) and prints the table.
+pub fn run(file: Option<&Path>, out: Option<PathBuf>, sets: &[String]) -> Result<(), u8> {
+    let base = match file {
+        Some(f) => crate::simulate::load(f, sets)?.scenario,
+        None if sets.is_empty() => Scenario::default(),
+        None => {
+            let empty = std::env::temp_dir().join(format!("retarder-empty-{}.toml", std::process::id()));
+            std::fs::write(&empty, "").map_err(|e| {
+                eprintln!("error: {e}");
+                EXIT_RUN
+            })?;
+            let l = crate::simulate::load(&empty, sets);
+            let _ = std::fs::remove_file(&empty);
+            l?.scenario
+        }
+    };
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join("valve-curve"));
+    match retarder_studies::valve::valve_curve(&base, &dir) {
+        Ok(c) => {
+            print!("{}", c.table);
+            for (name, m) in &c.metrics {
+                println!(
+                    "{name}: gain {:.4} bar/A, offset {:.4} bar, linearity {:.2} % of span, hysteresis {}",
+                    m.static_gain / 1e5,
+                    m.offset / 1e5,
+                    m.linearity_percent,
+                    m.hysteresis_percent.map_or("—".into(), |h| format!("{h:.2} % of span"))
+                );
+            }
+            println!("wrote {}", c.dir.display());
+            Ok(())
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            Err(EXIT_RUN)
+        }
+    }
+}
