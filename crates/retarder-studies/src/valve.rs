@@ -42,21 +42,16 @@ pub fn valve_scenario(base: &Scenario, current: Signal, duration: f64) -> Scenar
     sc
 }
 
-/// The port geometries to compare: circular and rectangular (and the scenario's table).
+/// The port geometries to compare: circular and rectangular, the scenario's own in its place
+/// (its slot width, or its table as a third curve).
 fn geometries(base: &PortGeometry) -> Vec<(String, PortGeometry)> {
-    let mut out = vec![
-        ("circular".to_string(), PortGeometry { shape: PortShape::Circular, ..base.clone() }),
-        (
-            "rectangular".to_string(),
-            PortGeometry { shape: PortShape::Rectangular { slot_width_m: 2.0 * base.hole_radius_m }, ..base.clone() },
-        ),
-    ];
-    if let PortShape::Rectangular { .. } | PortShape::Table { .. } = base.shape {
-        if let PortShape::Table { .. } = base.shape {
-            out.push(("table".to_string(), base.clone()));
-        } else {
-            out[1].1 = base.clone();
-        }
+    let circular = PortGeometry { shape: PortShape::Circular, ..base.clone() };
+    let rectangular = PortGeometry { shape: PortShape::Rectangular { slot_width_m: 2.0 * base.hole_radius_m }, ..base.clone() };
+    let mut out = vec![("circular".to_string(), circular), ("rectangular".to_string(), rectangular)];
+    match base.shape {
+        PortShape::Circular => {}
+        PortShape::Rectangular { .. } => out[1].1 = base.clone(),
+        PortShape::Table { .. } => out.push(("table".to_string(), base.clone())),
     }
     out
 }
