@@ -19,9 +19,13 @@ fn step(shape: PortShape) -> Scenario {
 
 fn bench(c: &mut Criterion) {
     let circ = step(PortShape::Circular);
-    c.bench_function("valve_step_10s_circular", |b| b.iter(|| black_box(simulate(black_box(&circ), &mut |_| {}).unwrap())));
+    c.bench_function("valve_step_10s_circular", |b| {
+        b.iter(|| black_box(simulate(black_box(&circ), &mut |_| {}).unwrap()))
+    });
     let rect = step(PortShape::Rectangular { slot_width_m: 0.004 });
-    c.bench_function("valve_step_10s_rectangular", |b| b.iter(|| black_box(simulate(black_box(&rect), &mut |_| {}).unwrap())));
+    c.bench_function("valve_step_10s_rectangular", |b| {
+        b.iter(|| black_box(simulate(black_box(&rect), &mut |_| {}).unwrap()))
+    });
 }
 
 criterion_group!(benches, bench);

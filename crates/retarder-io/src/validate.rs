@@ -508,27 +508,23 @@ impl Ctx {
                 dg.hole_count
             }
         };
-        let shape = match self.choice(
-            "valve.port_shape",
-            &r.port_shape,
-            &["circular", "rectangular", "table"],
-            "circular",
-        ) {
-            "rectangular" => PortShape::Rectangular {
-                slot_width_m: self.num("valve.slot_width_m", r.slot_width_m, 2.0 * radius, Rule::Positive),
-            },
-            "table" => match &r.area_table {
-                None => {
-                    self.err(
-                        "valve.area_table",
-                        "valve.port_shape = \"table\" needs valve.area_table = { position_m = […], area_m2 = […] }",
-                    );
-                    PortShape::Circular
-                }
-                Some(t) => self.area_table(t).unwrap_or(PortShape::Circular),
-            },
-            _ => PortShape::Circular,
-        };
+        let shape =
+            match self.choice("valve.port_shape", &r.port_shape, &["circular", "rectangular", "table"], "circular") {
+                "rectangular" => PortShape::Rectangular {
+                    slot_width_m: self.num("valve.slot_width_m", r.slot_width_m, 2.0 * radius, Rule::Positive),
+                },
+                "table" => match &r.area_table {
+                    None => {
+                        self.err(
+                            "valve.area_table",
+                            "valve.port_shape = \"table\" needs valve.area_table = { position_m = […], area_m2 = […] }",
+                        );
+                        PortShape::Circular
+                    }
+                    Some(t) => self.area_table(t).unwrap_or(PortShape::Circular),
+                },
+                _ => PortShape::Circular,
+            };
         if r.area_table.is_some() && !matches!(shape, PortShape::Table { .. }) {
             self.warn("valve.area_table", "only used with valve.port_shape = \"table\"");
         }

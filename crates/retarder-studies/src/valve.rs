@@ -46,7 +46,8 @@ pub fn valve_scenario(base: &Scenario, current: Signal, duration: f64) -> Scenar
 /// (its slot width, or its table as a third curve).
 fn geometries(base: &PortGeometry) -> Vec<(String, PortGeometry)> {
     let circular = PortGeometry { shape: PortShape::Circular, ..base.clone() };
-    let rectangular = PortGeometry { shape: PortShape::Rectangular { slot_width_m: 2.0 * base.hole_radius_m }, ..base.clone() };
+    let rectangular =
+        PortGeometry { shape: PortShape::Rectangular { slot_width_m: 2.0 * base.hole_radius_m }, ..base.clone() };
     let mut out = vec![("circular".to_string(), circular), ("rectangular".to_string(), rectangular)];
     match base.shape {
         PortShape::Circular => {}
