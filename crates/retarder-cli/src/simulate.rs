@@ -74,7 +74,8 @@ fn write_outputs(dir: &Path, loaded: &Loaded, r: &LevelResult, wall_s: f64, plot
                 retarder_plot::save(&retarder_plot::distance_figure(&v.series, name), &stage.file("over_distance"))?;
             }
             LevelResult::Valve(v) => {
-                retarder_plot::save(&retarder_plot::valve_figure(&v.series, name), &stage.file("valve"))?;
+                let file = if v.summary.brake.is_some() { "brake" } else { "valve" };
+                retarder_plot::save(&retarder_plot::valve_figure(&v.series, name), &stage.file(file))?;
             }
         }
     }
@@ -148,8 +149,9 @@ fn print_summary(r: &RunResult, wall_s: f64, dir: &Path) {
 fn print_valve_summary(r: &ValveRunResult, wall_s: f64, dir: &Path) {
     let s = &r.summary;
     println!(
-        "{}: valve, {:.2} s; chamber {:.3} bar gauge at the end (max {:.3}), {:.1} K",
+        "{}: {}, {:.2} s; chamber {:.3} bar gauge at the end (max {:.3}), {:.1} K",
         s.scenario,
+        s.level,
         s.end_time_s,
         s.final_pressure_gauge_pa / 1e5,
         s.max_pressure_gauge_pa / 1e5,
@@ -177,6 +179,18 @@ fn print_valve_summary(r: &ValveRunResult, wall_s: f64, dir: &Path) {
             st.linearity_percent,
             st.hysteresis_percent.map_or("—".to_string(), |h| format!("{h:.2} % of span"))
         );
+    }
+    if let Some(b) = &s.brake {
+        println!(
+            "  brake: filling {:.3}, torque {:.0} N m (max {:.0}); oil conservation error {:.1e} m³",
+            b.final_filling, b.final_torque_nm, b.max_torque_nm, b.max_oil_conservation_error_m3
+        );
+        if let Some(r) = b.response_time_90_s {
+            println!(
+                "  torque response: 90 % of the change {r:.3} s after the step: {} the paper's 1 s requirement",
+                if r <= 1.0 { "meets" } else { "FAILS" }
+            );
+        }
     }
     println!(
         "  spool mode switches {}; {} steps, {} rejected, {} Jacobians, {} events; {:.3} s wall",

@@ -4,8 +4,9 @@
 //! into it) and is then trusted by the models: every value is finite and within its range.
 //! `Scenario::default()` is the paper's bus with the 0.32 m brake on a −1.2 % grade.
 
+use crate::control::Signal;
 use crate::control::{ControlParams, DriverParams};
-use crate::oil::SumpParams;
+use crate::oil::{CircuitParams, SumpParams};
 use crate::pneumatics::chamber::ChamberCoefficients;
 use crate::pneumatics::{Air, ValveParams};
 use crate::retarder::RetarderParams;
@@ -77,13 +78,15 @@ pub struct InitialState {
     pub speed_m_s: f64,
     /// Horizontal distance along the route [m] (`initial.distance_m`).
     pub distance_m: f64,
-    /// Chamber gauge pressure [Pa] (`initial.chamber_pressure_gauge_pa`; valve level).
+    /// Chamber gauge pressure [Pa] (`initial.chamber_pressure_gauge_pa`; valve and brake levels).
     pub chamber_pressure_gauge_pa: f64,
+    /// Filling of the working circuit [-] (`initial.filling`; brake level).
+    pub filling: f64,
 }
 
 impl Default for InitialState {
     fn default() -> Self {
-        Self { speed_m_s: 50.0 * crate::constants::KMH, distance_m: 0.0, chamber_pressure_gauge_pa: 0.0 }
+        Self { speed_m_s: 50.0 * crate::constants::KMH, distance_m: 0.0, chamber_pressure_gauge_pa: 0.0, filling: 0.0 }
     }
 }
 
@@ -112,6 +115,10 @@ pub struct Scenario {
     pub chamber_volume_m3: f64,
     /// The oil sump (`sump.*`).
     pub sump: SumpParams,
+    /// The brake's working circuit (`retarder.circuit_volume_m3`, `.entry_area_m2`, …).
+    pub circuit: CircuitParams,
+    /// Rotor speed at the brake level [rad/s] (`brake.rotor_speed_rad_s`, constant or signal).
+    pub rotor_speed: Signal,
     /// The route.
     pub route: Route,
     /// The control unit.
@@ -138,6 +145,8 @@ impl Default for Scenario {
             chamber: ChamberCoefficients::default(),
             chamber_volume_m3: SumpParams::default().air_volume(SumpParams::default().full_level()),
             sump: SumpParams::default(),
+            circuit: CircuitParams::default(),
+            rotor_speed: Signal::Constant(RetarderParams::default().speed_for_torque(1.0, 4000.0)),
             route: Route::constant(-1.2, None),
             control: ControlParams::default(),
             driver: DriverParams::for_vehicle(&VehicleParams::default()),

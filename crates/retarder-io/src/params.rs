@@ -170,7 +170,27 @@ pub fn resolved(sc: &Scenario, explicit: &BTreeSet<String>) -> Vec<(String, Stri
         }
     }
     push("control.max_current_a", fmt(c.max_current_a));
-    if sc.level == ModelLevel::Valve {
+    if sc.level == ModelLevel::Brake {
+        let ci = &sc.circuit;
+        push("brake.rotor_speed_rad_s", signal_str(&sc.rotor_speed));
+        push("initial.filling", fmt(sc.initial.filling));
+        push("retarder.circuit_volume_m3", fmt(ci.circuit_volume_m3));
+        push("retarder.entry_area_m2", fmt(ci.entry_area_m2));
+        push("retarder.exit_area_m2", fmt(ci.exit_area_m2));
+        push("retarder.entry_discharge_coefficient", fmt(ci.entry_discharge_coefficient));
+        push("retarder.exit_discharge_coefficient", fmt(ci.exit_discharge_coefficient));
+        push("retarder.dynamic_pressure_coefficient", fmt(ci.dynamic_pressure_coefficient));
+        push("retarder.oil_laminar_pressure_pa", fmt(ci.laminar_pressure_pa));
+        let s = &sc.sump;
+        push("sump.length_m", fmt(s.length_m));
+        push("sump.width_m", fmt(s.width_m));
+        push("sump.oil_volume_m3", fmt(s.oil_volume_m3));
+        push("sump.top_height_m", fmt(s.top_height_m));
+        push("sump.dead_volume_m3", fmt(s.dead_volume_m3));
+        push("sump.rotor_inlet_height_m", fmt(s.rotor_inlet_height_m));
+        push("sump.return_height_m", fmt(s.return_height_m));
+    }
+    if matches!(sc.level, ModelLevel::Valve | ModelLevel::Brake) {
         let v = &sc.valve;
         push("initial.chamber_pressure_gauge_pa", fmt(sc.initial.chamber_pressure_gauge_pa));
         push("valve.spool_mass_kg", fmt(v.spool_mass_kg));

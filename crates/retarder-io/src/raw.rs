@@ -36,6 +36,8 @@ pub struct RawScenario {
     pub pneumatic: RawPneumatic,
     /// `[sump]`.
     pub sump: RawSump,
+    /// `[brake]`.
+    pub brake: RawBrake,
 }
 
 /// `[model]`.
@@ -62,6 +64,7 @@ pub struct RawSimulation {
 #[serde(deny_unknown_fields, default)]
 pub struct RawInitial {
     pub chamber_pressure_gauge_pa: Option<f64>,
+    pub filling: Option<f64>,
     pub speed_m_s: Option<f64>,
     pub speed_km_h: Option<f64>,
     pub distance_m: Option<f64>,
@@ -129,6 +132,13 @@ pub struct RawRetarder {
     pub lambda_table: Option<RawLambdaTable>,
     pub max_torque_nm: Option<f64>,
     pub max_power_w: Option<f64>,
+    pub circuit_volume_m3: Option<f64>,
+    pub entry_area_m2: Option<f64>,
+    pub exit_area_m2: Option<f64>,
+    pub entry_discharge_coefficient: Option<f64>,
+    pub exit_discharge_coefficient: Option<f64>,
+    pub dynamic_pressure_coefficient: Option<f64>,
+    pub oil_laminar_pressure_pa: Option<f64>,
 }
 
 /// `retarder.lambda_table`.
@@ -276,4 +286,12 @@ pub struct RawSump {
     pub dead_volume_m3: Option<f64>,
     pub rotor_inlet_height_m: Option<f64>,
     pub return_height_m: Option<f64>,
+}
+
+/// `[brake]` (brake level).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawBrake {
+    /// Rotor speed: a number or a signal table.
+    pub rotor_speed_rad_s: Option<toml::Value>,
 }

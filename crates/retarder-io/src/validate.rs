@@ -9,7 +9,7 @@ use crate::spans::{line_col, SpanIndex};
 use retarder_core::constants::KMH;
 use retarder_core::control::pid::{DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S};
 use retarder_core::control::{default_stage_demands, ControlMode, ControlParams, DriverParams, PidParams, Signal};
-use retarder_core::oil::SumpParams;
+use retarder_core::oil::{CircuitParams, SumpParams};
 use retarder_core::pneumatics::chamber::ChamberCoefficients;
 use retarder_core::pneumatics::{Air, PortGeometry, PortShape, ValveParams};
 use retarder_core::retarder::{LambdaLaw, RetarderParams};
@@ -281,10 +281,13 @@ impl Ctx {
             match self.choice("model.level", &raw.model.level, &["vehicle", "valve", "brake", "full"], "vehicle") {
                 "vehicle" => ModelLevel::Vehicle,
                 "valve" => ModelLevel::Valve,
+                "brake" => ModelLevel::Brake,
                 other => {
                     self.err(
                         "model.level",
-                        format!("\"{other}\" is not available in this version; use \"vehicle\" or \"valve\""),
+                        format!(
+                            "\"{other}\" is not available in this version; use \"vehicle\", \"valve\" or \"brake\""
+                        ),
                     );
                     ModelLevel::Vehicle
                 }
@@ -315,13 +318,21 @@ impl Ctx {
             None => sump.air_volume(sump.full_level()),
         };
         let is_current = matches!(control.mode, ControlMode::Current { .. });
+        let circuit = self.circuit(&raw.retarder, &sump, level);
+        let nominal = retarder.speed_for_torque(1.0, retarder.max_torque_nm);
+        let rotor_speed = match &raw.brake.rotor_speed_rad_s {
+            None => Signal::Constant(nominal),
+            Some(v) => {
+                self.signal("brake.rotor_speed_rad_s", v, Rule::Closed(0.0, 1e4)).unwrap_or(Signal::Constant(nominal))
+            }
+        };
         match level {
             ModelLevel::Valve if !is_current => self.err(
                 "control.mode",
                 "model.level = \"valve\" needs control.mode = \"current\" (and control.current_a)",
             ),
             ModelLevel::Vehicle if is_current => {
-                self.err("control.mode", "\"current\" drives the valve: set model.level = \"valve\"")
+                self.err("control.mode", "\"current\" drives the valve: set model.level = \"valve\" or \"brake\"")
             }
             _ => {}
         }
@@ -337,6 +348,8 @@ impl Ctx {
             chamber,
             chamber_volume_m3,
             sump,
+            circuit,
+            rotor_speed,
             route,
             control,
             driver,
@@ -462,6 +475,56 @@ impl Ctx {
         }
     }
 
+    fn circuit(&mut self, r: &RawRetarder, sump: &SumpParams, level: ModelLevel) -> CircuitParams {
+        let d = CircuitParams::default();
+        let c = CircuitParams {
+            circuit_volume_m3: self.num(
+                "retarder.circuit_volume_m3",
+                r.circuit_volume_m3,
+                d.circuit_volume_m3,
+                Rule::Positive,
+            ),
+            entry_area_m2: self.num("retarder.entry_area_m2", r.entry_area_m2, d.entry_area_m2, Rule::Positive),
+            exit_area_m2: self.num("retarder.exit_area_m2", r.exit_area_m2, d.exit_area_m2, Rule::Positive),
+            entry_discharge_coefficient: self.num(
+                "retarder.entry_discharge_coefficient",
+                r.entry_discharge_coefficient,
+                d.entry_discharge_coefficient,
+                Rule::OpenClosed(0.0, 1.0),
+            ),
+            exit_discharge_coefficient: self.num(
+                "retarder.exit_discharge_coefficient",
+                r.exit_discharge_coefficient,
+                d.exit_discharge_coefficient,
+                Rule::OpenClosed(0.0, 1.0),
+            ),
+            dynamic_pressure_coefficient: self.num(
+                "retarder.dynamic_pressure_coefficient",
+                r.dynamic_pressure_coefficient,
+                d.dynamic_pressure_coefficient,
+                Rule::Positive,
+            ),
+            laminar_pressure_pa: self.num(
+                "retarder.oil_laminar_pressure_pa",
+                r.oil_laminar_pressure_pa,
+                d.laminar_pressure_pa,
+                Rule::Positive,
+            ),
+        };
+        if level == ModelLevel::Brake && c.circuit_volume_m3 > sump.oil_volume_m3 {
+            self.warn(
+                "retarder.circuit_volume_m3",
+                &format!(
+                    "the circuit ({} m³) is larger than the oil it can receive (sump.oil_volume_m3 = {} m³): full filling is unreachable, the largest is {:.3}",
+                    c.circuit_volume_m3,
+                    sump.oil_volume_m3,
+                    c.max_filling(sump)
+                ),
+            );
+        }
+        c
+    }
+
     fn sump(&mut self, r: &RawSump) -> SumpParams {
         let d = SumpParams::default();
         let s = SumpParams {
@@ -485,6 +548,15 @@ impl Ctx {
                     "the oil stands {:.3} m high in the sump (V_oil/(l·b)), above sump.top_height_m = {} m",
                     s.full_level(),
                     s.top_height_m
+                ),
+            );
+        }
+        if s.return_height_m >= s.rotor_inlet_height_m {
+            self.err(
+                "sump.return_height_m",
+                format!(
+                    "expected below sump.rotor_inlet_height_m = {} m (the oil returns below the rotor), got {}",
+                    s.rotor_inlet_height_m, s.return_height_m
                 ),
             );
         }
@@ -993,7 +1065,8 @@ impl Ctx {
         }
         let p0 =
             self.num("initial.chamber_pressure_gauge_pa", r.chamber_pressure_gauge_pa, 0.0, Rule::Closed(-0.99e5, 1e8));
-        InitialState { speed_m_s: speed, distance_m: x, chamber_pressure_gauge_pa: p0 }
+        let filling = self.num("initial.filling", r.filling, 0.0, Rule::Closed(0.0, 1.0));
+        InitialState { speed_m_s: speed, distance_m: x, chamber_pressure_gauge_pa: p0, filling }
     }
 
     fn control(

@@ -68,8 +68,27 @@ pub fn valve_figure(s: &TimeSeries, title: &str) -> Figure {
             },
             Panel {
                 y_label: "p_y [bar gauge]".into(),
-                series: vec![Series::new("", t, scaled("sump_pressure_gauge_pa", 1e-5))],
+                series: vec![Series::new("", t.clone(), scaled("sump_pressure_gauge_pa", 1e-5))],
             },
-        ],
+        ]
+        .into_iter()
+        .chain(brake_panels(s, &t))
+        .collect(),
     }
+}
+
+/// The brake level's extra panels (oil level, filling, torque); none at the valve level.
+fn brake_panels(s: &TimeSeries, t: &[f64]) -> Vec<Panel> {
+    if s.index("oil_level_m").is_none() {
+        return vec![];
+    }
+    let mm: Vec<f64> = s.column("oil_level_m").iter().map(|h| h * 1e3).collect();
+    vec![
+        Panel { y_label: "oil level h [mm]".into(), series: vec![Series::new("", t.to_vec(), mm)] },
+        Panel { y_label: "filling p [-]".into(), series: vec![Series::new("", t.to_vec(), s.column("filling"))] },
+        Panel {
+            y_label: "torque [N m]".into(),
+            series: vec![Series::new("", t.to_vec(), s.column("retarder_torque_nm"))],
+        },
+    ]
 }

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 /// A scalar function of time.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(rename_all = "snake_case")]
 pub enum Signal {
     /// A constant value.
     Constant(f64),

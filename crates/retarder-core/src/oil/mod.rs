@@ -1,7 +1,11 @@
-//! The brake's oil circuit (MODEL.md §5). This version has the sump's geometry, which sets
-//! the air chamber's volume for the valve level; the circuit dynamics follow with the brake
-//! level.
+//! The brake's oil circuit (MODEL.md §5, paper §4–5): the sump under the valve's air pressure
+//! and the working circuit it fills.
+//!
+//! - [`sump`]: the sump's geometry and its air space
+//! - [`circuit`]: oil flows in and out of the brake, the dynamic pressure, the static balance
 
+pub mod circuit;
 pub mod sump;
 
+pub use circuit::CircuitParams;
 pub use sump::SumpParams;

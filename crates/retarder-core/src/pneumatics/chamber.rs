@@ -49,13 +49,14 @@ pub fn pressure_rate<D: Real>(
     air: &Air,
     a: &ChamberCoefficients,
     p: D,
-    v: f64,
+    v: D,
     dv: D,
     inflow: Flow<D>,
     outflow: Flow<D>,
 ) -> D {
     let r = air.gas_constant_j_kg_k;
-    (inflow.mass_kg_s * inflow.temperature_k * a.alpha_in - outflow.mass_kg_s * outflow.temperature_k * a.alpha_out)
-        * (r / v)
-        - p * dv * (a.alpha_volume / v)
+    ((inflow.mass_kg_s * inflow.temperature_k * a.alpha_in - outflow.mass_kg_s * outflow.temperature_k * a.alpha_out)
+        * r
+        - p * dv * a.alpha_volume)
+        / v
 }

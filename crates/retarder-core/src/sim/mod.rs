@@ -24,10 +24,12 @@ pub enum SimError {
     #[error(transparent)]
     Solver(#[from] SolverError),
     /// The level is not implemented yet.
-    #[error("model.level = \"{0}\" is not available yet (this version simulates \"vehicle\" and \"valve\")")]
+    #[error(
+        "model.level = \"{0}\" is not available yet (this version simulates \"vehicle\", \"valve\" and \"brake\")"
+    )]
     UnsupportedLevel(&'static str),
-    /// The valve level needs `control.mode = "current"`.
-    #[error("model.level = \"valve\" needs control.mode = \"current\"")]
+    /// The valve and brake levels need `control.mode = "current"`.
+    #[error("model.level = \"valve\" or \"brake\" needs control.mode = \"current\"")]
     NeedsCurrent,
 }
 
@@ -68,7 +70,7 @@ pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunResult, Sim
 pub enum LevelResult {
     /// `model.level = "vehicle"`.
     Vehicle(RunResult),
-    /// `model.level = "valve"`.
+    /// `model.level = "valve"` or `"brake"`.
     Valve(valve_level::ValveRunResult),
 }
 
@@ -86,7 +88,7 @@ impl LevelResult {
 pub fn run_level(scenario: &Scenario, progress: Progress<'_>) -> Result<LevelResult, SimError> {
     match scenario.level {
         ModelLevel::Vehicle => vehicle_level::simulate(scenario, progress).map(LevelResult::Vehicle),
-        ModelLevel::Valve => valve_level::simulate(scenario, progress).map(LevelResult::Valve),
+        ModelLevel::Valve | ModelLevel::Brake => valve_level::simulate(scenario, progress).map(LevelResult::Valve),
         other => Err(SimError::UnsupportedLevel(other.name())),
     }
 }

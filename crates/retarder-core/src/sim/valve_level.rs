@@ -1,4 +1,6 @@
-//! `model.level = "valve"`: coil current → spool → chamber pressure (MODEL.md §4, paper §3).
+//! `model.level = "valve"`: coil current → spool → chamber pressure (MODEL.md §4, paper §3);
+//! `model.level = "brake"`: the same valve on the oil sump, which fills the brake's working
+//! circuit and sets its torque at a given rotor speed (MODEL.md §5, paper §4–5).
 //!
 //! Continuous state (packed only by [`ValveState::pack`]/[`ValveState::unpack`]):
 //!
@@ -10,7 +12,13 @@
 //! di_c/dt  = (i_cmd − i_c)/τ_coil                          (τ_coil = 0: i_c = i_cmd)
 //! dm_in/dt = ṁ_in,   dm_out/dt = ṁ_out                     (cumulative air mass, for the balance)
 //! ṁ_in = ṁ(C_f·A(x_s), P_s, P),   ṁ_out = ṁ(C_f·A(−x_s), P, p_atm)   (eqs 20–22)
+//! brake level only (oil::circuit):
+//! V_wc·dp/dt = Q_in − Q_out,   l·b·dh/dt = Q_out − Q_in,   V = V_dead + l·b·(H_top − h)
 //! ```
+//! At the valve level the chamber volume is fixed and p, h stay constant. At the brake level
+//! the chamber's volume follows the oil level (the V̇ term of eq 18); the filling is clamped to
+//! [0, p_max] by events (mode [`Oil`]): it sticks at p_max while the inflow exceeds the outflow
+//! and at 0 while the outflow would exceed the inflow.
 //! Friction is a Karnopp model with the switches as solver events (mode [`Spool`]): a stuck
 //! spool has ẋ = 0 exactly until |F_drive| exceeds F_coulomb; a sliding spool sticks when its
 //! velocity passes through zero with |F_drive| ≤ F_coulomb, or turns round; the end stops at
@@ -32,7 +40,7 @@ use num_dual::Dual64;
 use serde::Serialize;
 
 /// Number of continuous states.
-pub const N: usize = 6;
+pub const N: usize = 8;
 
 /// The continuous state of the valve level.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,6 +57,10 @@ pub struct ValveState<T> {
     pub air_in_kg: T,
     /// Air mass that has left through the exhaust port [kg].
     pub air_out_kg: T,
+    /// Filling of the working circuit p [-] (brake level).
+    pub filling: T,
+    /// Oil level in the sump h [m] (brake level).
+    pub oil_level_m: T,
 }
 
 impl<T: Copy> ValveState<T> {
@@ -61,6 +73,8 @@ impl<T: Copy> ValveState<T> {
             self.coil_current_a,
             self.air_in_kg,
             self.air_out_kg,
+            self.filling,
+            self.oil_level_m,
         ]
     }
 
@@ -73,6 +87,8 @@ impl<T: Copy> ValveState<T> {
             coil_current_a: y[3],
             air_in_kg: y[4],
             air_out_kg: y[5],
+            filling: y[6],
+            oil_level_m: y[7],
         }
     }
 }
@@ -99,6 +115,28 @@ impl Spool {
     }
 }
 
+/// The filling's clamp mode (brake level).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Oil {
+    /// Between the limits.
+    Free,
+    /// At the largest filling (full circuit, or the sump empty).
+    AtMax,
+    /// Empty circuit.
+    AtZero,
+}
+
+/// Oil-side values at one instant (brake level).
+#[derive(Debug, Clone, Copy)]
+pub struct OilEval<T> {
+    /// Flows and pressures.
+    pub flows: crate::oil::circuit::OilFlows<T>,
+    /// Rotor speed [rad/s].
+    pub rotor_speed_rad_s: f64,
+    /// Chamber (air space) volume [m³].
+    pub chamber_volume_m3: T,
+}
+
 /// Everything computed at one instant.
 #[derive(Debug, Clone, Copy)]
 pub struct ValveEval<T> {
@@ -116,6 +154,8 @@ pub struct ValveEval<T> {
     pub flow_out_kg_s: T,
     /// Chamber temperature [K].
     pub chamber_temperature_k: T,
+    /// Oil side (brake level only).
+    pub oil: Option<OilEval<T>>,
     /// Time derivatives of the state.
     pub rate: ValveState<T>,
 }
@@ -126,6 +166,10 @@ pub struct ValveSystem<'a> {
     current: &'a Signal,
     /// The spool's mode.
     pub spool: Spool,
+    /// The filling's clamp mode (brake level).
+    pub oil: Oil,
+    /// Whether the oil circuit is simulated (brake level).
+    pub brake: bool,
     edges: Vec<f64>,
     /// Air mass in the chamber at t = 0 [kg].
     initial_air_kg: f64,
@@ -146,9 +190,11 @@ impl<'a> ValveSystem<'a> {
                 vec![a, b, -a, -b]
             }
         };
+        let brake = sc.level == crate::scenario::ModelLevel::Brake;
         let p0 = sc.ambient.pressure_pa + sc.initial.chamber_pressure_gauge_pa;
-        let initial_air_kg = p0 * sc.chamber_volume_m3 / (sc.air.gas_constant_j_kg_k * sc.air.temperature_k);
-        Self { sc, current, spool: Spool::Stuck, edges, initial_air_kg }
+        let v0 = if brake { sc.sump.air_volume(initial_oil_level(sc)) } else { sc.chamber_volume_m3 };
+        let initial_air_kg = p0 * v0 / (sc.air.gas_constant_j_kg_k * sc.air.temperature_k);
+        Self { sc, current, spool: Spool::Stuck, oil: Oil::Free, brake, edges, initial_air_kg }
     }
 
     /// Evaluates the model at `(t, y)` for any number type (f64 or dual).
@@ -162,12 +208,36 @@ impl<'a> ValveSystem<'a> {
         let x = st.spool_position_m;
         let p = st.chamber_pressure_pa;
         let drive = v.driving_force(x, current, p - p_atm);
+        // Oil side: flows, and the chamber volume with its rate (brake level).
+        let (oil, volume, dfill, dlevel) = if self.brake {
+            let omega = sc.rotor_speed.value(t).max(0.0);
+            let flows = sc.circuit.flows(
+                &sc.sump,
+                sc.retarder.oil_density_kg_m3,
+                sc.retarder.rotor_diameter_m,
+                st.filling,
+                st.oil_level_m,
+                p - p_atm,
+                c(omega),
+            );
+            let net = flows.q_in - flows.q_out;
+            let dfill = match self.oil {
+                Oil::Free => net * (1.0 / sc.circuit.circuit_volume_m3),
+                Oil::AtMax | Oil::AtZero => c(0.0),
+            };
+            let dlevel = dfill * (-sc.circuit.circuit_volume_m3 / sc.sump.base_area());
+            let volume = (c::<D>(sc.sump.top_height_m) - st.oil_level_m) * sc.sump.base_area() + sc.sump.dead_volume_m3;
+            (Some(OilEval { flows, rotor_speed_rad_s: omega, chamber_volume_m3: volume }), volume, dfill, dlevel)
+        } else {
+            (None, c(sc.chamber_volume_m3), c(0.0), c(0.0))
+        };
+        let dvolume = dlevel * (-sc.sump.base_area());
         let (a_s, a_e) = v.areas(x);
         let cf = v.discharge_coefficient;
         let p_s = c::<D>(p_atm + v.supply_pressure_gauge_pa);
         // Chamber temperature from its air mass: T_c = P·V/(R·m), m = m₀ + in − out.
         let mass = st.air_in_kg - st.air_out_kg + self.initial_air_kg;
-        let t_c = p * (sc.chamber_volume_m3 / sc.air.gas_constant_j_kg_k) / mass;
+        let t_c = p * volume * (1.0 / sc.air.gas_constant_j_kg_k) / mass;
         let t_s = c::<D>(sc.air.temperature_k);
         let m_in = sc.air.mass_flow(a_s * cf, p_s, t_s, p, t_c);
         let m_out = sc.air.mass_flow(a_e * cf, p, t_c, c(p_atm), t_s);
@@ -181,7 +251,7 @@ impl<'a> ValveSystem<'a> {
             ),
             Spool::Stuck | Spool::AtStop(_) => (c(0.0), c(0.0)),
         };
-        let dp = pressure_rate(&sc.air, &sc.chamber, p, sc.chamber_volume_m3, c(0.0), inflow, outflow);
+        let dp = pressure_rate(&sc.air, &sc.chamber, p, volume, dvolume, inflow, outflow);
         let di = if tau > 0.0 { (c::<D>(i_cmd) - st.coil_current_a) * (1.0 / tau) } else { c(0.0) };
         ValveEval {
             current_command_a: i_cmd,
@@ -191,6 +261,7 @@ impl<'a> ValveSystem<'a> {
             flow_in_kg_s: m_in,
             flow_out_kg_s: m_out,
             chamber_temperature_k: t_c,
+            oil,
             rate: ValveState {
                 spool_position_m: dx,
                 spool_velocity_m_s: dv,
@@ -198,6 +269,8 @@ impl<'a> ValveSystem<'a> {
                 coil_current_a: di,
                 air_in_kg: m_in,
                 air_out_kg: m_out,
+                filling: dfill,
+                oil_level_m: dlevel,
             },
         }
     }
@@ -223,10 +296,16 @@ mod ev {
     pub const VELOCITY_ZERO: usize = 2;
     /// Sliding: the spool reaches the end stop.
     pub const END_STOP: usize = 3;
-    /// First of the port-edge events.
+    /// First of the port-edge events (four slots).
     pub const EDGE0: usize = 4;
+    /// Oil, free: the filling reaches its maximum. At a limit: the flows turn so it leaves it.
+    pub const OIL_LIMIT: usize = 8;
+    /// Oil, free: the filling reaches zero.
+    pub const OIL_EMPTY: usize = 9;
     /// Slots in all.
-    pub const COUNT: usize = 8;
+    pub const COUNT: usize = 10;
+    /// Smallest net flow that counts as leaving a limit [m³/s].
+    pub const Q_EPS: f64 = 1e-15;
 }
 
 impl OdeSystem<N> for ValveSystem<'_> {
@@ -267,11 +346,23 @@ impl OdeSystem<N> for ValveSystem<'_> {
                 }
             }
         }
+        if let Some(oil) = &e.oil {
+            let net = oil.flows.q_in - oil.flows.q_out;
+            match self.oil {
+                Oil::Free => {
+                    g[ev::OIL_LIMIT] = st.filling - self.sc.circuit.max_filling(&self.sc.sump);
+                    g[ev::OIL_EMPTY] = st.filling;
+                }
+                Oil::AtMax => g[ev::OIL_LIMIT] = -net - ev::Q_EPS,
+                Oil::AtZero => g[ev::OIL_LIMIT] = net - ev::Q_EPS,
+            }
+        }
     }
 
     fn event_direction(&self, i: usize) -> Direction {
         match i {
-            ev::VELOCITY_ZERO => Direction::Falling,
+            ev::VELOCITY_ZERO | ev::OIL_EMPTY => Direction::Falling,
+            ev::OIL_LIMIT => Direction::Rising,
             i if i >= ev::EDGE0 => Direction::Either,
             _ => Direction::Rising,
         }
@@ -306,10 +397,53 @@ pub struct ValveSummary {
     pub final_chamber_temperature_k: f64,
     /// Spool mode switches (stick, slip, end stop).
     pub spool_mode_switches: u64,
+    /// The brake's figures (brake level).
+    pub brake: Option<BrakeFigures>,
     /// Solver work.
     pub solver: SolverStats,
     /// Number of output rows.
     pub output_rows: usize,
+}
+
+/// Columns the brake level adds.
+pub const BRAKE_COLUMNS: &[&str] = &[
+    "rotor_speed_rad_s",
+    "filling",
+    "oil_level_m",
+    "oil_flow_in_m3_s",
+    "oil_flow_out_m3_s",
+    "oil_velocity_in_m_s",
+    "oil_velocity_out_m_s",
+    "dynamic_pressure_pa",
+    "cooler_pressure_pa",
+    "chamber_volume_m3",
+    "retarder_torque_nm",
+    "retarder_power_w",
+    "oil_conservation_error_m3",
+];
+
+/// Requirement of the paper (§1): "the response times may not exceed 1 second" [s].
+pub const RESPONSE_REQUIREMENT_S: f64 = 1.0;
+
+/// What a brake-level run adds to the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BrakeFigures {
+    /// Final filling [-].
+    pub final_filling: f64,
+    /// Final torque [N m].
+    pub final_torque_nm: f64,
+    /// Highest torque [N m].
+    pub max_torque_nm: f64,
+    /// Step response of the torque (current is a step).
+    pub torque_step: Option<StepMetrics>,
+    /// Time from the current step to 90 % of the final torque change [s].
+    pub response_time_90_s: Option<f64>,
+    /// Whether that time is within the paper's 1 s.
+    pub meets_1_s_requirement: Option<bool>,
+    /// Largest |l·b·h + p·V_wc − V_oil| [m³].
+    pub max_oil_conservation_error_m3: f64,
+    /// Switches of the filling's clamp (full, empty).
+    pub filling_limit_switches: u64,
 }
 
 /// Column names of the valve level's time series.
@@ -343,8 +477,41 @@ fn push_row(sc: &Scenario, t: f64, st: &ValveState<f64>, e: &ValveEval<f64>, spo
         e.flow_out_kg_s,
         st.chamber_pressure_pa - sc.ambient.pressure_pa,
         e.chamber_temperature_k,
-        st.chamber_pressure_pa * sc.chamber_volume_m3 / rt,
+        st.chamber_pressure_pa * e.oil.map_or(sc.chamber_volume_m3, |o| o.chamber_volume_m3) / rt,
     ]);
+    if let Some(o) = &e.oil {
+        let c = &sc.circuit;
+        let torque = sc.retarder.torque(st.filling, o.rotor_speed_rad_s);
+        out.extend_from_slice(&[
+            o.rotor_speed_rad_s,
+            st.filling,
+            st.oil_level_m,
+            o.flows.q_in,
+            o.flows.q_out,
+            o.flows.q_in / c.entry_area_m2,
+            o.flows.q_out / c.exit_area_m2,
+            o.flows.p_din,
+            o.flows.p_cooler,
+            o.chamber_volume_m3,
+            torque,
+            torque * o.rotor_speed_rad_s,
+            sc.sump.base_area() * st.oil_level_m + st.filling * c.circuit_volume_m3 - sc.sump.oil_volume_m3,
+        ]);
+    }
+}
+
+/// The columns of a run.
+pub fn columns(brake: bool) -> Vec<&'static str> {
+    let mut c = COLUMNS.to_vec();
+    if brake {
+        c.extend_from_slice(BRAKE_COLUMNS);
+    }
+    c
+}
+
+/// The sump's oil level with the initial filling in the circuit, `(V_oil − p₀·V_wc)/(l·b)` [m].
+pub fn initial_oil_level(sc: &Scenario) -> f64 {
+    (sc.sump.oil_volume_m3 - sc.initial.filling * sc.circuit.circuit_volume_m3) / sc.sump.base_area()
 }
 
 /// The outcome of a valve-level run.
@@ -373,16 +540,30 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult,
         coil_current_a: current.value(0.0),
         air_in_kg: 0.0,
         air_out_kg: 0.0,
+        filling: if sys.brake { sc.initial.filling } else { 0.0 },
+        oil_level_m: initial_oil_level(sc),
     };
     let e0 = sys.evaluate(0.0, &x0);
     sys.spool = sys.mode_at_rest(e0.drive_force_n);
+    if let Some(oil) = &e0.oil {
+        let p_max = sc.circuit.max_filling(&sc.sump);
+        let net = oil.flows.q_in - oil.flows.q_out;
+        sys.oil = if x0.filling <= 0.0 && net <= ev::Q_EPS {
+            Oil::AtZero
+        } else if x0.filling >= p_max && net >= -ev::Q_EPS {
+            Oil::AtMax
+        } else {
+            Oil::Free
+        };
+    }
     let mut solver = TrBdf2::new(0.0, x0.pack(), sc.simulation.solver);
-    let mut series = TimeSeries::new(COLUMNS);
+    let mut series = TimeSeries::new(&columns(sys.brake));
     let mut breakpoints: Vec<f64> = current.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect();
     breakpoints.sort_by(f64::total_cmp);
     let mut next_bp = 0usize;
     let mut next_out_k: u64 = 0;
     let mut switches = 0u64;
+    let mut oil_switches = 0u64;
     let mut t = 0.0;
     loop {
         while next_bp < breakpoints.len() && breakpoints[next_bp] <= t + 1e-12 {
@@ -411,6 +592,28 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult,
                 let st = ValveState::unpack(&y);
                 let drive = sys.evaluate(t, &st).drive_force_n;
                 let before = sys.spool;
+                if index >= ev::OIL_LIMIT {
+                    let p_max = sc.circuit.max_filling(&sc.sump);
+                    // Snap the filling onto the limit, moving the same oil volume back to the
+                    // sump so that l·b·h + p·V_wc stays V_oil.
+                    let snap = |y: &mut [f64; N], to: f64| {
+                        let d = y[6] - to;
+                        y[6] = to;
+                        y[7] += d * sc.circuit.circuit_volume_m3 / sc.sump.base_area();
+                    };
+                    sys.oil = match (sys.oil, index) {
+                        (Oil::Free, ev::OIL_LIMIT) => {
+                            snap(&mut y, p_max);
+                            Oil::AtMax
+                        }
+                        (Oil::Free, ev::OIL_EMPTY) => {
+                            snap(&mut y, 0.0);
+                            Oil::AtZero
+                        }
+                        _ => Oil::Free,
+                    };
+                    oil_switches += 1;
+                }
                 sys.spool = match (sys.spool, index) {
                     (Spool::Stuck, ev::SLIP_UP) => Spool::Sliding(1.0),
                     (Spool::Stuck, ev::SLIP_DOWN) => Spool::Sliding(-1.0),
@@ -443,7 +646,10 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult,
         push_row(sc, t, &final_state, &e, sys.spool, &mut series.data);
     }
     progress(1.0);
-    let summary = summarize(sc, current, &series, &final_state, t, switches, solver.stats);
+    let mut summary = summarize(sc, current, &series, &final_state, t, switches, solver.stats);
+    if sys.brake {
+        summary.brake = Some(brake_figures(current, &series, t, oil_switches));
+    }
     Ok(ValveRunResult { series, summary })
 }
 
@@ -499,7 +705,38 @@ fn summarize(
         air_mass_balance_relative: ((m1 - m0) - (fin.air_in_kg - fin.air_out_kg)).abs() / m1,
         final_chamber_temperature_k: s.last("chamber_temperature_k").unwrap_or(sc.air.temperature_k),
         spool_mode_switches: switches,
+        brake: None,
         solver: stats,
         output_rows: s.len(),
+    }
+}
+
+fn brake_figures(current: &Signal, s: &TimeSeries, t_end: f64, switches: u64) -> BrakeFigures {
+    let t = s.column("time_s");
+    let torque = s.column("retarder_torque_nm");
+    let torque_step = match current {
+        Signal::Step { time_s, .. } => step_metrics(&t, &torque, *time_s, t_end),
+        _ => None,
+    };
+    let response = torque_step.and_then(|m| {
+        let target = m.initial_value + 0.9 * (m.final_value - m.initial_value);
+        let up = m.final_value > m.initial_value;
+        t.iter()
+            .zip(&torque)
+            .find(|(ti, q)| **ti >= m.step_time_s && if up { **q >= target } else { **q <= target })
+            .map(|(ti, _)| ti - m.step_time_s)
+    });
+    BrakeFigures {
+        final_filling: s.last("filling").unwrap_or(0.0),
+        final_torque_nm: s.last("retarder_torque_nm").unwrap_or(0.0),
+        max_torque_nm: torque.iter().copied().fold(0.0, f64::max),
+        torque_step,
+        response_time_90_s: response,
+        meets_1_s_requirement: response.map(|r| r <= RESPONSE_REQUIREMENT_S),
+        max_oil_conservation_error_m3: s
+            .column("oil_conservation_error_m3")
+            .iter()
+            .fold(0.0, |a: f64, e| a.max(e.abs())),
+        filling_limit_switches: switches,
     }
 }

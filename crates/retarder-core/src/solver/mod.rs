@@ -51,7 +51,7 @@ pub trait OdeSystem<const N: usize> {
 }
 
 /// Most event functions a system may have.
-pub const MAX_EVENTS: usize = 8;
+pub const MAX_EVENTS: usize = 12;
 
 /// Direction of a zero crossing that triggers an event.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
