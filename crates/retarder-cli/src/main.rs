@@ -6,6 +6,7 @@
 mod check;
 mod progress;
 mod simulate;
+mod static_cmd;
 mod study;
 mod valve_curve;
 
@@ -64,6 +65,18 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
+    /// The brake's static characteristics (Fig 4.1–4.4), the current-for-torque map and the
+    /// 1 s response check.
+    Static {
+        /// Scenario whose brake to use (default: the paper's 0.32 m brake).
+        file: Option<PathBuf>,
+        /// Output folder (default: out/static).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scenario key (as for simulate).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
     /// Run the project's named studies (the paper's figures).
     Study {
         /// Study name (see --list).
@@ -87,6 +100,7 @@ fn main() -> ExitCode {
         Command::Check { file, sets } => check::run(&file, &sets),
         Command::Study { name, list, all, out } => study::run(name.as_deref(), list, all, out),
         Command::ValveCurve { file, out, sets } => valve_curve::run(file.as_deref(), out, &sets),
+        Command::Static { file, out, sets } => static_cmd::run(file.as_deref(), out, &sets),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

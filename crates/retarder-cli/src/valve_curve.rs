@@ -4,9 +4,9 @@ use crate::EXIT_RUN;
 use retarder_core::scenario::Scenario;
 use std::path::{Path, PathBuf};
 
-/// Runs the static curve for the scenario's valve (or the paper's) and prints the table.
-pub fn run(file: Option<&Path>, out: Option<PathBuf>, sets: &[String]) -> Result<(), u8> {
-    let base = match file {
+/// The scenario of a tool command: the file with `--set`, or the paper's defaults with `--set`.
+pub fn base_scenario(file: Option<&Path>, sets: &[String]) -> Result<Scenario, u8> {
+    Ok(match file {
         Some(f) => crate::simulate::load(f, sets)?.scenario,
         None if sets.is_empty() => Scenario::default(),
         None => {
@@ -19,7 +19,12 @@ pub fn run(file: Option<&Path>, out: Option<PathBuf>, sets: &[String]) -> Result
             let _ = std::fs::remove_file(&empty);
             l?.scenario
         }
-    };
+    })
+}
+
+/// Runs the static curve for the scenario's valve (or the paper's) and prints the table.
+pub fn run(file: Option<&Path>, out: Option<PathBuf>, sets: &[String]) -> Result<(), u8> {
+    let base = base_scenario(file, sets)?;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join("valve-curve"));
     match retarder_studies::valve::valve_curve(&base, &dir) {
         Ok(c) => {

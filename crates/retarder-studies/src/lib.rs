@@ -4,6 +4,7 @@
 //! this model, writes the time series of every run, a figure and a `summary.json`, and
 //! states its finding in numbers. `retarder study --list` shows them.
 
+pub mod brake;
 mod paper_ch2;
 mod runner;
 pub mod valve;
@@ -17,6 +18,7 @@ use std::path::Path;
 pub fn all() -> Vec<Study> {
     let mut all = paper_ch2::studies();
     all.extend(valve::studies());
+    all.extend(brake::studies());
     all
 }
 

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! V_wc·dp/dt = Q_in − Q_out,   l·b·dh/dt = Q_out − Q_in,   p ∈ [0, p_max]
-//! Q_in  = C_d,in·A_ul·q(p_y + ρ·g·(h − H_1))                   (0 once the sump is empty)
+//! Q_in  = C_d,in·A_ul·q(p_y + ρ·g·(h − H_1))                   (held to Q_out at p_max)
 //! Q_out = C_d,out·A_iz·q(p_din + ρ·g·(H_1 − H) − p_y)          (0 with an empty circuit)
 //! p_din = c_din·ρ·(ω_p·D/2)²·p                                 dynamic pressure at the rotor exit
 //! q(Δp) = √(2Δp/ρ) for Δp ≥ Δp_lam,  √(2Δp_lam/ρ)·Δp/Δp_lam below, 0 for Δp ≤ 0
@@ -95,12 +95,10 @@ impl CircuitParams {
         let g = G;
         let r = omega * (d / 2.0);
         let p_din = r * r * p * (self.dynamic_pressure_coefficient * rho);
-        let q_in = if h.re() <= 0.0 {
-            c(0.0)
-        } else {
-            orifice_velocity(p_y + (h - sump.rotor_inlet_height_m) * (rho * g), rho, self.laminar_pressure_pa)
-                * (self.entry_discharge_coefficient * self.entry_area_m2)
-        };
+        // No guard at h = 0: an empty sump is the clamp p = p_max (l·b·h = V_oil − p·V_wc), where
+        // the simulation holds the filling; this is the inflow the pressure would drive.
+        let q_in = orifice_velocity(p_y + (h - sump.rotor_inlet_height_m) * (rho * g), rho, self.laminar_pressure_pa)
+            * (self.entry_discharge_coefficient * self.entry_area_m2);
         let head = rho * g * (sump.rotor_inlet_height_m - sump.return_height_m);
         let q_out = if p.re() <= 0.0 {
             c(0.0)

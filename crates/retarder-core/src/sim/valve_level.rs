@@ -129,8 +129,10 @@ pub enum Oil {
 /// Oil-side values at one instant (brake level).
 #[derive(Debug, Clone, Copy)]
 pub struct OilEval<T> {
-    /// Flows and pressures.
+    /// Flows and pressures (balanced at a limit).
     pub flows: crate::oil::circuit::OilFlows<T>,
+    /// Net inflow the pressures drive, Q_in − Q_out before a limit holds it [m³/s].
+    pub driven_net_flow_m3_s: T,
     /// Rotor speed [rad/s].
     pub rotor_speed_rad_s: f64,
     /// Chamber (air space) volume [m³].
@@ -221,13 +223,28 @@ impl<'a> ValveSystem<'a> {
                 c(omega),
             );
             let net = flows.q_in - flows.q_out;
+            // At a limit the flows balance: a full circuit (or an empty sump) takes in only
+            // what it returns; an empty circuit returns nothing.
+            let mut flows = flows;
             let dfill = match self.oil {
                 Oil::Free => net * (1.0 / sc.circuit.circuit_volume_m3),
-                Oil::AtMax | Oil::AtZero => c(0.0),
+                Oil::AtMax => {
+                    flows.q_in = flows.q_out;
+                    c(0.0)
+                }
+                Oil::AtZero => {
+                    flows.q_out = flows.q_in;
+                    c(0.0)
+                }
             };
             let dlevel = dfill * (-sc.circuit.circuit_volume_m3 / sc.sump.base_area());
             let volume = (c::<D>(sc.sump.top_height_m) - st.oil_level_m) * sc.sump.base_area() + sc.sump.dead_volume_m3;
-            (Some(OilEval { flows, rotor_speed_rad_s: omega, chamber_volume_m3: volume }), volume, dfill, dlevel)
+            (
+                Some(OilEval { flows, driven_net_flow_m3_s: net, rotor_speed_rad_s: omega, chamber_volume_m3: volume }),
+                volume,
+                dfill,
+                dlevel,
+            )
         } else {
             (None, c(sc.chamber_volume_m3), c(0.0), c(0.0))
         };
@@ -347,7 +364,7 @@ impl OdeSystem<N> for ValveSystem<'_> {
             }
         }
         if let Some(oil) = &e.oil {
-            let net = oil.flows.q_in - oil.flows.q_out;
+            let net = oil.driven_net_flow_m3_s;
             match self.oil {
                 Oil::Free => {
                     g[ev::OIL_LIMIT] = st.filling - self.sc.circuit.max_filling(&self.sc.sump);
@@ -547,7 +564,7 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult,
     sys.spool = sys.mode_at_rest(e0.drive_force_n);
     if let Some(oil) = &e0.oil {
         let p_max = sc.circuit.max_filling(&sc.sump);
-        let net = oil.flows.q_in - oil.flows.q_out;
+        let net = oil.driven_net_flow_m3_s;
         sys.oil = if x0.filling <= 0.0 && net <= ev::Q_EPS {
             Oil::AtZero
         } else if x0.filling >= p_max && net >= -ev::Q_EPS {

@@ -1,0 +1,145 @@
+//! Physics checks of the brake level (MODEL.md §5): oil conservation, the static balance, the
+//! limits of the filling, the torque property at constant sump pressure, sump sizes.
+#![allow(clippy::field_reassign_with_default)]
+
+use retarder_core::control::{ControlMode, Signal};
+use retarder_core::scenario::{ModelLevel, Scenario};
+use retarder_core::sim::valve_level::{simulate, ValveRunResult};
+
+fn brake(current: Signal, omega: f64, duration: f64) -> Scenario {
+    let mut sc = Scenario::default();
+    sc.level = ModelLevel::Brake;
+    sc.control.mode = ControlMode::Current { current };
+    sc.rotor_speed = Signal::Constant(omega);
+    sc.simulation.duration_s = duration;
+    sc.simulation.output_interval_s = 0.005;
+    sc
+}
+
+fn run(sc: &Scenario) -> ValveRunResult {
+    simulate(sc, &mut |_| {}).expect("brake run")
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |a: f64, x| a.max(x.abs()))
+}
+
+#[test]
+fn oil_is_conserved_along_the_run() {
+    let r = run(&brake(Signal::Sine { offset: 0.5, amplitude: 0.5, omega_rad_s: 2.0, phase_rad: 0.0 }, 67.8, 10.0));
+    let err = r.series.column("oil_conservation_error_m3");
+    assert!(max_abs(&err) < 1e-9, "{}", max_abs(&err));
+    // It did move oil both ways.
+    let p = r.series.column("filling");
+    assert!(p.iter().copied().fold(0.0, f64::max) > 0.3);
+}
+
+/// The balance Q_in = Q_out solved directly equals the end of a long run (at the run's own
+/// final sump pressure).
+#[test]
+fn static_balance_equals_the_end_of_a_long_run() {
+    for &(i, w) in &[(0.5, 67.8), (0.3, 50.0), (0.8, 90.0)] {
+        let sc = brake(Signal::Constant(i), w, 20.0);
+        let r = run(&sc);
+        let p_y = r.summary.final_pressure_gauge_pa;
+        let p_static = sc.circuit.static_filling(&sc.sump, 850.0, 0.32, p_y, w);
+        let p_dyn = r.series.last("filling").unwrap();
+        assert!((p_dyn - p_static).abs() < 1e-4, "i={i} ω={w}: {p_dyn} vs {p_static}");
+        assert!(p_dyn > 0.05 && p_dyn < 1.0);
+    }
+}
+
+#[test]
+fn filling_stays_within_its_limits() {
+    // At a low rotor speed 2 bar fills the circuit completely: the clamp holds p = 1.
+    let r = run(&brake(Signal::Step { time_s: 0.2, before: 0.0, after: 1.0 }, 30.0, 8.0));
+    let p = r.series.column("filling");
+    assert!(p.iter().all(|&x| (0.0..=1.0 + 1e-12).contains(&x)));
+    assert!((r.series.last("filling").unwrap() - 1.0).abs() < 1e-12);
+    assert!(max_abs(&r.series.column("oil_conservation_error_m3")) < 1e-9);
+}
+
+#[test]
+fn an_empty_sump_lets_no_more_oil_in() {
+    // A circuit larger than the oil: the largest filling is V_oil/V_wc = 2.5/3.0.
+    let mut sc = brake(Signal::Step { time_s: 0.2, before: 0.0, after: 1.0 }, 30.0, 8.0);
+    sc.circuit.circuit_volume_m3 = 3.0e-3;
+    let r = run(&sc);
+    let p_max = 2.5 / 3.0;
+    let p = r.series.column("filling");
+    let h = r.series.column("oil_level_m");
+    assert!(p.iter().all(|&x| x <= p_max + 1e-12));
+    assert!(h.iter().all(|&x| x >= -1e-12));
+    assert!((r.series.last("filling").unwrap() - p_max).abs() < 1e-9);
+    // The empty sump passes on only what returns: no net inflow.
+    let (q_in, q_out) = (r.series.last("oil_flow_in_m3_s").unwrap(), r.series.last("oil_flow_out_m3_s").unwrap());
+    assert!((q_in - q_out).abs() < 1e-15, "net inflow from an empty sump: {q_in} − {q_out}");
+}
+
+/// With the sump vented (a negative current holds the exhaust port open, so p_y → 0) the
+/// rotor pumps the circuit empty. (At zero current the valve's dead band traps up to
+/// (2k_s·(p_w − R_h) + F_c)/A_fb ≈ 8.6 kPa, which holds a residual filling of about 2 %.)
+#[test]
+fn without_air_pressure_the_circuit_drains() {
+    let mut sc = brake(Signal::Constant(-0.5), 67.8, 10.0);
+    sc.initial.filling = 0.8;
+    let r = run(&sc);
+    assert_eq!(r.series.last("filling").unwrap(), 0.0);
+    let h = r.series.last("oil_level_m").unwrap();
+    assert!((h - sc.sump.full_level()).abs() < 1e-9);
+}
+
+/// At constant sump pressure the torque depends on speed only through λ_0 (MODEL.md §5): the
+/// filling falls like 1/ω², so λ_1·p·ρ·ω²·D⁵ is nearly constant. (Not exactly: the oil level
+/// term a·ρ·g·V_wc/(l·b) of the balance adds ~0.3 %.)
+#[test]
+fn torque_at_constant_pressure_varies_only_through_lambda0() {
+    let sc = Scenario::default();
+    let r = &sc.retarder;
+    let p_y = 1.0e5;
+    let rest: Vec<f64> = [70.0, 90.0, 120.0]
+        .iter()
+        .map(|&w| {
+            let p = sc.circuit.static_filling(&sc.sump, 850.0, 0.32, p_y, w);
+            assert!(p < 1.0, "not full at {w}");
+            r.torque(p, w) - 0.025 * r.torque_scale() * w * w
+        })
+        .collect();
+    for x in &rest {
+        assert!((x / rest[0] - 1.0).abs() < 0.01, "{rest:?}");
+    }
+    // Whereas the whole torque grows by far more than 1 %.
+    let total = |w: f64| r.torque(sc.circuit.static_filling(&sc.sump, 850.0, 0.32, p_y, w), w);
+    assert!(total(120.0) / total(70.0) > 1.2);
+}
+
+/// The paper: the larger sump responds more slowly, the smaller one faster. Time for the oil
+/// level to make 63 % of its change after a current step.
+#[test]
+fn sump_size_orders_the_level_time_constants() {
+    let t63 = |design: fn(&mut Scenario)| {
+        let mut sc = brake(Signal::Step { time_s: 0.1, before: 0.0, after: 0.5 }, 67.8, 20.0);
+        design(&mut sc);
+        let r = run(&sc);
+        let t = r.series.column("time_s");
+        let h = r.series.column("oil_level_m");
+        let (h0, h1) = (h[0], *h.last().unwrap());
+        let target = h0 + 0.63 * (h1 - h0);
+        let i = h.iter().position(|&x| x <= target).expect("level falls");
+        t[i] - 0.1
+    };
+    let default = t63(|_| {});
+    let larger = t63(|sc| {
+        sc.sump.width_m = 0.2;
+        sc.sump.length_m = 0.6;
+        sc.sump.rotor_inlet_height_m = 0.45;
+    });
+    let smaller = t63(|sc| {
+        sc.sump.width_m = 0.05;
+        sc.sump.length_m = 0.15;
+        sc.sump.rotor_inlet_height_m = 0.21;
+        sc.sump.oil_volume_m3 = 0.75e-3;
+        sc.sump.top_height_m = 0.2;
+    });
+    assert!(larger > default && default > smaller, "larger {larger}, default {default}, smaller {smaller}");
+}
