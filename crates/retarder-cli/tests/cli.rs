@@ -200,3 +200,58 @@ fn valve_curve_writes_branches_and_areas() {
         assert!(out.join(f).is_file(), "{f}");
     }
 }
+
+#[test]
+fn static_characteristics_and_the_response_check() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("st");
+    let o = run(&["static", "--out", out.to_str().unwrap()], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("Current [A] for a torque") && s.contains("D=0.32 m, 4000 N m at ω_N"), "{s}");
+    for f in [
+        "torque_over_speed.csv",
+        "torque_over_speed.png",
+        "over_filling.csv",
+        "over_filling.svg",
+        "inverse_map.csv",
+        "summary.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let sum: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for c in sum["response_checks"].as_array().unwrap() {
+        let t = c["response_time_90_s"].as_f64().unwrap();
+        assert_eq!(c["meets_1_s_requirement"].as_bool().unwrap(), t <= 1.0);
+    }
+    // Full filling at the nominal speed needs about 2 bar (MODEL.md §5).
+    let p = sum["sump_pressure_for_full_filling_at_nominal_pa"].as_f64().unwrap();
+    assert!((p - 2e5).abs() < 0.1e5, "{p}");
+}
+
+#[test]
+fn brake_example_runs_and_conserves_oil() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("b");
+    let ex = examples().join("brake-step.toml");
+    let o = run(&["simulate", ex.to_str().unwrap(), "--out", out.to_str().unwrap()], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("brake.png").is_file() && out.join("scenario.json").is_file());
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(s["brake"]["max_oil_conservation_error_m3"].as_f64().unwrap() < 1e-9);
+    assert!(s["brake"]["response_time_90_s"].is_number());
+}
+
+#[test]
+fn filling_mode_writes_its_scenario() {
+    // A filling signal must serialise into scenario.json (a regression of the signal format).
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("f.toml"), "[control]\nfilling = { kind = \"ramp\", start_s = 0, end_s = 20, from = 0.2, to = 0.9 }\n[simulation]\nduration_s = 30\n").unwrap();
+    let o = run(&["simulate", "f.toml", "--out", "r", "--no-plot"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/scenario.json")).unwrap()).unwrap();
+    assert!(sc["control"]["mode"]["demand"]["ramp"].is_object(), "{}", sc["control"]);
+}

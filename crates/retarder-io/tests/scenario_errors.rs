@@ -162,3 +162,30 @@ fn valve_bad_inputs_name_their_keys() {
     let e = err("[model]\nlevel = \"valve\"\n");
     assert!(e.contains("control.mode") && e.contains("current"), "{e}");
 }
+
+const BRAKE: &str = "[model]\nlevel = \"brake\"\n[control]\nmode = \"current\"\ncurrent_a = 0.5\n";
+
+#[test]
+fn brake_bad_inputs_name_their_keys() {
+    let e = err(&format!("{BRAKE}[sump]\nreturn_height_m = 0.4\nrotor_inlet_height_m = 0.3\n"));
+    assert!(e.contains("sump.return_height_m") && e.contains("below sump.rotor_inlet_height_m"), "{e}");
+    let e = err(&format!("{BRAKE}[brake]\nrotor_speed_rad_s = -10\n"));
+    assert!(e.contains("brake.rotor_speed_rad_s"), "{e}");
+    let e = err(&format!("{BRAKE}[retarder]\nentry_area_m2 = -1e-4\n"));
+    assert!(e.contains("retarder.entry_area_m2: expected a finite number > 0"), "{e}");
+    let e = err(&format!("{BRAKE}[sump]\noil_volume_m3 = 0.01\n"));
+    assert!(e.contains("sump.oil_volume_m3") && e.contains("above sump.top_height_m"), "{e}");
+}
+
+#[test]
+fn a_circuit_larger_than_the_oil_is_a_warning() {
+    let l = load(&format!("{BRAKE}[retarder]\ncircuit_volume_m3 = 3e-3\n")).unwrap();
+    assert!(
+        l.warnings
+            .iter()
+            .any(|w| w.contains("retarder.circuit_volume_m3") && w.contains("full filling is unreachable")),
+        "{:?}",
+        l.warnings
+    );
+    assert!(load(BRAKE).unwrap().warnings.is_empty());
+}
