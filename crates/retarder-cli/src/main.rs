@@ -4,6 +4,7 @@
 //! `retarder-io`, simulated by `retarder-core`, drawn by `retarder-plot`.
 
 mod check;
+mod linearize;
 mod progress;
 mod simulate;
 mod static_cmd;
@@ -77,6 +78,30 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
+    /// Linear models: at an operating point (two of speed, filling, grade; the third is the
+    /// steady state) with Bode data, margins, steps and PID tuning, or the paper's eight.
+    Linearize {
+        /// Scenario (vehicle level; default: the paper's bus).
+        file: Option<PathBuf>,
+        /// The paper's eight models (two brakes × p_N ∈ {0.25, 0.5, 0.75, 1}).
+        #[arg(long)]
+        paper_set: bool,
+        /// Operating point: speed_km_h=…, filling=…, grade_percent=… (two of them).
+        #[arg(long = "at", value_name = "KEY=VALUE")]
+        at: Vec<String>,
+        /// Override a scenario key (as for simulate).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Closed-loop time constant of the SIMC tuning [s].
+        #[arg(long, default_value_t = 3.0)]
+        tau_c: f64,
+        /// Tolerance of the validity intervals [-].
+        #[arg(long, default_value_t = 0.05)]
+        tolerance: f64,
+        /// Output folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Run the project's named studies (the paper's figures).
     Study {
         /// Study name (see --list).
@@ -101,6 +126,9 @@ fn main() -> ExitCode {
         Command::Study { name, list, all, out } => study::run(name.as_deref(), list, all, out),
         Command::ValveCurve { file, out, sets } => valve_curve::run(file.as_deref(), out, &sets),
         Command::Static { file, out, sets } => static_cmd::run(file.as_deref(), out, &sets),
+        Command::Linearize { file, paper_set, at, sets, tau_c, tolerance, out } => {
+            linearize::run(file.as_deref(), paper_set, &at, &sets, tau_c, tolerance, out)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

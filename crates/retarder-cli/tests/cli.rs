@@ -255,3 +255,19 @@ fn filling_mode_writes_its_scenario() {
         serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/scenario.json")).unwrap()).unwrap();
     assert!(sc["control"]["mode"]["demand"]["ramp"].is_object(), "{}", sc["control"]);
 }
+
+#[test]
+fn linearize_paper_set_and_bad_operating_points() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("ps");
+    let o = run(&["linearize", "--paper-set", "--out", out.to_str().unwrap()], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("paper_set.json")).unwrap()).unwrap();
+    assert_eq!(j["models"].as_array().unwrap().len(), 8);
+    assert!(out.join("paper_set.m").is_file() && out.join("paper_set.png").is_file());
+    let o = run(&["linearize", "--at", "speed_km_h=50"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("give two of"), "{}", stderr(&o));
+    let o = run(&["linearize", "--at", "speed=50", "--at", "filling=0.5"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+}

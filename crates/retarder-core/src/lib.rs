@@ -21,6 +21,7 @@
 
 pub mod constants;
 pub mod control;
+pub mod linear;
 pub mod oil;
 pub mod pneumatics;
 pub mod real;

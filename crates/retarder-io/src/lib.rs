@@ -7,6 +7,7 @@
 //! line and column.
 
 pub mod error;
+pub mod matlab;
 pub mod overrides;
 pub mod params;
 pub mod raw;
