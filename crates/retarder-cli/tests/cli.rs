@@ -262,12 +262,31 @@ fn linearize_paper_set_and_bad_operating_points() {
     let out = tmp.path().join("ps");
     let o = run(&["linearize", "--paper-set", "--out", out.to_str().unwrap()], tmp.path());
     assert!(o.status.success(), "{}", stderr(&o));
-    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("paper_set.json")).unwrap()).unwrap();
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("paper_set.json")).unwrap()).unwrap();
     assert_eq!(j["models"].as_array().unwrap().len(), 8);
     assert!(out.join("paper_set.m").is_file() && out.join("paper_set.png").is_file());
     let o = run(&["linearize", "--at", "speed_km_h=50"], tmp.path());
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("give two of"), "{}", stderr(&o));
     let o = run(&["linearize", "--at", "speed=50", "--at", "filling=0.5"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn linearize_the_brake_at_a_time_of_its_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("lb");
+    let ex = examples().join("brake-step.toml");
+    let o = run(&["linearize", ex.to_str().unwrap(), "--at", "time_s=5", "--out", out.to_str().unwrap()], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("linear_model.json")).unwrap()).unwrap();
+    let states: Vec<&str> =
+        j["model"]["states"].as_array().unwrap().iter().map(|s| s["name"].as_str().unwrap()).collect();
+    assert_eq!(states, ["spool_position", "spool_velocity", "chamber_pressure", "chamber_air_mass", "filling"]);
+    assert!(j["eigenvalues"].as_array().unwrap().iter().all(|m| m["re"].as_f64().unwrap() <= 1e-9));
+    assert!(out.join("linear_model.m").is_file());
+    let o = run(&["linearize", ex.to_str().unwrap(), "--at", "speed_km_h=50"], tmp.path());
     assert_eq!(o.status.code(), Some(2));
 }

@@ -156,7 +156,7 @@ pub fn operating_point(pl: &OneState, at: &[(String, f64)]) -> Result<(f64, f64,
     let get = |k: &str| at.iter().find(|(n, _)| n == k).map(|(_, v)| *v);
     for (k, _) in at {
         if !["speed_km_h", "speed_m_s", "filling", "grade_percent"].contains(&k.as_str()) {
-            bail!("--at {k}: expected speed_km_h, speed_m_s, filling or grade_percent");
+            bail!("--at {k}: expected speed_km_h, speed_m_s, filling, grade_percent (or time_s alone)");
         }
     }
     let v = get("speed_m_s").or(get("speed_km_h").map(|k| k * KMH));
@@ -207,13 +207,94 @@ pub struct PointOutput {
     pub margins: Margins,
 }
 
+/// The valve or brake level's reduced model at `--at time_s=T` of the scenario's run (default:
+/// its end): JSON, `.m` and the eigenvalue table.
+fn pneumatic_at(sc: &Scenario, at: &[(String, f64)], out_dir: &Path) -> Result<PointOutput> {
+    for (k, _) in at {
+        if k != "time_s" {
+            bail!(
+                "--at {k}: at model.level = \"{}\" the operating point is the state of the run at --at time_s=…",
+                sc.level.name()
+            );
+        }
+    }
+    let t = at.iter().find(|(k, _)| k == "time_s").map_or(sc.simulation.duration_s, |(_, v)| *v);
+    if !(t > 0.0 && t <= sc.simulation.duration_s) {
+        bail!("--at time_s={t}: expected a time in (0, simulation.duration_s = {}]", sc.simulation.duration_s);
+    }
+    let ss = retarder_core::linear::pneumatic::linearize_at_time(sc, t)?;
+    let modes = ss.modes();
+    let stage = Staging::new(out_dir)?;
+    write_json(
+        &stage.file("linear_model.json"),
+        &json!({"model": ss, "eigenvalues": modes, "dc_gains": ss.dc_gains().map(|(u, d)| json!({"inputs": u, "disturbances": d}))}),
+    )?;
+    std::fs::write(
+        stage.file("linear_model.m"),
+        ss_script(&format!("{}: {} level at t = {t} s", sc.name, sc.level.name()), "", &ss),
+    )?;
+    let mut report = String::new();
+    for (k, v) in &ss.operating_point {
+        let _ = writeln!(report, "  {k} = {v}");
+    }
+    let _ = writeln!(
+        report,
+        "states: {}",
+        ss.states.iter().map(|s| format!("{} [{}]", s.name, s.unit)).collect::<Vec<_>>().join(", ")
+    );
+    let _ = writeln!(
+        report,
+        "{:>14} {:>14} {:>12} {:>9} {:>12}",
+        "re [1/s]", "im [rad/s]", "τ [s]", "damping", "ω_n [rad/s]"
+    );
+    for m in &modes {
+        let _ = writeln!(
+            report,
+            "{:>14.6} {:>14.6} {:>12} {:>9.3} {:>12.4}",
+            m.re,
+            m.im,
+            m.time_constant_s.map_or("—".into(), |t| format!("{t:.4}")),
+            m.damping,
+            m.natural_frequency_rad_s
+        );
+    }
+    let dir = stage.commit()?;
+    Ok(PointOutput {
+        dir,
+        report,
+        margins: Margins {
+            gain_margin: None,
+            gain_margin_db: None,
+            phase_crossover_rad_s: None,
+            phase_margin_deg: None,
+            gain_crossover_rad_s: None,
+        },
+    })
+}
+
 /// Linear model, Bode data, margins, steps and tuning at an operating point.
 pub fn linearize_at(sc: &Scenario, at: &[(String, f64)], tau_c: f64, out_dir: &Path) -> Result<PointOutput> {
+    if matches!(sc.level, ModelLevel::Valve | ModelLevel::Brake) {
+        return pneumatic_at(sc, at, out_dir);
+    }
     if sc.level != ModelLevel::Vehicle {
-        bail!("linearize works on model.level = \"vehicle\" in this version");
+        bail!("linearize works on the vehicle, valve and brake levels");
     }
     let pl = plant(sc);
-    let (w, p, g) = operating_point(&pl, at)?;
+    let (w, p, g) = match at.iter().find(|(k, _)| k == "time_s") {
+        // The state a run reaches at that time (not necessarily a steady state).
+        Some(&(_, t)) => {
+            if at.len() > 1 {
+                bail!("--at time_s=… takes the whole operating point from the run; give it alone");
+            }
+            let mut run_sc = sc.clone();
+            run_sc.simulation.duration_s = t;
+            let r = retarder_core::sim::run(&run_sc, &mut |_| {})?;
+            let last = |c: &str| r.series.last(c).unwrap_or(0.0);
+            (last("propshaft_speed_rad_s"), last("filling"), last("grade_percent"))
+        }
+        None => operating_point(&pl, at)?,
+    };
     let k = pl.analytic(w, p, g);
     let ss = state_space(&pl, &k, w, p, g);
     let v = pl.vehicle.speed_from_propshaft(w);
@@ -231,12 +312,14 @@ pub fn linearize_at(sc: &Scenario, at: &[(String, f64)], tau_c: f64, out_dir: &P
     let delay = move |s: C64| (-s * (pid.sample_time_s / 2.0)).exp();
     let loop_l = move |s: C64| -plant_u(s) * ctrl(s) * delay(s);
     let closed_d = move |s: C64| plant_d(s) / (C64::new(1.0, 0.0) + loop_l(s));
+    let closed_r = move |s: C64| loop_l(s) / (C64::new(1.0, 0.0) + loop_l(s));
     let mg = margins(loop_l, 1e-5, 1e3);
     let om = logspace(1e-4, 1e2, 300);
     let curves = [
         ("demand_to_speed_open", bode(plant_u, &om)),
         ("grade_to_speed_open", bode(plant_d, &om)),
         ("loop", bode(loop_l, &om)),
+        ("set_speed_to_speed_closed", bode(closed_r, &om)),
         ("grade_to_speed_closed", bode(closed_d, &om)),
     ];
     let stage = Staging::new(out_dir)?;

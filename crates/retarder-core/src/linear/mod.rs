@@ -10,6 +10,7 @@
 
 pub mod freq;
 pub mod one_state;
+pub mod pneumatic;
 pub mod state_space;
 
 pub use state_space::StateSpace;

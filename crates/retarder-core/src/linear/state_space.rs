@@ -83,7 +83,7 @@ impl StateSpace {
                     re: z.re,
                     im: z.im,
                     time_constant_s: (z.re < 0.0).then(|| -1.0 / z.re),
-                    damping: if w > 0.0 { -z.re / w } else { 1.0 },
+                    damping: if w > 1e-12 { -z.re / w } else { 1.0 },
                     natural_frequency_rad_s: w,
                 }
             })

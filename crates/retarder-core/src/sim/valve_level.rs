@@ -538,6 +538,12 @@ pub struct ValveRunResult {
     pub series: TimeSeries,
     /// Figures of merit.
     pub summary: ValveSummary,
+    /// The state at the end (for linearisation).
+    pub final_state: [f64; N],
+    /// The spool's mode at the end.
+    pub final_spool: Spool,
+    /// The filling's clamp mode at the end.
+    pub final_oil: Oil,
 }
 
 /// Simulates the valve level.
@@ -667,7 +673,7 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult,
     if sys.brake {
         summary.brake = Some(brake_figures(current, &series, t, oil_switches));
     }
-    Ok(ValveRunResult { series, summary })
+    Ok(ValveRunResult { series, summary, final_state: *solver.state(), final_spool: sys.spool, final_oil: sys.oil })
 }
 
 fn summarize(
