@@ -20,6 +20,21 @@ pub const EXIT_INPUT: u8 = 2;
 /// Exit code for a run that failed (solver error, I/O).
 pub const EXIT_RUN: u8 = 1;
 
+/// Prints a tool command's report and where it wrote, or its error with exit code `code`.
+pub fn report(result: anyhow::Result<(String, std::path::PathBuf)>, code: u8) -> Result<(), u8> {
+    match result {
+        Ok((text, dir)) => {
+            print!("{text}");
+            println!("wrote {}", dir.display());
+            Ok(())
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            Err(code)
+        }
+    }
+}
+
 #[derive(Parser)]
 #[command(name = "retarder", version, about = "Heavy vehicle with a hydrodynamic retarder on downhill routes", long_about = None)]
 struct Cli {

@@ -7,15 +7,5 @@ use std::path::{Path, PathBuf};
 pub fn run(file: Option<&Path>, out: Option<PathBuf>, sets: &[String]) -> Result<(), u8> {
     let base = crate::valve_curve::base_scenario(file, sets)?;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join("static"));
-    match retarder_studies::brake::static_characteristics(&base, &dir) {
-        Ok(o) => {
-            print!("{}", o.report);
-            println!("wrote {}", o.dir.display());
-            Ok(())
-        }
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            Err(EXIT_RUN)
-        }
-    }
+    crate::report(retarder_studies::brake::static_characteristics(&base, &dir).map(|o| (o.report, o.dir)), EXIT_RUN)
 }

@@ -2,7 +2,7 @@
 //! inverse map the control unit needs, the 1 s response check, and the §5 studies
 //! (Fig 5.2–5.13).
 
-use crate::runner::Study;
+use crate::runner::{time_panel, Study};
 use anyhow::{Context, Result};
 use retarder_core::control::{ControlMode, Signal};
 use retarder_core::retarder::RetarderParams;
@@ -309,19 +309,7 @@ paper5! {
 
 /// The paper's five panels: x_s, A_v, ṁ_v, p_y, h.
 fn five_panels(title: &str, results: &[(String, LevelResult)]) -> Figure {
-    let panel = |col: &str, label: &str, k: f64| Panel {
-        y_label: label.into(),
-        series: results
-            .iter()
-            .map(|(l, r)| {
-                Series::new(
-                    l.clone(),
-                    r.series().column("time_s"),
-                    r.series().column(col).iter().map(|v| v * k).collect(),
-                )
-            })
-            .collect(),
-    };
+    let panel = |col: &str, label: &str, k: f64| time_panel(results, col, label, k);
     let net_area = |r: &LevelResult| -> Vec<f64> {
         let (a, b) = (r.series().column("supply_area_m2"), r.series().column("exhaust_area_m2"));
         a.iter().zip(&b).map(|(x, y)| (x - y) * 1e6).collect()

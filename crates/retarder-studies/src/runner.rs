@@ -77,3 +77,20 @@ pub fn vehicle_results(results: &[(String, LevelResult)]) -> Vec<(String, retard
         })
         .collect()
 }
+
+/// A panel with one line per run: column `col` over time, scaled by `k`.
+pub fn time_panel(results: &[(String, LevelResult)], col: &str, label: &str, k: f64) -> retarder_plot::Panel {
+    retarder_plot::Panel {
+        y_label: label.into(),
+        series: results
+            .iter()
+            .map(|(l, r)| {
+                retarder_plot::Series::new(
+                    l.clone(),
+                    r.series().column("time_s"),
+                    r.series().column(col).iter().map(|v| v * k).collect(),
+                )
+            })
+            .collect(),
+    }
+}

@@ -5,7 +5,7 @@
 //! end of each level gives the rising and falling branches. The port-area curves are the area
 //! law itself over spool position.
 
-use crate::runner::Study;
+use crate::runner::{time_panel, Study};
 use anyhow::{Context, Result};
 use retarder_core::control::{ControlMode, Signal};
 use retarder_core::pneumatics::{PortGeometry, PortShape};
@@ -188,19 +188,7 @@ fn circ_scenarios() -> Vec<(String, Scenario)> {
 }
 
 fn port_figure(title: &str, results: &[(String, LevelResult)]) -> Figure {
-    let panel = |col: &str, label: &str, k: f64| Panel {
-        y_label: label.into(),
-        series: results
-            .iter()
-            .map(|(l, r)| {
-                Series::new(
-                    l.clone(),
-                    r.series().column("time_s"),
-                    r.series().column(col).iter().map(|v| v * k).collect(),
-                )
-            })
-            .collect(),
-    };
+    let panel = |col: &str, label: &str, k: f64| time_panel(results, col, label, k);
     Figure {
         title: title.into(),
         x_label: "time [s]".into(),

@@ -14,7 +14,7 @@
 //! the crossing, so the event function already has its new sign).
 
 use super::events::locate;
-use super::{OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
+use super::{next_step, OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -198,23 +198,10 @@ impl<const N: usize> Dopri5<N> {
         sys.events(self.t, &self.y, &mut g0[..ne]);
         let mut rejected_last = false;
         while self.t < t_stop {
-            if self.stats.steps + self.stats.rejected_steps >= self.opts.max_steps {
-                return Err(SolverError::TooManySteps { time_s: self.t, max_steps: self.opts.max_steps });
-            }
-            let mut h = self.h.min(self.opts.max_step);
-            let remaining = t_stop - self.t;
-            if h >= remaining * (1.0 - 1e-12) {
-                h = remaining;
-            }
-            let floor = 16.0 * f64::EPSILON * self.t.abs().max(1.0);
-            if h < floor {
-                if remaining < floor {
-                    // Closer to the stop than the time resolution: snap.
-                    self.t = t_stop;
-                    break;
-                }
-                return Err(SolverError::StepSizeTooSmall { time_s: self.t, step_s: h, state: self.y.to_vec() });
-            }
+            let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y)? else {
+                self.t = t_stop;
+                break;
+            };
             let t = self.t;
             let y = &self.y;
             let k1 = &self.f;
@@ -245,7 +232,7 @@ impl<const N: usize> Dopri5<N> {
                 self.stats.rejected_steps += 1;
                 self.h = h * 0.1;
                 rejected_last = true;
-                if self.h < floor {
+                if self.h < 16.0 * f64::EPSILON * t.abs().max(1.0) {
                     return Err(SolverError::NonFinite { time_s: t, state: self.y.to_vec() });
                 }
                 continue;

@@ -118,3 +118,33 @@ pub struct SolverStats {
     /// Steps rejected because Newton did not converge (implicit methods).
     pub newton_failures: u64,
 }
+
+/// The step an integrator takes next towards `t_stop` from `t` with proposal `h`: clipped to
+/// `max_step` and to land exactly on `t_stop`; `None` when `t_stop` is closer than the time
+/// resolution (the caller snaps to it); an error when the step budget is spent or the step
+/// falls below the resolution of `t`.
+pub(crate) fn next_step(
+    opts: &SolverOptions,
+    stats: &SolverStats,
+    t: f64,
+    h: f64,
+    t_stop: f64,
+    y: &[f64],
+) -> Result<Option<f64>, SolverError> {
+    if stats.steps + stats.rejected_steps >= opts.max_steps {
+        return Err(SolverError::TooManySteps { time_s: t, max_steps: opts.max_steps });
+    }
+    let mut h = h.min(opts.max_step);
+    let remaining = t_stop - t;
+    if h >= remaining * (1.0 - 1e-12) {
+        h = remaining;
+    }
+    let floor = 16.0 * f64::EPSILON * t.abs().max(1.0);
+    if h < floor {
+        if remaining < floor {
+            return Ok(None);
+        }
+        return Err(SolverError::StepSizeTooSmall { time_s: t, step_s: h, state: y.to_vec() });
+    }
+    Ok(Some(h))
+}

@@ -19,7 +19,7 @@
 
 use super::events::locate;
 use super::linalg::Lu;
-use super::{OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
+use super::{next_step, OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const GAMMA: f64 = 2.0 - SQRT2;
@@ -176,22 +176,10 @@ impl<const N: usize> TrBdf2<N> {
         let mut jac = [[0.0; N]; N];
         let mut jac_valid = false;
         while self.t < t_stop {
-            if self.stats.steps + self.stats.rejected_steps >= self.opts.max_steps {
-                return Err(SolverError::TooManySteps { time_s: self.t, max_steps: self.opts.max_steps });
-            }
-            let mut h = self.h.min(self.opts.max_step);
-            let remaining = t_stop - self.t;
-            if h >= remaining * (1.0 - 1e-12) {
-                h = remaining;
-            }
-            let floor = 16.0 * f64::EPSILON * self.t.abs().max(1.0);
-            if h < floor {
-                if remaining < floor {
-                    self.t = t_stop;
-                    break;
-                }
-                return Err(SolverError::StepSizeTooSmall { time_s: self.t, step_s: h, state: self.y.to_vec() });
-            }
+            let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y)? else {
+                self.t = t_stop;
+                break;
+            };
             let (t, y, k1) = (self.t, self.y, self.f);
             if !jac_valid {
                 sys.jacobian(t, &y, &mut jac);
