@@ -318,6 +318,8 @@ impl Ctx {
             None => sump.air_volume(sump.full_level()),
         };
         let is_current = matches!(control.mode, ControlMode::Current { .. });
+        // A refused model.level already has its error; do not add a consequence of the default.
+        let level_refused = self.errors.iter().any(|e| e.key == "model.level");
         let circuit = self.circuit(&raw.retarder, &sump, level);
         let nominal = retarder.speed_for_torque(1.0, retarder.max_torque_nm);
         let rotor_speed = match &raw.brake.rotor_speed_rad_s {
