@@ -329,9 +329,10 @@ impl Ctx {
             }
         };
         match level {
-            ModelLevel::Valve if !is_current => self.err(
+            _ if level_refused => {}
+            ModelLevel::Valve | ModelLevel::Brake if !is_current => self.err(
                 "control.mode",
-                "model.level = \"valve\" needs control.mode = \"current\" (and control.current_a)",
+                format!("model.level = \"{}\" needs control.mode = \"current\" (and control.current_a)", level.name()),
             ),
             ModelLevel::Vehicle if is_current => {
                 self.err("control.mode", "\"current\" drives the valve: set model.level = \"valve\" or \"brake\"")

@@ -189,3 +189,11 @@ fn a_circuit_larger_than_the_oil_is_a_warning() {
     );
     assert!(load(BRAKE).unwrap().warnings.is_empty());
 }
+
+#[test]
+fn brake_level_needs_a_current_and_a_refused_level_says_only_that() {
+    let e = err("[model]\nlevel = \"brake\"\n");
+    assert!(e.contains("model.level = \"brake\" needs control.mode = \"current\""), "{e}");
+    let e = err("[model]\nlevel = \"full\"\n[control]\nmode = \"current\"\ncurrent_a = 0.5\n");
+    assert_eq!(e.lines().count(), 1, "{e}");
+}
