@@ -310,14 +310,13 @@ paper5! {
 /// The paper's five panels: x_s, A_v, ṁ_v, p_y, h.
 fn five_panels(title: &str, results: &[(String, LevelResult)]) -> Figure {
     let panel = |col: &str, label: &str, k: f64| time_panel(results, col, label, k);
-    let net_area = |r: &LevelResult| -> Vec<f64> {
-        let (a, b) = (r.series().column("supply_area_m2"), r.series().column("exhaust_area_m2"));
-        a.iter().zip(&b).map(|(x, y)| (x - y) * 1e6).collect()
+    // Supply minus exhaust (areas) and in minus out (flows), scaled: one signed trace each.
+    let difference = |r: &LevelResult, plus: &str, minus: &str, k: f64| -> Vec<f64> {
+        let (a, b) = (r.series().column(plus), r.series().column(minus));
+        a.iter().zip(&b).map(|(x, y)| (x - y) * k).collect()
     };
-    let net_flow = |r: &LevelResult| -> Vec<f64> {
-        let (a, b) = (r.series().column("air_mass_flow_in_kg_s"), r.series().column("air_mass_flow_out_kg_s"));
-        a.iter().zip(&b).map(|(x, y)| (x - y) * 1e3).collect()
-    };
+    let net_area = |r: &LevelResult| difference(r, "supply_area_m2", "exhaust_area_m2", 1e6);
+    let net_flow = |r: &LevelResult| difference(r, "air_mass_flow_in_kg_s", "air_mass_flow_out_kg_s", 1e3);
     Figure {
         title: format!("{title}: {}", results.first().map_or("", |r| r.0.as_str())),
         x_label: "time [s]".into(),

@@ -14,7 +14,7 @@
 //! the crossing, so the event function already has its new sign).
 
 use super::events::locate;
-use super::{next_step, OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
+use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -182,12 +182,8 @@ impl<const N: usize> Dopri5<N> {
         mut on_step: impl FnMut(&DenseStep<N>, f64),
     ) -> Result<Outcome, SolverError> {
         if !self.f_valid {
-            sys.rhs(self.t, &self.y, &mut self.f);
-            self.stats.rhs_evaluations += 1;
+            derivative_at(sys, self.t, &self.y, &mut self.f, &mut self.stats)?;
             self.f_valid = true;
-            if !self.f.iter().all(|v| v.is_finite()) {
-                return Err(SolverError::NonFinite { time_s: self.t, state: self.y.to_vec() });
-            }
         }
         if self.h <= 0.0 {
             self.h = self.initial_step(sys, t_stop - self.t);

@@ -148,3 +148,20 @@ pub(crate) fn next_step(
     }
     Ok(Some(h))
 }
+
+/// `f = f(t, y)` for a (re)starting step, counted, refused if not finite.
+pub(crate) fn derivative_at<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    t: f64,
+    y: &[f64; N],
+    f: &mut [f64; N],
+    stats: &mut SolverStats,
+) -> Result<(), SolverError> {
+    sys.rhs(t, y, f);
+    stats.rhs_evaluations += 1;
+    if f.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(SolverError::NonFinite { time_s: t, state: y.to_vec() })
+    }
+}

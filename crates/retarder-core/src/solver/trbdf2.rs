@@ -19,7 +19,7 @@
 
 use super::events::locate;
 use super::linalg::Lu;
-use super::{next_step, OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
+use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const GAMMA: f64 = 2.0 - SQRT2;
@@ -158,12 +158,8 @@ impl<const N: usize> TrBdf2<N> {
         mut on_step: impl FnMut(&HermiteStep<N>, f64),
     ) -> Result<super::Outcome, SolverError> {
         if !self.f_valid {
-            sys.rhs(self.t, &self.y, &mut self.f);
-            self.stats.rhs_evaluations += 1;
+            derivative_at(sys, self.t, &self.y, &mut self.f, &mut self.stats)?;
             self.f_valid = true;
-            if !self.f.iter().all(|v| v.is_finite()) {
-                return Err(SolverError::NonFinite { time_s: self.t, state: self.y.to_vec() });
-            }
         }
         if self.h <= 0.0 {
             let d1 = self.norm(&self.f, &self.y).max(1e-10);
