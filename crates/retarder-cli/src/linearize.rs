@@ -37,14 +37,16 @@ pub fn run(
     }
     if paper_set {
         let dir = out.unwrap_or_else(|| PathBuf::from("out").join("linearize-paper-set"));
+        crate::check_out(&dir, &[])?;
         return crate::report(
             retarder_studies::linearize::paper_set_to(&dir, tolerance).map(|o| (o.table, o.dir)),
             EXIT_RUN,
         );
     }
-    let base = crate::valve_curve::base_scenario(file, sets)?;
+    let (base, inputs) = crate::valve_curve::base_scenario(file, sets)?;
     let at = parse_at(at)?;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join(format!("linearize-{}", base.name)));
+    crate::check_out(&dir, &inputs)?;
     crate::report(
         retarder_studies::linearize::linearize_at(&base, &at, tau_c, &dir).map(|o| (o.report, o.dir)),
         EXIT_INPUT,

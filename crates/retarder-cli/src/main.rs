@@ -15,10 +15,25 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// Exit code for bad input (scenario, arguments).
+/// Exit code for bad input: scenario, route or signal files, arguments, or an output folder
+/// that may not be written (nothing was run, nothing written).
 pub const EXIT_INPUT: u8 = 2;
-/// Exit code for a run that failed (solver error, I/O).
+/// Exit code for a run that failed (solver error) or results that could not be written.
 pub const EXIT_RUN: u8 = 1;
+/// Exit code after SIGINT (Ctrl-C) or SIGTERM: the partial results were removed.
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+/// Refuses an output folder that may not receive results (exit code 2), before any run.
+pub fn check_out(dir: &std::path::Path, inputs: &[PathBuf]) -> Result<(), u8> {
+    retarder_io::output::check_target(dir, inputs).map_err(|e| {
+        eprintln!("error: {e}");
+        if e.is_refusal() {
+            EXIT_INPUT
+        } else {
+            EXIT_RUN
+        }
+    })
+}
 
 /// Prints a tool command's report and where it wrote, or its error with exit code `code`.
 pub fn report(result: anyhow::Result<(String, std::path::PathBuf)>, code: u8) -> Result<(), u8> {
@@ -134,6 +149,12 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Ctrl-C and SIGTERM: remove this run's partial result folders; the previous results stay.
+    let _ = ctrlc::set_handler(|| {
+        retarder_io::output::remove_partials();
+        eprintln!("interrupted: partial results removed; earlier results are untouched");
+        std::process::exit(i32::from(EXIT_INTERRUPTED));
+    });
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate { file, out, sets, no_plot, quiet } => simulate::run(&file, out, &sets, !no_plot, quiet),

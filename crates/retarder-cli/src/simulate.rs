@@ -4,14 +4,24 @@ use crate::progress::Progress;
 use crate::{EXIT_INPUT, EXIT_RUN};
 use retarder_core::sim::valve_level::ValveRunResult;
 use retarder_core::sim::{run_level, LevelResult, RunResult};
-use retarder_io::write::{write_csv, write_json, Staging};
+use retarder_io::output::Staging;
+use retarder_io::write::{write_csv, write_json};
 use retarder_io::{load_scenario, Loaded};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Loads and validates, printing errors and warnings; exit code 2 on bad input.
 pub fn load(file: &Path, sets: &[String]) -> Result<Loaded, u8> {
-    match load_scenario(file, sets) {
+    report_load(load_scenario(file, sets))
+}
+
+/// The paper's defaults with `--set` overrides, validated as a file would be.
+pub fn load_defaults(sets: &[String]) -> Result<Loaded, u8> {
+    report_load(retarder_io::load_scenario_str("", "(defaults)", "scenario", Path::new("."), sets))
+}
+
+fn report_load(r: Result<Loaded, retarder_io::ScenarioError>) -> Result<Loaded, u8> {
+    match r {
         Ok(l) => {
             for w in &l.warnings {
                 eprintln!("{w}");
@@ -37,6 +47,7 @@ pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet
     let loaded = load(file, sets)?;
     let sc = &loaded.scenario;
     let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+    crate::check_out(&out_dir, &loaded.input_files)?;
     let mut progress = Progress::new(quiet);
     let t0 = Instant::now();
     let result = run_level(sc, &mut |f| progress.update(f));
@@ -55,7 +66,7 @@ pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet
 
 fn write_outputs(dir: &Path, loaded: &Loaded, r: &LevelResult, wall_s: f64, plot: bool) -> anyhow::Result<()> {
     use anyhow::Context;
-    let stage = Staging::new(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let stage = Staging::with_inputs(dir, &loaded.input_files)?;
     write_csv(&stage.file("timeseries.csv"), r.series()).context("cannot write timeseries.csv")?;
     let (mut summary, end_time) = match r {
         LevelResult::Vehicle(v) => (serde_json::to_value(&v.summary)?, v.summary.end_time_s),
@@ -157,8 +168,13 @@ fn print_valve_summary(r: &ValveRunResult, wall_s: f64, dir: &Path) {
         s.max_pressure_gauge_pa / 1e5,
         s.final_chamber_temperature_k
     );
-    if let Some(p) = s.regulated_pressure_gauge_pa {
-        println!("  regulated pressure K_fc·i/A_fb = {:.3} bar gauge", p / 1e5);
+    if s.regulated_pressure_limited_by_supply {
+        println!(
+            "  regulated pressure: the supply's {:.3} bar gauge (K_fc·i/A_fb would be above it)",
+            s.regulated_pressure_gauge_pa / 1e5
+        );
+    } else {
+        println!("  regulated pressure K_fc·i/A_fb = {:.3} bar gauge", s.regulated_pressure_gauge_pa / 1e5);
     }
     if let Some(m) = &s.pressure_step {
         let f = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.3} s"));

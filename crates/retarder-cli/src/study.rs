@@ -28,12 +28,16 @@ pub fn run(name: Option<&str>, list: bool, all: bool, out: Option<PathBuf>) -> R
         vec![n]
     };
     let root = out.clone().unwrap_or_else(|| PathBuf::from("out").join("studies"));
+    // One study: --out is its folder; --all: --out holds one folder per study.
+    let dir_of = |n: &str| match (&out, all) {
+        (Some(o), false) => o.clone(),
+        _ => root.join(n),
+    };
+    for n in &names {
+        crate::check_out(&dir_of(n), &[])?;
+    }
     for n in names {
-        // One study: --out is its folder; --all: --out holds one folder per study.
-        let dir = match (&out, all) {
-            (Some(o), false) => o.clone(),
-            _ => root.join(n),
-        };
+        let dir = dir_of(n);
         match retarder_studies::run(n, &dir) {
             Ok(o) => {
                 println!("{n}: wrote {}", o.dir.display());

@@ -4,28 +4,24 @@ use crate::EXIT_RUN;
 use retarder_core::scenario::Scenario;
 use std::path::{Path, PathBuf};
 
-/// The scenario of a tool command: the file with `--set`, or the paper's defaults with `--set`.
-pub fn base_scenario(file: Option<&Path>, sets: &[String]) -> Result<Scenario, u8> {
+/// The scenario of a tool command: the file with `--set`, or the paper's defaults with `--set`;
+/// with the files it was read from.
+pub fn base_scenario(file: Option<&Path>, sets: &[String]) -> Result<(Scenario, Vec<PathBuf>), u8> {
     Ok(match file {
-        Some(f) => crate::simulate::load(f, sets)?.scenario,
-        None if sets.is_empty() => Scenario::default(),
-        None => {
-            let empty = std::env::temp_dir().join(format!("retarder-empty-{}.toml", std::process::id()));
-            std::fs::write(&empty, "").map_err(|e| {
-                eprintln!("error: {e}");
-                EXIT_RUN
-            })?;
-            let l = crate::simulate::load(&empty, sets);
-            let _ = std::fs::remove_file(&empty);
-            l?.scenario
+        Some(f) => {
+            let l = crate::simulate::load(f, sets)?;
+            (l.scenario, l.input_files)
         }
+        None if sets.is_empty() => (Scenario::default(), vec![]),
+        None => (crate::simulate::load_defaults(sets)?.scenario, vec![]),
     })
 }
 
 /// Runs the static curve for the scenario's valve (or the paper's) and prints the table.
 pub fn run(file: Option<&Path>, out: Option<PathBuf>, sets: &[String]) -> Result<(), u8> {
-    let base = base_scenario(file, sets)?;
+    let (base, inputs) = base_scenario(file, sets)?;
     let dir = out.unwrap_or_else(|| PathBuf::from("out").join("valve-curve"));
+    crate::check_out(&dir, &inputs)?;
     match retarder_studies::valve::valve_curve(&base, &dir) {
         Ok(c) => {
             print!("{}", c.table);

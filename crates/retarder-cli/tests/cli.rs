@@ -98,10 +98,10 @@ fn bad_inputs_fail_cleanly() {
         "bad.toml:2:11: control.filling: expected values in [0, 1], got 1.7",
     );
     bad_input_case("[vehicle]\nmass_kg = -25650\n", &[], "bad.toml:2:11: vehicle.mass_kg");
-    bad_input_case("[vehicle]\nmass_kg = nan\n", &[], "vehicle.mass_kg: expected a finite number > 0, got NaN");
+    bad_input_case("[vehicle]\nmass_kg = nan\n", &[], "vehicle.mass_kg: expected a number in [100, 3e5], got NaN");
     bad_input_case("[vehicle]\nmas_kg = 1\n", &[], "did you mean `mass_kg`");
     bad_input_case("[vehicle\nmass_kg = 1\n", &[], "bad.toml:1:");
-    bad_input_case("[route]\nfile = \"missing.gpx\"\n", &[], "bad.toml:2:8: route.file: cannot read");
+    bad_input_case("[route]\nfile = \"missing.gpx\"\n", &[], "bad.toml:2:8: route.file: missing.gpx: cannot read");
     bad_input_case("", &["control.filling=1.7"], "--set control.filling=1.7: control.filling");
     bad_input_case("", &["vehicle.mass_kg"], "expected key=value");
 }

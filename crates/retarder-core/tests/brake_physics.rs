@@ -24,14 +24,87 @@ fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |a: f64, x| a.max(x.abs()))
 }
 
+/// ∫ y dt by the trapezoidal rule over the output rows.
+fn integral(t: &[f64], y: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; t.len()];
+    for i in 1..t.len() {
+        out[i] = out[i - 1] + 0.5 * (y[i] + y[i - 1]) * (t[i] - t[i - 1]);
+    }
+    out
+}
+
+/// Oil volume: the net flow into the circuit, integrated here from the flow columns
+/// (independently of the solver), equals the circuit's oil change V_wc·Δp from the filling
+/// column, and the sump's loss −l·b·Δh from the level column. The solver integrates p and h
+/// as separate states from the flows; the flows are recomputed at the output times.
+///
+/// Sensitivity (checked below): a 1 % error in either flow — a wrong discharge coefficient in
+/// the rate but not in the column, or oil lost in a clamp — shows up as a balance error of
+/// ~1 % of the oil moved in one direction, 30× the tolerance.
 #[test]
-fn oil_is_conserved_along_the_run() {
-    let r = run(&brake(Signal::Sine { offset: 0.5, amplitude: 0.5, omega_rad_s: 2.0, phase_rad: 0.0 }, 67.8, 10.0));
-    let err = r.series.column("oil_conservation_error_m3");
-    assert!(max_abs(&err) < 1e-9, "{}", max_abs(&err));
-    // It did move oil both ways.
-    let p = r.series.column("filling");
-    assert!(p.iter().copied().fold(0.0, f64::max) > 0.3);
+fn oil_volume_balances_against_the_integrated_flows() {
+    let mut sc = brake(Signal::Sine { offset: 0.5, amplitude: 0.5, omega_rad_s: 2.0, phase_rad: 0.0 }, 67.8, 10.0);
+    sc.simulation.output_interval_s = 1e-3;
+    sc.simulation.solver.rtol = 1e-9;
+    sc.simulation.solver.atol = 1e-12;
+    let r = run(&sc);
+    let s = &r.series;
+    let t = s.column("time_s");
+    let (q_in, q_out) = (s.column("oil_flow_in_m3_s"), s.column("oil_flow_out_m3_s"));
+    let net: Vec<f64> = q_in.iter().zip(&q_out).map(|(a, b)| a - b).collect();
+    let moved = integral(&t, &net);
+    let p = s.column("filling");
+    let h = s.column("oil_level_m");
+    let (v_wc, area) = (sc.circuit.circuit_volume_m3, sc.sump.base_area());
+    // Scale: the oil that went in (one direction): max of the circuit's oil change.
+    let scale = p.iter().map(|x| (x - p[0]).abs() * v_wc).fold(0.0, f64::max);
+    assert!(scale > 0.3 * v_wc, "the run must move oil: {scale}");
+    let tol = 3e-4 * scale;
+    let worst_circuit = (0..t.len()).map(|i| (moved[i] - v_wc * (p[i] - p[0])).abs()).fold(0.0, f64::max);
+    let worst_sump = (0..t.len()).map(|i| (moved[i] + area * (h[i] - h[0])).abs()).fold(0.0, f64::max);
+    assert!(worst_circuit < tol, "circuit: {worst_circuit:e} m³ vs tolerance {tol:e}");
+    assert!(worst_sump < tol, "sump: {worst_sump:e} m³ vs tolerance {tol:e}");
+    // A seeded 1 % error in the inflow would be caught.
+    let seeded: Vec<f64> = q_in.iter().zip(&q_out).map(|(a, b)| 1.01 * a - b).collect();
+    let moved_seeded = integral(&t, &seeded);
+    let worst_seeded = (0..t.len()).map(|i| (moved_seeded[i] - v_wc * (p[i] - p[0])).abs()).fold(0.0, f64::max);
+    assert!(worst_seeded > 10.0 * tol, "seeded error {worst_seeded:e} not caught by {tol:e}");
+}
+
+/// Air mass with every α = 1 (isothermal chamber): the air that flowed in minus out, integrated
+/// here from the mass-flow columns, equals the change of P·V/(R·T_s) from the pressure column
+/// and the chamber volume, which follows the oil level at the brake level. The summary's
+/// balance (from the solver's cumulative states) agrees. Computing it with the fixed volume
+/// instead (the error the summary once had) fails by far.
+#[test]
+fn air_mass_balances_with_the_volume_that_follows_the_oil() {
+    let mut sc = brake(Signal::Sine { offset: 0.5, amplitude: 0.5, omega_rad_s: 2.0, phase_rad: 0.0 }, 67.8, 6.0);
+    sc.chamber.alpha_in = 1.0;
+    sc.chamber.alpha_out = 1.0;
+    sc.chamber.alpha_volume = 1.0;
+    sc.simulation.output_interval_s = 2e-4;
+    sc.simulation.solver.rtol = 1e-9;
+    sc.simulation.solver.atol = 1e-12;
+    let r = run(&sc);
+    assert!(r.summary.air_mass_balance_relative < 1e-6, "summary balance {}", r.summary.air_mass_balance_relative);
+    assert!((r.summary.final_chamber_temperature_k - sc.air.temperature_k).abs() < 1e-4);
+    let s = &r.series;
+    let t = s.column("time_s");
+    let net: Vec<f64> =
+        s.column("air_mass_flow_in_kg_s").iter().zip(s.column("air_mass_flow_out_kg_s")).map(|(a, b)| a - b).collect();
+    let moved = integral(&t, &net);
+    let rt = sc.air.gas_constant_j_kg_k * sc.air.temperature_k;
+    let p_abs: Vec<f64> = s.column("sump_pressure_gauge_pa").iter().map(|g| g + sc.ambient.pressure_pa).collect();
+    let v = s.column("chamber_volume_m3");
+    let mass = |i: usize| p_abs[i] * v[i] / rt;
+    let inflow_total = integral(&t, &s.column("air_mass_flow_in_kg_s")).last().copied().unwrap();
+    let tol = 1e-4 * inflow_total;
+    let worst = (0..t.len()).map(|i| (moved[i] - (mass(i) - mass(0))).abs()).fold(0.0, f64::max);
+    assert!(worst < tol, "air balance {worst:e} kg vs tolerance {tol:e}");
+    // The seeded error: the fixed chamber volume of the valve level.
+    let fixed = |i: usize| p_abs[i] * sc.chamber_volume_m3 / rt;
+    let worst_fixed = (0..t.len()).map(|i| (moved[i] - (fixed(i) - fixed(0))).abs()).fold(0.0, f64::max);
+    assert!(worst_fixed > 100.0 * tol, "the fixed-volume error {worst_fixed:e} would not be caught");
 }
 
 /// The balance Q_in = Q_out solved directly equals the end of a long run (at the run's own
@@ -56,6 +129,7 @@ fn filling_stays_within_its_limits() {
     let p = r.series.column("filling");
     assert!(p.iter().all(|&x| (0.0..=1.0 + 1e-12).contains(&x)));
     assert!((r.series.last("filling").unwrap() - 1.0).abs() < 1e-12);
+    // Clamping moves no oil: the sump and circuit still hold V_oil between them.
     assert!(max_abs(&r.series.column("oil_conservation_error_m3")) < 1e-9);
 }
 

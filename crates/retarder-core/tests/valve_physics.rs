@@ -96,11 +96,33 @@ fn air_mass_is_conserved() {
     sc.chamber.alpha_out = 1.0;
     sc.simulation.solver.rtol = 1e-9;
     sc.simulation.solver.atol = 1e-12;
+    sc.simulation.output_interval_s = 1e-4;
     let r = run(&sc);
     assert!(r.summary.air_mass_balance_relative < 1e-9, "{}", r.summary.air_mass_balance_relative);
     assert!((r.summary.final_chamber_temperature_k - sc.air.temperature_k).abs() < 1e-6);
     // The run moved air both ways.
     assert!(r.series.column("air_mass_flow_out_kg_s").iter().any(|&m| m > 0.0));
+    // Independently of the solver's cumulative states: the flow columns integrated by the
+    // trapezoidal rule against the change of P·V/(R·T_s) from the pressure column. A 1 %
+    // error in the inflow (e.g. C_f applied to the rate but not the column) is caught.
+    let s = &r.series;
+    let t = s.column("time_s");
+    let (m_in, m_out) = (s.column("air_mass_flow_in_kg_s"), s.column("air_mass_flow_out_kg_s"));
+    let pg = s.column("sump_pressure_gauge_pa");
+    let rt = sc.air.gas_constant_j_kg_k * sc.air.temperature_k;
+    let balance = |k_in: f64| {
+        let (mut moved, mut worst, mut total) = (0.0, 0.0f64, 0.0);
+        for i in 1..t.len() {
+            let dt = t[i] - t[i - 1];
+            moved += 0.5 * dt * (k_in * (m_in[i] + m_in[i - 1]) - (m_out[i] + m_out[i - 1]));
+            total += 0.5 * dt * (m_in[i] + m_in[i - 1]);
+            worst = worst.max((moved - (pg[i] - pg[0]) * sc.chamber_volume_m3 / rt).abs());
+        }
+        (worst, total)
+    };
+    let (worst, total) = balance(1.0);
+    assert!(worst < 1e-4 * total, "air balance {worst:e} kg of {total:e} kg moved in");
+    assert!(balance(1.01).0 > 1e-3 * total, "a seeded 1 % inflow error would not be caught");
 }
 
 /// A coil force below the Coulomb friction leaves the spool where it is, without chatter.

@@ -8,6 +8,7 @@ use retarder_core::control::{ControlMode, PidParams, Signal};
 use retarder_core::retarder::LambdaLaw;
 use retarder_core::route::Route;
 use retarder_core::scenario::Scenario;
+use retarder_core::sim::vehicle_level::EventKind;
 use retarder_core::sim::{run, EndReason, RunResult};
 use retarder_core::vehicle::{RollingLoad, ShiftMode};
 
@@ -345,4 +346,102 @@ fn adhesion_exceedance_is_flagged() {
     }
     // 4000 N m behind a 4.1 axle = 30.4 kN on a rear load of about 120 kN: μ ≈ 0.25.
     assert!(r.summary.max_adhesion_used > 0.2 && r.summary.max_adhesion_used < 0.3, "{}", r.summary.max_adhesion_used);
+}
+
+/// Work of gravity against m·g·Δz of the route as simulated: holds only if every route piece
+/// was entered at its boundary (a lost piece-end event leaves the old grade in the rates while
+/// the elevation follows the route).
+fn gravity_matches_elevation(sc: &Scenario, r: &RunResult) -> f64 {
+    let x_end = r.series.last("distance_m").unwrap();
+    let mg_dz = sc.vehicle.mass_kg * G * (sc.route.elevation_at(0.0) - sc.route.elevation_at(x_end));
+    (r.summary.energy.gravity_j - mg_dz).abs() / mg_dz.abs()
+}
+
+/// A gear shift and a route segment's end at the same instant, and within 1e-10 s and 1e-9 s
+/// of each other: both fire, the shift at its engine speed and the new grade from the
+/// boundary on.
+#[test]
+fn a_gear_shift_at_a_segment_end_fires_both() {
+    let mut base = Scenario::default();
+    base.vehicle.final_drive_ratio = 4.5;
+    base.vehicle.gearbox.shift = ShiftMode::Automatic { upshift_rpm: 2000.0, downshift_rpm: 900.0 };
+    base.route = Route::constant(-6.0, None);
+    base.control.mode = filling(0.0);
+    base.initial.speed_m_s = 3.0;
+    base.simulation.duration_s = 60.0;
+    base.simulation.solver.rtol = 1e-9;
+    base.simulation.solver.atol = 1e-9;
+    let r0 = quiet(&base);
+    let shift = *r0.events.iter().find(|e| matches!(e.kind, EventKind::Shift { .. })).expect("an upshift");
+    let v = {
+        // Speed at the shift, from the output row just before it (only to turn a time gap into
+        // a distance gap).
+        let t = r0.series.column("time_s");
+        let i = t.iter().rposition(|&ti| ti <= shift.time_s).unwrap();
+        r0.series.column("speed_m_s")[i]
+    };
+    for gap_s in [0.0, 1e-10, -1e-10, 1e-9, -1e-9] {
+        let x_b = shift.distance_m + v * gap_s;
+        let mut sc = base.clone();
+        // Steeper after the boundary, so that the vehicle still accelerates through the shift.
+        sc.route = Route::from_segments(&[(x_b, -6.0), (5000.0, -9.0)], 500.0);
+        let r = quiet(&sc);
+        let shift2 = r.events.iter().find(|e| matches!(e.kind, EventKind::Shift { .. })).expect("shift");
+        let piece = r.events.iter().find(|e| matches!(e.kind, EventKind::PieceEnd { .. })).expect("segment end");
+        assert!(
+            (shift2.time_s - shift.time_s).abs() < 1e-8,
+            "gap {gap_s}: shift at {} not {}",
+            shift2.time_s,
+            shift.time_s
+        );
+        assert!((piece.distance_m - x_b).abs() < 1e-6, "gap {gap_s}: boundary at {} not {x_b}", piece.distance_m);
+        assert!((piece.time_s - shift2.time_s).abs() < 2e-9, "gap {gap_s}");
+        let err = gravity_matches_elevation(&sc, &r);
+        assert!(err < 1e-7, "gap {gap_s}: gravity work off by {err:e}");
+    }
+}
+
+/// Segments shorter than one solver step: every boundary still fires, in order, and the grade
+/// of each piece acts over exactly its length.
+#[test]
+fn three_segment_boundaries_inside_one_step() {
+    let mut sc = Scenario::default();
+    // At ~14 m/s the solver takes steps of seconds on a constant grade; the three middle
+    // pieces together are 3 m long.
+    sc.route = Route::from_segments(&[(700.0, -3.0), (1.0, -20.0), (1.0, 15.0), (1.0, -30.0), (900.0, -3.0)], 300.0);
+    sc.control.mode = filling(0.2);
+    sc.simulation.duration_s = 200.0;
+    sc.simulation.output_interval_s = 50.0;
+    sc.simulation.solver.rtol = 1e-9;
+    sc.simulation.solver.atol = 1e-9;
+    let r = quiet(&sc);
+    let ends: Vec<_> = r
+        .events
+        .iter()
+        .filter_map(|e| match e.kind {
+            EventKind::PieceEnd { next_piece } => Some((next_piece, e.distance_m)),
+            _ => None,
+        })
+        .collect();
+    let expected = [(1, 700.0), (2, 701.0), (3, 702.0), (4, 703.0)];
+    assert_eq!(ends.len(), 4, "{ends:?}");
+    for ((p, x), (pe, xe)) in ends.iter().zip(expected) {
+        assert_eq!(*p, pe);
+        assert!((x - xe).abs() < 1e-6, "piece {p} entered at {x}, not {xe}");
+    }
+    // The steps around the short pieces are long: the events, not the step size, found them.
+    assert!(r.summary.solver.steps < 200, "{} steps", r.summary.solver.steps);
+    let err = gravity_matches_elevation(&sc, &r);
+    assert!(err < 1e-8, "gravity work off by {err:e}");
+}
+
+/// A run whose rates cannot be computed (a mass no caller should pass, past the checks of a
+/// scenario file) fails with an error that names the states, not with NaN in the results.
+#[test]
+fn a_non_finite_rate_names_the_states() {
+    let mut sc = Scenario::default();
+    sc.vehicle.mass_kg = 1e308;
+    let e = run(&sc, &mut |_| {}).unwrap_err().to_string();
+    assert!(e.contains("non-finite rate of") && e.contains("speed_m_s"), "{e}");
+    assert!(e.contains("state: distance_m = 0.000000e0, speed_m_s = 1.388889e1"), "{e}");
 }

@@ -54,6 +54,18 @@ pub enum ScenarioError {
         /// The cause.
         source: std::io::Error,
     },
+    /// The file is not UTF-8 text.
+    #[error("{path}:{line}:{col}: not UTF-8 text (invalid byte at byte offset {offset})")]
+    NotUtf8 {
+        /// The file.
+        path: String,
+        /// 0-based byte offset of the first invalid byte.
+        offset: usize,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        col: usize,
+    },
     /// TOML syntax error.
     #[error("{path}:{line}:{col}: TOML syntax error: {message}")]
     Syntax {

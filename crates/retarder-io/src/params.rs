@@ -199,6 +199,7 @@ pub fn resolved(sc: &Scenario, explicit: &BTreeSet<String>) -> Vec<(String, Stri
         push("valve.coulomb_friction_n", fmt(v.coulomb_friction_n));
         push("valve.coil_force_n_a", fmt(v.coil_force_n_a));
         push("valve.coil_time_constant_s", fmt(v.coil_time_constant_s));
+        push("valve.max_current_a", fmt(v.max_current_a));
         push("valve.spool_diameter_m", fmt(v.spool_diameter_m));
         push("valve.spool_land_width_m", fmt(2.0 * v.ports.land_half_width_m));
         push("valve.hole_radius_m", fmt(v.ports.hole_radius_m));

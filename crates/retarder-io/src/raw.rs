@@ -240,6 +240,7 @@ pub struct RawValve {
     pub coulomb_friction_n: Option<f64>,
     pub coil_force_n_a: Option<f64>,
     pub coil_time_constant_s: Option<f64>,
+    pub max_current_a: Option<f64>,
     pub spool_diameter_m: Option<f64>,
     pub spool_land_width_m: Option<f64>,
     pub hole_radius_m: Option<f64>,

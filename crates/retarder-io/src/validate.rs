@@ -4,7 +4,7 @@
 use crate::error::{ConfigError, Origin, ScenarioError};
 use crate::overrides;
 use crate::raw::*;
-use crate::routefile::{self, CsvProfile};
+use crate::routefile::{self, ProfileKind};
 use crate::spans::{line_col, SpanIndex};
 use retarder_core::constants::KMH;
 use retarder_core::control::pid::{DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S};
@@ -32,15 +32,24 @@ pub struct Loaded {
     pub warnings: Vec<String>,
     /// Keys set in the file or by `--set` (the rest are defaults).
     pub explicit_keys: BTreeSet<String>,
+    /// Every file the scenario was read from: the scenario itself, route and signal files.
+    pub input_files: Vec<PathBuf>,
 }
 
 /// Loads and validates a scenario file with `--set` overrides.
 pub fn load_scenario(path: &Path, sets: &[String]) -> Result<Loaded, ScenarioError> {
     let label = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: label.clone(), source })?;
+    let text = crate::text::read(path).map_err(|e| match e {
+        crate::text::TextError::Io(source) => ScenarioError::Io { path: label.clone(), source },
+        crate::text::TextError::NotUtf8 { offset, line, col } => {
+            ScenarioError::NotUtf8 { path: label.clone(), offset, line, col }
+        }
+    })?;
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scenario".into());
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    load_scenario_str(&text, &label, &stem, &base, sets)
+    let mut loaded = load_scenario_str(&text, &label, &stem, &base, sets)?;
+    loaded.input_files.insert(0, path.to_path_buf());
+    Ok(loaded)
 }
 
 /// Loads and validates scenario text; `label` names it in errors, `stem` is the default name,
@@ -72,6 +81,7 @@ pub fn load_scenario_str(
         base_dir: base_dir.to_path_buf(),
         errors: vec![],
         warnings: vec![],
+        inputs: vec![],
     };
     let raw: RawScenario = match serde_path_to_error::deserialize(toml::Value::Table(table)) {
         Ok(r) => r,
@@ -89,7 +99,7 @@ pub fn load_scenario_str(
     };
     let scenario = ctx.scenario(raw, stem);
     if ctx.errors.is_empty() {
-        Ok(Loaded { scenario, warnings: ctx.warnings, explicit_keys: explicit })
+        Ok(Loaded { scenario, warnings: ctx.warnings, explicit_keys: explicit, input_files: ctx.inputs })
     } else {
         Err(ScenarioError::Invalid(ctx.errors))
     }
@@ -155,10 +165,6 @@ fn edit_distance(a: &str, b: &str) -> usize {
 enum Rule {
     /// Any finite number.
     Finite,
-    /// > 0.
-    Positive,
-    /// ≥ 0.
-    NonNegative,
     /// In [lo, hi].
     Closed(f64, f64),
     /// In (lo, hi].
@@ -176,8 +182,6 @@ impl Rule {
             Rule::PositiveOrInf => x > 0.0,
             _ if !x.is_finite() => false,
             Rule::Finite => true,
-            Rule::Positive => x > 0.0,
-            Rule::NonNegative => x >= 0.0,
             Rule::Closed(lo, hi) => x >= lo && x <= hi,
             Rule::OpenClosed(lo, hi) => x > lo && x <= hi,
         }
@@ -186,11 +190,9 @@ impl Rule {
     fn expected(self) -> String {
         match self {
             Rule::Finite => "a finite number".into(),
-            Rule::Positive => "a finite number > 0".into(),
-            Rule::NonNegative => "a finite number ≥ 0".into(),
-            Rule::Closed(lo, hi) => format!("a number in [{lo}, {hi}]"),
-            Rule::OpenClosed(lo, hi) => format!("a number in ({lo}, {hi}]"),
-            Rule::PositiveOrInf => "a number > 0".into(),
+            Rule::Closed(lo, hi) => format!("a number in [{}, {}]", short(lo), short(hi)),
+            Rule::OpenClosed(lo, hi) => format!("a number in ({}, {}]", short(lo), short(hi)),
+            Rule::PositiveOrInf => "a number > 0 (inf for no limit)".into(),
         }
     }
 }
@@ -203,6 +205,7 @@ struct Ctx {
     base_dir: PathBuf,
     errors: Vec<ConfigError>,
     warnings: Vec<String>,
+    inputs: Vec<PathBuf>,
 }
 
 impl Ctx {
@@ -267,13 +270,13 @@ impl Ctx {
         }
     }
 
-    fn path(&self, file: &str) -> PathBuf {
+    /// The path of a file the scenario names (relative to the scenario's folder), noted as
+    /// one of the run's inputs.
+    fn path(&mut self, file: &str) -> PathBuf {
         let p = Path::new(file);
-        if p.is_absolute() {
-            p.to_path_buf()
-        } else {
-            self.base_dir.join(p)
-        }
+        let p = if p.is_absolute() { p.to_path_buf() } else { self.base_dir.join(p) };
+        self.inputs.push(p.clone());
+        p
     }
 
     fn scenario(&mut self, raw: RawScenario, stem: &str) -> Scenario {
@@ -303,18 +306,18 @@ impl Ctx {
         let vehicle = self.vehicle(&raw.vehicle);
         let ambient = self.ambient(&raw.ambient);
         let retarder = self.retarder(&raw.retarder);
-        let road = Road { adhesion: self.num("road.adhesion", raw.road.adhesion, 0.8, Rule::OpenClosed(0.0, 2.0)) };
+        let road = Road { adhesion: self.num("road.adhesion", raw.road.adhesion, 0.8, Rule::OpenClosed(0.0, 1.5)) };
         let route = self.route(&raw.route);
         let simulation = self.simulation(&raw.simulation);
         let initial = self.initial(&raw.initial, &route);
-        let control = self.control(&raw.control, initial.speed_m_s, simulation.duration_s, &vehicle, &retarder);
+        let valve = self.valve(&raw.valve, ambient.pressure_pa);
+        let control = self.control(&raw.control, initial.speed_m_s, simulation.duration_s, &vehicle, &retarder, &valve);
         let driver = self.driver(&raw.driver, &vehicle, simulation.duration_s);
         let air = self.air(&raw.pneumatic);
         let chamber = self.chamber_coefficients(&raw.pneumatic, air.heat_capacity_ratio);
         let sump = self.sump(&raw.sump);
-        let valve = self.valve(&raw.valve, ambient.pressure_pa);
         let chamber_volume_m3 = match raw.valve.chamber_volume_m3 {
-            Some(v) => self.num("valve.chamber_volume_m3", Some(v), 1e-3, Rule::Positive),
+            Some(v) => self.num("valve.chamber_volume_m3", Some(v), 1e-3, Rule::Closed(1e-6, 1.0)),
             None => sump.air_volume(sump.full_level()),
         };
         let is_current = matches!(control.mode, ControlMode::Current { .. });
@@ -324,9 +327,9 @@ impl Ctx {
         let nominal = retarder.speed_for_torque(1.0, retarder.max_torque_nm);
         let rotor_speed = match &raw.brake.rotor_speed_rad_s {
             None => Signal::Constant(nominal),
-            Some(v) => {
-                self.signal("brake.rotor_speed_rad_s", v, Rule::Closed(0.0, 1e4)).unwrap_or(Signal::Constant(nominal))
-            }
+            Some(v) => self
+                .signal("brake.rotor_speed_rad_s", v, Rule::Closed(0.0, 2000.0))
+                .unwrap_or(Signal::Constant(nominal)),
         };
         match level {
             _ if level_refused => {}
@@ -363,7 +366,7 @@ impl Ctx {
 
     fn vehicle(&mut self, r: &RawVehicle) -> VehicleParams {
         let d = VehicleParams::default();
-        let wheelbase = self.num("vehicle.wheelbase_m", r.wheelbase_m, d.wheelbase_m, Rule::Positive);
+        let wheelbase = self.num("vehicle.wheelbase_m", r.wheelbase_m, d.wheelbase_m, Rule::Closed(1.0, 20.0));
         let rolling_load = match self.choice(
             "vehicle.rolling_resistance_load",
             &r.rolling_resistance_load,
@@ -374,13 +377,18 @@ impl Ctx {
             _ => RollingLoad::AllWheels,
         };
         VehicleParams {
-            mass_kg: self.num("vehicle.mass_kg", r.mass_kg, d.mass_kg, Rule::Positive),
-            wheel_radius_m: self.num("vehicle.wheel_radius_m", r.wheel_radius_m, d.wheel_radius_m, Rule::Positive),
+            mass_kg: self.num("vehicle.mass_kg", r.mass_kg, d.mass_kg, Rule::Closed(100.0, 3e5)),
+            wheel_radius_m: self.num(
+                "vehicle.wheel_radius_m",
+                r.wheel_radius_m,
+                d.wheel_radius_m,
+                Rule::Closed(0.1, 2.0),
+            ),
             wheel_inertia_kg_m2: self.num(
                 "vehicle.wheel_inertia_kg_m2",
                 r.wheel_inertia_kg_m2,
                 d.wheel_inertia_kg_m2,
-                Rule::NonNegative,
+                Rule::Closed(0.0, 1e4),
             ),
             drag_coefficient: self.num(
                 "vehicle.drag_coefficient",
@@ -392,7 +400,7 @@ impl Ctx {
                 "vehicle.frontal_area_m2",
                 r.frontal_area_m2,
                 d.frontal_area_m2,
-                Rule::NonNegative,
+                Rule::Closed(0.0, 30.0),
             ),
             rolling_c0: self.num(
                 "vehicle.rolling_resistance.c0",
@@ -404,7 +412,7 @@ impl Ctx {
                 "vehicle.rolling_resistance.c2_s2_m2",
                 r.rolling_resistance.c2_s2_m2,
                 d.rolling_c2_s2_m2,
-                Rule::NonNegative,
+                Rule::Closed(0.0, 1e-3),
             ),
             rolling_load,
             wheelbase_m: wheelbase,
@@ -414,25 +422,25 @@ impl Ctx {
                 d.cog_to_front_axle_m.min(wheelbase),
                 Rule::Closed(0.0, wheelbase),
             ),
-            cog_height_m: self.num("vehicle.cog_height_m", r.cog_height_m, d.cog_height_m, Rule::NonNegative),
-            drag_height_m: self.num("vehicle.drag_height_m", r.drag_height_m, d.drag_height_m, Rule::NonNegative),
+            cog_height_m: self.num("vehicle.cog_height_m", r.cog_height_m, d.cog_height_m, Rule::Closed(0.0, 5.0)),
+            drag_height_m: self.num("vehicle.drag_height_m", r.drag_height_m, d.drag_height_m, Rule::Closed(0.0, 6.0)),
             final_drive_ratio: self.num(
                 "vehicle.final_drive_ratio",
                 r.final_drive_ratio,
                 d.final_drive_ratio,
-                Rule::Positive,
+                Rule::Closed(0.2, 20.0),
             ),
             final_drive_efficiency: self.num(
                 "vehicle.final_drive_efficiency",
                 r.final_drive_efficiency,
                 d.final_drive_efficiency,
-                Rule::OpenClosed(0.0, 1.0),
+                Rule::Closed(0.5, 1.0),
             ),
             regularisation_speed_m_s: self.num(
                 "vehicle.regularisation_speed_m_s",
                 r.regularisation_speed_m_s,
                 d.regularisation_speed_m_s,
-                Rule::Positive,
+                Rule::OpenClosed(0.0, 1.0),
             ),
             gearbox: self.gearbox(&r.gearbox),
         }
@@ -445,7 +453,7 @@ impl Ctx {
                 "pneumatic.gas_constant_j_kg_k",
                 r.gas_constant_j_kg_k,
                 d.gas_constant_j_kg_k,
-                Rule::Positive,
+                Rule::Closed(50.0, 5000.0),
             ),
             heat_capacity_ratio: self.num(
                 "pneumatic.heat_capacity_ratio",
@@ -457,7 +465,7 @@ impl Ctx {
                 "pneumatic.air_temperature_k",
                 r.air_temperature_k,
                 d.temperature_k,
-                Rule::Positive,
+                Rule::Closed(150.0, 600.0),
             ),
             laminar_ratio: self.num(
                 "pneumatic.laminar_ratio",
@@ -485,10 +493,15 @@ impl Ctx {
                 "retarder.circuit_volume_m3",
                 r.circuit_volume_m3,
                 d.circuit_volume_m3,
-                Rule::Positive,
+                Rule::Closed(1e-5, 0.1),
             ),
-            entry_area_m2: self.num("retarder.entry_area_m2", r.entry_area_m2, d.entry_area_m2, Rule::Positive),
-            exit_area_m2: self.num("retarder.exit_area_m2", r.exit_area_m2, d.exit_area_m2, Rule::Positive),
+            entry_area_m2: self.num(
+                "retarder.entry_area_m2",
+                r.entry_area_m2,
+                d.entry_area_m2,
+                Rule::Closed(1e-7, 0.01),
+            ),
+            exit_area_m2: self.num("retarder.exit_area_m2", r.exit_area_m2, d.exit_area_m2, Rule::Closed(1e-7, 0.01)),
             entry_discharge_coefficient: self.num(
                 "retarder.entry_discharge_coefficient",
                 r.entry_discharge_coefficient,
@@ -505,13 +518,13 @@ impl Ctx {
                 "retarder.dynamic_pressure_coefficient",
                 r.dynamic_pressure_coefficient,
                 d.dynamic_pressure_coefficient,
-                Rule::Positive,
+                Rule::OpenClosed(0.0, 100.0),
             ),
             laminar_pressure_pa: self.num(
                 "retarder.oil_laminar_pressure_pa",
                 r.oil_laminar_pressure_pa,
                 d.laminar_pressure_pa,
-                Rule::Positive,
+                Rule::OpenClosed(0.0, 1e4),
             ),
         };
         if level == ModelLevel::Brake && c.circuit_volume_m3 > sump.oil_volume_m3 {
@@ -531,18 +544,23 @@ impl Ctx {
     fn sump(&mut self, r: &RawSump) -> SumpParams {
         let d = SumpParams::default();
         let s = SumpParams {
-            length_m: self.num("sump.length_m", r.length_m, d.length_m, Rule::Positive),
-            width_m: self.num("sump.width_m", r.width_m, d.width_m, Rule::Positive),
-            oil_volume_m3: self.num("sump.oil_volume_m3", r.oil_volume_m3, d.oil_volume_m3, Rule::Positive),
-            top_height_m: self.num("sump.top_height_m", r.top_height_m, d.top_height_m, Rule::Positive),
-            dead_volume_m3: self.num("sump.dead_volume_m3", r.dead_volume_m3, d.dead_volume_m3, Rule::NonNegative),
+            length_m: self.num("sump.length_m", r.length_m, d.length_m, Rule::Closed(0.01, 2.0)),
+            width_m: self.num("sump.width_m", r.width_m, d.width_m, Rule::Closed(0.01, 2.0)),
+            oil_volume_m3: self.num("sump.oil_volume_m3", r.oil_volume_m3, d.oil_volume_m3, Rule::Closed(1e-5, 0.5)),
+            top_height_m: self.num("sump.top_height_m", r.top_height_m, d.top_height_m, Rule::Closed(0.01, 2.0)),
+            dead_volume_m3: self.num("sump.dead_volume_m3", r.dead_volume_m3, d.dead_volume_m3, Rule::Closed(0.0, 0.5)),
             rotor_inlet_height_m: self.num(
                 "sump.rotor_inlet_height_m",
                 r.rotor_inlet_height_m,
                 d.rotor_inlet_height_m,
-                Rule::Positive,
+                Rule::OpenClosed(0.0, 2.0),
             ),
-            return_height_m: self.num("sump.return_height_m", r.return_height_m, d.return_height_m, Rule::NonNegative),
+            return_height_m: self.num(
+                "sump.return_height_m",
+                r.return_height_m,
+                d.return_height_m,
+                Rule::Closed(0.0, 2.0),
+            ),
         };
         if s.full_level() > s.top_height_m {
             self.err(
@@ -572,9 +590,13 @@ impl Ctx {
     fn valve(&mut self, r: &RawValve, p_atm: f64) -> ValveParams {
         let d = ValveParams::default();
         let dg = PortGeometry::default();
-        let radius = self.num("valve.hole_radius_m", r.hole_radius_m, dg.hole_radius_m, Rule::Positive);
-        let land =
-            self.num("valve.spool_land_width_m", r.spool_land_width_m, 2.0 * dg.land_half_width_m, Rule::Positive);
+        let radius = self.num("valve.hole_radius_m", r.hole_radius_m, dg.hole_radius_m, Rule::Closed(1e-5, 0.05));
+        let land = self.num(
+            "valve.spool_land_width_m",
+            r.spool_land_width_m,
+            2.0 * dg.land_half_width_m,
+            Rule::Closed(1e-5, 0.1),
+        );
         let count = match r.hole_count {
             None => dg.hole_count,
             Some(n) if (1..=1000).contains(&n) => n as u32,
@@ -586,7 +608,7 @@ impl Ctx {
         let shape =
             match self.choice("valve.port_shape", &r.port_shape, &["circular", "rectangular", "table"], "circular") {
                 "rectangular" => PortShape::Rectangular {
-                    slot_width_m: self.num("valve.slot_width_m", r.slot_width_m, 2.0 * radius, Rule::Positive),
+                    slot_width_m: self.num("valve.slot_width_m", r.slot_width_m, 2.0 * radius, Rule::Closed(1e-5, 0.1)),
                 },
                 "table" => match &r.area_table {
                     None => {
@@ -619,49 +641,65 @@ impl Ctx {
                 "valve.supply_pressure_gauge_pa",
                 other,
                 d.supply_pressure_gauge_pa,
-                Rule::OpenClosed(0.0, 1e8),
+                Rule::OpenClosed(0.0, 5e6),
             ),
         };
         ValveParams {
-            spool_mass_kg: self.num("valve.spool_mass_kg", r.spool_mass_kg, d.spool_mass_kg, Rule::Positive),
-            spring_rate_n_m: self.num("valve.spring_rate_n_m", r.spring_rate_n_m, d.spring_rate_n_m, Rule::Positive),
+            spool_mass_kg: self.num("valve.spool_mass_kg", r.spool_mass_kg, d.spool_mass_kg, Rule::Closed(1e-4, 10.0)),
+            spring_rate_n_m: self.num(
+                "valve.spring_rate_n_m",
+                r.spring_rate_n_m,
+                d.spring_rate_n_m,
+                Rule::Closed(0.01, 1e6),
+            ),
             viscous_friction_n_s_m: self.num(
                 "valve.viscous_friction_n_s_m",
                 r.viscous_friction_n_s_m,
                 d.viscous_friction_n_s_m,
-                Rule::NonNegative,
+                Rule::Closed(0.0, 1e4),
             ),
             coulomb_friction_n: self.num(
                 "valve.coulomb_friction_n",
                 r.coulomb_friction_n,
                 d.coulomb_friction_n,
-                Rule::NonNegative,
+                Rule::Closed(0.0, 1e3),
             ),
-            coil_force_n_a: self.num("valve.coil_force_n_a", r.coil_force_n_a, d.coil_force_n_a, Rule::Positive),
+            coil_force_n_a: self.num(
+                "valve.coil_force_n_a",
+                r.coil_force_n_a,
+                d.coil_force_n_a,
+                Rule::OpenClosed(0.0, 1e3),
+            ),
+            max_current_a: self.num(
+                "valve.max_current_a",
+                r.max_current_a,
+                d.max_current_a,
+                Rule::OpenClosed(0.0, 50.0),
+            ),
             coil_time_constant_s: self.num(
                 "valve.coil_time_constant_s",
                 r.coil_time_constant_s,
                 0.0,
-                Rule::NonNegative,
+                Rule::Closed(0.0, 10.0),
             ),
             spool_diameter_m: self.num(
                 "valve.spool_diameter_m",
                 r.spool_diameter_m,
                 d.spool_diameter_m,
-                Rule::Positive,
+                Rule::Closed(1e-4, 0.1),
             ),
             max_stroke_m: self.num(
                 "valve.max_stroke_m",
                 r.max_stroke_m,
                 ports.full_position().max(1e-6),
-                Rule::Positive,
+                Rule::Closed(1e-6, 0.1),
             ),
             ports,
             feedback_area_m2: self.num(
                 "valve.feedback_area_m2",
                 r.feedback_area_m2,
                 d.feedback_area_m2,
-                Rule::NonNegative,
+                Rule::Closed(0.0, 0.01),
             ),
             discharge_coefficient: self.num(
                 "valve.discharge_coefficient",
@@ -688,10 +726,10 @@ impl Ctx {
         }
         let mut ok = true;
         for (i, &x) in t.position_m.iter().enumerate() {
-            ok &= self.check(&format!("{key}.position_m[{i}]"), x, Rule::Finite);
+            ok &= self.check(&format!("{key}.position_m[{i}]"), x, Rule::Closed(-0.1, 0.1));
         }
         for (i, &a) in t.area_m2.iter().enumerate() {
-            ok &= self.check(&format!("{key}.area_m2[{i}]"), a, Rule::NonNegative);
+            ok &= self.check(&format!("{key}.area_m2[{i}]"), a, Rule::Closed(0.0, 0.01));
         }
         if !ok {
             return None;
@@ -734,11 +772,11 @@ impl Ctx {
                 "driver.service_brake_margin_m_s",
                 r.service_brake_margin_m_s,
                 d.margin_m_s,
-                Rule::NonNegative,
+                Rule::Closed(0.0, 30.0),
             ),
-            kp_n_s_m: self.num("driver.kp_n_s_m", r.kp_n_s_m, d.kp_n_s_m, Rule::NonNegative),
-            ki_n_m: self.num("driver.ki_n_m", r.ki_n_m, d.ki_n_m, Rule::NonNegative),
-            max_force_n: self.num("driver.max_force_n", r.max_force_n, d.max_force_n, Rule::Positive),
+            kp_n_s_m: self.num("driver.kp_n_s_m", r.kp_n_s_m, d.kp_n_s_m, Rule::Closed(0.0, 1e7)),
+            ki_n_m: self.num("driver.ki_n_m", r.ki_n_m, d.ki_n_m, Rule::Closed(0.0, 1e7)),
+            max_force_n: self.num("driver.max_force_n", r.max_force_n, d.max_force_n, Rule::OpenClosed(0.0, 1e6)),
             sample_time_s: self.num(
                 "driver.sample_time_s",
                 r.sample_time_s,
@@ -757,7 +795,7 @@ impl Ctx {
                 self.err("vehicle.gearbox.ratios", "expected at least one gear ratio");
             }
             for (i, &g) in rs.iter().enumerate() {
-                ok &= self.check(&format!("vehicle.gearbox.ratios[{i}]"), g, Rule::Positive);
+                ok &= self.check(&format!("vehicle.gearbox.ratios[{i}]"), g, Rule::OpenClosed(0.0, 20.0));
             }
             if ok && rs.windows(2).any(|w| w[1] >= w[0]) {
                 self.err("vehicle.gearbox.ratios", "expected strictly decreasing ratios, first gear first");
@@ -769,8 +807,8 @@ impl Ctx {
         }
         let shift = match self.choice("vehicle.gearbox.mode", &r.mode, &["fixed", "automatic"], "fixed") {
             "automatic" => {
-                let up = self.num("vehicle.gearbox.upshift_rpm", r.upshift_rpm, 2100.0, Rule::Positive);
-                let down = self.num("vehicle.gearbox.downshift_rpm", r.downshift_rpm, 1000.0, Rule::Positive);
+                let up = self.num("vehicle.gearbox.upshift_rpm", r.upshift_rpm, 2100.0, Rule::Closed(300.0, 1e4));
+                let down = self.num("vehicle.gearbox.downshift_rpm", r.downshift_rpm, 1000.0, Rule::Closed(100.0, 1e4));
                 // After an upshift the engine speed falls to up·G_{n+1}/G_n; it must stay
                 // above the downshift speed or the gearbox hunts.
                 let worst = ratios.windows(2).map(|w| up * w[1] / w[0]).fold(f64::INFINITY, f64::min);
@@ -806,12 +844,12 @@ impl Ctx {
         GearboxParams {
             ratios,
             shift,
-            drag_c0_nm: self.num("vehicle.gearbox.drag_c0_nm", r.drag_c0_nm, d.drag_c0_nm, Rule::NonNegative),
+            drag_c0_nm: self.num("vehicle.gearbox.drag_c0_nm", r.drag_c0_nm, d.drag_c0_nm, Rule::Closed(0.0, 1e4)),
             drag_c1_nm_s_rad: self.num(
                 "vehicle.gearbox.drag_c1_nm_s_rad",
                 r.drag_c1_nm_s_rad,
                 d.drag_c1_nm_s_rad,
-                Rule::NonNegative,
+                Rule::Closed(0.0, 1e3),
             ),
         }
     }
@@ -823,7 +861,7 @@ impl Ctx {
                 "ambient.air_density_kg_m3",
                 r.air_density_kg_m3,
                 d.air_density_kg_m3,
-                Rule::Positive,
+                Rule::Closed(0.1, 2.0),
             ),
             wind_speed_m_s: self.num(
                 "ambient.wind_speed_m_s",
@@ -831,7 +869,7 @@ impl Ctx {
                 d.wind_speed_m_s,
                 Rule::Closed(-60.0, 60.0),
             ),
-            pressure_pa: self.num("ambient.pressure_pa", r.pressure_pa, d.pressure_pa, Rule::Positive),
+            pressure_pa: self.num("ambient.pressure_pa", r.pressure_pa, d.pressure_pa, Rule::Closed(3e4, 1.2e5)),
         }
     }
 
@@ -844,8 +882,8 @@ impl Ctx {
             }
             (Some(t), false) => self.lambda_table(t).unwrap_or(d.lambda.clone()),
             (None, _) => {
-                let l0 = self.num("retarder.lambda0", r.lambda0, 0.025, Rule::NonNegative);
-                let l1 = self.num("retarder.lambda1", r.lambda1, 0.28, Rule::NonNegative);
+                let l0 = self.num("retarder.lambda0", r.lambda0, 0.025, Rule::Closed(0.0, 5.0));
+                let l1 = self.num("retarder.lambda1", r.lambda1, 0.28, Rule::Closed(0.0, 5.0));
                 LambdaLaw::Linear { lambda0: l0, lambda1: l1 }
             }
         };
@@ -854,16 +892,21 @@ impl Ctx {
                 "retarder.rotor_diameter_m",
                 r.rotor_diameter_m,
                 d.rotor_diameter_m,
-                Rule::Positive,
+                Rule::Closed(0.05, 2.0),
             ),
             oil_density_kg_m3: self.num(
                 "retarder.oil_density_kg_m3",
                 r.oil_density_kg_m3,
                 d.oil_density_kg_m3,
-                Rule::Positive,
+                Rule::Closed(500.0, 1500.0),
             ),
             lambda,
-            max_torque_nm: self.num("retarder.max_torque_nm", r.max_torque_nm, d.max_torque_nm, Rule::Positive),
+            max_torque_nm: self.num(
+                "retarder.max_torque_nm",
+                r.max_torque_nm,
+                d.max_torque_nm,
+                Rule::OpenClosed(0.0, 1e5),
+            ),
             max_power_w: self.num("retarder.max_power_w", r.max_power_w, d.max_power_w, Rule::PositiveOrInf),
         }
     }
@@ -886,7 +929,7 @@ impl Ctx {
             ok &= self.check(&format!("{key}.filling[{i}]"), p, Rule::Closed(0.0, 1.0));
         }
         for (i, &l) in t.lambda.iter().enumerate() {
-            ok &= self.check(&format!("{key}.lambda[{i}]"), l, Rule::NonNegative);
+            ok &= self.check(&format!("{key}.lambda[{i}]"), l, Rule::Closed(0.0, 5.0));
         }
         if !ok {
             return None;
@@ -903,7 +946,8 @@ impl Ctx {
     }
 
     fn grade(&mut self, key: &str, g: f64) -> bool {
-        self.check(key, g, Rule::Closed(-50.0, 50.0))
+        let m = routefile::MAX_GRADE_PERCENT;
+        self.check(key, g, Rule::Closed(-m, m))
     }
 
     fn route(&mut self, r: &RawRoute) -> Route {
@@ -921,8 +965,8 @@ impl Ctx {
             self.err(&format!("route.{}", forms[1]), format!("give one route form, found {}", forms.join(" and ")));
             return Route::constant(-1.2, None);
         }
-        let length = r.length_m.and_then(|l| self.check("route.length_m", l, Rule::Positive).then_some(l));
-        let z0 = self.num("route.start_elevation_m", r.start_elevation_m, 0.0, Rule::Finite);
+        let length = r.length_m.and_then(|l| self.check("route.length_m", l, Rule::OpenClosed(0.0, 1e7)).then_some(l));
+        let z0 = self.num("route.start_elevation_m", r.start_elevation_m, 0.0, Rule::Closed(-1e4, 1e4));
         if r.smoothing_window_m.is_some() && r.file.is_none() {
             self.warn("route.smoothing_window_m", "only used with route.file");
         }
@@ -944,7 +988,7 @@ impl Ctx {
                 }
                 let mut ok = true;
                 for (i, s) in segs.iter().enumerate() {
-                    ok &= self.check(&format!("route.segments[{i}].length_m"), s.length_m, Rule::Positive);
+                    ok &= self.check(&format!("route.segments[{i}].length_m"), s.length_m, Rule::OpenClosed(0.0, 1e7));
                     ok &= self.grade(&format!("route.segments[{i}].grade_percent"), s.grade_percent);
                 }
                 if !ok {
@@ -957,8 +1001,8 @@ impl Ctx {
                 let s = r.sine.as_ref().expect("checked");
                 let ok = self.grade("route.sine.mean_percent", s.mean_percent)
                     & self.check("route.sine.amplitude_percent", s.amplitude_percent, Rule::Closed(0.0, 50.0))
-                    & self.check("route.sine.wavelength_m", s.wavelength_m, Rule::Positive)
-                    & self.check("route.sine.phase_rad", s.phase_rad, Rule::Finite);
+                    & self.check("route.sine.wavelength_m", s.wavelength_m, Rule::OpenClosed(0.0, 1e7))
+                    & self.check("route.sine.phase_rad", s.phase_rad, Rule::Closed(-1e3, 1e3));
                 if !ok {
                     return Route::constant(-1.2, None);
                 }
@@ -990,28 +1034,34 @@ impl Ctx {
         let path = self.path(file);
         let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
         let window =
-            r.smoothing_window_m.map(|w| self.num("route.smoothing_window_m", Some(w), 0.0, Rule::NonNegative));
+            r.smoothing_window_m.map(|w| self.num("route.smoothing_window_m", Some(w), 0.0, Rule::Closed(0.0, 1e5)));
         if r.start_elevation_m.is_some() {
             self.warn("route.start_elevation_m", "not used with route.file (the file gives the elevation)");
         }
         let name = Path::new(file).file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let shown_path = path.display().to_string();
+        let shown = shown_path.as_str();
         let result = match ext.as_str() {
-            "csv" => routefile::read_csv(&path).map(|p| match p {
-                CsvProfile::Elevation(pts) => {
-                    let pts = smooth_elevation(&pts, window.unwrap_or(0.0));
-                    Route::from_elevation_points(&pts, &name)
+            "csv" => routefile::read_csv(&path).and_then(|p| match p.kind {
+                ProfileKind::Elevation => {
+                    let w = window.unwrap_or(0.0);
+                    let pts = smooth_elevation(&p.points, w);
+                    check_steepness(&pts, &p.lines, shown, w, "row")?;
+                    Ok(Route::from_elevation_points(&pts, &name))
                 }
-                CsvProfile::Grade(pts) => {
+                ProfileKind::Grade => {
                     let pieces: Vec<(f64, f64)> =
-                        pts.windows(2).map(|w| (w[1].distance_m - w[0].distance_m, w[0].value)).collect();
+                        p.points.windows(2).map(|w| (w[1].distance_m - w[0].distance_m, w[0].value)).collect();
                     let mut rt = Route::from_segments(&pieces, self_z0(r));
                     rt.source = name.clone();
-                    rt
+                    Ok(rt)
                 }
             }),
-            "gpx" => routefile::read_gpx(&path).map(|pts: Vec<ProfilePoint>| {
-                let pts = smooth_elevation(&pts, window.unwrap_or(GPX_SMOOTHING_M));
-                Route::from_elevation_points(&pts, &name)
+            "gpx" => routefile::read_gpx(&path).and_then(|p| {
+                let w = window.unwrap_or(GPX_SMOOTHING_M);
+                let pts = smooth_elevation(&p.points, w);
+                check_steepness(&pts, &p.lines, shown, w, "point")?;
+                Ok(Route::from_elevation_points(&pts, &name))
             }),
             _ => Err(format!("expected a .csv or .gpx file, got '{file}'")),
         };
@@ -1062,12 +1112,12 @@ impl Ctx {
             (s, None) => self.num("initial.speed_m_s", s, d.speed_m_s, Rule::Closed(0.0, 85.0)),
         };
         let max_x = route.length_m.unwrap_or(f64::INFINITY);
-        let x = self.num("initial.distance_m", r.distance_m, 0.0, Rule::NonNegative);
+        let x = self.num("initial.distance_m", r.distance_m, 0.0, Rule::Closed(0.0, 1e7));
         if x >= max_x {
             self.err("initial.distance_m", format!("expected less than the route's length {max_x} m, got {x}"));
         }
         let p0 =
-            self.num("initial.chamber_pressure_gauge_pa", r.chamber_pressure_gauge_pa, 0.0, Rule::Closed(-0.99e5, 1e8));
+            self.num("initial.chamber_pressure_gauge_pa", r.chamber_pressure_gauge_pa, 0.0, Rule::Closed(-0.99e5, 5e6));
         let filling = self.num("initial.filling", r.filling, 0.0, Rule::Closed(0.0, 1.0));
         InitialState { speed_m_s: speed, distance_m: x, chamber_pressure_gauge_pa: p0, filling }
     }
@@ -1079,8 +1129,15 @@ impl Ctx {
         duration: f64,
         vehicle: &VehicleParams,
         retarder: &RetarderParams,
+        valve: &ValveParams,
     ) -> ControlParams {
-        let max_current_a = self.num("control.max_current_a", r.max_current_a, 1.0, Rule::Positive);
+        let rating = valve.max_current_a;
+        let max_current_a = self.num(
+            "control.max_current_a",
+            r.max_current_a,
+            ControlParams::default().max_current_a.min(rating),
+            Rule::OpenClosed(0.0, rating),
+        );
         let mode_name =
             self.choice("control.mode", &r.mode, &["filling", "stage", "constant_speed", "current"], "filling");
         let unused = |ctx: &mut Ctx, present: bool, key: &str| {
@@ -1153,7 +1210,7 @@ impl Ctx {
                     "control.pid.closed_loop_time_constant_s",
                     p.closed_loop_time_constant_s,
                     DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S,
-                    Rule::Positive,
+                    Rule::OpenClosed(0.0, 1e3),
                 );
                 let ts = self.num(
                     "control.pid.sample_time_s",
@@ -1164,9 +1221,9 @@ impl Ctx {
                 // Absent gains take the SIMC values for this vehicle at the set speed.
                 let d = PidParams::simc(vehicle, retarder, set.max(0.1), tau, ts);
                 let pid = PidParams {
-                    kp: self.num("control.pid.kp", p.kp, d.kp, Rule::NonNegative),
-                    ki: self.num("control.pid.ki", p.ki, d.ki, Rule::NonNegative),
-                    kd: self.num("control.pid.kd", p.kd, d.kd, Rule::NonNegative),
+                    kp: self.num("control.pid.kp", p.kp, d.kp, Rule::Closed(0.0, 1e4)),
+                    ki: self.num("control.pid.ki", p.ki, d.ki, Rule::Closed(0.0, 1e4)),
+                    kd: self.num("control.pid.kd", p.kd, d.kd, Rule::Closed(0.0, 1e4)),
                     sample_time_s: ts,
                 };
                 ControlMode::ConstantSpeed { set_speed_m_s: set, pid }
@@ -1182,7 +1239,8 @@ impl Ctx {
                         Signal::Constant(0.0)
                     }
                     Some(v) => {
-                        self.signal("control.current_a", v, Rule::Closed(0.0, 100.0)).unwrap_or(Signal::Constant(0.0))
+                        // The coil's rating (valve.max_current_a) bounds every current.
+                        self.signal("control.current_a", v, Rule::Closed(0.0, rating)).unwrap_or(Signal::Constant(0.0))
                     }
                 };
                 ControlMode::Current { current }
@@ -1392,9 +1450,41 @@ impl Ctx {
     }
 }
 
+/// A range bound as a person writes it: `0.01`, `300`, `1e-7`, `3e5`.
+pub(crate) fn short(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && !(1e-3..1e5).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// A number rounded to 1e-9 for messages (so 0.5 − 0.7 reads −0.2).
 fn tidy(x: f64) -> f64 {
     (x * 1e9).round() / 1e9
+}
+
+/// Refuses a profile (as simulated, after smoothing over `window` m) with a piece steeper
+/// than `route.grade_percent` allows, naming the file line where the piece starts.
+fn check_steepness(pts: &[ProfilePoint], lines: &[usize], file: &str, window: f64, what: &str) -> Result<(), String> {
+    match routefile::steep_piece(pts) {
+        None => Ok(()),
+        Some((i, g)) => {
+            let (a, b) = (pts[i], pts[i + 1]);
+            let smoothed = if window > 0.0 { format!(" after smoothing over {window} m") } else { String::new() };
+            Err(format!(
+                "{file}:{}: the elevation changes by {:.2} m over {:.2} m from this {what} to the next (lines {}–{}){smoothed}: a grade of {:.1} %, outside ±{} % (the limit of route.grade_percent)",
+                lines[i],
+                b.value - a.value,
+                b.distance_m - a.distance_m,
+                lines[i],
+                lines[i + 1],
+                g,
+                routefile::MAX_GRADE_PERCENT
+            ))
+        }
+    }
 }
 
 fn self_z0(r: &RawRoute) -> f64 {
@@ -1421,7 +1511,7 @@ fn route_own_length(route: &Route, r: &RawRoute) -> Option<f64> {
 
 /// Reads a `time_s,value` CSV for table signals.
 fn read_signal_csv(path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read '{}': {e}", path.display()))?;
+    let text = crate::text::read_text(path)?;
     let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes());
     let header = rdr.headers().map_err(|e| e.to_string())?.clone();
     let tcol = header
@@ -1431,13 +1521,13 @@ fn read_signal_csv(path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
     let vcol = (0..header.len()).find(|&i| i != tcol).ok_or_else(|| format!("{}: no value column", path.display()))?;
     let (mut ts, mut vs) = (vec![], vec![]);
     for rec in rdr.records() {
-        let rec = rec.map_err(|e| e.to_string())?;
-        let line = rec.position().map_or(0, |p| p.line());
+        let rec = rec.map_err(|e| format!("{}: {e}", path.display()))?;
+        let line = rec.position().map_or(0, |p| routefile::line_of(&text, p.byte()));
         let parse = |i: usize| -> Result<f64, String> {
             rec.get(i)
                 .and_then(|s| s.parse::<f64>().ok())
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| format!("{}: line {line}: not a finite number", path.display()))
+                .ok_or_else(|| format!("{}:{line}: not a finite number", path.display()))
         };
         ts.push(parse(tcol)?);
         vs.push(parse(vcol)?);

@@ -1,12 +1,10 @@
-//! Writing results: `timeseries.csv`, `summary.json`, `scenario.json`, all or nothing.
-//!
-//! Files are written into a fresh temporary folder beside the target, which then replaces
-//! the target folder, so an interrupted or failed write never leaves half a result.
+//! Writing result files: time series as CSV, figures of merit and scenarios as JSON. The
+//! folder they go into is a [`crate::output::Staging`] folder, put in place whole.
 
 use retarder_core::sim::TimeSeries;
 use std::fs;
 use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Writes a time series as CSV (header row of column names, one row per output time).
 pub fn write_csv(path: &Path, s: &TimeSeries) -> io::Result<()> {
@@ -36,48 +34,4 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> io::Result<()>
     serde_json::to_writer_pretty(&mut w, value).map_err(io::Error::other)?;
     writeln!(w)?;
     w.flush()
-}
-
-/// A folder being written; `commit` moves it into place.
-pub struct Staging {
-    tmp: PathBuf,
-    target: PathBuf,
-}
-
-impl Staging {
-    /// Starts writing a result folder that will replace `target`.
-    pub fn new(target: &Path) -> io::Result<Self> {
-        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        fs::create_dir_all(parent)?;
-        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
-        let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
-        if tmp.exists() {
-            fs::remove_dir_all(&tmp)?;
-        }
-        fs::create_dir_all(&tmp)?;
-        Ok(Self { tmp, target: target.to_path_buf() })
-    }
-
-    /// Path of a file inside the staging folder.
-    pub fn file(&self, name: &str) -> PathBuf {
-        self.tmp.join(name)
-    }
-
-    /// Replaces the target folder with the staged one.
-    pub fn commit(self) -> io::Result<PathBuf> {
-        if self.target.exists() {
-            fs::remove_dir_all(&self.target)?;
-        }
-        fs::rename(&self.tmp, &self.target)?;
-        Ok(self.target.clone())
-    }
-}
-
-impl Drop for Staging {
-    fn drop(&mut self) {
-        // Not committed (an error on the way): remove the partial folder.
-        if self.tmp.exists() {
-            let _ = fs::remove_dir_all(&self.tmp);
-        }
-    }
 }

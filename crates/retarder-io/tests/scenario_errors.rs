@@ -31,9 +31,9 @@ fn out_of_range_filling_names_key_line_and_column() {
 #[test]
 fn negative_and_nan_values() {
     let e = err("[vehicle]\nmass_kg = -3\n");
-    assert!(e.starts_with("s.toml:2:11: vehicle.mass_kg: expected a finite number > 0, got -3"), "{e}");
+    assert!(e.starts_with("s.toml:2:11: vehicle.mass_kg: expected a number in [100, 3e5], got -3"), "{e}");
     let e = err("[vehicle]\nwheel_radius_m = nan\n");
-    assert!(e.starts_with("s.toml:2:18: vehicle.wheel_radius_m: expected a finite number > 0, got NaN"), "{e}");
+    assert!(e.starts_with("s.toml:2:18: vehicle.wheel_radius_m: expected a number in [0.1, 2], got NaN"), "{e}");
 }
 
 #[test]
@@ -69,7 +69,7 @@ fn several_errors_are_all_reported() {
 fn segment_errors_index_the_segment() {
     let e =
         err("[route]\nsegments = [ { length_m = 100, grade_percent = -4 }, { length_m = -5, grade_percent = -2 } ]\n");
-    assert!(e.contains("route.segments[1].length_m: expected a finite number > 0, got -5"), "{e}");
+    assert!(e.contains("route.segments[1].length_m: expected a number in (0, 1e7], got -5"), "{e}");
     assert!(e.starts_with("s.toml:2:"), "{e}");
 }
 
@@ -83,7 +83,7 @@ fn two_route_forms_are_rejected() {
 #[test]
 fn missing_route_file() {
     let e = err("[route]\nfile = \"no/such/route.csv\"\n");
-    assert!(e.starts_with("s.toml:2:8: route.file: cannot read"), "{e}");
+    assert!(e.starts_with("s.toml:2:8: route.file: ./no/such/route.csv: cannot read"), "{e}");
 }
 
 #[test]
@@ -150,7 +150,7 @@ fn valve_scenario_loads() {
 #[test]
 fn valve_bad_inputs_name_their_keys() {
     let e = err(&format!("{VALVE}[valve]\nhole_radius_m = -0.002\n"));
-    assert!(e.contains("valve.hole_radius_m: expected a finite number > 0, got -0.002"), "{e}");
+    assert!(e.contains("valve.hole_radius_m: expected a number in [1e-5, 0.05], got -0.002"), "{e}");
     let e = err(&format!("{VALVE}[valve]\nport_shape = \"table\"\narea_table = {{ position_m = [0.0005, 0.001, 0.002], area_m2 = [0, 2e-5, 1e-5] }}\n"));
     assert!(e.contains("valve.area_table.area_m2[2]") && e.contains("monotone"), "{e}");
     let e = err(&format!("{VALVE}[valve]\nsupply_pressure_gauge_pa = -2e4\n"));
@@ -172,7 +172,7 @@ fn brake_bad_inputs_name_their_keys() {
     let e = err(&format!("{BRAKE}[brake]\nrotor_speed_rad_s = -10\n"));
     assert!(e.contains("brake.rotor_speed_rad_s"), "{e}");
     let e = err(&format!("{BRAKE}[retarder]\nentry_area_m2 = -1e-4\n"));
-    assert!(e.contains("retarder.entry_area_m2: expected a finite number > 0"), "{e}");
+    assert!(e.contains("retarder.entry_area_m2: expected a number in [1e-7, 0.01]"), "{e}");
     let e = err(&format!("{BRAKE}[sump]\noil_volume_m3 = 0.01\n"));
     assert!(e.contains("sump.oil_volume_m3") && e.contains("above sump.top_height_m"), "{e}");
 }

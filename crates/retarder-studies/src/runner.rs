@@ -3,7 +3,8 @@
 use anyhow::{Context, Result};
 use retarder_core::scenario::Scenario;
 use retarder_core::sim::{run_level, LevelResult};
-use retarder_io::write::{write_csv, write_json, Staging};
+use retarder_io::output::Staging;
+use retarder_io::write::{write_csv, write_json};
 use retarder_plot::{save, Figure};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};

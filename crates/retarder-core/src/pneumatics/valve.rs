@@ -15,6 +15,9 @@ use super::ports::PortGeometry;
 use crate::real::Real;
 use serde::Serialize;
 
+/// Default coil rating [A]: twice the paper's working range of 0–1 A.
+pub const DEFAULT_MAX_CURRENT_A: f64 = 2.0;
+
 /// Valve parameters (`valve.*`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ValveParams {
@@ -30,6 +33,8 @@ pub struct ValveParams {
     pub coil_force_n_a: f64,
     /// Coil time constant L/R [s]; 0 = ideal current source (`valve.coil_time_constant_s`).
     pub coil_time_constant_s: f64,
+    /// The coil's rated current [A] (`valve.max_current_a`): no command may exceed it.
+    pub max_current_a: f64,
     /// Spool diameter D_k [m] (`valve.spool_diameter_m`; informative).
     pub spool_diameter_m: f64,
     /// Port geometry and area law.
@@ -54,6 +59,7 @@ impl Default for ValveParams {
             coulomb_friction_n: 0.02,
             coil_force_n_a: 2.78,
             coil_time_constant_s: 0.0,
+            max_current_a: DEFAULT_MAX_CURRENT_A,
             spool_diameter_m: 0.01,
             max_stroke_m: ports.full_position(),
             ports,
@@ -77,12 +83,26 @@ impl ValveParams {
     }
 
     /// Steady gauge pressure the feedback regulates to at current `i` with the spool centred,
-    /// `K_fc·i/A_fb` [Pa] (infinite for a balanced valve).
+    /// `K_fc·i/A_fb` [Pa] (infinite for a balanced valve). Not capped: see
+    /// [`Self::reachable_pressure`].
     pub fn regulated_pressure(&self, current: f64) -> f64 {
         if self.feedback_area_m2 > 0.0 {
             self.coil_force_n_a * current / self.feedback_area_m2
         } else {
             f64::INFINITY
+        }
+    }
+
+    /// The steady chamber gauge pressure the valve can reach at current `i` [Pa]: the
+    /// regulated pressure, but never above the supply (a balanced valve, or a current beyond
+    /// `A_fb·P_supply/K_fc`, opens the chamber to the supply). The flag is true when the
+    /// supply is the limit.
+    pub fn reachable_pressure(&self, current: f64) -> (f64, bool) {
+        let p = self.regulated_pressure(current);
+        if p >= self.supply_pressure_gauge_pa {
+            (self.supply_pressure_gauge_pa, true)
+        } else {
+            (p.max(0.0), false)
         }
     }
 }

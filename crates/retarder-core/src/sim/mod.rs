@@ -52,6 +52,8 @@ pub struct RunResult {
     pub series: TimeSeries,
     /// Figures of merit.
     pub summary: RunSummary,
+    /// The located events (route pieces, gear shifts, the end), in order.
+    pub events: Vec<vehicle_level::EventRecord>,
 }
 
 /// Progress callback: fraction of the run done, in [0, 1].

@@ -37,18 +37,33 @@ fn crossing(t: &[f64], y: &[f64], i0: usize, level: f64, up: bool) -> Option<f64
     })
 }
 
-/// Step metrics of `y(t)` for a step at `t_step`, measured until `t_end`.
-pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64, t_end: f64) -> Option<StepMetrics> {
-    let i0 = t.iter().rposition(|&ti| ti <= t_step)?;
-    let i1 = t.iter().rposition(|&ti| ti <= t_end)?;
+/// Smallest change, relative to the largest excursion from the initial value, for which the
+/// step figures are defined.
+pub const MIN_CHANGE_OF_EXCURSION: f64 = 0.01;
+
+/// Step metrics of `y(t)` for a step at `t_step`, measured until `t_end`; `Err(reason)` when
+/// they are not defined for this record: no rows on both sides of the step, no change, or a
+/// change under 1 % of the largest excursion (a response that goes somewhere and comes back,
+/// whose overshoot "in % of the change" would be meaninglessly large).
+pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64, t_end: f64) -> Result<StepMetrics, String> {
+    let none = || format!("the record has no output rows on both sides of the step at {t_step} s");
+    let i0 = t.iter().rposition(|&ti| ti <= t_step).ok_or_else(none)?;
+    let i1 = t.iter().rposition(|&ti| ti <= t_end).ok_or_else(none)?;
     if i1 <= i0 + 1 {
-        return None;
+        return Err(none());
     }
     let (t, y) = (&t[..=i1], &y[..=i1]);
     let (y0, yf) = (y[i0], y[i1]);
     let change = yf - y0;
+    let excursion = y[i0..].iter().map(|v| (v - y0).abs()).fold(0.0, f64::max);
     if change.abs() < 1e-12 * (y0.abs() + yf.abs()).max(1e-300) {
-        return None;
+        return Err(format!("the value does not change (it ends at its initial {y0:e})"));
+    }
+    if change.abs() < MIN_CHANGE_OF_EXCURSION * excursion {
+        return Err(format!(
+            "the value comes back near its start: its change {change:.3e} is under {} % of its largest excursion {excursion:.3e}",
+            100.0 * MIN_CHANGE_OF_EXCURSION
+        ));
     }
     let up = change > 0.0;
     let t10 = crossing(t, y, i0, y0 + 0.1 * change, up);
@@ -66,7 +81,7 @@ pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64, t_end: f64) -> Option<Ste
         y[i0..].iter().copied().fold(f64::INFINITY, f64::min)
     };
     let overshoot = ((peak - yf) / change * 100.0).max(0.0);
-    Some(StepMetrics {
+    Ok(StepMetrics {
         step_time_s: t_step,
         initial_value: y0,
         final_value: yf,
@@ -138,6 +153,22 @@ mod tests {
         assert!((m.rise_time_10_90_s.unwrap() - 2.0 * 9f64.ln()).abs() < 1e-3);
         assert!((m.t95_s.unwrap() - 2.0 * 20f64.ln()).abs() < 0.02);
         assert!(m.overshoot_percent < 1e-9);
+    }
+
+    #[test]
+    fn a_response_that_comes_back_has_no_step_figures() {
+        // A port that opens to 1e-5 m² and closes again to 1e-12 m²: the "change" is 1e-7 of
+        // the excursion; an overshoot of ~1e9 % would be a lie.
+        let t: Vec<f64> = (0..=300).map(|i| i as f64 * 0.01).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&ti| if ti <= 0.5 { 0.0 } else { 1e-5 * 20.0 * (ti - 0.5) * (-(ti - 0.5) * 20.0).exp() + 1e-12 })
+            .collect();
+        let e = step_metrics(&t, &y, 0.5, 3.0).unwrap_err();
+        assert!(e.contains("comes back"), "{e}");
+        let flat = vec![2.0; t.len()];
+        assert!(step_metrics(&t, &flat, 0.5, 3.0).unwrap_err().contains("does not change"));
+        assert!(step_metrics(&t, &y, 5.0, 3.0).is_err());
     }
 
     #[test]

@@ -35,9 +35,10 @@ use crate::control::{ControlMode, Signal};
 use crate::pneumatics::chamber::{pressure_rate, Flow};
 use crate::real::{c, Real};
 use crate::scenario::Scenario;
-use crate::solver::{Direction, OdeSystem, Outcome, SolverStats, TrBdf2};
+use crate::solver::{still_holds, Direction, OdeSystem, Outcome, SolverStats, TrBdf2};
 use num_dual::Dual64;
 use serde::Serialize;
+use std::collections::BTreeMap;
 
 /// Number of continuous states.
 pub const N: usize = 8;
@@ -62,6 +63,18 @@ pub struct ValveState<T> {
     /// Oil level in the sump h [m] (brake level).
     pub oil_level_m: T,
 }
+
+/// Names of the packed states, in [`ValveState::pack`]'s order.
+pub const STATE_NAMES: [&str; N] = [
+    "spool_position_m",
+    "spool_velocity_m_s",
+    "chamber_pressure_pa",
+    "coil_current_a",
+    "air_in_kg",
+    "air_out_kg",
+    "filling",
+    "oil_level_m",
+];
 
 impl<T: Copy> ValveState<T> {
     /// The solver's state vector (the only place that knows the order).
@@ -292,6 +305,57 @@ impl<'a> ValveSystem<'a> {
         }
     }
 
+    /// Fires event `index` at `(t, y)`: changes the spool or oil mode and puts the state on
+    /// the new mode's manifold (a stopped spool, a filling on its limit). Returns whether the
+    /// spool's and the oil's modes changed.
+    pub fn fire(&mut self, t: f64, y: &mut [f64; N], index: usize) -> (bool, bool) {
+        let sc = self.sc;
+        let mut st = ValveState::unpack(y);
+        let drive = self.evaluate(t, &st).drive_force_n;
+        let spool_before = self.spool;
+        if index >= ev::OIL_LIMIT {
+            // Snap the filling onto the limit, moving the same oil volume back to the sump so
+            // that l·b·h + p·V_wc stays V_oil.
+            let mut snap = |to: f64| {
+                let d = st.filling - to;
+                st.filling = to;
+                st.oil_level_m += d * sc.circuit.circuit_volume_m3 / sc.sump.base_area();
+            };
+            self.oil = match (self.oil, index) {
+                (Oil::Free, ev::OIL_LIMIT) => {
+                    snap(sc.circuit.max_filling(&sc.sump));
+                    Oil::AtMax
+                }
+                (Oil::Free, ev::OIL_EMPTY) => {
+                    snap(0.0);
+                    Oil::AtZero
+                }
+                _ => Oil::Free,
+            };
+        }
+        self.spool = match (self.spool, index) {
+            (Spool::Stuck, ev::SLIP_UP) => Spool::Sliding(1.0),
+            (Spool::Stuck, ev::SLIP_DOWN) => Spool::Sliding(-1.0),
+            (Spool::AtStop(s), ev::SLIP_UP) => Spool::Sliding(-s),
+            (Spool::Sliding(_), ev::VELOCITY_ZERO) => {
+                st.spool_velocity_m_s = 0.0;
+                self.mode_at_rest(drive)
+            }
+            (Spool::Sliding(s), ev::END_STOP) => {
+                st.spool_position_m = s * sc.valve.max_stroke_m;
+                st.spool_velocity_m_s = 0.0;
+                if -s * drive > sc.valve.coulomb_friction_n {
+                    Spool::Sliding(-s)
+                } else {
+                    Spool::AtStop(s)
+                }
+            }
+            (mode, _) => mode, // a port edge: restart only
+        };
+        *y = st.pack();
+        (self.spool != spool_before, index >= ev::OIL_LIMIT)
+    }
+
     /// The spool mode that holds at a state with zero velocity: stuck if the driving force is
     /// within the friction, else sliding in its direction.
     pub fn mode_at_rest(&self, drive: f64) -> Spool {
@@ -326,6 +390,10 @@ mod ev {
 }
 
 impl OdeSystem<N> for ValveSystem<'_> {
+    fn state_names(&self) -> &[&'static str] {
+        &STATE_NAMES
+    }
+
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
         *dy = self.evaluate(t, &ValveState::unpack(y)).rate.pack();
     }
@@ -399,16 +467,25 @@ pub struct ValveSummary {
     pub final_pressure_gauge_pa: f64,
     /// Highest chamber gauge pressure [Pa].
     pub max_pressure_gauge_pa: f64,
-    /// The regulated pressure K_fc·i/A_fb at the final current [Pa] (None for A_fb = 0).
-    pub regulated_pressure_gauge_pa: Option<f64>,
-    /// Step response of the chamber pressure (current is a step).
+    /// The steady pressure the valve regulates to at the final current, K_fc·i/A_fb, capped
+    /// at the supply gauge pressure [Pa] (MODEL.md §4).
+    pub regulated_pressure_gauge_pa: f64,
+    /// Whether the supply caps it (a balanced valve, A_fb = 0, or a current whose K_fc·i/A_fb
+    /// is above the supply).
+    pub regulated_pressure_limited_by_supply: bool,
+    /// Step response of the chamber pressure (current is a step; null when undefined, see
+    /// `undefined`).
     pub pressure_step: Option<StepMetrics>,
-    /// Step response of the supply-port area (current is a step).
+    /// Step response of the supply-port area (current is a step; null when undefined).
     pub area_step: Option<StepMetrics>,
+    /// Why a figure above is null although the current is a step: `{ "area_step": "…" }`.
+    pub undefined: BTreeMap<&'static str, String>,
     /// Static characteristic (current is a held table, a staircase).
     pub staircase: Option<StaircaseMetrics>,
-    /// Isothermal air mass balance: |m(end) − m(0) − (in − out)| / m(end) with m = P·V/(R·T_s);
-    /// a conservation check for α_in = α_out = 1 (else the chamber temperature moves).
+    /// Isothermal air mass balance: |m(end) − m(0) − (in − out)| / m(end) with m = P·V/(R·T_s),
+    /// V the chamber's volume at that time (it follows the oil at the brake level); a
+    /// conservation check when every α = 1 (else the chamber temperature moves and this is
+    /// not zero).
     pub air_mass_balance_relative: f64,
     /// Final chamber temperature [K].
     pub final_chamber_temperature_k: f64,
@@ -451,7 +528,7 @@ pub struct BrakeFigures {
     pub final_torque_nm: f64,
     /// Highest torque [N m].
     pub max_torque_nm: f64,
-    /// Step response of the torque (current is a step).
+    /// Step response of the torque (current is a step; null when undefined, see `undefined`).
     pub torque_step: Option<StepMetrics>,
     /// Time from the current step to 90 % of the final torque change [s].
     pub response_time_90_s: Option<f64>,
@@ -461,6 +538,8 @@ pub struct BrakeFigures {
     pub max_oil_conservation_error_m3: f64,
     /// Switches of the filling's clamp (full, empty).
     pub filling_limit_switches: u64,
+    /// Why a figure above is null although the current is a step.
+    pub undefined: BTreeMap<&'static str, String>,
 }
 
 /// Column names of the valve level's time series.
@@ -524,6 +603,15 @@ pub fn columns(brake: bool) -> Vec<&'static str> {
         c.extend_from_slice(BRAKE_COLUMNS);
     }
     c
+}
+
+/// The chamber's air volume [m³]: fixed at the valve level, above the oil at the brake level.
+pub fn chamber_volume(sc: &Scenario, brake: bool, oil_level_m: f64) -> f64 {
+    if brake {
+        sc.sump.air_volume(oil_level_m)
+    } else {
+        sc.chamber_volume_m3
+    }
 }
 
 /// The sump's oil level with the initial filling in the circuit, `(V_oil − p₀·V_wc)/(l·b)` [m].
@@ -611,53 +699,16 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult,
         match outcome {
             Outcome::Reached if t >= t_end => break,
             Outcome::Reached => {}
-            Outcome::Event { index } => {
-                let st = ValveState::unpack(&y);
-                let drive = sys.evaluate(t, &st).drive_force_n;
-                let before = sys.spool;
-                if index >= ev::OIL_LIMIT {
-                    let p_max = sc.circuit.max_filling(&sc.sump);
-                    // Snap the filling onto the limit, moving the same oil volume back to the
-                    // sump so that l·b·h + p·V_wc stays V_oil.
-                    let snap = |y: &mut [f64; N], to: f64| {
-                        let d = y[6] - to;
-                        y[6] = to;
-                        y[7] += d * sc.circuit.circuit_volume_m3 / sc.sump.base_area();
-                    };
-                    sys.oil = match (sys.oil, index) {
-                        (Oil::Free, ev::OIL_LIMIT) => {
-                            snap(&mut y, p_max);
-                            Oil::AtMax
-                        }
-                        (Oil::Free, ev::OIL_EMPTY) => {
-                            snap(&mut y, 0.0);
-                            Oil::AtZero
-                        }
-                        _ => Oil::Free,
-                    };
-                    oil_switches += 1;
-                }
-                sys.spool = match (sys.spool, index) {
-                    (Spool::Stuck, ev::SLIP_UP) => Spool::Sliding(1.0),
-                    (Spool::Stuck, ev::SLIP_DOWN) => Spool::Sliding(-1.0),
-                    (Spool::AtStop(s), ev::SLIP_UP) => Spool::Sliding(-s),
-                    (Spool::Sliding(_), ev::VELOCITY_ZERO) => {
-                        y[1] = 0.0;
-                        sys.mode_at_rest(drive)
+            Outcome::Events(fired) => {
+                for (k, &index) in fired.indices().iter().enumerate() {
+                    // Events of the same instant fire in order, each re-checked against the
+                    // modes the earlier ones left.
+                    if k > 0 && !still_holds(&sys, t, &y, index) {
+                        continue;
                     }
-                    (Spool::Sliding(s), ev::END_STOP) => {
-                        y[0] = s * sc.valve.max_stroke_m;
-                        y[1] = 0.0;
-                        if -s * drive > sc.valve.coulomb_friction_n {
-                            Spool::Sliding(-s)
-                        } else {
-                            Spool::AtStop(s)
-                        }
-                    }
-                    (mode, _) => mode, // a port edge: restart only
-                };
-                if sys.spool != before {
-                    switches += 1;
+                    let (spool_switched, oil_switched) = sys.fire(t, &mut y, index);
+                    switches += u64::from(spool_switched);
+                    oil_switches += u64::from(oil_switched);
                 }
             }
         }
@@ -688,8 +739,12 @@ fn summarize(
     let t = s.column("time_s");
     let p = s.column("sump_pressure_gauge_pa");
     let a = s.column("supply_area_m2");
+    let mut undefined = BTreeMap::new();
     let (pressure_step, area_step) = match current {
-        Signal::Step { time_s, .. } => (step_metrics(&t, &p, *time_s, t_end), step_metrics(&t, &a, *time_s, t_end)),
+        Signal::Step { time_s, .. } => (
+            defined("pressure_step", step_metrics(&t, &p, *time_s, t_end), &mut undefined),
+            defined("area_step", step_metrics(&t, &a, *time_s, t_end), &mut undefined),
+        ),
         _ => (None, None),
     };
     let staircase = match current {
@@ -708,8 +763,11 @@ fn summarize(
         _ => None,
     };
     let rt = sc.air.gas_constant_j_kg_k * sc.air.temperature_k;
-    let m0 = (sc.ambient.pressure_pa + sc.initial.chamber_pressure_gauge_pa) * sc.chamber_volume_m3 / rt;
-    let m1 = fin.chamber_pressure_pa * sc.chamber_volume_m3 / rt;
+    let brake = sc.level == crate::scenario::ModelLevel::Brake;
+    let m0 = (sc.ambient.pressure_pa + sc.initial.chamber_pressure_gauge_pa)
+        * chamber_volume(sc, brake, initial_oil_level(sc))
+        / rt;
+    let m1 = fin.chamber_pressure_pa * chamber_volume(sc, brake, fin.oil_level_m) / rt;
     let i_end = current.value(t_end);
     ValveSummary {
         scenario: sc.name.clone(),
@@ -717,13 +775,11 @@ fn summarize(
         end_time_s: t_end,
         final_pressure_gauge_pa: fin.chamber_pressure_pa - sc.ambient.pressure_pa,
         max_pressure_gauge_pa: p.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        regulated_pressure_gauge_pa: sc
-            .valve
-            .regulated_pressure(i_end)
-            .is_finite()
-            .then(|| sc.valve.regulated_pressure(i_end)),
+        regulated_pressure_gauge_pa: sc.valve.reachable_pressure(i_end).0,
+        regulated_pressure_limited_by_supply: sc.valve.reachable_pressure(i_end).1,
         pressure_step,
         area_step,
+        undefined,
         staircase,
         air_mass_balance_relative: ((m1 - m0) - (fin.air_in_kg - fin.air_out_kg)).abs() / m1,
         final_chamber_temperature_k: s.last("chamber_temperature_k").unwrap_or(sc.air.temperature_k),
@@ -734,11 +790,19 @@ fn summarize(
     }
 }
 
+/// The figure if defined; else None, with the reason noted under `name`.
+fn defined<T>(name: &'static str, r: Result<T, String>, undefined: &mut BTreeMap<&'static str, String>) -> Option<T> {
+    r.map_err(|why| undefined.insert(name, why)).ok()
+}
+
 fn brake_figures(current: &Signal, s: &TimeSeries, t_end: f64, switches: u64) -> BrakeFigures {
     let t = s.column("time_s");
     let torque = s.column("retarder_torque_nm");
+    let mut undefined = BTreeMap::new();
     let torque_step = match current {
-        Signal::Step { time_s, .. } => step_metrics(&t, &torque, *time_s, t_end),
+        Signal::Step { time_s, .. } => {
+            defined("torque_step", step_metrics(&t, &torque, *time_s, t_end), &mut undefined)
+        }
         _ => None,
     };
     let response = torque_step.and_then(|m| {
@@ -761,5 +825,6 @@ fn brake_figures(current: &Signal, s: &TimeSeries, t_end: f64, switches: u64) ->
             .iter()
             .fold(0.0, |a: f64, e| a.max(e.abs())),
         filling_limit_switches: switches,
+        undefined,
     }
 }

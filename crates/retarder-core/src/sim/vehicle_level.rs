@@ -27,8 +27,9 @@ use super::{EndReason, Progress, RunResult, SimError};
 use crate::constants::KMH;
 use crate::control::{ControlMode, Driver, Pid, Signal};
 use crate::scenario::Scenario;
-use crate::solver::{Direction, Dopri5, OdeSystem, Outcome};
+use crate::solver::{still_holds, Direction, Dopri5, OdeSystem, Outcome};
 use crate::vehicle::{longitudinal, Forces, LongitudinalInput, ShiftMode};
+use serde::Serialize;
 
 /// Number of continuous states.
 pub const N: usize = 9;
@@ -67,6 +68,19 @@ pub struct VehicleState {
 }
 
 impl VehicleState {
+    /// Names of the packed states, in [`Self::pack`]'s order.
+    pub const NAMES: [&'static str; N] = [
+        "distance_m",
+        "speed_m_s",
+        "energy_gravity_j",
+        "energy_retarder_j",
+        "energy_drag_j",
+        "energy_air_j",
+        "energy_rolling_j",
+        "energy_service_j",
+        "energy_final_drive_j",
+    ];
+
     /// The solver's state vector (the only place that knows the order).
     pub fn pack(&self) -> [f64; N] {
         let e = &self.energy;
@@ -113,6 +127,37 @@ pub struct Mode {
     pub held_demand: f64,
     /// Service-brake force held by the driver [N].
     pub service_force_n: f64,
+}
+
+/// A discrete change of the vehicle level, located by the solver.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EventRecord {
+    /// When [s].
+    pub time_s: f64,
+    /// Where: horizontal route distance [m].
+    pub distance_m: f64,
+    /// What.
+    pub kind: EventKind,
+}
+
+/// What happened at an [`EventRecord`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum EventKind {
+    /// A route piece ended; the next holds from here.
+    PieceEnd {
+        /// Index of the piece now driven.
+        next_piece: usize,
+    },
+    /// The gearbox shifted.
+    Shift {
+        /// The gear now engaged.
+        to_gear: usize,
+    },
+    /// The end of the route (the run ends).
+    RouteEnd,
+    /// Standstill (the run ends).
+    Stopped,
 }
 
 /// The sample instants `k·T_s` of a sampled controller (none if `period` is `None`).
@@ -260,6 +305,10 @@ mod ev {
 }
 
 impl OdeSystem<N> for VehicleSystem<'_> {
+    fn state_names(&self) -> &[&'static str] {
+        &VehicleState::NAMES
+    }
+
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
         let st = VehicleState::unpack(y);
         let e = self.evaluate(t, &st);
@@ -403,6 +452,7 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimE
 
     let mut next_out_k: u64 = 0;
     let mut shifts = 0u32;
+    let mut events = Vec::new();
     let mut t = 0.0;
     let end_reason;
     loop {
@@ -451,30 +501,49 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimE
                 // A breakpoint or a sample: the demand changes, the RHS jumps.
                 solver.restart(t, *solver.state());
             }
-            Outcome::Event { index } => {
+            Outcome::Events(fired) => {
                 let y = *solver.state();
-                match index {
-                    ev::PIECE_END => {
-                        let st = VehicleState::unpack(&y);
-                        sys.mode.piece = (sys.mode.piece + 1).max(sc.route.piece_at(st.distance_m));
+                let st = VehicleState::unpack(&y);
+                let mut ended = None;
+                for (k, &index) in fired.indices().iter().enumerate() {
+                    // Events of the same instant fire in order, each re-checked against the
+                    // mode the earlier ones left.
+                    if k > 0 && !still_holds(&sys, t, &y, index) {
+                        continue;
                     }
-                    ev::ROUTE_END => {
-                        end_reason = EndReason::RouteEnd;
+                    let kind = match index {
+                        ev::PIECE_END => {
+                            sys.mode.piece = (sys.mode.piece + 1).max(sc.route.piece_at(st.distance_m));
+                            EventKind::PieceEnd { next_piece: sys.mode.piece }
+                        }
+                        ev::ROUTE_END => {
+                            ended = Some(EndReason::RouteEnd);
+                            EventKind::RouteEnd
+                        }
+                        ev::STOP => {
+                            ended = Some(EndReason::Stopped);
+                            EventKind::Stopped
+                        }
+                        ev::UPSHIFT => {
+                            sys.mode.gear = sys.upshift_gear().map_or(sys.mode.gear, |(_, g)| g);
+                            shifts += 1;
+                            EventKind::Shift { to_gear: sys.mode.gear }
+                        }
+                        ev::DOWNSHIFT => {
+                            sys.mode.gear = sys.downshift_gear().map_or(sys.mode.gear, |(_, g)| g);
+                            shifts += 1;
+                            EventKind::Shift { to_gear: sys.mode.gear }
+                        }
+                        _ => unreachable!("vehicle level has {} events", ev::COUNT),
+                    };
+                    events.push(EventRecord { time_s: t, distance_m: st.distance_m, kind });
+                    if ended.is_some() {
                         break;
                     }
-                    ev::STOP => {
-                        end_reason = EndReason::Stopped;
-                        break;
-                    }
-                    ev::UPSHIFT => {
-                        sys.mode.gear = sys.upshift_gear().map_or(sys.mode.gear, |(_, g)| g);
-                        shifts += 1;
-                    }
-                    ev::DOWNSHIFT => {
-                        sys.mode.gear = sys.downshift_gear().map_or(sys.mode.gear, |(_, g)| g);
-                        shifts += 1;
-                    }
-                    _ => unreachable!("vehicle level has {} events", ev::COUNT),
+                }
+                if let Some(reason) = ended {
+                    end_reason = reason;
+                    break;
                 }
                 solver.restart(t, y);
             }
@@ -500,5 +569,5 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimE
         set_speed_m_s: set_speed,
         stats: solver.stats,
     });
-    Ok(RunResult { series, summary })
+    Ok(RunResult { series, summary, events })
 }

@@ -13,7 +13,7 @@
 //! regula falsi to ~1e-12 s, and the step is cut there (the returned time lies just *after*
 //! the crossing, so the event function already has its new sign).
 
-use super::events::locate;
+use super::events::{locate, Fired};
 use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
 
 const C2: f64 = 1.0 / 5.0;
@@ -87,11 +87,9 @@ impl<const N: usize> DenseStep<N> {
 pub enum Outcome {
     /// The stop time was reached.
     Reached,
-    /// Event `index` occurred; the integrator stands at the event.
-    Event {
-        /// Which event function crossed zero.
-        index: usize,
-    },
+    /// Events occurred (several when they coincide, earliest first); the integrator stands
+    /// just after the earliest.
+    Events(Fired),
 }
 
 /// The integrator's state between calls.
@@ -194,7 +192,8 @@ impl<const N: usize> Dopri5<N> {
         sys.events(self.t, &self.y, &mut g0[..ne]);
         let mut rejected_last = false;
         while self.t < t_stop {
-            let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y)? else {
+            let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y, sys.state_names())?
+            else {
                 self.t = t_stop;
                 break;
             };
@@ -229,7 +228,8 @@ impl<const N: usize> Dopri5<N> {
                 self.h = h * 0.1;
                 rejected_last = true;
                 if self.h < 16.0 * f64::EPSILON * t.abs().max(1.0) {
-                    return Err(SolverError::NonFinite { time_s: t, state: self.y.to_vec() });
+                    let state = super::NamedState::new(&self.y, sys.state_names());
+                    return Err(SolverError::NonFinite { time_s: t, state, rates: vec![] });
                 }
                 continue;
             }
@@ -260,13 +260,13 @@ impl<const N: usize> Dopri5<N> {
                 self.h = h_next;
                 if ne > 0 {
                     sys.events(t_new, &y_new, &mut g1[..ne]);
-                    if let Some((index, te)) = locate(sys, |t| dense.eval(t), t, t_new, &g0[..ne], &g1[..ne]) {
+                    if let Some((fired, te)) = locate(sys, |t| dense.eval(t), t, t_new, &g0[..ne], &g1[..ne]) {
                         on_step(&dense, te);
                         self.t = te;
                         self.y = dense.eval(te);
                         self.f_valid = false;
-                        self.stats.events += 1;
-                        return Ok(Outcome::Event { index });
+                        self.stats.events += fired.indices().len() as u64;
+                        return Ok(Outcome::Events(fired));
                     }
                     g0 = g1;
                 }
@@ -377,14 +377,14 @@ mod tests {
     fn event_located_at_pi_over_two() {
         let mut s = Dopri5::new(0.0, [1.0, 0.0], opts(1e-10));
         let out = s.advance(&Oscillator, 10.0, |_, _| {}).unwrap();
-        assert_eq!(out, Outcome::Event { index: 0 });
+        assert_eq!(out, Outcome::Events(Fired::one(0)));
         assert!((s.time() - std::f64::consts::FRAC_PI_2).abs() < 1e-9, "t = {}", s.time());
         assert!(s.state()[0] <= 0.0);
         // Restarting continues to the next falling crossing, at 5π/2 (the rising one at 3π/2
         // does not count).
         let (t, y) = (s.time(), *s.state());
         s.restart(t, y);
-        assert_eq!(s.advance(&Oscillator, 10.0, |_, _| {}).unwrap(), Outcome::Event { index: 0 });
+        assert_eq!(s.advance(&Oscillator, 10.0, |_, _| {}).unwrap(), Outcome::Events(Fired::one(0)));
         assert!((s.time() - 2.5 * std::f64::consts::PI).abs() < 1e-8, "t = {}", s.time());
     }
 
@@ -401,8 +401,9 @@ mod tests {
         let mut s = Dopri5::new(0.0, [0.0], opts(1e-6));
         let e = s.advance(&Blowup, 2.0, |_, _| {}).unwrap_err();
         match e {
-            SolverError::NonFinite { time_s, state } => {
-                assert!(time_s <= 1.0 + 1e-9 && state[0].is_finite());
+            SolverError::NonFinite { time_s, state, .. } => {
+                assert!(time_s <= 1.0 + 1e-9 && state.values[0].is_finite());
+                assert_eq!(state.names, vec!["y[0]"]);
             }
             other => panic!("unexpected {other:?}"),
         }

@@ -13,7 +13,8 @@ pub mod linalg;
 pub mod trbdf2;
 
 pub use dopri::{DenseStep, Dopri5, Outcome};
-pub use error::SolverError;
+pub use error::{NamedState, SolverError};
+pub use events::{still_holds, Fired};
 use serde::Serialize;
 pub use trbdf2::TrBdf2;
 
@@ -22,6 +23,10 @@ pub use trbdf2::TrBdf2;
 pub trait OdeSystem<const N: usize> {
     /// Right-hand side `dy/dt = f(t, y)`.
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]);
+    /// The name of each state (with its unit), for error messages; empty: `y[i]`.
+    fn state_names(&self) -> &[&'static str] {
+        &[]
+    }
     /// Number of event functions (at most [`MAX_EVENTS`]).
     fn event_count(&self) -> usize {
         0
@@ -130,6 +135,7 @@ pub(crate) fn next_step(
     h: f64,
     t_stop: f64,
     y: &[f64],
+    names: &[&str],
 ) -> Result<Option<f64>, SolverError> {
     if stats.steps + stats.rejected_steps >= opts.max_steps {
         return Err(SolverError::TooManySteps { time_s: t, max_steps: opts.max_steps });
@@ -144,7 +150,7 @@ pub(crate) fn next_step(
         if remaining < floor {
             return Ok(None);
         }
-        return Err(SolverError::StepSizeTooSmall { time_s: t, step_s: h, state: y.to_vec() });
+        return Err(SolverError::StepSizeTooSmall { time_s: t, step_s: h, state: NamedState::new(y, names) });
     }
     Ok(Some(h))
 }
@@ -162,6 +168,8 @@ pub(crate) fn derivative_at<const N: usize, S: OdeSystem<N>>(
     if f.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(SolverError::NonFinite { time_s: t, state: y.to_vec() })
+        let state = NamedState::new(y, sys.state_names());
+        let rates = (0..N).filter(|&i| !f[i].is_finite()).map(|i| state.names[i].clone()).collect();
+        Err(SolverError::NonFinite { time_s: t, state, rates })
     }
 }

@@ -172,7 +172,8 @@ impl<const N: usize> TrBdf2<N> {
         let mut jac = [[0.0; N]; N];
         let mut jac_valid = false;
         while self.t < t_stop {
-            let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y)? else {
+            let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y, sys.state_names())?
+            else {
                 self.t = t_stop;
                 break;
             };
@@ -252,13 +253,13 @@ impl<const N: usize> TrBdf2<N> {
                 jac_valid = false;
                 if ne > 0 {
                     sys.events(t_new, &y_new, &mut g1[..ne]);
-                    if let Some((index, te)) = locate(sys, |tt| step.eval(tt), t, t_new, &g0[..ne], &g1[..ne]) {
+                    if let Some((fired, te)) = locate(sys, |tt| step.eval(tt), t, t_new, &g0[..ne], &g1[..ne]) {
                         on_step(&step, te);
                         self.t = te;
                         self.y = step.eval(te);
                         self.f_valid = false;
-                        self.stats.events += 1;
-                        return Ok(super::Outcome::Event { index });
+                        self.stats.events += fired.indices().len() as u64;
+                        return Ok(super::Outcome::Events(fired));
                     }
                     g0 = g1;
                 }
