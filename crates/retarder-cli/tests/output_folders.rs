@@ -227,3 +227,37 @@ fn concurrent_runs_into_one_folder_leave_one_whole_result() {
     assert_eq!(scenario["simulation"]["duration_s"].as_f64().unwrap(), end);
     assert!(partials(tmp.path()).is_empty(), "left {:?}", partials(tmp.path()));
 }
+
+/// The README's table of exit codes is what the program does: 0, 1 (results that cannot be
+/// written), 2 (bad input), 130 (interrupted: see the kill test above).
+#[test]
+fn exit_codes_are_the_documented_ones() {
+    let readme = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md")).unwrap();
+    let section = readme.split("## Exit codes").nth(1).expect("README has an exit-code table");
+    let codes: Vec<u8> = section
+        .lines()
+        .skip_while(|l| !l.starts_with("| code"))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| l.trim_matches('|').split('|').next().unwrap().trim().parse().unwrap())
+        .collect();
+    assert_eq!(codes, vec![0, 1, 2, 130]);
+    let tmp = tempfile::tempdir().unwrap();
+    let ex = examples().join("paper-bus-descent.toml");
+    let ex = ex.to_str().unwrap();
+    let short = ["--set", "simulation.duration_s=10", "-q", "--no-plot"];
+    let with = |extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = vec!["simulate".into(), ex.into()];
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v.extend(short.iter().map(|s| s.to_string()));
+        v
+    };
+    let code = |args: Vec<String>| bin().args(&args).current_dir(tmp.path()).output().unwrap().status.code();
+    assert_eq!(code(with(&["--out", "ok"])), Some(0));
+    // The results cannot be written: the folder's parent is a file.
+    fs::write(tmp.path().join("plain"), "x").unwrap();
+    assert_eq!(code(with(&["--out", "plain/res"])), Some(1));
+    assert_eq!(code(with(&["--out", "bad", "--set", "vehicle.mass_kg=1e308"])), Some(2));
+    assert_eq!(code(vec!["simulate".into(), "--no-such-flag".into()]), Some(2));
+    assert!(!tmp.path().join("bad").exists());
+}

@@ -534,7 +534,8 @@ pub struct BrakeFigures {
     pub response_time_90_s: Option<f64>,
     /// Whether that time is within the paper's 1 s.
     pub meets_1_s_requirement: Option<bool>,
-    /// Largest |l·b·h + p·V_wc − V_oil| [m³].
+    /// Largest |l·b·h + p·V_wc − V_oil| [m³]. The rates conserve this by construction; it
+    /// checks that the clamps' snaps onto a limit move no oil.
     pub max_oil_conservation_error_m3: f64,
     /// Switches of the filling's clamp (full, empty).
     pub filling_limit_switches: u64,
