@@ -35,6 +35,10 @@ pub fn run(
         eprintln!("error: --tau-c must be > 0 s and --tolerance in (0, 1)");
         return Err(EXIT_INPUT);
     }
+    if paper_set && (!at.is_empty() || file.is_some() || !sets.is_empty()) {
+        eprintln!("error: --paper-set computes the paper's eight models at their own operating points; it takes no scenario, --at or --set");
+        return Err(EXIT_INPUT);
+    }
     if paper_set {
         let dir = out.unwrap_or_else(|| PathBuf::from("out").join("linearize-paper-set"));
         crate::check_out(&dir, &[])?;

@@ -149,6 +149,13 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Output piped into `head` and closed: end quietly, as other command-line tools do,
+    // instead of failing on the next print.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     // Ctrl-C and SIGTERM: remove this run's partial result folders; the previous results stay.
     let _ = ctrlc::set_handler(|| {
         retarder_io::output::remove_partials();

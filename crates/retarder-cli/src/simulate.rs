@@ -5,7 +5,7 @@ use crate::{EXIT_INPUT, EXIT_RUN};
 use retarder_core::sim::valve_level::ValveRunResult;
 use retarder_core::sim::{run_level, LevelResult, RunResult};
 use retarder_io::output::Staging;
-use retarder_io::write::{write_csv, write_json};
+use retarder_io::write::{write_csv, write_json, write_scenario};
 use retarder_io::{load_scenario, Loaded};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -76,7 +76,7 @@ fn write_outputs(dir: &Path, loaded: &Loaded, r: &LevelResult, wall_s: f64, plot
     summary["real_time_factor"] = (end_time / wall_s.max(1e-9)).into();
     summary["warnings"] = loaded.warnings.clone().into();
     write_json(&stage.file("summary.json"), &summary).context("cannot write summary.json")?;
-    write_json(&stage.file("scenario.json"), &loaded.scenario).context("cannot write scenario.json")?;
+    write_scenario(&stage.file("scenario.json"), &loaded.scenario).context("cannot write scenario.json")?;
     if plot {
         let name = &loaded.scenario.name;
         match r {

@@ -6,6 +6,10 @@ use std::path::PathBuf;
 /// Lists, runs one, or runs all studies.
 pub fn run(name: Option<&str>, list: bool, all: bool, out: Option<PathBuf>) -> Result<(), u8> {
     let studies = retarder_studies::all();
+    if all && name.is_some() {
+        eprintln!("error: give either a study name or --all, not both");
+        return Err(EXIT_INPUT);
+    }
     if list || (name.is_none() && !all) {
         let w = studies.iter().map(|s| s.name.len()).max().unwrap_or(0);
         for s in &studies {

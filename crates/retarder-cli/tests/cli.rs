@@ -253,7 +253,9 @@ fn filling_mode_writes_its_scenario() {
     assert!(o.status.success(), "{}", stderr(&o));
     let sc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(tmp.path().join("r/scenario.json")).unwrap()).unwrap();
-    assert!(sc["control"]["mode"]["demand"]["ramp"].is_object(), "{}", sc["control"]);
+    assert_eq!(sc["control"]["mode"], "filling", "{}", sc["control"]);
+    assert_eq!(sc["control"]["filling"]["kind"], "ramp", "{}", sc["control"]);
+    assert_eq!(sc["control"]["filling"]["to"], 0.9, "{}", sc["control"]);
 }
 
 #[test]
@@ -289,4 +291,59 @@ fn linearize_the_brake_at_a_time_of_its_run() {
     assert!(out.join("linear_model.m").is_file());
     let o = run(&["linearize", ex.to_str().unwrap(), "--at", "speed_km_h=50"], tmp.path());
     assert_eq!(o.status.code(), Some(2));
+}
+
+/// `scenario.json` is a scenario: simulating it reproduces the run bit for bit, for every
+/// example (every level the program has), and writes the same scenario again.
+#[test]
+fn every_example_reproduces_from_its_scenario_json() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut n = 0;
+    for e in std::fs::read_dir(examples()).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
+        let (a, b) = (format!("{stem}-a"), format!("{stem}-b"));
+        let o = run(
+            &["simulate", p.to_str().unwrap(), "--out", &a, "--no-plot", "-q", "--set", "simulation.duration_s=60"],
+            tmp.path(),
+        );
+        assert!(o.status.success(), "{stem}: {}", stderr(&o));
+        let json = tmp.path().join(&a).join("scenario.json");
+        let o = run(&["simulate", json.to_str().unwrap(), "--out", &b, "--no-plot", "-q"], tmp.path());
+        assert!(o.status.success(), "{stem} from scenario.json: {}", stderr(&o));
+        for f in ["timeseries.csv", "scenario.json"] {
+            let x = std::fs::read(tmp.path().join(&a).join(f)).unwrap();
+            let y = std::fs::read(tmp.path().join(&b).join(f)).unwrap();
+            assert!(x == y, "{stem}: {f} differs when run from scenario.json");
+        }
+        n += 1;
+    }
+    assert!(n >= 5);
+}
+
+/// A key the chosen mode ignores is named as written, at its own line.
+#[test]
+fn an_ignored_key_warns_with_its_own_name_and_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("w.toml"), "[control]\nmode = \"filling\"\n\nset_speed_km_h = 60\n").unwrap();
+    let o = run(&["check", "w.toml"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: w.toml:4:18: control.set_speed_km_h: not used: it applies only when control.mode = \"constant_speed\""),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn contradictory_arguments_are_refused() {
+    let o = run(&["study", "paper-fig-2.6", "--all"], Path::new("."));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("either a study name or --all"), "{}", stderr(&o));
+    let o = run(&["linearize", "--paper-set", "--at", "speed_km_h=50"], Path::new("."));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--paper-set"), "{}", stderr(&o));
 }

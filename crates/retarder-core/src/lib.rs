@@ -23,6 +23,7 @@ pub mod constants;
 pub mod control;
 pub mod linear;
 pub mod oil;
+pub mod params;
 pub mod pneumatics;
 pub mod real;
 pub mod retarder;

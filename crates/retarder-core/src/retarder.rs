@@ -107,15 +107,9 @@ pub struct RetarderParams {
 }
 
 impl Default for RetarderParams {
-    /// The paper's larger brake: D = 0.320 m, rated 4000 N m, λ = 0.025 + 0.28·p.
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self {
-            rotor_diameter_m: 0.32,
-            oil_density_kg_m3: 850.0,
-            lambda: LambdaLaw::Linear { lambda0: 0.025, lambda1: 0.28 },
-            max_torque_nm: 4000.0,
-            max_power_w: f64::INFINITY,
-        }
+        crate::scenario::Scenario::default().retarder
     }
 }
 

@@ -49,8 +49,9 @@ pub struct Road {
 }
 
 impl Default for Road {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self { adhesion: 0.8 }
+        Scenario::default().road
     }
 }
 
@@ -66,8 +67,9 @@ pub struct SimulationParams {
 }
 
 impl Default for SimulationParams {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self { duration_s: 600.0, output_interval_s: 1.0, solver: SolverOptions::default() }
+        Scenario::default().simulation
     }
 }
 
@@ -85,8 +87,9 @@ pub struct InitialState {
 }
 
 impl Default for InitialState {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self { speed_m_s: 50.0 * crate::constants::KMH, distance_m: 0.0, chamber_pressure_gauge_pa: 0.0, filling: 0.0 }
+        Scenario::default().initial
     }
 }
 
@@ -131,27 +134,127 @@ pub struct Scenario {
     pub initial: InitialState,
 }
 
-impl Default for Scenario {
-    fn default() -> Self {
+/// Most steps (accepted and rejected) of one run before the solver gives up.
+pub const MAX_STEPS: u64 = 50_000_000;
+
+impl Scenario {
+    /// The shape of a scenario with every number zero: what [`crate::params::resolve`] fills
+    /// in, parameter by parameter. Not a valid scenario.
+    pub fn blank() -> Self {
+        use crate::control::DriverParams;
+        use crate::pneumatics::PortGeometry;
+        use crate::vehicle::{GearboxParams, RollingLoad, ShiftMode};
         Self {
-            name: "scenario".into(),
+            name: String::new(),
             level: ModelLevel::Vehicle,
-            vehicle: VehicleParams::default(),
-            ambient: Ambient::default(),
-            retarder: RetarderParams::default(),
-            road: Road::default(),
-            valve: ValveParams::default(),
-            air: Air::default(),
-            chamber: ChamberCoefficients::default(),
-            chamber_volume_m3: SumpParams::default().air_volume(SumpParams::default().full_level()),
-            sump: SumpParams::default(),
-            circuit: CircuitParams::default(),
-            rotor_speed: Signal::Constant(RetarderParams::default().speed_for_torque(1.0, 4000.0)),
-            route: Route::constant(-1.2, None),
-            control: ControlParams::default(),
-            driver: DriverParams::for_vehicle(&VehicleParams::default()),
-            simulation: SimulationParams::default(),
-            initial: InitialState::default(),
+            vehicle: VehicleParams {
+                mass_kg: 0.0,
+                wheel_radius_m: 0.0,
+                wheel_inertia_kg_m2: 0.0,
+                drag_coefficient: 0.0,
+                frontal_area_m2: 0.0,
+                rolling_c0: 0.0,
+                rolling_c2_s2_m2: 0.0,
+                rolling_load: RollingLoad::AllWheels,
+                wheelbase_m: 0.0,
+                cog_to_front_axle_m: 0.0,
+                cog_height_m: 0.0,
+                drag_height_m: 0.0,
+                final_drive_ratio: 0.0,
+                final_drive_efficiency: 0.0,
+                regularisation_speed_m_s: 0.0,
+                gearbox: GearboxParams {
+                    ratios: vec![],
+                    shift: ShiftMode::Fixed { gear: 0 },
+                    drag_c0_nm: 0.0,
+                    drag_c1_nm_s_rad: 0.0,
+                },
+            },
+            ambient: Ambient { air_density_kg_m3: 0.0, wind_speed_m_s: 0.0, pressure_pa: 0.0 },
+            retarder: RetarderParams {
+                rotor_diameter_m: 0.0,
+                oil_density_kg_m3: 0.0,
+                lambda: crate::retarder::LambdaLaw::Linear { lambda0: 0.0, lambda1: 0.0 },
+                max_torque_nm: 0.0,
+                max_power_w: 0.0,
+            },
+            road: Road { adhesion: 0.0 },
+            valve: ValveParams {
+                spool_mass_kg: 0.0,
+                spring_rate_n_m: 0.0,
+                viscous_friction_n_s_m: 0.0,
+                coulomb_friction_n: 0.0,
+                coil_force_n_a: 0.0,
+                coil_time_constant_s: 0.0,
+                max_current_a: 0.0,
+                spool_diameter_m: 0.0,
+                ports: PortGeometry {
+                    shape: crate::pneumatics::PortShape::Circular,
+                    hole_radius_m: 0.0,
+                    hole_count: 0,
+                    land_half_width_m: 0.0,
+                },
+                feedback_area_m2: 0.0,
+                max_stroke_m: 0.0,
+                discharge_coefficient: 0.0,
+                supply_pressure_gauge_pa: 0.0,
+            },
+            air: Air { gas_constant_j_kg_k: 0.0, heat_capacity_ratio: 0.0, temperature_k: 0.0, laminar_ratio: 0.0 },
+            chamber: ChamberCoefficients { alpha_in: 0.0, alpha_out: 0.0, alpha_volume: 0.0 },
+            chamber_volume_m3: 0.0,
+            sump: SumpParams {
+                length_m: 0.0,
+                width_m: 0.0,
+                oil_volume_m3: 0.0,
+                top_height_m: 0.0,
+                dead_volume_m3: 0.0,
+                rotor_inlet_height_m: 0.0,
+                return_height_m: 0.0,
+            },
+            circuit: CircuitParams {
+                circuit_volume_m3: 0.0,
+                entry_area_m2: 0.0,
+                exit_area_m2: 0.0,
+                entry_discharge_coefficient: 0.0,
+                exit_discharge_coefficient: 0.0,
+                dynamic_pressure_coefficient: 0.0,
+                laminar_pressure_pa: 0.0,
+            },
+            rotor_speed: Signal::Constant(0.0),
+            route: Route::constant(0.0, None),
+            control: ControlParams {
+                mode: crate::control::ControlMode::Filling { demand: Signal::Constant(0.0) },
+                max_current_a: 0.0,
+            },
+            driver: DriverParams {
+                service_brakes: false,
+                target_speed_m_s: None,
+                margin_m_s: 0.0,
+                kp_n_s_m: 0.0,
+                ki_n_m: 0.0,
+                max_force_n: 0.0,
+                sample_time_s: 0.0,
+            },
+            simulation: SimulationParams {
+                duration_s: 0.0,
+                output_interval_s: 0.0,
+                solver: SolverOptions { rtol: 0.0, atol: 0.0, max_step: 0.0, max_steps: MAX_STEPS },
+            },
+            initial: InitialState { speed_m_s: 0.0, distance_m: 0.0, chamber_pressure_gauge_pa: 0.0, filling: 0.0 },
         }
+    }
+}
+
+impl Default for Scenario {
+    /// The paper's bus with the 0.32 m brake on a −1.2 % grade: every parameter at the default
+    /// of its declaration (`params::table`, listed in docs/scenario.md).
+    fn default() -> Self {
+        static DEFAULT: std::sync::LazyLock<Scenario> = std::sync::LazyLock::new(|| {
+            match crate::params::resolve(&crate::params::Value::table(), "scenario", &crate::params::NoFiles) {
+                Ok(r) => r.scenario,
+                Err(issues) => panic!("the declared defaults are not a valid scenario: {issues:?}"),
+            }
+        });
+        DEFAULT.clone()
     }
 }

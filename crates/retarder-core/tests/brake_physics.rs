@@ -150,12 +150,15 @@ fn an_empty_sump_lets_no_more_oil_in() {
     assert!((q_in - q_out).abs() < 1e-15, "net inflow from an empty sump: {q_in} − {q_out}");
 }
 
-/// With the sump vented (a negative current holds the exhaust port open, so p_y → 0) the
-/// rotor pumps the circuit empty. (At zero current the valve's dead band traps up to
-/// (2k_s·(p_w − R_h) + F_c)/A_fb ≈ 8.6 kPa, which holds a residual filling of about 2 %.)
+/// With the sump vented the rotor pumps the circuit empty. At zero current the default
+/// valve's dead band traps up to (2k_s·(p_w − R_h) + F_c)/A_fb ≈ 8.6 kPa, which holds a
+/// residual filling of about 2 %; a critically lapped, frictionless spool (p_w = R_h, F_c = 0)
+/// has no dead band, so any gauge pressure opens the exhaust and p_y → 0.
 #[test]
 fn without_air_pressure_the_circuit_drains() {
-    let mut sc = brake(Signal::Constant(-0.5), 67.8, 10.0);
+    let mut sc = brake(Signal::Constant(0.0), 67.8, 10.0);
+    sc.valve.ports.land_half_width_m = sc.valve.ports.hole_radius_m;
+    sc.valve.coulomb_friction_n = 0.0;
     sc.initial.filling = 0.8;
     let r = run(&sc);
     assert_eq!(r.series.last("filling").unwrap(), 0.0);

@@ -51,8 +51,11 @@ fn choked_charging_rises_linearly() {
 /// `u = (1 + β·t/τ₀)^(−1/β) = [1 + (k−1)/2 · t/τ]^(−2k/(k−1))` with `τ = k·τ₀`.
 #[test]
 fn adiabatic_blowdown_matches_closed_form() {
-    let mut sc = valve(Signal::Constant(-2.0), 0.3);
-    sc.valve.feedback_area_m2 = 0.0;
+    // At zero current the pressure feedback A_fb·(P − p_atm) (9.7 N at 7 bar) pushes the spool
+    // against the exhaust-side stop and holds it there while the springs (2k_s·x_max = 0.9 N)
+    // are weaker, i.e. above 0.65 bar gauge, through the whole choked blowdown (which ends at
+    // p_atm/P_cr − p_atm = 0.91 bar gauge).
+    let mut sc = valve(Signal::Constant(0.0), 0.3);
     sc.chamber.alpha_out = 1.4;
     sc.initial.chamber_pressure_gauge_pa = 7e5;
     sc.simulation.solver.rtol = 1e-8;
@@ -76,6 +79,7 @@ fn adiabatic_blowdown_matches_closed_form() {
         if patm / pa > sc.air.p_cr() * 0.98 {
             break; // leaving the choked regime
         }
+        assert!((x[i] + sc.valve.max_stroke_m).abs() < 1e-15, "the spool left the stop at t = {}", t[i]);
         let exact = p0 * (1.0 + beta * (t[i] - t0) / tau0).powf(-1.0 / beta);
         assert!((pa - exact).abs() / exact < 1e-5, "t={} P={pa} exact={exact}", t[i]);
         checked += 1;

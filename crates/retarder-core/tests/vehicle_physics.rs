@@ -435,13 +435,12 @@ fn three_segment_boundaries_inside_one_step() {
     assert!(err < 1e-8, "gravity work off by {err:e}");
 }
 
-/// A run whose rates cannot be computed (a mass no caller should pass, past the checks of a
-/// scenario file) fails with an error that names the states, not with NaN in the results.
+/// A scenario built in code gets the checks of a scenario file: a mass no vehicle has is
+/// refused with its key before the run, not discovered as a NaN in it.
 #[test]
-fn a_non_finite_rate_names_the_states() {
+fn an_impossible_parameter_is_refused_before_the_run() {
     let mut sc = Scenario::default();
     sc.vehicle.mass_kg = 1e308;
     let e = run(&sc, &mut |_| {}).unwrap_err().to_string();
-    assert!(e.contains("non-finite rate of") && e.contains("speed_m_s"), "{e}");
-    assert!(e.contains("state: distance_m = 0.000000e0, speed_m_s = 1.388889e1"), "{e}");
+    assert!(e.contains("vehicle.mass_kg: expected a number in [100, 3e5], got 1e308"), "{e}");
 }

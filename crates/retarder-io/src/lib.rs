@@ -10,8 +10,6 @@ pub mod error;
 pub mod matlab;
 pub mod output;
 pub mod overrides;
-pub mod params;
-pub mod raw;
 pub mod routefile;
 pub mod spans;
 pub mod text;

@@ -27,14 +27,8 @@ use std::path::Path;
 /// Mean Earth radius (IUGG) [m].
 pub const EARTH_RADIUS_M: f64 = 6_371_008.8;
 
-/// What a CSV profile's value column holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ProfileKind {
-    /// Elevation [m], joined by straight lines.
-    Elevation,
-    /// Grade [%], held until the next distance.
-    Grade,
-}
+pub use retarder_core::params::ProfileKind;
+use retarder_core::route::MAX_GRADE_PERCENT;
 
 /// Points read from a route file, each with the file line it came from.
 #[derive(Debug, Clone, PartialEq)]
@@ -196,8 +190,6 @@ pub fn parse_csv(text: &str) -> Result<FileProfile, FileError> {
     Ok(FileProfile { kind, points, lines })
 }
 
-/// Steepest grade any route may have [%] (the range of `route.grade_percent`).
-pub const MAX_GRADE_PERCENT: f64 = 50.0;
 /// Largest elevation magnitude in a route file [m] (beyond any road on Earth).
 pub const MAX_ELEVATION_M: f64 = 1e4;
 /// Longest route [m].
@@ -270,14 +262,7 @@ pub fn parse_gpx(text: &str) -> Result<FileProfile, FileError> {
     Ok(FileProfile { kind: ProfileKind::Elevation, points: out, lines })
 }
 
-/// The first piece of a profile joined by straight lines whose grade lies outside
-/// ±[`MAX_GRADE_PERCENT`]: `(index of its first point, grade [%])`.
-pub fn steep_piece(points: &[ProfilePoint]) -> Option<(usize, f64)> {
-    points.windows(2).enumerate().find_map(|(i, w)| {
-        let g = 100.0 * (w[1].value - w[0].value) / (w[1].distance_m - w[0].distance_m);
-        (g.abs() > MAX_GRADE_PERCENT).then_some((i, g))
-    })
-}
+pub use retarder_core::route::steep_piece;
 
 #[cfg(test)]
 mod tests {

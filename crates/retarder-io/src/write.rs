@@ -35,3 +35,9 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> io::Result<()>
     writeln!(w)?;
     w.flush()
 }
+
+/// Writes a scenario's resolved parameters as a scenario file in JSON (the schema of the TOML
+/// scenarios): `retarder simulate` of it reproduces the run.
+pub fn write_scenario(path: &Path, sc: &retarder_core::scenario::Scenario) -> io::Result<()> {
+    write_json(path, &retarder_core::params::to_value(sc))
+}

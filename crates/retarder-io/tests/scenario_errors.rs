@@ -134,7 +134,7 @@ fn gearbox_hunting_is_rejected() {
 #[test]
 fn stage_mode_needs_a_stage_in_range() {
     let e = err("[control]\nmode = \"stage\"\nstage = 6\n");
-    assert!(e.contains("control.stage: expected 0 (off) to 5, got 6"), "{e}");
+    assert!(e.contains("control.stage: expected an integer from 0 to 5, got 6"), "{e}");
 }
 
 const VALVE: &str = "[model]\nlevel = \"valve\"\n[control]\nmode = \"current\"\ncurrent_a = 0.5\n";

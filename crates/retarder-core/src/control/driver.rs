@@ -11,8 +11,6 @@
 //! lets go). The target is `driver.target_speed_m_s`, or in constant-speed mode the set speed;
 //! without a target the driver does not brake.
 
-use crate::constants::{G, KMH};
-use crate::vehicle::VehicleParams;
 use serde::Serialize;
 
 /// Service-brake driver parameters (`driver.*`).
@@ -33,24 +31,6 @@ pub struct DriverParams {
     pub max_force_n: f64,
     /// Sample time [s] (`driver.sample_time_s`).
     pub sample_time_s: f64,
-}
-
-impl DriverParams {
-    /// Defaults for a vehicle: 0.5 m/s² of deceleration per m/s of excess
-    /// (`K_p = 0.5·M`), integral time 10 s (`K_i = K_p/10`), at most 0.6·g of deceleration
-    /// (`F_max = 0.6·m·g`), sampled every 0.1 s, margin 2 km/h.
-    pub fn for_vehicle(veh: &VehicleParams) -> Self {
-        let kp = 0.5 * veh.equivalent_mass();
-        Self {
-            service_brakes: true,
-            target_speed_m_s: None,
-            margin_m_s: 2.0 * KMH,
-            kp_n_s_m: kp,
-            ki_n_m: kp / 10.0,
-            max_force_n: 0.6 * veh.mass_kg * G,
-            sample_time_s: 0.1,
-        }
-    }
 }
 
 /// The driver's discrete state.
@@ -86,15 +66,17 @@ impl Driver {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::constants::KMH;
+    use crate::vehicle::VehicleParams;
 
     #[test]
     fn brakes_only_above_the_threshold() {
         let veh = VehicleParams::default();
-        let mut d = Driver::new(DriverParams::for_vehicle(&veh), Some(10.0)).unwrap();
+        let mut d = Driver::new(crate::scenario::Scenario::default().driver, Some(10.0)).unwrap();
         assert_eq!(d.update(10.5), 0.0);
         let f = d.update(10.0 + 2.0 * KMH + 0.1);
         // K_p·0.1 + K_i·T_s·0.1 = 0.05·M + 0.0005·M.
         assert!((f - 0.0505 * veh.equivalent_mass()).abs() < 1e-6, "{f}");
-        assert!(Driver::new(DriverParams::for_vehicle(&veh), None).is_none());
+        assert!(Driver::new(crate::scenario::Scenario::default().driver, None).is_none());
     }
 }

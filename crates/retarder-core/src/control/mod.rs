@@ -58,8 +58,9 @@ pub struct ControlParams {
 }
 
 impl Default for ControlParams {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self { mode: ControlMode::Filling { demand: Signal::Constant(0.5) }, max_current_a: 1.0 }
+        crate::scenario::Scenario::default().control
     }
 }
 

@@ -34,6 +34,9 @@ pub struct PidParams {
     pub kd: f64,
     /// Sample time T_s [s] (`control.pid.sample_time_s`).
     pub sample_time_s: f64,
+    /// The closed-loop time constant τ_c the default gains are tuned for [s]
+    /// (`control.pid.closed_loop_time_constant_s`; no effect on gains that are given).
+    pub closed_loop_time_constant_s: f64,
 }
 
 impl PidParams {
@@ -57,7 +60,7 @@ impl PidParams {
         let b =
             veh.final_drive_ratio * dt_dp / (veh.final_drive_efficiency * veh.wheel_radius_m * veh.equivalent_mass());
         let kp = if b > 0.0 { 1.0 / (b * tau_c) } else { 0.0 };
-        Self { kp, ki: kp / (4.0 * tau_c), kd: 0.0, sample_time_s }
+        Self { kp, ki: kp / (4.0 * tau_c), kd: 0.0, sample_time_s, closed_loop_time_constant_s: tau_c }
     }
 }
 
@@ -109,14 +112,16 @@ mod tests {
 
     #[test]
     fn integral_stops_while_saturated() {
-        let mut pid = Pid::new(PidParams { kp: 1.0, ki: 1.0, kd: 0.0, sample_time_s: 0.1 });
+        let mut pid =
+            Pid::new(PidParams { kp: 1.0, ki: 1.0, kd: 0.0, sample_time_s: 0.1, closed_loop_time_constant_s: 3.0 });
         for _ in 0..100 {
             assert_eq!(pid.update(5.0, 1.0), 1.0);
         }
         // Saturated from the first sample (kp·e = 5 > 1): the integral never grew.
         assert_eq!(pid.integral, 0.0);
         // Unsaturated: I grows by ki·Ts·e per sample.
-        let mut pid = Pid::new(PidParams { kp: 0.1, ki: 1.0, kd: 0.0, sample_time_s: 0.1 });
+        let mut pid =
+            Pid::new(PidParams { kp: 0.1, ki: 1.0, kd: 0.0, sample_time_s: 0.1, closed_loop_time_constant_s: 3.0 });
         pid.update(0.5, 1.0);
         assert!((pid.integral - 0.05).abs() < 1e-15);
     }

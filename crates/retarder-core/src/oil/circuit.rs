@@ -45,16 +45,9 @@ pub struct CircuitParams {
 }
 
 impl Default for CircuitParams {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self {
-            circuit_volume_m3: 2.2e-3,
-            entry_area_m2: 740e-6,
-            exit_area_m2: 290e-6,
-            entry_discharge_coefficient: 0.6,
-            exit_discharge_coefficient: 0.6,
-            dynamic_pressure_coefficient: 15.0,
-            laminar_pressure_pa: 10.0,
-        }
+        crate::scenario::Scenario::default().circuit
     }
 }
 

@@ -26,16 +26,9 @@ pub struct SumpParams {
 }
 
 impl Default for SumpParams {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self {
-            length_m: 0.3,
-            width_m: 0.1,
-            oil_volume_m3: 2.5e-3,
-            top_height_m: 0.15,
-            dead_volume_m3: 0.5e-3,
-            rotor_inlet_height_m: 0.31,
-            return_height_m: 0.10,
-        }
+        crate::scenario::Scenario::default().sump
     }
 }
 

@@ -29,8 +29,9 @@ pub struct ChamberCoefficients {
 }
 
 impl Default for ChamberCoefficients {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self { alpha_in: 1.4, alpha_out: 1.0, alpha_volume: 1.2 }
+        crate::scenario::Scenario::default().chamber
     }
 }
 

@@ -29,8 +29,9 @@ pub struct Air {
 }
 
 impl Default for Air {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self { gas_constant_j_kg_k: 287.05, heat_capacity_ratio: 1.4, temperature_k: 293.15, laminar_ratio: 0.999 }
+        crate::scenario::Scenario::default().air
     }
 }
 

@@ -52,8 +52,9 @@ pub struct PortGeometry {
 }
 
 impl Default for PortGeometry {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self { shape: PortShape::Circular, hole_radius_m: 0.002, hole_count: 4, land_half_width_m: 0.0025 }
+        crate::scenario::Scenario::default().valve.ports
     }
 }
 
@@ -62,7 +63,7 @@ impl PortGeometry {
     /// first position).
     pub fn opening_position(&self) -> f64 {
         match &self.shape {
-            PortShape::Table { position_m, .. } => position_m[0],
+            PortShape::Table { position_m, .. } => position_m.first().copied().unwrap_or(0.0),
             _ => self.land_half_width_m - self.hole_radius_m,
         }
     }
@@ -70,7 +71,7 @@ impl PortGeometry {
     /// Spool displacement at which the port is fully open [m].
     pub fn full_position(&self) -> f64 {
         match &self.shape {
-            PortShape::Table { position_m, .. } => position_m[position_m.len() - 1],
+            PortShape::Table { position_m, .. } => position_m.last().copied().unwrap_or(0.0),
             _ => self.land_half_width_m + self.hole_radius_m,
         }
     }

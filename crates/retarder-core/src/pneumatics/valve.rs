@@ -50,23 +50,9 @@ pub struct ValveParams {
 }
 
 impl Default for ValveParams {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        let ports = PortGeometry::default();
-        Self {
-            spool_mass_kg: 0.02,
-            spring_rate_n_m: 100.0,
-            viscous_friction_n_s_m: 2.0,
-            coulomb_friction_n: 0.02,
-            coil_force_n_a: 2.78,
-            coil_time_constant_s: 0.0,
-            max_current_a: DEFAULT_MAX_CURRENT_A,
-            spool_diameter_m: 0.01,
-            max_stroke_m: ports.full_position(),
-            ports,
-            feedback_area_m2: 1.39e-5,
-            discharge_coefficient: 0.8,
-            supply_pressure_gauge_pa: 8e5,
-        }
+        crate::scenario::Scenario::default().valve
     }
 }
 

@@ -11,7 +11,7 @@
 
 pub mod profile;
 
-pub use profile::{smooth_elevation, ProfilePoint};
+pub use profile::{smooth_elevation, steep_piece, ProfilePoint, MAX_GRADE_PERCENT};
 use serde::Serialize;
 
 /// One piece of constant grade.
@@ -57,6 +57,21 @@ pub enum RouteProfile {
     },
 }
 
+/// How a route was given (`route.grade_percent`, `.segments`, `.sine`, `.profile` or a file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RouteForm {
+    /// A constant grade.
+    Constant,
+    /// Segments of constant grade (also a CSV grade profile).
+    Segments,
+    /// A sine grade.
+    Sine,
+    /// Elevation points joined by straight lines (also a CSV elevation profile or a GPX track,
+    /// after smoothing).
+    Profile,
+}
+
 /// A route: its grade profile, its length and where it starts.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Route {
@@ -69,6 +84,11 @@ pub struct Route {
     pub start_elevation_m: f64,
     /// Where the route came from (for summaries): "constant", "segments", "sine", a file name.
     pub source: String,
+    /// How it was given.
+    pub form: RouteForm,
+    /// The elevation points of a [`RouteForm::Profile`] route (after smoothing), from which
+    /// its segments were made.
+    pub points: Option<Vec<ProfilePoint>>,
 }
 
 impl Route {
@@ -85,6 +105,8 @@ impl Route {
             length_m,
             start_elevation_m: 0.0,
             source: "constant".into(),
+            form: RouteForm::Constant,
+            points: None,
         }
     }
 
@@ -102,6 +124,8 @@ impl Route {
             length_m: Some(x),
             start_elevation_m: z0,
             source: "segments".into(),
+            form: RouteForm::Segments,
+            points: None,
         }
     }
 
@@ -123,6 +147,8 @@ impl Route {
             length_m: Some(length),
             start_elevation_m: points[0].value,
             source: source.into(),
+            form: RouteForm::Profile,
+            points: Some(points.to_vec()),
         }
     }
 
@@ -139,6 +165,8 @@ impl Route {
             length_m,
             start_elevation_m: 0.0,
             source: "sine".into(),
+            form: RouteForm::Sine,
+            points: None,
         }
     }
 
@@ -198,6 +226,26 @@ impl Route {
                 let k = std::f64::consts::TAU / wavelength_m;
                 self.start_elevation_m + mean_percent / 100.0 * x
                     - amplitude_percent / 100.0 / k * ((k * x + phase_rad).cos() - phase_rad.cos())
+            }
+        }
+    }
+
+    /// The length the profile itself has [m]: the end of its last segment (infinite for an
+    /// unbounded constant grade or a sine).
+    pub fn own_length(&self) -> f64 {
+        match (&self.profile, self.form) {
+            (_, RouteForm::Constant | RouteForm::Sine) => f64::INFINITY,
+            (RouteProfile::Segments { segments }, _) => segments.last().map_or(0.0, Segment::end_m),
+            (RouteProfile::Sine { .. }, _) => f64::INFINITY,
+        }
+    }
+
+    /// Moves the whole route up by `z0` (a constant grade or segments that start at 0 m).
+    pub fn shift_elevation(&mut self, z0: f64) {
+        self.start_elevation_m = z0;
+        if let RouteProfile::Segments { segments } = &mut self.profile {
+            for s in segments {
+                s.start_elevation_m += z0;
             }
         }
     }

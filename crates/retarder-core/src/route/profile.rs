@@ -17,7 +17,7 @@
 //! the last grade) nor a bias towards flat. The end elevations become fitted values, so the
 //! route's drop is that of the fitted line at the ends (within the noise of the data).
 /// One point of a profile: horizontal distance and a value (elevation [m] or grade [%]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ProfilePoint {
     /// Horizontal distance from the route's start [m].
     pub distance_m: f64,
@@ -69,6 +69,18 @@ pub fn smooth_elevation(points: &[ProfilePoint], window_m: f64) -> Vec<ProfilePo
         })
         .collect()
 }
+
+/// The first piece of a profile joined by straight lines whose grade lies outside ±50 %
+/// (the range of `route.grade_percent`): `(index of its first point, grade [%])`.
+pub fn steep_piece(points: &[ProfilePoint]) -> Option<(usize, f64)> {
+    points.windows(2).enumerate().find_map(|(i, w)| {
+        let g = 100.0 * (w[1].value - w[0].value) / (w[1].distance_m - w[0].distance_m);
+        (g.abs() > MAX_GRADE_PERCENT).then_some((i, g))
+    })
+}
+
+/// Steepest grade any route may have [%].
+pub const MAX_GRADE_PERCENT: f64 = 50.0;
 
 #[cfg(test)]
 mod tests {

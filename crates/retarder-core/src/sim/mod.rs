@@ -31,6 +31,9 @@ pub enum SimError {
     /// The valve and brake levels need `control.mode = "current"`.
     #[error("model.level = \"valve\" or \"brake\" needs control.mode = \"current\"")]
     NeedsCurrent,
+    /// The scenario breaks a parameter's range or a rule between parameters.
+    #[error("invalid scenario: {}", .0.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))]
+    Invalid(Vec<crate::params::Issue>),
 }
 
 /// Why a run ended.
@@ -61,6 +64,7 @@ pub type Progress<'a> = &'a mut dyn FnMut(f64);
 
 /// Runs a vehicle-level scenario.
 pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimError> {
+    scenario.check().map_err(SimError::Invalid)?;
     match scenario.level {
         ModelLevel::Vehicle => vehicle_level::simulate(scenario, progress),
         other => Err(SimError::UnsupportedLevel(other.name())),
@@ -88,6 +92,7 @@ impl LevelResult {
 
 /// Runs a scenario at its model level.
 pub fn run_level(scenario: &Scenario, progress: Progress<'_>) -> Result<LevelResult, SimError> {
+    scenario.check().map_err(SimError::Invalid)?;
     match scenario.level {
         ModelLevel::Vehicle => vehicle_level::simulate(scenario, progress).map(LevelResult::Vehicle),
         ModelLevel::Valve | ModelLevel::Brake => valve_level::simulate(scenario, progress).map(LevelResult::Valve),

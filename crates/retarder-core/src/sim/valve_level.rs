@@ -637,6 +637,7 @@ pub struct ValveRunResult {
 
 /// Simulates the valve level.
 pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult, SimError> {
+    sc.check().map_err(SimError::Invalid)?;
     let current = match &sc.control.mode {
         ControlMode::Current { current } => current,
         _ => return Err(SimError::NeedsCurrent),

@@ -419,6 +419,7 @@ pub fn kinetic_energy(sc: &Scenario, v: f64) -> f64 {
 
 /// Simulates the vehicle level.
 pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimError> {
+    sc.check().map_err(SimError::Invalid)?;
     let mut sys = VehicleSystem::new(sc);
     let t_end = sc.simulation.duration_s;
     let dt_out = sc.simulation.output_interval_s;

@@ -391,6 +391,9 @@ mod tests {
     /// An RHS that turns NaN beyond t = 1 must give a typed error, never NaN in the state.
     struct Blowup;
     impl OdeSystem<1> for Blowup {
+        fn state_names(&self) -> &[&'static str] {
+            &["speed_m_s"]
+        }
         fn rhs(&self, t: f64, _y: &[f64; 1], dy: &mut [f64; 1]) {
             dy[0] = if t > 1.0 { f64::NAN } else { 1.0 };
         }
@@ -400,10 +403,11 @@ mod tests {
     fn non_finite_rhs_is_a_typed_error() {
         let mut s = Dopri5::new(0.0, [0.0], opts(1e-6));
         let e = s.advance(&Blowup, 2.0, |_, _| {}).unwrap_err();
+        assert!(e.to_string().contains("state: speed_m_s = "), "{e}");
         match e {
             SolverError::NonFinite { time_s, state, .. } => {
                 assert!(time_s <= 1.0 + 1e-9 && state.values[0].is_finite());
-                assert_eq!(state.names, vec!["y[0]"]);
+                assert_eq!(state.names, vec!["speed_m_s"]);
             }
             other => panic!("unexpected {other:?}"),
         }

@@ -96,8 +96,9 @@ pub struct SolverOptions {
 }
 
 impl Default for SolverOptions {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self { rtol: 1e-6, atol: 1e-6, max_step: f64::INFINITY, max_steps: 50_000_000 }
+        crate::scenario::Scenario::default().simulation.solver
     }
 }
 

@@ -42,13 +42,9 @@ pub struct GearboxParams {
 }
 
 impl Default for GearboxParams {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self {
-            ratios: vec![3.51, 1.9, 1.43, 1.0, 0.74, 0.64],
-            shift: ShiftMode::Fixed { gear: 4 },
-            drag_c0_nm: 20.0,
-            drag_c1_nm_s_rad: 1.52,
-        }
+        crate::scenario::Scenario::default().vehicle.gearbox
     }
 }
 

@@ -53,25 +53,9 @@ pub struct VehicleParams {
 }
 
 impl Default for VehicleParams {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self {
-            mass_kg: 25_650.0,
-            wheel_radius_m: 0.54,
-            wheel_inertia_kg_m2: 40.0,
-            drag_coefficient: 0.7,
-            frontal_area_m2: 6.4,
-            rolling_c0: 0.007,
-            rolling_c2_s2_m2: 0.0,
-            rolling_load: RollingLoad::AllWheels,
-            wheelbase_m: 6.0,
-            cog_to_front_axle_m: 3.0,
-            cog_height_m: 0.854,
-            drag_height_m: 1.28,
-            final_drive_ratio: 1.0,
-            final_drive_efficiency: 1.0,
-            regularisation_speed_m_s: 0.01,
-            gearbox: GearboxParams::default(),
-        }
+        crate::scenario::Scenario::default().vehicle
     }
 }
 
@@ -104,7 +88,8 @@ pub struct Ambient {
 }
 
 impl Default for Ambient {
+    /// The default of `docs/scenario.md` (declared once, in `params::table`).
     fn default() -> Self {
-        Self { air_density_kg_m3: 1.25, wind_speed_m_s: 0.0, pressure_pa: crate::constants::P_ATM }
+        crate::scenario::Scenario::default().ambient
     }
 }

@@ -1,0 +1,517 @@
+//! **Every scenario parameter, declared once**: key, unit, default, range, one-line meaning,
+//! and where it lives in the model. The order is the order of resolution: a computed default
+//! or a range bound may use only parameters declared above it.
+//!
+//! Symbols and equations are those of docs/physics.md (section numbers in the docs).
+
+use super::custom;
+use super::spec::{
+    closed, num, open_closed, param, Aside, Bound, Choice, Dflt, Flag, Int, Kind, List, Order, Param, Range,
+    SignalParam, Text, POSITIVE_OR_INF,
+};
+use crate::constants::{G, KMH};
+use crate::control::{ControlMode, PidParams, Signal};
+use crate::pneumatics::PortShape;
+use crate::retarder::LambdaLaw;
+use crate::route::RouteForm;
+use crate::scenario::{ModelLevel, Scenario};
+use crate::vehicle::{RollingLoad, ShiftMode};
+use std::sync::LazyLock;
+
+use Dflt::{Absent, Computed, Required, Value as V};
+
+/// Output intervals and sample times [s] (longer than the run is allowed: only its start and
+/// end are then written, or sampled).
+const INTERVAL: Range = open_closed(0.0, 1e8);
+/// Controller sample times [s].
+const SAMPLE_TIME: Range = open_closed(0.0, 1e3);
+/// `[−50, 50]`: the steepest grade any route may have [%].
+pub const GRADE: Range = closed(-50.0, 50.0);
+/// Speeds in m/s and km/h.
+const SPEED_M_S: Range = open_closed(0.0, 85.0);
+const SPEED_KM_H: Range = open_closed(0.0, 300.0);
+/// Polytropic coefficients, `[1, k]`.
+const ALPHA: Range = Range { lo: Bound::Incl(1.0), hi: Bound::InclOf(|s| s.air.heat_capacity_ratio, "k"), inf: false };
+/// Coil currents, `[0, valve.max_current_a]`.
+const CURRENT: Range =
+    Range { lo: Bound::Incl(0.0), hi: Bound::InclOf(|s| s.valve.max_current_a, "valve.max_current_a"), inf: false };
+
+fn cs(sc: &Scenario) -> bool {
+    matches!(sc.control.mode, ControlMode::ConstantSpeed { .. })
+}
+fn pid(sc: &Scenario) -> Option<&PidParams> {
+    match &sc.control.mode {
+        ControlMode::ConstantSpeed { pid, .. } => Some(pid),
+        _ => None,
+    }
+}
+fn pid_mut(sc: &mut Scenario) -> Option<&mut PidParams> {
+    match &mut sc.control.mode {
+        ControlMode::ConstantSpeed { pid, .. } => Some(pid),
+        _ => None,
+    }
+}
+fn set_speed(sc: &Scenario) -> Option<f64> {
+    match &sc.control.mode {
+        ControlMode::ConstantSpeed { set_speed_m_s, .. } => Some(*set_speed_m_s),
+        _ => None,
+    }
+}
+fn set_set_speed(sc: &mut Scenario, v: f64) {
+    if let ControlMode::ConstantSpeed { set_speed_m_s, .. } = &mut sc.control.mode {
+        *set_speed_m_s = v;
+    }
+}
+/// The SIMC gains at the set speed with the τ_c and sample time resolved so far.
+fn simc(sc: &Scenario) -> PidParams {
+    let p = pid(sc).copied().unwrap_or(PidParams {
+        kp: 0.0,
+        ki: 0.0,
+        kd: 0.0,
+        sample_time_s: 0.1,
+        closed_loop_time_constant_s: 3.0,
+    });
+    let v = set_speed(sc).unwrap_or(1.0).max(0.1);
+    PidParams::simc(&sc.vehicle, &sc.retarder, v, p.closed_loop_time_constant_s, p.sample_time_s)
+}
+fn automatic(sc: &Scenario) -> bool {
+    matches!(sc.vehicle.gearbox.shift, ShiftMode::Automatic { .. })
+}
+fn linear_lambda(sc: &Scenario) -> bool {
+    matches!(sc.retarder.lambda, LambdaLaw::Linear { .. })
+}
+
+/// The declarations, in resolution order.
+pub fn params() -> &'static [Param] {
+    static PARAMS: LazyLock<Vec<Param>> = LazyLock::new(declare);
+    &PARAMS
+}
+
+#[rustfmt::skip]
+fn declare() -> Vec<Param> {
+    vec![
+        // ── top level ───────────────────────────────────────────────────────────────────────
+        param("name", "-", Kind::Text(Text {
+            default: (|_, stem| stem.to_string(), "the file's stem"),
+            check: |s| if s.trim().is_empty() || s.contains(['/', '\\']) { Err("expected a non-empty name without path separators".into()) } else { Ok(()) },
+            get: |s| s.name.clone(), set: |s, v| s.name = v,
+        }), "scenario name; results go to out/<name>/"),
+        param("model.level", "-", Kind::Choice(Choice {
+            options: &["vehicle", "valve", "brake", "full"], default: "vehicle",
+            get: |s| s.level.name(),
+            set: |s, v| s.level = match v { "valve" => ModelLevel::Valve, "brake" => ModelLevel::Brake, "full" => ModelLevel::Full, _ => ModelLevel::Vehicle },
+        }), "what is simulated: \"vehicle\" (the filling is the input, physics §1–2), \"valve\" (current → chamber pressure, §4), \"brake\" (current → filling → torque at a rotor speed, §4–5); \"full\" is not available yet"),
+
+        // ── simulation ──────────────────────────────────────────────────────────────────────
+        num("simulation.duration_s", "s", V(600.0), open_closed(0.0, 1e8), |s| Some(s.simulation.duration_s), |s, v| s.simulation.duration_s = v,
+            "longest simulated time; a run also ends at the route's end or at standstill"),
+        num("simulation.output_interval_s", "s", Computed(|s| s.simulation.duration_s.min(1.0), "1 (at most the duration)"), INTERVAL,
+            |s| Some(s.simulation.output_interval_s), |s, v| s.simulation.output_interval_s = v,
+            "output grid of timeseries.csv (the final instant is always written)"),
+        num("simulation.rtol", "-", V(1e-6), closed(1e-14, 0.1), |s| Some(s.simulation.solver.rtol), |s, v| s.simulation.solver.rtol = v,
+            "relative tolerance of the integrator"),
+        num("simulation.atol", "-", V(1e-6), open_closed(0.0, 1e3), |s| Some(s.simulation.solver.atol), |s, v| s.simulation.solver.atol = v,
+            "absolute tolerance, in each state's SI unit (m, m/s, J, Pa, kg)"),
+        num("simulation.max_step_s", "s", V(f64::INFINITY), POSITIVE_OR_INF, |s| Some(s.simulation.solver.max_step), |s, v| s.simulation.solver.max_step = v,
+            "largest integrator step"),
+
+        // ── vehicle (physics §1) ────────────────────────────────────────────────────────────
+        num("vehicle.mass_kg", "kg", V(25_650.0), closed(100.0, 3e5), |s| Some(s.vehicle.mass_kg), |s, v| s.vehicle.mass_kg = v,
+            "total mass m (the paper's bus: 18 000 empty, 25 650 laden)"),
+        num("vehicle.wheel_radius_m", "m", V(0.54), closed(0.1, 2.0), |s| Some(s.vehicle.wheel_radius_m), |s, v| s.vehicle.wheel_radius_m = v,
+            "rolling radius r"),
+        num("vehicle.wheel_inertia_kg_m2", "kg m²", V(40.0), closed(0.0, 1e4), |s| Some(s.vehicle.wheel_inertia_kg_m2), |s, v| s.vehicle.wheel_inertia_kg_m2 = v,
+            "all rotating inertia referred to the wheels, J_w"),
+        num("vehicle.drag_coefficient", "-", V(0.7), closed(0.0, 3.0), |s| Some(s.vehicle.drag_coefficient), |s, v| s.vehicle.drag_coefficient = v,
+            "aerodynamic drag coefficient C_D (the paper: 0.5–1.1)"),
+        num("vehicle.frontal_area_m2", "m²", V(6.4), closed(0.0, 30.0), |s| Some(s.vehicle.frontal_area_m2), |s, v| s.vehicle.frontal_area_m2 = v,
+            "frontal area A (2.56 m × 2.5 m)"),
+        num("vehicle.rolling_resistance.c0", "-", V(0.007), closed(0.0, 0.5), |s| Some(s.vehicle.rolling_c0), |s, v| s.vehicle.rolling_c0 = v,
+            "rolling resistance c_r0 in C_r = c_r0 + c_r2·v²"),
+        num("vehicle.rolling_resistance.c2_s2_m2", "s²/m²", V(0.0), closed(0.0, 1e-3), |s| Some(s.vehicle.rolling_c2_s2_m2), |s, v| s.vehicle.rolling_c2_s2_m2 = v,
+            "speed term c_r2 of the rolling resistance"),
+        param("vehicle.rolling_resistance_load", "-", Kind::Choice(Choice {
+            options: &["all_wheels", "driven_axle"], default: "all_wheels",
+            get: |s| match s.vehicle.rolling_load { RollingLoad::AllWheels => "all_wheels", RollingLoad::DrivenAxle => "driven_axle" },
+            set: |s, v| s.vehicle.rolling_load = if v == "driven_axle" { RollingLoad::DrivenAxle } else { RollingLoad::AllWheels },
+        }), "normal force of the rolling resistance: m·g·cos θ (\"all_wheels\") or the rear axle load F_ra (\"driven_axle\", the paper's eq 8/13)"),
+        num("vehicle.wheelbase_m", "m", V(6.0), closed(1.0, 20.0), |s| Some(s.vehicle.wheelbase_m), |s, v| s.vehicle.wheelbase_m = v,
+            "wheelbase L"),
+        num("vehicle.cog_to_front_axle_m", "m", Computed(|s| s.vehicle.wheelbase_m.min(3.0), "3 (at most L)"),
+            Range { lo: Bound::Incl(0.0), hi: Bound::InclOf(|s| s.vehicle.wheelbase_m, "L"), inf: false },
+            |s| Some(s.vehicle.cog_to_front_axle_m), |s, v| s.vehicle.cog_to_front_axle_m = v,
+            "distance of the centre of gravity behind the front axle, l_f"),
+        num("vehicle.cog_height_m", "m", V(0.854), closed(0.0, 5.0), |s| Some(s.vehicle.cog_height_m), |s, v| s.vehicle.cog_height_m = v,
+            "height of the centre of gravity h_g"),
+        num("vehicle.drag_height_m", "m", V(1.28), closed(0.0, 6.0), |s| Some(s.vehicle.drag_height_m), |s, v| s.vehicle.drag_height_m = v,
+            "height at which the air drag acts, h_a"),
+        num("vehicle.final_drive_ratio", "-", V(1.0), closed(0.2, 20.0), |s| Some(s.vehicle.final_drive_ratio), |s, v| s.vehicle.final_drive_ratio = v,
+            "axle ratio i_fd = ω_p/ω_w (the paper assumes 1; real buses 3–5)"),
+        num("vehicle.final_drive_efficiency", "-", V(1.0), closed(0.5, 1.0), |s| Some(s.vehicle.final_drive_efficiency), |s, v| s.vehicle.final_drive_efficiency = v,
+            "axle efficiency η_fd; the braking force is i_fd·T/(η_fd·r)"),
+        num("vehicle.regularisation_speed_m_s", "m/s", V(0.01), open_closed(0.0, 1.0), |s| Some(s.vehicle.regularisation_speed_m_s), |s, v| s.vehicle.regularisation_speed_m_s = v,
+            "v_reg of tanh(v/v_reg), the regularised sign of rolling resistance and engine drag"),
+        param("vehicle.gearbox.ratios", "-", Kind::List(List {
+            default: || vec![3.51, 1.9, 1.43, 1.0, 0.74, 0.64], len: None, item: open_closed(0.0, 20.0), order: Order::StrictlyDecreasing,
+            get: |s| s.vehicle.gearbox.ratios.clone(), set: |s, v| s.vehicle.gearbox.ratios = v,
+        }), "gear ratios G, first gear first"),
+        param("vehicle.gearbox.mode", "-", Kind::Choice(Choice {
+            options: &["fixed", "automatic"], default: "fixed",
+            get: |s| if automatic(s) { "automatic" } else { "fixed" },
+            set: |s, v| s.vehicle.gearbox.shift = if v == "automatic" { ShiftMode::Automatic { upshift_rpm: 0.0, downshift_rpm: 0.0 } } else { ShiftMode::Fixed { gear: 0 } },
+        }), "a fixed gear, or automatic shifting at engine speeds"),
+        param("vehicle.gearbox.gear", "-", Kind::Int(Int {
+            default: Computed(|s| s.vehicle.gearbox.ratios.len().min(4) as i64, "4 (at most the number of ratios)"),
+            lo: 0, hi: (|s| s.vehicle.gearbox.ratios.len() as i64, "the number of ratios"),
+            get: |s| match s.vehicle.gearbox.shift { ShiftMode::Fixed { gear } => gear as i64, _ => 0 },
+            set: |s, v| s.vehicle.gearbox.shift = ShiftMode::Fixed { gear: v as usize },
+        }), "the engaged gear, 1-based; 0 = neutral (no engine drag)").when(|s| !automatic(s), "vehicle.gearbox.mode = \"fixed\""),
+        num("vehicle.gearbox.upshift_rpm", "rpm", V(2100.0), closed(300.0, 1e4),
+            |s| match s.vehicle.gearbox.shift { ShiftMode::Automatic { upshift_rpm, .. } => Some(upshift_rpm), _ => None },
+            |s, v| if let ShiftMode::Automatic { upshift_rpm, .. } = &mut s.vehicle.gearbox.shift { *upshift_rpm = v },
+            "shift up when the engine speed G·ω_p exceeds it").when(automatic, "vehicle.gearbox.mode = \"automatic\""),
+        num("vehicle.gearbox.downshift_rpm", "rpm", V(1000.0), closed(100.0, 1e4),
+            |s| match s.vehicle.gearbox.shift { ShiftMode::Automatic { downshift_rpm, .. } => Some(downshift_rpm), _ => None },
+            |s, v| if let ShiftMode::Automatic { downshift_rpm, .. } = &mut s.vehicle.gearbox.shift { *downshift_rpm = v },
+            "shift down below it; must be below upshift_rpm·G(n+1)/G(n) for every step, or the gearbox would hunt").when(automatic, "vehicle.gearbox.mode = \"automatic\""),
+        num("vehicle.gearbox.drag_c0_nm", "N m", V(20.0), closed(0.0, 1e4), |s| Some(s.vehicle.gearbox.drag_c0_nm), |s, v| s.vehicle.gearbox.drag_c0_nm = v,
+            "engine drag T_drag = G·(c_0 + c_1·ω_p) (eq 12), in gear only: c_0"),
+        num("vehicle.gearbox.drag_c1_nm_s_rad", "N m s/rad", V(1.52), closed(0.0, 1e3), |s| Some(s.vehicle.gearbox.drag_c1_nm_s_rad), |s, v| s.vehicle.gearbox.drag_c1_nm_s_rad = v,
+            "engine drag: c_1"),
+
+        // ── ambient ─────────────────────────────────────────────────────────────────────────
+        num("ambient.air_density_kg_m3", "kg/m³", V(1.25), closed(0.1, 2.0), |s| Some(s.ambient.air_density_kg_m3), |s, v| s.ambient.air_density_kg_m3 = v,
+            "air density ρ_a"),
+        num("ambient.wind_speed_m_s", "m/s", V(0.0), closed(-60.0, 60.0), |s| Some(s.ambient.wind_speed_m_s), |s, v| s.ambient.wind_speed_m_s = v,
+            "wind along the direction of travel, tailwind positive: F_air = ½ρC_DA(v − v_w)|v − v_w|"),
+        num("ambient.pressure_pa", "Pa", V(crate::constants::P_ATM), closed(3e4, 1.2e5), |s| Some(s.ambient.pressure_pa), |s, v| s.ambient.pressure_pa = v,
+            "atmospheric pressure p_atm"),
+
+        // ── retarder (physics §2) and its working circuit (§5) ──────────────────────────────
+        num("retarder.rotor_diameter_m", "m", V(0.32), closed(0.05, 2.0), |s| Some(s.retarder.rotor_diameter_m), |s, v| s.retarder.rotor_diameter_m = v,
+            "rotor profile diameter D (the paper's second brake: 0.25 with max_torque_nm = 2000)"),
+        num("retarder.oil_density_kg_m3", "kg/m³", V(850.0), closed(500.0, 1500.0), |s| Some(s.retarder.oil_density_kg_m3), |s, v| s.retarder.oil_density_kg_m3 = v,
+            "oil density ρ_oil"),
+        param("retarder.lambda_table", "-", Kind::Custom(custom::LAMBDA_TABLE),
+            "instead of lambda0/lambda1: λ(p) by linear interpolation in { filling = [0, …, 1], lambda = […] }"),
+        num("retarder.lambda0", "-", V(0.025), closed(0.0, 5.0),
+            |s| match s.retarder.lambda { LambdaLaw::Linear { lambda0, .. } => Some(lambda0), _ => None },
+            |s, v| if let LambdaLaw::Linear { lambda0, .. } = &mut s.retarder.lambda { *lambda0 = v },
+            "λ of the empty brake in λ(p) = λ_0 + λ_1·p (eq 11); T = λ·ρ·ω_p²·D⁵ (eq 2)").when(linear_lambda, "retarder.lambda_table is not given"),
+        num("retarder.lambda1", "-", V(0.28), closed(0.0, 5.0),
+            |s| match s.retarder.lambda { LambdaLaw::Linear { lambda1, .. } => Some(lambda1), _ => None },
+            |s, v| if let LambdaLaw::Linear { lambda1, .. } = &mut s.retarder.lambda { *lambda1 = v },
+            "dλ/dp, λ_1").when(linear_lambda, "retarder.lambda_table is not given"),
+        num("retarder.max_torque_nm", "N m", V(4000.0), Range { inf: true, ..open_closed(0.0, 1e5) }, |s| Some(s.retarder.max_torque_nm), |s, v| s.retarder.max_torque_nm = v,
+            "rated torque T_max: the control unit keeps T ≤ min(T_max, P_max/ω_p)"),
+        num("retarder.max_power_w", "W", V(f64::INFINITY), POSITIVE_OR_INF, |s| Some(s.retarder.max_power_w), |s, v| s.retarder.max_power_w = v,
+            "rated power P_max"),
+        num("retarder.circuit_volume_m3", "m³", V(2.2e-3), closed(1e-5, 0.1), |s| Some(s.circuit.circuit_volume_m3), |s, v| s.circuit.circuit_volume_m3 = v,
+            "oil in the full working circuit V_wc (brake level)"),
+        num("retarder.entry_area_m2", "m²", V(740e-6), closed(1e-7, 0.01), |s| Some(s.circuit.entry_area_m2), |s, v| s.circuit.entry_area_m2 = v,
+            "entry openings A_ul"),
+        num("retarder.exit_area_m2", "m²", V(290e-6), closed(1e-7, 0.01), |s| Some(s.circuit.exit_area_m2), |s, v| s.circuit.exit_area_m2 = v,
+            "exit openings A_iz"),
+        num("retarder.entry_discharge_coefficient", "-", V(0.6), open_closed(0.0, 1.0), |s| Some(s.circuit.entry_discharge_coefficient), |s, v| s.circuit.entry_discharge_coefficient = v,
+            "discharge coefficient of the entry openings C_d,in"),
+        num("retarder.exit_discharge_coefficient", "-", V(0.6), open_closed(0.0, 1.0), |s| Some(s.circuit.exit_discharge_coefficient), |s, v| s.circuit.exit_discharge_coefficient = v,
+            "discharge coefficient of the exit openings C_d,out"),
+        num("retarder.dynamic_pressure_coefficient", "-", V(15.0), open_closed(0.0, 100.0), |s| Some(s.circuit.dynamic_pressure_coefficient), |s, v| s.circuit.dynamic_pressure_coefficient = v,
+            "c_din in p_din = c_din·ρ·(ω·D/2)²·p"),
+        num("retarder.oil_laminar_pressure_pa", "Pa", V(10.0), open_closed(0.0, 1e4), |s| Some(s.circuit.laminar_pressure_pa), |s, v| s.circuit.laminar_pressure_pa = v,
+            "Δp_lam: below it the oil orifices' flow is linear in the pressure difference"),
+
+        // ── road ────────────────────────────────────────────────────────────────────────────
+        num("road.adhesion", "-", V(0.8), open_closed(0.0, 1.5), |s| Some(s.road.adhesion), |s, v| s.road.adhesion = v,
+            "adhesion μ available to the driven (rear) axle; exceeding it is flagged"),
+
+        // ── pneumatic (physics §4) ──────────────────────────────────────────────────────────
+        num("pneumatic.gas_constant_j_kg_k", "J/(kg K)", V(287.05), closed(50.0, 5000.0), |s| Some(s.air.gas_constant_j_kg_k), |s, v| s.air.gas_constant_j_kg_k = v,
+            "specific gas constant R"),
+        num("pneumatic.heat_capacity_ratio", "-", V(1.4), open_closed(1.0, 2.0), |s| Some(s.air.heat_capacity_ratio), |s, v| s.air.heat_capacity_ratio = v,
+            "heat capacity ratio k"),
+        num("pneumatic.air_temperature_k", "K", V(293.15), closed(150.0, 600.0), |s| Some(s.air.temperature_k), |s, v| s.air.temperature_k = v,
+            "supply and initial chamber air temperature T_s"),
+        num("pneumatic.laminar_ratio", "-", V(0.999), closed(0.9, 0.99999), |s| Some(s.air.laminar_ratio), |s, v| s.air.laminar_ratio = v,
+            "pressure ratio above which the orifice flow is linear in (1 − r)"),
+        num("pneumatic.alpha_in", "-", Computed(|s| s.air.heat_capacity_ratio.min(1.4), "1.4 (at most k)"), ALPHA, |s| Some(s.chamber.alpha_in), |s, v| s.chamber.alpha_in = v,
+            "polytropic coefficient of the inflow in eq 18"),
+        num("pneumatic.alpha_out", "-", V(1.0), ALPHA, |s| Some(s.chamber.alpha_out), |s, v| s.chamber.alpha_out = v,
+            "polytropic coefficient of the outflow in eq 18"),
+        num("pneumatic.alpha_volume", "-", Computed(|s| s.air.heat_capacity_ratio.min(1.2), "1.2 (at most k)"), ALPHA, |s| Some(s.chamber.alpha_volume), |s, v| s.chamber.alpha_volume = v,
+            "polytropic coefficient of the volume change in eq 18"),
+
+        // ── sump (physics §5) ───────────────────────────────────────────────────────────────
+        num("sump.length_m", "m", V(0.3), closed(0.01, 2.0), |s| Some(s.sump.length_m), |s, v| s.sump.length_m = v, "base length l"),
+        num("sump.width_m", "m", V(0.1), closed(0.01, 2.0), |s| Some(s.sump.width_m), |s, v| s.sump.width_m = v, "base width b"),
+        num("sump.oil_volume_m3", "m³", V(2.5e-3), closed(1e-5, 0.5), |s| Some(s.sump.oil_volume_m3), |s, v| s.sump.oil_volume_m3 = v,
+            "oil volume V_oil (it must fit below top_height_m)"),
+        num("sump.top_height_m", "m", V(0.15), closed(0.01, 2.0), |s| Some(s.sump.top_height_m), |s, v| s.sump.top_height_m = v,
+            "height of the sump's top H_top; air space V = V_dead + l·b·(H_top − h)"),
+        num("sump.dead_volume_m3", "m³", V(0.5e-3), closed(0.0, 0.5), |s| Some(s.sump.dead_volume_m3), |s, v| s.sump.dead_volume_m3 = v,
+            "air volume above H_top (lines, valve body) V_dead"),
+        num("sump.rotor_inlet_height_m", "m", V(0.31), open_closed(0.0, 2.0), |s| Some(s.sump.rotor_inlet_height_m), |s, v| s.sump.rotor_inlet_height_m = v,
+            "height of the brake's entry openings H_1"),
+        num("sump.return_height_m", "m", V(0.10), closed(0.0, 2.0), |s| Some(s.sump.return_height_m), |s, v| s.sump.return_height_m = v,
+            "height of the return (non-return valve) H, below H_1"),
+
+        // ── valve (physics §4) ──────────────────────────────────────────────────────────────
+        num("valve.spool_mass_kg", "kg", V(0.02), closed(1e-4, 10.0), |s| Some(s.valve.spool_mass_kg), |s, v| s.valve.spool_mass_kg = v, "spool and armature mass M_s"),
+        num("valve.spring_rate_n_m", "N/m", V(100.0), closed(0.01, 1e6), |s| Some(s.valve.spring_rate_n_m), |s, v| s.valve.spring_rate_n_m = v,
+            "rate k_s of each centring spring (the pair: −2k_s·x)"),
+        num("valve.viscous_friction_n_s_m", "N s/m", V(2.0), closed(0.0, 1e4), |s| Some(s.valve.viscous_friction_n_s_m), |s, v| s.valve.viscous_friction_n_s_m = v, "viscous friction c_s"),
+        num("valve.coulomb_friction_n", "N", V(0.02), closed(0.0, 1e3), |s| Some(s.valve.coulomb_friction_n), |s, v| s.valve.coulomb_friction_n = v,
+            "Coulomb friction F_coulomb, also the stiction limit"),
+        num("valve.coil_force_n_a", "N/A", V(2.78), open_closed(0.0, 1e3), |s| Some(s.valve.coil_force_n_a), |s, v| s.valve.coil_force_n_a = v, "coil force per current K_fc"),
+        num("valve.coil_time_constant_s", "s", V(0.0), closed(0.0, 10.0), |s| Some(s.valve.coil_time_constant_s), |s, v| s.valve.coil_time_constant_s = v,
+            "L/R lag of the coil current; 0 = ideal current source"),
+        num("valve.max_current_a", "A", V(crate::pneumatics::valve::DEFAULT_MAX_CURRENT_A), open_closed(0.0, 50.0), |s| Some(s.valve.max_current_a), |s, v| s.valve.max_current_a = v,
+            "the coil's rated current: no current may exceed it"),
+        num("valve.spool_diameter_m", "m", V(0.01), closed(1e-4, 0.1), |s| Some(s.valve.spool_diameter_m), |s, v| s.valve.spool_diameter_m = v, "spool diameter D_k (informative)"),
+        num("valve.spool_land_width_m", "m", V(0.005), closed(1e-5, 0.1), |s| Some(2.0 * s.valve.ports.land_half_width_m), |s, v| s.valve.ports.land_half_width_m = 0.5 * v,
+            "land width 2·p_w; the hole centres lie p_w from the land edge"),
+        num("valve.hole_radius_m", "m", V(0.002), closed(1e-5, 0.05), |s| Some(s.valve.ports.hole_radius_m), |s, v| s.valve.ports.hole_radius_m = v, "hole radius R_h"),
+        param("valve.hole_count", "-", Kind::Int(Int {
+            default: V(4), lo: 1, hi: (|_| 1000, "1000"),
+            get: |s| i64::from(s.valve.ports.hole_count), set: |s, v| s.valve.ports.hole_count = v as u32,
+        }), "number of holes n_h"),
+        param("valve.port_shape", "-", Kind::Choice(Choice {
+            options: &["circular", "rectangular", "table"], default: "circular",
+            get: |s| match s.valve.ports.shape { PortShape::Circular => "circular", PortShape::Rectangular { .. } => "rectangular", PortShape::Table { .. } => "table" },
+            set: |s, v| s.valve.ports.shape = match v {
+                "rectangular" => PortShape::Rectangular { slot_width_m: 0.0 },
+                "table" => PortShape::Table { position_m: vec![], area_m2: vec![] },
+                _ => PortShape::Circular,
+            },
+        }), "port area law (eq 22): round holes, rectangular slots of axial length 2R_h, or a table"),
+        num("valve.slot_width_m", "m", Computed(|s| 2.0 * s.valve.ports.hole_radius_m, "2·R_h"), closed(1e-5, 0.1),
+            |s| match s.valve.ports.shape { PortShape::Rectangular { slot_width_m } => Some(slot_width_m), _ => None },
+            |s, v| if let PortShape::Rectangular { slot_width_m } = &mut s.valve.ports.shape { *slot_width_m = v },
+            "width w of the rectangular slots").when(|s| matches!(s.valve.ports.shape, PortShape::Rectangular { .. }), "valve.port_shape = \"rectangular\""),
+        param("valve.area_table", "m, m²", Kind::Custom(custom::AREA_TABLE),
+            "table ports: { position_m = […], area_m2 = […] }").when(|s| matches!(s.valve.ports.shape, PortShape::Table { .. }), "valve.port_shape = \"table\""),
+        num("valve.feedback_area_m2", "m²", V(1.39e-5), closed(0.0, 0.01), |s| Some(s.valve.feedback_area_m2), |s, v| s.valve.feedback_area_m2 = v,
+            "pressure-feedback area A_fb (P − p_atm ≈ K_fc·i/A_fb); 0 = the paper's balanced spool, a flow valve"),
+        num("valve.max_stroke_m", "m", Computed(|s| s.valve.ports.full_position().max(1e-6), "p_w + R_h (ports fully open)"), closed(1e-6, 0.1),
+            |s| Some(s.valve.max_stroke_m), |s, v| s.valve.max_stroke_m = v, "end stops at ±x_max"),
+        num("valve.discharge_coefficient", "-", V(0.8), open_closed(0.0, 1.0), |s| Some(s.valve.discharge_coefficient), |s, v| s.valve.discharge_coefficient = v,
+            "discharge coefficient C_f of the ports"),
+        num("valve.supply_pressure_gauge_pa", "Pa", V(8e5), open_closed(0.0, 5e6), |s| Some(s.valve.supply_pressure_gauge_pa), |s, v| s.valve.supply_pressure_gauge_pa = v,
+            "reservoir pressure P_s, gauge").hint("the supply must be above atmospheric: a gauge pressure > 0"),
+        num("valve.chamber_volume_m3", "m³", Computed(|s| s.sump.air_volume(s.sump.full_level()), "the sump's air space with the circuit empty"), closed(1e-6, 1.0),
+            |s| Some(s.chamber_volume_m3), |s, v| s.chamber_volume_m3 = v, "fixed chamber volume at the valve level"),
+
+        // ── route (physics §8) ──────────────────────────────────────────────────────────────
+        num("route.start_elevation_m", "m", V(0.0), closed(-1e4, 1e4), |s| Some(s.route.start_elevation_m), |s, v| s.route.start_elevation_m = v,
+            "elevation at distance 0 (constant grade, segments, sine, CSV grade profiles)").when(|s| s.route.form != RouteForm::Profile, "the route is not an elevation profile"),
+        param("route.smoothing_window_m", "m", Kind::Aside(Aside { owner: "route.file", default: "100 for GPX, 0 for CSV", range: closed(0.0, 1e5) }),
+            "file routes: window of the local linear fit that smooths the elevation"),
+        param("route.segments", "m, %", Kind::Custom(custom::SEGMENTS), "array of { length_m, grade_percent }, driven in order"),
+        param("route.sine", "%, m, rad", Kind::Custom(custom::SINE),
+            "{ mean_percent, amplitude_percent, wavelength_m, phase_rad = 0 }: grade = mean + amplitude·sin(2πx/λ + φ)"),
+        param("route.profile", "m", Kind::Custom(custom::PROFILE),
+            "elevation points { distance_m = […], elevation_m = […] } joined by straight lines"),
+        param("route.file", "-", Kind::Custom(custom::FILE), "a .csv (distance_m|distance_km, elevation_m|grade_percent) or .gpx file, relative to the scenario"),
+        num("route.grade_percent", "%", V(-1.2), GRADE,
+            |s| match &s.route.profile { crate::route::RouteProfile::Segments { segments } if s.route.form == RouteForm::Constant => Some(segments[0].grade_percent), _ => None },
+            |s, v| { let z0 = s.route.start_elevation_m; s.route = crate::route::Route::constant(v, None); s.route.shift_elevation(z0) },
+            "constant grade, negative downhill").when(|s| s.route.form == RouteForm::Constant, "no other route form is given"),
+        num("route.length_m", "m", Absent("unbounded (constant, sine); the profile's own length"),
+            Range { lo: Bound::Excl(0.0), hi: Bound::InclOf(|s| s.route.own_length().min(1e7), "the route's own length, 1e7"), inf: false },
+            |s| s.route.length_m,
+            |s, v| match (&s.route.profile, s.route.form) {
+                (crate::route::RouteProfile::Segments { segments }, RouteForm::Constant) => {
+                    let (g, z0) = (segments[0].grade_percent, s.route.start_elevation_m);
+                    s.route = crate::route::Route::constant(g, Some(v));
+                    s.route.shift_elevation(z0);
+                }
+                _ => s.route.length_m = Some(v),
+            },
+            "where the route ends (horizontal distance); at most its own length"),
+        param("route.source", "-", Kind::Text(Text {
+            default: (|s, _| s.route.source.clone(), "the form or the file's name"),
+            check: |v| if v.trim().is_empty() { Err("expected a non-empty label".into()) } else { Ok(()) },
+            get: |s| s.route.source.clone(), set: |s, v| s.route.source = v,
+        }), "the route's label in summaries"),
+
+        // ── initial state ───────────────────────────────────────────────────────────────────
+        num("initial.speed_m_s", "m/s", V(50.0 * KMH), closed(0.0, 85.0), |s| Some(s.initial.speed_m_s), |s, v| s.initial.speed_m_s = v, "initial speed v(0)"),
+        num("initial.speed_km_h", "km/h", Absent("initial.speed_m_s"), closed(0.0, 300.0), |s| Some(s.initial.speed_m_s / KMH), |s, v| s.initial.speed_m_s = v * KMH,
+            "initial speed in km/h").alias("initial.speed_m_s"),
+        num("initial.distance_m", "m", V(0.0), closed(0.0, 1e7), |s| Some(s.initial.distance_m), |s, v| s.initial.distance_m = v,
+            "initial horizontal distance along the route, before its end"),
+        num("initial.chamber_pressure_gauge_pa", "Pa", V(0.0), closed(-0.99e5, 5e6), |s| Some(s.initial.chamber_pressure_gauge_pa), |s, v| s.initial.chamber_pressure_gauge_pa = v,
+            "valve and brake levels: chamber gauge pressure at t = 0"),
+        num("initial.filling", "-", V(0.0), closed(0.0, 1.0), |s| Some(s.initial.filling), |s, v| s.initial.filling = v,
+            "brake level: filling of the working circuit at t = 0 (the sump holds the rest)"),
+
+        // ── control unit (physics §6) ───────────────────────────────────────────────────────
+        param("control.mode", "-", Kind::Choice(Choice {
+            options: &["filling", "stage", "constant_speed", "current"], default: "filling",
+            get: |s| match s.control.mode { ControlMode::Filling { .. } => "filling", ControlMode::Stage { .. } => "stage", ControlMode::ConstantSpeed { .. } => "constant_speed", ControlMode::Current { .. } => "current" },
+            set: |s, v| s.control.mode = match v {
+                "stage" => ControlMode::Stage { stage: 0, demands: vec![] },
+                "constant_speed" => ControlMode::ConstantSpeed { set_speed_m_s: 0.0, pid: PidParams { kp: 0.0, ki: 0.0, kd: 0.0, sample_time_s: 0.1, closed_loop_time_constant_s: 3.0 } },
+                "current" => ControlMode::Current { current: Signal::Constant(0.0) },
+                _ => ControlMode::Filling { demand: Signal::Constant(0.0) },
+            },
+        }), "where the brake demand comes from: a filling signal, the stage switch, the constant-speed PID, or a coil current (valve and brake levels)"),
+        param("control.filling", "-", Kind::Signal(SignalParam {
+            default: V(0.5), range: closed(0.0, 1.0),
+            get: |s| match &s.control.mode { ControlMode::Filling { demand } => Some(demand), _ => None },
+            set: |s, v| if let ControlMode::Filling { demand } = &mut s.control.mode { *demand = v },
+        }), "the brake demand u (= the filling at the vehicle level)").when(|s| matches!(s.control.mode, ControlMode::Filling { .. }), "control.mode = \"filling\""),
+        param("control.stage", "-", Kind::Int(Int {
+            default: Required("control.mode = \"stage\" needs control.stage (0 = off, 1 to 5)"), lo: 0, hi: (|_| 5, "5"),
+            get: |s| match s.control.mode { ControlMode::Stage { stage, .. } => stage as i64, _ => 0 },
+            set: |s, v| if let ControlMode::Stage { stage, .. } = &mut s.control.mode { *stage = v as usize },
+        }), "the selected stage: 0 = off, 1 to 5").when(|s| matches!(s.control.mode, ControlMode::Stage { .. }), "control.mode = \"stage\""),
+        param("control.stage_demands", "-", Kind::List(List {
+            default: crate::control::default_stage_demands, len: Some(5), item: closed(0.0, 1.0), order: Order::Any,
+            get: |s| match &s.control.mode { ControlMode::Stage { demands, .. } => demands.clone(), _ => vec![] },
+            set: |s, v| if let ControlMode::Stage { demands, .. } = &mut s.control.mode { *demands = v },
+        }), "the demand of each stage 1 to 5").when(|s| matches!(s.control.mode, ControlMode::Stage { .. }), "control.mode = \"stage\""),
+        num("control.set_speed_m_s", "m/s", Computed(|s| s.initial.speed_m_s, "the initial speed"), SPEED_M_S, set_speed, set_set_speed,
+            "the speed to hold (\"memorised when engaged\")").when(cs, "control.mode = \"constant_speed\""),
+        num("control.set_speed_km_h", "km/h", Absent("control.set_speed_m_s"), SPEED_KM_H, |s| set_speed(s).map(|v| v / KMH), |s, v| set_set_speed(s, v * KMH),
+            "the speed to hold, in km/h").alias("control.set_speed_m_s").when(cs, "control.mode = \"constant_speed\""),
+        num("control.pid.sample_time_s", "s", Computed(|s| s.simulation.duration_s.min(0.1), "0.1 (at most the duration)"), SAMPLE_TIME,
+            |s| pid(s).map(|p| p.sample_time_s), |s, v| if let Some(p) = pid_mut(s) { p.sample_time_s = v },
+            "controller sample time T_s (zero-order hold between samples)").when(cs, "control.mode = \"constant_speed\""),
+        num("control.pid.closed_loop_time_constant_s", "s", V(crate::control::pid::DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S), open_closed(0.0, 1e3),
+            |s| pid(s).map(|p| p.closed_loop_time_constant_s), |s, v| if let Some(p) = pid_mut(s) { p.closed_loop_time_constant_s = v },
+            "τ_c of the SIMC rule that gives the default gains (docs/control.md)").when(cs, "control.mode = \"constant_speed\""),
+        num("control.pid.kp", "1/(m/s)", Computed(|s| simc(s).kp, "SIMC at the set speed"), closed(0.0, 1e4),
+            |s| pid(s).map(|p| p.kp), |s, v| if let Some(p) = pid_mut(s) { p.kp = v },
+            "proportional gain K_p").when(cs, "control.mode = \"constant_speed\""),
+        num("control.pid.ki", "1/m", Computed(|s| simc(s).ki, "SIMC: K_p/(4·τ_c)"), closed(0.0, 1e4),
+            |s| pid(s).map(|p| p.ki), |s, v| if let Some(p) = pid_mut(s) { p.ki = v },
+            "integral gain K_i").when(cs, "control.mode = \"constant_speed\""),
+        num("control.pid.kd", "s/m", V(0.0), closed(0.0, 1e4),
+            |s| pid(s).map(|p| p.kd), |s, v| if let Some(p) = pid_mut(s) { p.kd = v },
+            "derivative gain K_d").when(cs, "control.mode = \"constant_speed\""),
+        param("control.current_a", "A", Kind::Signal(SignalParam {
+            default: Required("control.mode = \"current\" needs control.current_a (a number or a signal)"), range: CURRENT,
+            get: |s| match &s.control.mode { ControlMode::Current { current } => Some(current), _ => None },
+            set: |s, v| if let ControlMode::Current { current } = &mut s.control.mode { *current = v },
+        }), "the coil current").when(|s| matches!(s.control.mode, ControlMode::Current { .. }), "control.mode = \"current\""),
+        num("control.max_current_a", "A", Computed(|s| s.valve.max_current_a.min(1.0), "1 (at most valve.max_current_a)"), Range { lo: Bound::Excl(0.0), ..CURRENT },
+            |s| Some(s.control.max_current_a), |s, v| s.control.max_current_a = v,
+            "coil current at full demand, i_c = u·i_max (valve and brake levels)"),
+
+        // ── driver: the service brakes (physics §6) ─────────────────────────────────────────
+        param("driver.service_brakes", "-", Kind::Flag(Flag { default: true, get: |s| s.driver.service_brakes, set: |s, v| s.driver.service_brakes = v }),
+            "whether the driver uses the service brakes (false: the retarder alone)"),
+        num("driver.target_speed_m_s", "m/s", Absent("the set speed in constant-speed mode, else none (no service braking)"), SPEED_M_S,
+            |s| s.driver.target_speed_m_s, |s, v| s.driver.target_speed_m_s = Some(v), "speed the driver keeps"),
+        num("driver.target_speed_km_h", "km/h", Absent("driver.target_speed_m_s"), SPEED_KM_H,
+            |s| s.driver.target_speed_m_s.map(|v| v / KMH), |s, v| s.driver.target_speed_m_s = Some(v * KMH), "speed the driver keeps, in km/h").alias("driver.target_speed_m_s"),
+        num("driver.service_brake_margin_m_s", "m/s", V(2.0 * KMH), closed(0.0, 30.0), |s| Some(s.driver.margin_m_s), |s, v| s.driver.margin_m_s = v,
+            "excess over the target before the driver brakes (2 km/h)"),
+        num("driver.kp_n_s_m", "N s/m", Computed(|s| 0.5 * s.vehicle.equivalent_mass(), "0.5·M"), closed(0.0, 1e7), |s| Some(s.driver.kp_n_s_m), |s, v| s.driver.kp_n_s_m = v,
+            "proportional gain: 0.5 m/s² per m/s of excess (M = m + J_w/r²)"),
+        num("driver.ki_n_m", "N/m", Computed(|s| 0.05 * s.vehicle.equivalent_mass(), "0.05·M"), closed(0.0, 1e7), |s| Some(s.driver.ki_n_m), |s, v| s.driver.ki_n_m = v,
+            "integral gain (integral time 10 s)"),
+        num("driver.max_force_n", "N", Computed(|s| 0.6 * s.vehicle.mass_kg * G, "0.6·m·g"), open_closed(0.0, 1e6), |s| Some(s.driver.max_force_n), |s, v| s.driver.max_force_n = v,
+            "largest service-brake force"),
+        num("driver.sample_time_s", "s", Computed(|s| s.simulation.duration_s.min(0.1), "0.1 (at most the duration)"), SAMPLE_TIME,
+            |s| Some(s.driver.sample_time_s), |s, v| s.driver.sample_time_s = v, "the driver's sample time"),
+
+        // ── brake level ─────────────────────────────────────────────────────────────────────
+        param("brake.rotor_speed_rad_s", "rad/s", Kind::Signal(SignalParam {
+            default: Computed(|s| s.retarder.speed_for_torque(1.0, s.retarder.max_torque_nm).min(2000.0), "the nominal speed (T_max at p = 1; 67.8 for the 0.32 m brake)"),
+            range: closed(0.0, 2000.0), get: |s| Some(&s.rotor_speed), set: |s, v| s.rotor_speed = v,
+        }), "rotor speed at the brake level"),
+    ]
+}
+
+/// Keys that may not be given together: (alternatives, message). An alternative `a|b` stands
+/// for either key.
+pub fn exclusive_groups() -> &'static [(&'static [&'static str], &'static str)] {
+    &[
+        (&["initial.speed_m_s", "initial.speed_km_h"], "give either initial.speed_m_s or initial.speed_km_h"),
+        (
+            &["control.set_speed_m_s", "control.set_speed_km_h"],
+            "give either control.set_speed_m_s or control.set_speed_km_h",
+        ),
+        (
+            &["driver.target_speed_m_s", "driver.target_speed_km_h"],
+            "give either driver.target_speed_m_s or driver.target_speed_km_h",
+        ),
+        (
+            &["retarder.lambda0|retarder.lambda1", "retarder.lambda_table"],
+            "give either lambda0/lambda1 or lambda_table, not both",
+        ),
+        (
+            &["route.grade_percent", "route.segments", "route.sine", "route.profile", "route.file"],
+            "give one route form",
+        ),
+    ]
+}
+
+/// A rule between parameters: the key it blames, its statement, its test (`Some(message)`
+/// when broken).
+pub struct Rule {
+    /// Key the message names.
+    pub key: &'static str,
+    /// The rule as the docs state it.
+    pub doc: &'static str,
+    /// `Some(what is wrong)` when broken.
+    pub test: fn(&Scenario) -> Option<String>,
+}
+
+/// Rules between parameters, checked on every scenario.
+pub fn rules() -> &'static [Rule] {
+    &[
+        Rule { key: "model.level", doc: "\"full\" is refused until that level exists", test: |s| {
+            (s.level == ModelLevel::Full).then(|| "\"full\" is not available in this version; use \"vehicle\", \"valve\" or \"brake\"".into())
+        }},
+        Rule { key: "control.mode", doc: "the valve and brake levels need control.mode = \"current\"; the vehicle level refuses it", test: |s| {
+            let current = matches!(s.control.mode, ControlMode::Current { .. });
+            match s.level {
+                ModelLevel::Valve | ModelLevel::Brake if !current => Some(format!("model.level = \"{}\" needs control.mode = \"current\" (and control.current_a)", s.level.name())),
+                ModelLevel::Vehicle if current => Some("\"current\" drives the valve: set model.level = \"valve\" or \"brake\"".into()),
+                _ => None,
+            }
+        }},
+        Rule { key: "vehicle.gearbox.downshift_rpm", doc: "below upshift_rpm·G(n+1)/G(n) for every step (after an upshift the engine must stay above the downshift speed)", test: |s| {
+            match s.vehicle.gearbox.shift {
+                ShiftMode::Automatic { upshift_rpm, downshift_rpm } => {
+                    let worst = s.vehicle.gearbox.ratios.windows(2).map(|w| upshift_rpm * w[1] / w[0]).fold(f64::INFINITY, f64::min);
+                    (downshift_rpm >= worst).then(|| format!("expected below {worst:.0} rpm (the engine speed just after the largest upshift step, upshift_rpm·G(n+1)/G(n)); otherwise the gearbox hunts"))
+                }
+                ShiftMode::Fixed { .. } => None,
+            }
+        }},
+        Rule { key: "sump.oil_volume_m3", doc: "the oil fits below sump.top_height_m", test: |s| {
+            (s.sump.full_level() > s.sump.top_height_m).then(|| format!("the oil stands {:.3} m high in the sump (V_oil/(l·b)), above sump.top_height_m = {} m", s.sump.full_level(), s.sump.top_height_m))
+        }},
+        Rule { key: "sump.return_height_m", doc: "below sump.rotor_inlet_height_m", test: |s| {
+            (s.sump.return_height_m >= s.sump.rotor_inlet_height_m).then(|| format!("expected below sump.rotor_inlet_height_m = {} m (the oil returns below the rotor), got {}", s.sump.rotor_inlet_height_m, s.sump.return_height_m))
+        }},
+        Rule { key: "sump.dead_volume_m3", doc: "the sump leaves an air volume above the oil", test: |s| {
+            (s.sump.air_volume(s.sump.full_level()) <= 0.0).then(|| "the sump leaves no air volume above the oil".into())
+        }},
+        Rule { key: "simulation.output_interval_s", doc: "at most 2·10⁷ output rows", test: |s| {
+            let rows = s.simulation.duration_s / s.simulation.output_interval_s;
+            (rows > 2e7).then(|| format!("{} output rows would be written; expected at most 2e7", rows as u64))
+        }},
+        Rule { key: "initial.distance_m", doc: "before the route's end", test: |s| {
+            let end = s.route.length_m.unwrap_or(f64::INFINITY);
+            (s.initial.distance_m >= end).then(|| format!("expected less than the route's length {end} m, got {}", s.initial.distance_m))
+        }},
+    ]
+}
+
+/// Remarks that do not stop a run.
+pub fn warning_rules() -> &'static [Rule] {
+    &[Rule {
+        key: "retarder.circuit_volume_m3",
+        doc: "a circuit larger than the oil cannot be filled",
+        test: |s| {
+            (s.level == ModelLevel::Brake && s.circuit.circuit_volume_m3 > s.sump.oil_volume_m3).then(|| format!(
+            "the circuit ({} m³) is larger than the oil it can receive (sump.oil_volume_m3 = {} m³): full filling is unreachable, the largest is {:.3}",
+            s.circuit.circuit_volume_m3, s.sump.oil_volume_m3, s.circuit.max_filling(&s.sump)))
+        },
+    }]
+}

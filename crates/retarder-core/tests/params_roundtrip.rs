@@ -1,0 +1,206 @@
+//! The declarations: every parameter once, defaults within their ranges, and a resolved
+//! scenario that writes back to input and reads back to the same scenario, bit for bit, in
+//! every mode and route form, with the same run.
+
+use retarder_core::params::{params, resolve, to_value, NoFiles, Value};
+use retarder_core::scenario::Scenario;
+use retarder_core::sim::run_level;
+use std::collections::BTreeSet;
+
+fn s(x: &str) -> Value {
+    Value::Str(x.into())
+}
+fn n(x: f64) -> Value {
+    Value::Num(x)
+}
+
+fn input(pairs: &[(&str, Value)]) -> Value {
+    let mut v = Value::table();
+    for (k, x) in pairs {
+        v.set_path(k, x.clone());
+    }
+    v
+}
+
+fn resolved(v: &Value) -> Scenario {
+    resolve(v, "case", &NoFiles).unwrap_or_else(|e| panic!("{e:?}")).scenario
+}
+
+/// The cases: one per mode, form and table the declarations know.
+fn cases() -> Vec<(&'static str, Value)> {
+    let table = |pairs: &[(&str, Value)]| input(pairs);
+    vec![
+        ("defaults", Value::table()),
+        ("stage", input(&[("control.mode", s("stage")), ("control.stage", Value::Int(3))])),
+        (
+            "constant speed in km/h, automatic gearbox, driver target",
+            input(&[
+                ("control.mode", s("constant_speed")),
+                ("control.set_speed_km_h", n(60.0)),
+                ("vehicle.final_drive_ratio", n(4.1)),
+                ("vehicle.gearbox.mode", s("automatic")),
+                ("driver.target_speed_km_h", n(62.0)),
+                ("initial.speed_km_h", n(55.0)),
+            ]),
+        ),
+        (
+            "filling signal on a sine route with a length",
+            input(&[
+                (
+                    "control.filling",
+                    table(&[
+                        ("kind", s("ramp")),
+                        ("start_s", n(0.0)),
+                        ("end_s", n(20.0)),
+                        ("from", n(0.1)),
+                        ("to", n(0.9)),
+                    ]),
+                ),
+                (
+                    "route.sine",
+                    table(&[("mean_percent", n(-4.0)), ("amplitude_percent", n(2.0)), ("wavelength_m", n(900.0))]),
+                ),
+                ("route.length_m", n(3000.0)),
+                ("route.start_elevation_m", n(1200.0)),
+            ]),
+        ),
+        (
+            "segments and a lambda table",
+            input(&[
+                (
+                    "route.segments",
+                    Value::Array(vec![
+                        table(&[("length_m", n(500.0)), ("grade_percent", n(-6.0))]),
+                        table(&[("length_m", n(700.0)), ("grade_percent", n(-2.5))]),
+                    ]),
+                ),
+                ("route.start_elevation_m", n(800.0)),
+                (
+                    "retarder.lambda_table",
+                    table(&[
+                        ("filling", Value::numbers(&[0.0, 0.5, 1.0])),
+                        ("lambda", Value::numbers(&[0.01, 0.15, 0.3])),
+                    ]),
+                ),
+            ]),
+        ),
+        (
+            "an elevation profile, constant grade length",
+            input(&[(
+                "route.profile",
+                table(&[
+                    ("distance_m", Value::numbers(&[0.0, 400.0, 900.0, 2000.0])),
+                    ("elevation_m", Value::numbers(&[1000.0, 980.0, 950.0, 900.0])),
+                ]),
+            )]),
+        ),
+        ("a bounded constant grade", input(&[("route.grade_percent", n(-5.0)), ("route.length_m", n(2500.0))])),
+        (
+            "valve with rectangular ports and a staircase",
+            input(&[
+                ("model.level", s("valve")),
+                ("control.mode", s("current")),
+                (
+                    "control.current_a",
+                    table(&[
+                        ("kind", s("table")),
+                        ("time_s", Value::numbers(&[0.0, 1.0, 2.0])),
+                        ("value", Value::numbers(&[0.2, 0.6, 0.4])),
+                        ("hold", Value::Bool(true)),
+                    ]),
+                ),
+                ("valve.port_shape", s("rectangular")),
+                ("simulation.duration_s", n(3.0)),
+                ("simulation.output_interval_s", n(0.01)),
+            ]),
+        ),
+        (
+            "brake with table ports and a rotor-speed step",
+            input(&[
+                ("model.level", s("brake")),
+                ("control.mode", s("current")),
+                ("control.current_a", n(0.7)),
+                ("valve.port_shape", s("table")),
+                (
+                    "valve.area_table",
+                    table(&[
+                        ("position_m", Value::numbers(&[0.0005, 0.002, 0.0045])),
+                        ("area_m2", Value::numbers(&[0.0, 2e-5, 5e-5])),
+                    ]),
+                ),
+                (
+                    "brake.rotor_speed_rad_s",
+                    table(&[("kind", s("step")), ("time_s", n(1.0)), ("before", n(60.0)), ("after", n(80.0))]),
+                ),
+                ("simulation.duration_s", n(2.0)),
+                ("simulation.output_interval_s", n(0.01)),
+            ]),
+        ),
+    ]
+}
+
+#[test]
+fn every_key_is_declared_once_with_a_unit_and_a_meaning() {
+    let mut seen = BTreeSet::new();
+    for p in params() {
+        assert!(seen.insert(p.key), "{} declared twice", p.key);
+        assert!(!p.unit.is_empty() && !p.doc.is_empty(), "{} lacks a unit or a meaning", p.key);
+        // The key's suffix names its unit (keys carry their unit).
+        for (suffix, unit) in
+            [("_kg", "kg"), ("_m", "m"), ("_s", "s"), ("_pa", "Pa"), ("_a", "A"), ("_m_s", "m/s"), ("_km_h", "km/h")]
+        {
+            if p.key.ends_with(suffix) {
+                assert!(p.unit.contains(unit), "{}: unit {} does not match its suffix {suffix}", p.key, p.unit);
+            }
+        }
+    }
+    // The defaults are a valid scenario.
+    Scenario::default().check().expect("the defaults are valid");
+}
+
+#[test]
+fn resolved_scenarios_write_back_and_read_back_identically() {
+    for (name, v) in cases() {
+        let sc = resolved(&v);
+        let written = to_value(&sc);
+        let again = resolved(&written);
+        assert_eq!(sc, again, "{name}: the scenario changed on the way back");
+        assert_eq!(written, to_value(&again), "{name}: the written form is not stable");
+    }
+}
+
+#[test]
+fn a_written_back_scenario_runs_the_same_bit_for_bit() {
+    for (name, v) in cases() {
+        let mut sc = resolved(&v);
+        sc.simulation.duration_s = sc.simulation.duration_s.min(120.0);
+        let again = resolved(&to_value(&sc));
+        let a = run_level(&sc, &mut |_| {}).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let b = run_level(&again, &mut |_| {}).unwrap();
+        let (sa, sb) = (a.series(), b.series());
+        assert_eq!(sa.columns, sb.columns, "{name}");
+        assert!(sa.data.iter().zip(&sb.data).all(|(x, y)| x.to_bits() == y.to_bits()), "{name}: the runs differ");
+        assert_eq!(sa.data.len(), sb.data.len(), "{name}");
+    }
+}
+
+#[test]
+fn a_key_the_mode_ignores_is_a_warning_naming_that_key() {
+    let v =
+        input(&[("control.mode", s("filling")), ("control.set_speed_km_h", n(60.0)), ("control.stage", Value::Int(2))]);
+    let r = resolve(&v, "case", &NoFiles).unwrap();
+    let keys: Vec<&str> = r.warnings.iter().map(|w| w.key.as_str()).collect();
+    assert!(keys.contains(&"control.set_speed_km_h") && keys.contains(&"control.stage"), "{:?}", r.warnings);
+    assert!(r.warnings.iter().all(|w| w.message.contains("control.mode = ")), "{:?}", r.warnings);
+}
+
+#[test]
+fn a_scenario_edited_in_code_is_checked_like_a_file() {
+    let mut sc = Scenario::default();
+    sc.valve.max_current_a = 2.0;
+    sc.control.mode =
+        retarder_core::control::ControlMode::Current { current: retarder_core::control::Signal::Constant(100.0) };
+    sc.level = retarder_core::scenario::ModelLevel::Valve;
+    let e = sc.check().unwrap_err();
+    assert!(e.iter().any(|i| i.key == "control.current_a" && i.message.contains("[0, 2]")), "{e:?}");
+}
