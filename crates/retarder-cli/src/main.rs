@@ -132,6 +132,12 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Print the JSON Schema of an output file: summary-vehicle, summary-valve (valve and
+    /// brake levels).
+    Schema {
+        /// Which schema.
+        name: String,
+    },
     /// Run the project's named studies (the paper's figures).
     Study {
         /// Study name (see --list).
@@ -146,6 +152,21 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// `retarder schema NAME`.
+fn schema(name: &str) -> Result<(), u8> {
+    let level = name.strip_prefix("summary-").unwrap_or("");
+    match retarder_core::sim::report::summary_schema(level) {
+        Some(s) => {
+            println!("{}", serde_json::to_string_pretty(&s).unwrap_or_default());
+            Ok(())
+        }
+        None => {
+            eprintln!("error: no schema named '{name}'; there are summary-vehicle and summary-valve");
+            Err(EXIT_INPUT)
+        }
+    }
 }
 
 fn main() -> ExitCode {
@@ -167,6 +188,7 @@ fn main() -> ExitCode {
         Command::Simulate { file, out, sets, no_plot, quiet } => simulate::run(&file, out, &sets, !no_plot, quiet),
         Command::Check { file, sets } => check::run(&file, &sets),
         Command::Study { name, list, all, out } => study::run(name.as_deref(), list, all, out),
+        Command::Schema { name } => schema(&name),
         Command::ValveCurve { file, out, sets } => valve_curve::run(file.as_deref(), out, &sets),
         Command::Static { file, out, sets } => static_cmd::run(file.as_deref(), out, &sets),
         Command::Linearize { file, paper_set, at, sets, tau_c, tolerance, out } => {

@@ -2,6 +2,7 @@
 
 use crate::progress::Progress;
 use crate::{EXIT_INPUT, EXIT_RUN};
+use retarder_core::sim::report::SummaryFile;
 use retarder_core::sim::valve_level::ValveRunResult;
 use retarder_core::sim::{run_level, LevelResult, RunResult};
 use retarder_io::output::Staging;
@@ -68,13 +69,16 @@ fn write_outputs(dir: &Path, loaded: &Loaded, r: &LevelResult, wall_s: f64, plot
     use anyhow::Context;
     let stage = Staging::with_inputs(dir, &loaded.input_files)?;
     write_csv(&stage.file("timeseries.csv"), r.series()).context("cannot write timeseries.csv")?;
-    let (mut summary, end_time) = match r {
-        LevelResult::Vehicle(v) => (serde_json::to_value(&v.summary)?, v.summary.end_time_s),
-        LevelResult::Valve(v) => (serde_json::to_value(&v.summary)?, v.summary.end_time_s),
+    let (end_time, warnings) = (r.end_time_s(), loaded.warnings.clone());
+    let (wall_time_s, real_time_factor) = (wall_s, end_time / wall_s.max(1e-9));
+    let summary = match r {
+        LevelResult::Vehicle(v) => {
+            serde_json::to_value(SummaryFile { figures: &v.summary, wall_time_s, real_time_factor, warnings })?
+        }
+        LevelResult::Valve(v) => {
+            serde_json::to_value(SummaryFile { figures: &v.summary, wall_time_s, real_time_factor, warnings })?
+        }
     };
-    summary["wall_time_s"] = wall_s.into();
-    summary["real_time_factor"] = (end_time / wall_s.max(1e-9)).into();
-    summary["warnings"] = loaded.warnings.clone().into();
     write_json(&stage.file("summary.json"), &summary).context("cannot write summary.json")?;
     write_scenario(&stage.file("scenario.json"), &loaded.scenario).context("cannot write scenario.json")?;
     if plot {

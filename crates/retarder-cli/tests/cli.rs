@@ -1,24 +1,10 @@
 //! The binary end to end: outputs on success; on bad input exit code 2, one line per
 //! problem naming the key, nothing written, no panic.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_retarder"))
-}
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
-
-fn run(args: &[&str], dir: &Path) -> Output {
-    bin().args(args).current_dir(dir).output().expect("run retarder")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{examples, run, stderr};
 
 #[test]
 fn simulate_writes_series_summary_and_plots() {
@@ -225,7 +211,7 @@ fn static_characteristics_and_the_response_check() {
         let t = c["response_time_90_s"].as_f64().unwrap();
         assert_eq!(c["meets_1_s_requirement"].as_bool().unwrap(), t <= 1.0);
     }
-    // Full filling at the nominal speed needs about 2 bar (MODEL.md §5).
+    // Full filling at the nominal speed needs about 2 bar (docs/physics.md §5).
     let p = sum["sump_pressure_for_full_filling_at_nominal_pa"].as_f64().unwrap();
     assert!((p - 2e5).abs() < 0.1e5, "{p}");
 }

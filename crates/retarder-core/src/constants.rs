@@ -1,4 +1,4 @@
-//! Physical constants (MODEL.md §0).
+//! Physical constants (docs/physics.md §0).
 
 /// Standard gravity [m/s²].
 pub const G: f64 = 9.80665;

@@ -1,4 +1,4 @@
-//! The hydrodynamic retarder's torque law (MODEL.md §2, paper eqs 2 and 11).
+//! The hydrodynamic retarder's torque law (docs/physics.md §2, paper eqs 2 and 11).
 //!
 //! ```text
 //! T_ret = λ(p)·ρ_oil·ω_p·|ω_p|·D⁵,     λ(p) = λ_0 + λ_1·p   (or a table),   p ∈ [0, 1]
@@ -90,7 +90,7 @@ pub(crate) fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     ys[i] + w * (ys[i + 1] - ys[i])
 }
 
-/// Parameters of one hydrodynamic retarder (MODEL.md §2).
+/// Parameters of one hydrodynamic retarder (docs/physics.md §2).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RetarderParams {
     /// Rotor profile diameter D [m] (`retarder.rotor_diameter_m`).
@@ -141,7 +141,7 @@ impl RetarderParams {
     }
 
     /// Largest filling the control unit allows at `omega`, so that `T_ret ≤ torque_limit`
-    /// (MODEL.md §6). Zero if even the empty brake exceeds the limit (its λ_0 torque cannot
+    /// (docs/physics.md §6). Zero if even the empty brake exceeds the limit (its λ_0 torque cannot
     /// be removed by the command).
     pub fn filling_limit(&self, omega: f64) -> f64 {
         let w2 = omega * omega;
@@ -153,7 +153,7 @@ impl RetarderParams {
     }
 
     /// Rotor speed [rad/s] at which the full brake reaches a torque `torque_nm` (the paper's ω_N
-    /// solves `λ(p_N)·ρ·ω_N²·D⁵ = T_N`, MODEL.md §3).
+    /// solves `λ(p_N)·ρ·ω_N²·D⁵ = T_N`, docs/physics.md §3).
     pub fn speed_for_torque(&self, filling: f64, torque_nm: f64) -> f64 {
         (torque_nm / (self.lambda.lambda(filling) * self.torque_scale())).sqrt()
     }
@@ -167,7 +167,7 @@ mod tests {
     #[test]
     fn nominal_speed_of_the_large_brake() {
         // T = 0.305·850·0.32⁵·ω² = 4000 → ω = sqrt(4000/(0.305·850·0.0033554432)) = 67.80 rad/s
-        // (MODEL.md §5 quotes 67.8 rad/s for this brake).
+        // (docs/physics.md §5 quotes 67.8 rad/s for this brake).
         let r = RetarderParams::default();
         let w = r.speed_for_torque(1.0, 4000.0);
         assert_relative_eq!(w, 67.8, epsilon = 0.05);

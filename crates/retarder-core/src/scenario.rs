@@ -15,7 +15,7 @@ use crate::solver::SolverOptions;
 use crate::vehicle::{Ambient, VehicleParams};
 use serde::Serialize;
 
-/// Which parts of the system are simulated (`model.level`, MODEL.md §10).
+/// Which parts of the system are simulated (`model.level`, docs/physics.md §10).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ModelLevel {

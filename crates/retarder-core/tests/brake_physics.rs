@@ -1,4 +1,4 @@
-//! Physics checks of the brake level (MODEL.md §5): oil conservation, the static balance, the
+//! Physics checks of the brake level (docs/physics.md §5): oil conservation, the static balance, the
 //! limits of the filling, the torque property at constant sump pressure, sump sizes.
 #![allow(clippy::field_reassign_with_default)]
 
@@ -166,7 +166,7 @@ fn without_air_pressure_the_circuit_drains() {
     assert!((h - sc.sump.full_level()).abs() < 1e-9);
 }
 
-/// At constant sump pressure the torque depends on speed only through λ_0 (MODEL.md §5): the
+/// At constant sump pressure the torque depends on speed only through λ_0 (docs/physics.md §5): the
 /// filling falls like 1/ω², so λ_1·p·ρ·ω²·D⁵ is nearly constant. (Not exactly: the oil level
 /// term a·ρ·g·V_wc/(l·b) of the balance adds ~0.3 %.)
 #[test]

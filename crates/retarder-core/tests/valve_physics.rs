@@ -1,4 +1,4 @@
-//! Physics checks of the valve level (MODEL.md §4): closed forms for choked charging and
+//! Physics checks of the valve level (docs/physics.md §4): closed forms for choked charging and
 //! adiabatic blowdown, air-mass conservation, stiction, and the regulated pressure.
 #![allow(clippy::field_reassign_with_default)]
 

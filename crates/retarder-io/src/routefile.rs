@@ -1,4 +1,4 @@
-//! Route files: CSV profiles and GPX tracks (MODEL.md §8).
+//! Route files: CSV profiles and GPX tracks (docs/physics.md §8).
 //!
 //! **CSV.** A header row names the columns with their units; the distance column is
 //! `distance_m` or `distance_km` (horizontal distance), the profile column `elevation_m` or

@@ -1,6 +1,6 @@
 //! # retarder-studies
 //!
-//! The project's named studies: each reproduces a figure of the paper (MODEL.md §9) with
+//! The project's named studies: each reproduces a figure of the paper (docs/physics.md §9) with
 //! this model, writes the time series of every run, a figure and a `summary.json`, and
 //! states its finding in numbers. `retarder study --list` shows them.
 

@@ -1,4 +1,4 @@
-//! The driver's service brakes (MODEL.md §6, beyond the paper).
+//! The driver's service brakes (docs/physics.md §6, beyond the paper).
 //!
 //! When the speed exceeds the target by more than a margin, the driver applies the friction
 //! brakes with a sampled PI on the excess:

@@ -1,4 +1,4 @@
-//! The control unit and its inputs (MODEL.md §6).
+//! The control unit and its inputs (docs/physics.md §6).
 //!
 //! - [`signal`]: time signals for demands and currents (constant, step, ramp, sine, table)
 //! - [`pid`]: the sampled constant-speed PID with anti-windup
@@ -64,7 +64,7 @@ impl Default for ControlParams {
     }
 }
 
-/// The default demand of each retarder stage: stage k gives u = k/5 (MODEL.md §6).
+/// The default demand of each retarder stage: stage k gives u = k/5 (docs/physics.md §6).
 pub fn default_stage_demands() -> Vec<f64> {
     (1..=5).map(|k| k as f64 / 5.0).collect()
 }

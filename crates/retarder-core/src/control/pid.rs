@@ -1,4 +1,4 @@
-//! The constant-speed PID of the control unit (MODEL.md §6; paper §2 Fig 2.8).
+//! The constant-speed PID of the control unit (docs/physics.md §6; paper §2 Fig 2.8).
 //!
 //! Sampled every `T_s`, on the speed error `e = v − v_set` (positive when too fast: more
 //! braking), output the demand `u ∈ [0, u_max]`, held between samples (zero-order hold):

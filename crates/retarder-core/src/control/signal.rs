@@ -1,4 +1,4 @@
-//! Signals of time: constant, step, ramp, sine, table (MODEL.md §6, §10).
+//! Signals of time: constant, step, ramp, sine, table (docs/physics.md §6, §10).
 //!
 //! A signal's kinks and jumps are listed by [`Signal::breakpoints`] so that the simulation
 //! stops the integrator there instead of stepping over a discontinuity.

@@ -1,4 +1,4 @@
-//! Linear models (MODEL.md §3; paper eqs 14–16): Jacobians at operating points, their
+//! Linear models (docs/physics.md §3; paper eqs 14–16): Jacobians at operating points, their
 //! eigenvalues and gains, frequency responses and margins, controller tuning.
 //!
 //! - [`one_state`]: the paper's one-state model (ω_p with the filling as input, the grade as

@@ -1,15 +1,15 @@
 //! The one-state vehicle model (eq V1 in ω_p, the filling p as input, the grade as
-//! disturbance) and its linearisation (paper eqs 14–16; MODEL.md §3).
+//! disturbance) and its linearisation (paper eqs 14–16; docs/physics.md §3).
 //!
 //! ```text
 //! dω_p/dt = f(ω_p, p, g) = (i_fd/r)·a(v = ω_p·r/i_fd, p, θ = atan(g/100))
 //! A = ∂f/∂ω_p [1/s],   B = ∂f/∂p [rad/s²],   E = ∂f/∂g [rad/s² per %]
 //! ```
-//! The plant has no torque limit (MODEL.md §2): the control unit's cap is not part of it.
+//! The plant has no torque limit (docs/physics.md §2): the control unit's cap is not part of it.
 //! The analytic Jacobian differentiates eq V1 term by term (air drag, rolling resistance with
 //! its tanh, engine drag, retarder torque, and for `rolling_resistance_load = "driven_axle"`
 //! the acceleration-dependent rear load); the numerical one is a central difference. The
-//! paper's printed K-constants (eq 16) have typos; this Jacobian is authoritative (MODEL.md).
+//! paper's printed K-constants (eq 16) have typos; this Jacobian is authoritative (docs/physics.md §3).
 
 use crate::constants::G;
 use crate::retarder::RetarderParams;

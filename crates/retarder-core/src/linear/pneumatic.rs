@@ -1,5 +1,5 @@
 //! Linear models of the valve and brake levels at the state a run reaches at a given time
-//! (MODEL.md §3: "the Jacobian of any model level").
+//! (docs/physics.md §3: "the Jacobian of any model level").
 //!
 //! The discrete modes (spool stuck, sliding or at a stop; filling free or at a limit) are
 //! frozen at their values at that time, so a stuck spool contributes zero rows: the dead band

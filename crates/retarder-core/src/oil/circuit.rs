@@ -1,4 +1,4 @@
-//! The working circuit: oil from the sump into the brake and back (MODEL.md §5, paper §4–5).
+//! The working circuit: oil from the sump into the brake and back (docs/physics.md §5, paper §4–5).
 //!
 //! ```text
 //! V_wc·dp/dt = Q_in − Q_out,   l·b·dh/dt = Q_out − Q_in,   p ∈ [0, p_max]
@@ -9,7 +9,7 @@
 //! ```
 //! `p_max = min(1, V_oil/V_wc)`: a circuit larger than the oil can never fill. The
 //! regularisation `Δp_lam` (`retarder.oil_laminar_pressure_pa`, default 10 Pa) keeps the flow's
-//! derivative finite where the orifice law's is infinite (MODEL.md §0: a named regularisation).
+//! derivative finite where the orifice law's is infinite (docs/physics.md §0: a named regularisation).
 //!
 //! At dp/dt = 0 the balance `Q_in = Q_out` is linear in p (h = h₀ − p·V_wc/(l·b) and p_din ∝ p):
 //! with `a = (C_d,in·A_ul/(C_d,out·A_iz))²` and `K = c_din·ρ·(D/2)²`,
@@ -152,7 +152,7 @@ mod tests {
             let f = c.flows(&s, 850.0, 0.32, p, h, py, w);
             assert!((f.q_in - f.q_out).abs() < 1e-12 * f.q_in, "{} {}", f.q_in, f.q_out);
         }
-        // MODEL.md §5: c_din = 15 makes p_y ≈ 2 bar hold p = 1 at 67.8 rad/s.
+        // docs/physics.md §5: c_din = 15 makes p_y ≈ 2 bar hold p = 1 at 67.8 rad/s.
         let py = c.static_sump_pressure(&s, 850.0, 0.32, 1.0, 67.8);
         assert!((py - 2e5).abs() < 0.05e5, "{py}");
     }

@@ -1,4 +1,4 @@
-//! The brake's oil circuit (MODEL.md §5, paper §4–5): the sump under the valve's air pressure
+//! The brake's oil circuit (docs/physics.md §5, paper §4–5): the sump under the valve's air pressure
 //! and the working circuit it fills.
 //!
 //! - [`sump`]: the sump's geometry and its air space

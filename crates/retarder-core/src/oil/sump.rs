@@ -1,4 +1,4 @@
-//! The oil sump under the valve's air pressure (MODEL.md §5).
+//! The oil sump under the valve's air pressure (docs/physics.md §5).
 //!
 //! A box of base `l × b` holding the oil at level `h`; the air space above it is the valve's
 //! chamber, `V = V_dead + l·b·(H_top − h)`. With the working circuit empty all the oil is in

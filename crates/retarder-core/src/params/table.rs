@@ -95,7 +95,7 @@ fn declare() -> Vec<Param> {
             default: (|_, stem| stem.to_string(), "the file's stem"),
             check: |s| if s.trim().is_empty() || s.contains(['/', '\\']) { Err("expected a non-empty name without path separators".into()) } else { Ok(()) },
             get: |s| s.name.clone(), set: |s, v| s.name = v,
-        }), "scenario name; results go to out/<name>/"),
+        }), "scenario name; results go to `out/NAME/`"),
         param("model.level", "-", Kind::Choice(Choice {
             options: &["vehicle", "valve", "brake", "full"], default: "vehicle",
             get: |s| s.level.name(),

@@ -1,4 +1,4 @@
-//! The air chamber (MODEL.md §4, paper eq 18).
+//! The air chamber (docs/physics.md §4, paper eq 18).
 //!
 //! ```text
 //! dP/dt = (R/V)·(α_in·T_in·ṁ_in − α_out·T_out·ṁ_out) − α·(P/V)·dV/dt               (18)

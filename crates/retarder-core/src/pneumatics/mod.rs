@@ -1,4 +1,4 @@
-//! Pneumatics: the proportional valve and its air chamber (MODEL.md §4, paper §3, eqs 17–22).
+//! Pneumatics: the proportional valve and its air chamber (docs/physics.md §4, paper §3, eqs 17–22).
 //!
 //! - [`orifice`]: compressible flow through an orifice, choked and unchoked (eqs 20–21)
 //! - [`ports`]: the valve's port area over spool position (eq 22), variants as functions

@@ -1,4 +1,4 @@
-//! Compressible flow through an orifice (MODEL.md §4, paper eqs 20–21).
+//! Compressible flow through an orifice (docs/physics.md §4, paper eqs 20–21).
 //!
 //! ```text
 //! ṁ = C_f·A·P_u/√T·ψ(r),   r = P_d/P_u ∈ [0, 1]
@@ -8,7 +8,7 @@
 //! C_1 = √(k/R·(2/(k+1))^((k+1)/(k−1))),  C_2 = √(2k/(R(k−1))),  P_cr = (2/(k+1))^(k/(k−1))
 //! ```
 //! Flow reverses when `P_d > P_u`. ψ is continuous with a continuous derivative at P_cr (the
-//! unchoked branch has its maximum there, equal to C_1); the laminar branch (MODEL.md
+//! unchoked branch has its maximum there, equal to C_1); the laminar branch (docs/physics.md §4
 //! **Decision**, as in Simscape's gas orifices) keeps the derivative finite at zero pressure
 //! difference, where the turbulent branch's slope is infinite.
 

@@ -1,4 +1,4 @@
-//! Port area over spool position (MODEL.md §4, paper eq 22; Fig 3.2).
+//! Port area over spool position (docs/physics.md §4, paper eq 22; Fig 3.2).
 //!
 //! The holes (radius R_h, n_h of them) have their centres `p_w` from the land edge; the spool
 //! opens a port when it moves by more than the overlap `p_w − R_h`. One geometry, three

@@ -1,4 +1,4 @@
-//! The 3/3 proportional spool valve (MODEL.md §4, paper eq 19).
+//! The 3/3 proportional spool valve (docs/physics.md §4, paper eq 19).
 //!
 //! ```text
 //! M_s·ẍ_s = F_c − 2·k_s·x_s − c_s·ẋ_s − F_f − A_fb·(P − p_atm),   F_c = K_fc·i_c        (19)
@@ -8,7 +8,7 @@
 //! sticks while the other forces stay within ±F_coulomb (a Karnopp model whose switches are
 //! solver events, see `sim::valve_level`). End stops at ±x_max stop the spool dead.
 //!
-//! **Decision (MODEL.md):** the feedback area `A_fb` makes the valve a pressure regulator,
+//! **Decision (docs/physics.md §4):** the feedback area `A_fb` makes the valve a pressure regulator,
 //! `P − p_atm ≈ K_fc·i/A_fb`; `A_fb = 0` is the paper's balanced flow valve.
 
 use super::ports::PortGeometry;

@@ -1,7 +1,7 @@
-//! Routes: grade and elevation over horizontal distance (MODEL.md §8).
+//! Routes: grade and elevation over horizontal distance (docs/physics.md §8).
 //!
 //! The route's distance `x` is the **horizontal (map) distance**, as in GPX tracks and road
-//! profiles, and `grade = 100·dz/dx` (so `θ = atan(grade/100)`, MODEL.md §0). The vehicle
+//! profiles, and `grade = 100·dz/dx` (so `θ = atan(grade/100)`, docs/physics.md §0). The vehicle
 //! moves along the road at speed `v`, so `dx/dt = v·cos θ` and `dz/dt = v·sin θ`: the work of
 //! gravity is exactly `m·g·(z_0 − z)`.
 //!

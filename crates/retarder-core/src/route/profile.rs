@@ -1,4 +1,4 @@
-//! Profile points and elevation smoothing (MODEL.md §8).
+//! Profile points and elevation smoothing (docs/physics.md §8).
 //!
 //! Measured elevation (GPS, map data) is noisy at the scale of a few metres; differentiating
 //! it gives grades that swing by several percent. Profiles are therefore smoothed over a

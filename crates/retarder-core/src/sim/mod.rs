@@ -4,6 +4,7 @@
 //! place, its `pack`/`unpack`) plus a discrete mode (route piece, gear, held demand) that
 //! changes only at events and time stops. [`run`] picks the level's driver.
 
+pub mod report;
 pub mod response;
 pub mod series;
 pub mod summary;
@@ -37,7 +38,7 @@ pub enum SimError {
 }
 
 /// Why a run ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum EndReason {
     /// `simulation.duration_s` was reached.
@@ -81,6 +82,14 @@ pub enum LevelResult {
 }
 
 impl LevelResult {
+    /// Simulated time [s].
+    pub fn end_time_s(&self) -> f64 {
+        match self {
+            LevelResult::Vehicle(r) => r.summary.end_time_s,
+            LevelResult::Valve(r) => r.summary.end_time_s,
+        }
+    }
+
     /// The time series.
     pub fn series(&self) -> &TimeSeries {
         match self {

@@ -11,7 +11,7 @@
 use serde::Serialize;
 
 /// Figures of one step response.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct StepMetrics {
     /// Time of the step [s].
     pub step_time_s: f64,
@@ -92,7 +92,7 @@ pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64, t_end: f64) -> Result<Ste
 }
 
 /// Static characteristic from a staircase.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct StaircaseMetrics {
     /// (input, steady output) at the end of each level, in order.
     pub levels: Vec<(f64, f64)>,

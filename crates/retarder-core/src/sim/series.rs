@@ -3,7 +3,7 @@
 /// Rows of equally many values, stored row-major.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct TimeSeries {
-    /// Column names, e.g. `speed_m_s` (MODEL.md §10).
+    /// Column names, e.g. `speed_m_s` (docs/physics.md §10).
     pub columns: Vec<&'static str>,
     /// Row-major values, `rows × columns.len()`.
     pub data: Vec<f64>,

@@ -13,7 +13,7 @@ use serde::Serialize;
 pub const SPEED_BAND_M_S: f64 = 0.5 * KMH;
 
 /// An interval of the run in which the driven axle needs more adhesion than the road has.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct AdhesionInterval {
     /// Start [s].
     pub start_s: f64,
@@ -26,7 +26,7 @@ pub struct AdhesionInterval {
 }
 
 /// How well the constant-speed function held its set speed.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SpeedHold {
     /// Set speed [m/s].
     pub set_speed_m_s: f64,
@@ -45,34 +45,34 @@ pub struct SpeedHold {
 }
 
 /// Energy balance at the end of the run [J].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct EnergyBalance {
-    /// Work done by gravity.
+    /// Work done by gravity [J].
     pub gravity_j: f64,
-    /// Absorbed by the retarder.
+    /// Absorbed by the retarder [J].
     pub retarder_j: f64,
-    /// Absorbed by the engine drag.
+    /// Absorbed by the engine drag [J].
     pub drag_j: f64,
-    /// Done against the air.
+    /// Done against the air [J].
     pub air_j: f64,
-    /// Done against rolling resistance.
+    /// Done against rolling resistance [J].
     pub rolling_j: f64,
-    /// Absorbed by the service brakes.
+    /// Absorbed by the service brakes [J].
     pub service_j: f64,
-    /// Lost in the final drive.
+    /// Lost in the final drive [J].
     pub final_drive_j: f64,
-    /// Change of kinetic energy (with rotating inertia).
+    /// Change of kinetic energy, with the rotating inertia [J].
     pub kinetic_change_j: f64,
-    /// `gravity − (Δkinetic + all dissipated)`; zero up to the integration error.
+    /// `gravity − (Δkinetic + all dissipated)`; zero up to the integration error [J].
     pub residual_j: f64,
-    /// `|residual| / max(|gravity|, Σ|terms|)`.
+    /// `|residual| / max(|gravity|, Σ|terms|)` [-].
     pub relative_residual: f64,
     /// Share of the gravity work taken by the retarder [-].
     pub retarder_share: f64,
 }
 
 /// Everything `summary.json` reports for a vehicle-level run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct RunSummary {
     /// Scenario name.
     pub scenario: String,
@@ -84,13 +84,13 @@ pub struct RunSummary {
     pub end_time_s: f64,
     /// Horizontal distance covered [m].
     pub distance_m: f64,
-    /// Elevation at start and end [m], and the drop (positive downhill).
+    /// Elevation at the start [m].
     pub start_elevation_m: f64,
     /// Elevation at the end [m].
     pub end_elevation_m: f64,
     /// Start minus end elevation [m].
     pub elevation_drop_m: f64,
-    /// Speeds [km/h].
+    /// Initial speed [km/h].
     pub initial_speed_km_h: f64,
     /// Final speed [km/h].
     pub final_speed_km_h: f64,
@@ -108,9 +108,9 @@ pub struct RunSummary {
     pub mean_retarder_power_w: f64,
     /// Highest filling [-].
     pub max_filling: f64,
-    /// Fraction of output rows in which the control unit's torque limit cut the demand.
+    /// Fraction of output rows in which the control unit's torque limit cut the demand [-].
     pub torque_limited_fraction: f64,
-    /// Number of gear shifts.
+    /// Number of gear shifts [-].
     pub gear_shifts: u32,
     /// Highest service-brake force [N].
     pub max_service_brake_force_n: f64,
@@ -128,7 +128,7 @@ pub struct RunSummary {
     pub energy: EnergyBalance,
     /// Solver work.
     pub solver: SolverStats,
-    /// Number of output rows.
+    /// Number of rows in timeseries.csv [-].
     pub output_rows: usize,
 }
 

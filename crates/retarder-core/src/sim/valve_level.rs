@@ -1,6 +1,6 @@
-//! `model.level = "valve"`: coil current → spool → chamber pressure (MODEL.md §4, paper §3);
+//! `model.level = "valve"`: coil current → spool → chamber pressure (docs/physics.md §4, paper §3);
 //! `model.level = "brake"`: the same valve on the oil sump, which fills the brake's working
-//! circuit and sets its torque at a given rotor speed (MODEL.md §5, paper §4–5).
+//! circuit and sets its torque at a given rotor speed (docs/physics.md §5, paper §4–5).
 //!
 //! Continuous state (packed only by [`ValveState::pack`]/[`ValveState::unpack`]):
 //!
@@ -455,7 +455,7 @@ impl OdeSystem<N> for ValveSystem<'_> {
 }
 
 /// What a valve-level run reports in `summary.json`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ValveSummary {
     /// Scenario name.
     pub scenario: String,
@@ -468,7 +468,7 @@ pub struct ValveSummary {
     /// Highest chamber gauge pressure [Pa].
     pub max_pressure_gauge_pa: f64,
     /// The steady pressure the valve regulates to at the final current, K_fc·i/A_fb, capped
-    /// at the supply gauge pressure [Pa] (MODEL.md §4).
+    /// at the supply gauge pressure [Pa] (docs/physics.md §4).
     pub regulated_pressure_gauge_pa: f64,
     /// Whether the supply caps it (a balanced valve, A_fb = 0, or a current whose K_fc·i/A_fb
     /// is above the supply).
@@ -495,7 +495,7 @@ pub struct ValveSummary {
     pub brake: Option<BrakeFigures>,
     /// Solver work.
     pub solver: SolverStats,
-    /// Number of output rows.
+    /// Number of rows in timeseries.csv [-].
     pub output_rows: usize,
 }
 
@@ -520,7 +520,7 @@ pub const BRAKE_COLUMNS: &[&str] = &[
 pub const RESPONSE_REQUIREMENT_S: f64 = 1.0;
 
 /// What a brake-level run adds to the summary.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct BrakeFigures {
     /// Final filling [-].
     pub final_filling: f64,

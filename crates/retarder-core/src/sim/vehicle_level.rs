@@ -1,5 +1,5 @@
 //! `model.level = "vehicle"`: the vehicle on a route, the filling is the brake's input
-//! (MODEL.md §1, §2, §6 at filling level).
+//! (docs/physics.md §1, §2, §6 at filling level).
 //!
 //! Continuous state (packed only by [`VehicleState::pack`]/[`VehicleState::unpack`]):
 //!
@@ -357,7 +357,7 @@ impl OdeSystem<N> for VehicleSystem<'_> {
     }
 }
 
-/// The output columns of this level (MODEL.md §10), in order, with the value of each.
+/// The output columns of this level (docs/physics.md §10), in order, with the value of each.
 macro_rules! vehicle_columns {
     ($( $name:literal => |$sc:ident, $t:ident, $st:ident, $e:ident, $m:ident| $val:expr ),* $(,)?) => {
         /// Column names of the vehicle level's time series.
@@ -399,7 +399,7 @@ vehicle_columns! {
     "kinetic_energy_j" => |sc, t, st, e, m| kinetic_energy(sc, st.speed_m_s),
 }
 
-/// Rear-axle adhesion use `μ = (F_driveline + F_service,rear)/F_ra` (MODEL.md §1); the
+/// Rear-axle adhesion use `μ = (F_driveline + F_service,rear)/F_ra` (docs/physics.md §1); the
 /// service brakes act on all wheels, their rear share is taken as the rear load's share.
 fn adhesion_used(e: &Evaluation) -> f64 {
     let f = &e.forces;

@@ -103,25 +103,25 @@ impl Default for SolverOptions {
 }
 
 /// Work counters of an integration.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 pub struct SolverStats {
-    /// Accepted steps.
+    /// Accepted steps [-].
     pub steps: u64,
-    /// Rejected steps.
+    /// Rejected steps [-].
     pub rejected_steps: u64,
-    /// Right-hand-side evaluations.
+    /// Right-hand-side evaluations [-].
     pub rhs_evaluations: u64,
-    /// Events located.
+    /// Events located [-].
     pub events: u64,
-    /// Restarts after a discrete change (events, samples, breakpoints).
+    /// Restarts after a discrete change (events, samples, breakpoints) [-].
     pub restarts: u64,
-    /// Jacobian evaluations (implicit methods).
+    /// Jacobian evaluations (implicit methods) [-].
     pub jacobian_evaluations: u64,
-    /// LU factorisations of the iteration matrix (implicit methods).
+    /// LU factorisations of the iteration matrix (implicit methods) [-].
     pub lu_decompositions: u64,
-    /// Newton iterations (implicit methods).
+    /// Newton iterations (implicit methods) [-].
     pub newton_iterations: u64,
-    /// Steps rejected because Newton did not converge (implicit methods).
+    /// Steps rejected because Newton did not converge (implicit methods) [-].
     pub newton_failures: u64,
 }
 

@@ -1,4 +1,4 @@
-//! Longitudinal forces, axle loads and acceleration (MODEL.md §1, eq V1; paper eqs 5–10).
+//! Longitudinal forces, axle loads and acceleration (docs/physics.md §1, eq V1; paper eqs 5–10).
 //!
 //! ```text
 //! M·dv/dt = F_grade − F_roll − F_air − i_fd·(T_drag + T_ret)/(η_fd·r) − F_service        (V1)
@@ -10,19 +10,18 @@
 //! F_fa    = m·g·cos θ − F_ra                                                              (9)
 //! ```
 //!
-//! Two places where this code departs from `MODEL.md`'s text, because the physics says so:
+//! Two places where this code departs from the paper's text (docs/physics.md, "Departures"):
 //!
 //! * **Final-drive efficiency.** On a descent power flows from the wheels into the
 //!   propeller shaft, so the wheels must supply `T·ω_p/η_fd`: the braking force is
 //!   `i_fd·T/(η_fd·r)`, not `i_fd·η_fd·T/r`. The difference `(1/η_fd − 1)·T·ω_p` is the
 //!   final drive's loss and is accounted as its own energy. With the paper's η_fd = 1 the
 //!   two agree.
-//! * **Sign of the load-transfer term.** Taking moments about the rear contact point, the
-//!   forward pull of gravity along the road at the centre of gravity (and the d'Alembert
-//!   force `−m·a`) pitches the vehicle nose-down, so the rear load *falls* by
-//!   `h_g·(F_grade − m·a)/L`; MODEL.md writes `+`. The paper's eq 10 has
-//!   `−h_g·m·g·sin α` with α the descent angle, which is this sign; its eq 16 (K_sin, K_4)
-//!   agrees as well.
+//! * **Sign and inertial part of the load transfer.** In the moment balance about the front
+//!   contact point, the forward pull of gravity along the road at the centre of gravity (and
+//!   the d'Alembert force `−m·a`) pitches the vehicle nose-down, so the rear load *falls* by
+//!   `h_g·(F_grade − m·a)/L`. The paper's eq 10 has `−h_g·m·g·sin α` with α the descent
+//!   angle, which is this sign (its eq 16, K_sin and K_4, agrees); the `m·a` term is added.
 //!
 //! With `F_N = F_ra` the acceleration appears on both sides; the equation is linear in `a`
 //! and solved explicitly here.

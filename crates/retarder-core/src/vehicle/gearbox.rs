@@ -1,9 +1,9 @@
-//! Gearbox, engine drag ("shuffle torque", paper eq 12) and automatic shifting (MODEL.md §1).
+//! Gearbox, engine drag ("shuffle torque", paper eq 12) and automatic shifting (docs/physics.md §1).
 //!
 //! ```text
 //! T_drag = G·(c_0·tanh(ω_p/ω_reg) + c_1·ω_p)   in gear,   0 in neutral           (12)
 //! ```
-//! The paper writes `c_0` without the tanh; it is the regularised sign of MODEL.md §0 so that
+//! The paper writes `c_0` without the tanh; it is the regularised sign of docs/physics.md §0 so that
 //! the engine's friction does not push a vehicle at rest backwards.
 
 use crate::constants::RPM_PER_RAD_S;

@@ -1,4 +1,4 @@
-//! The vehicle on a slope (MODEL.md §1, paper §2 eqs 3–13).
+//! The vehicle on a slope (docs/physics.md §1, paper §2 eqs 3–13).
 //!
 //! - [`params`]: the vehicle's parameters with the paper's defaults
 //! - [`forces`]: resistances, axle loads and the longitudinal acceleration (eq V1)

@@ -1,4 +1,4 @@
-//! Vehicle and ambient parameters (MODEL.md §1 table; defaults are the paper's bus).
+//! Vehicle and ambient parameters (docs/physics.md §1 table; defaults are the paper's bus).
 
 use super::gearbox::GearboxParams;
 use serde::Serialize;
@@ -13,7 +13,7 @@ pub enum RollingLoad {
     DrivenAxle,
 }
 
-/// Parameters of the vehicle (MODEL.md §1).
+/// Parameters of the vehicle (docs/physics.md §1).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct VehicleParams {
     /// Total mass m [kg] (`vehicle.mass_kg`; paper: 25 650 laden, 18 000 empty).
@@ -46,7 +46,7 @@ pub struct VehicleParams {
     /// Final drive efficiency η_fd ∈ (0, 1] [-] (`vehicle.final_drive_efficiency`).
     pub final_drive_efficiency: f64,
     /// Speed below which sign functions are replaced by `tanh(v/v_reg)` [m/s]
-    /// (`vehicle.regularisation_speed_m_s`, MODEL.md §1: 0.01 m/s).
+    /// (`vehicle.regularisation_speed_m_s`, docs/physics.md §1: 0.01 m/s).
     pub regularisation_speed_m_s: f64,
     /// The gearbox and the engine's drag (`vehicle.gearbox.*`).
     pub gearbox: GearboxParams,
