@@ -200,7 +200,13 @@ impl Scenario {
                 supply_pressure_gauge_pa: 0.0,
             },
             air: Air { gas_constant_j_kg_k: 0.0, heat_capacity_ratio: 0.0, temperature_k: 0.0, laminar_ratio: 0.0 },
-            chamber: ChamberCoefficients { alpha_in: 0.0, alpha_out: 0.0, alpha_volume: 0.0 },
+            chamber: ChamberCoefficients {
+                alpha_in: 0.0,
+                alpha_out: 0.0,
+                alpha_volume: 0.0,
+                wall_conductance_w_k: 0.0,
+                wall_temperature_k: 0.0,
+            },
             chamber_volume_m3: 0.0,
             sump: SumpParams {
                 length_m: 0.0,
@@ -238,7 +244,13 @@ impl Scenario {
             simulation: SimulationParams {
                 duration_s: 0.0,
                 output_interval_s: 0.0,
-                solver: SolverOptions { rtol: 0.0, atol: 0.0, max_step: 0.0, max_steps: MAX_STEPS },
+                solver: SolverOptions {
+                    method: crate::solver::Method::Auto,
+                    rtol: 0.0,
+                    atol: 0.0,
+                    max_step: 0.0,
+                    max_steps: MAX_STEPS,
+                },
             },
             initial: InitialState { speed_m_s: 0.0, distance_m: 0.0, chamber_pressure_gauge_pa: 0.0, filling: 0.0 },
         }

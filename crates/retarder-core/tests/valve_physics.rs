@@ -26,6 +26,8 @@ fn run(sc: &Scenario) -> ValveRunResult {
 fn choked_charging_rises_linearly() {
     let mut sc = valve(Signal::Constant(2.0), 0.2);
     sc.valve.feedback_area_m2 = 0.0;
+    // The closed form has no heat exchange with the walls.
+    sc.chamber.wall_conductance_w_k = 0.0;
     let r = run(&sc);
     let t = r.series.column("time_s");
     let p = r.series.column("sump_pressure_gauge_pa");
@@ -57,6 +59,8 @@ fn adiabatic_blowdown_matches_closed_form() {
     // p_atm/P_cr − p_atm = 0.91 bar gauge).
     let mut sc = valve(Signal::Constant(0.0), 0.3);
     sc.chamber.alpha_out = 1.4;
+    // The isentrope holds without heat exchange with the walls.
+    sc.chamber.wall_conductance_w_k = 0.0;
     sc.initial.chamber_pressure_gauge_pa = 7e5;
     sc.simulation.solver.rtol = 1e-8;
     sc.simulation.solver.atol = 1e-10;

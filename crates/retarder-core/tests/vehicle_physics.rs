@@ -181,14 +181,16 @@ fn convergence_follows_the_order_of_the_method() {
         sc.simulation.solver.rtol = rtol;
         sc.simulation.solver.atol = rtol;
         let r = quiet(&sc);
-        (r.series.last("distance_m").unwrap(), r.summary.solver.steps as f64)
+        (r.series.last("distance_m").unwrap(), r.series.last("speed_m_s").unwrap(), r.summary.solver.steps as f64)
     };
-    let (x_ref, _) = with_tol(1e-13);
-    let pts: Vec<(f64, f64)> = [1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+    let (x_ref, v_ref, _) = with_tol(1e-14);
+    // The error of the end state: relative errors of distance and speed (the states that
+    // control the steps; the energies ride along).
+    let pts: Vec<(f64, f64)> = [1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
         .iter()
         .map(|&tol| {
-            let (x, n) = with_tol(tol);
-            ((x - x_ref).abs(), n)
+            let (x, v, n) = with_tol(tol);
+            ((x - x_ref).abs() / x_ref + (v - v_ref).abs() / v_ref, n)
         })
         .collect();
     assert!(pts.windows(2).all(|w| w[1].0 < w[0].0), "error must fall with rtol: {pts:?}");

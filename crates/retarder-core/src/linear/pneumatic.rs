@@ -15,8 +15,10 @@
 
 use super::state_space::{Named, StateSpace};
 use crate::control::{ControlMode, Signal};
+use crate::oil::clamp::OilClamp;
+use crate::pneumatics::spool::SpoolMode;
 use crate::scenario::{ModelLevel, Scenario};
-use crate::sim::valve_level::{simulate, Oil, Spool, ValveState, ValveSystem, N};
+use crate::sim::valve_level::{simulate, ValveState, ValveSystem, N};
 use crate::sim::SimError;
 use crate::solver::OdeSystem;
 
@@ -43,7 +45,7 @@ pub fn linearize_at_time(sc: &Scenario, t: f64) -> Result<StateSpace, SimError> 
     let rhs_at = |s: &Scenario, sig: &Signal| {
         let mut sys = ValveSystem::new(s, sig);
         sys.spool = r.final_spool;
-        sys.oil = r.final_oil;
+        sys.oil = sys.oil.map(|_| r.final_oil);
         let mut dy = [0.0; N];
         sys.rhs(t, &y, &mut dy);
         dy
@@ -51,7 +53,7 @@ pub fn linearize_at_time(sc: &Scenario, t: f64) -> Result<StateSpace, SimError> 
     // Full Jacobian by AD.
     let mut sys = ValveSystem::new(sc, &current);
     sys.spool = r.final_spool;
-    sys.oil = r.final_oil;
+    sys.oil = sys.oil.map(|_| r.final_oil);
     let mut jac = [[0.0; N]; N];
     sys.jacobian(t, &y, &mut jac);
     // B: current; E: rotor speed (brake level).
@@ -104,14 +106,14 @@ pub fn linearize_at_time(sc: &Scenario, t: f64) -> Result<StateSpace, SimError> 
     }
     let d = vec![vec![0.0]; outputs.len()];
     let spool = match r.final_spool {
-        Spool::Stuck => 0.0,
-        Spool::Sliding(s) => s,
-        Spool::AtStop(s) => 2.0 * s,
+        SpoolMode::Stuck => 0.0,
+        SpoolMode::Sliding(s) => s,
+        SpoolMode::AtStop(s) => 2.0 * s,
     };
     let oil = match r.final_oil {
-        Oil::Free => 0.0,
-        Oil::AtMax => 1.0,
-        Oil::AtZero => -1.0,
+        OilClamp::Free => 0.0,
+        OilClamp::AtMax => 1.0,
+        OilClamp::AtZero => -1.0,
     };
     let st = ValveState::unpack(&y);
     let mut op = vec![

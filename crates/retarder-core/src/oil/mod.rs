@@ -5,6 +5,7 @@
 //! - [`circuit`]: oil flows in and out of the brake, the dynamic pressure, the static balance
 
 pub mod circuit;
+pub mod clamp;
 pub mod sump;
 
 pub use circuit::CircuitParams;

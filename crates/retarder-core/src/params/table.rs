@@ -15,6 +15,7 @@ use crate::pneumatics::PortShape;
 use crate::retarder::LambdaLaw;
 use crate::route::RouteForm;
 use crate::scenario::{ModelLevel, Scenario};
+use crate::solver::Method;
 use crate::vehicle::{RollingLoad, ShiftMode};
 use std::sync::LazyLock;
 
@@ -108,6 +109,11 @@ fn declare() -> Vec<Param> {
         num("simulation.output_interval_s", "s", Computed(|s| s.simulation.duration_s.min(1.0), "1 (at most the duration)"), INTERVAL,
             |s| Some(s.simulation.output_interval_s), |s, v| s.simulation.output_interval_s = v,
             "output grid of timeseries.csv (the final instant is always written)"),
+        param("simulation.method", "-", Kind::Choice(Choice {
+            options: &["auto", "dopri5", "trbdf2"], default: "auto",
+            get: |s| match s.simulation.solver.method { Method::Auto => "auto", Method::Dopri5 => "dopri5", Method::TrBdf2 => "trbdf2" },
+            set: |s, v| s.simulation.solver.method = match v { "dopri5" => Method::Dopri5, "trbdf2" => Method::TrBdf2, _ => Method::Auto },
+        }), "the integrator: \"auto\" (Dormand–Prince 5(4) for the vehicle level, TR-BDF2 for the stiff levels), \"dopri5\" or \"trbdf2\" (docs/numerics.md)"),
         num("simulation.rtol", "-", V(1e-6), closed(1e-14, 0.1), |s| Some(s.simulation.solver.rtol), |s, v| s.simulation.solver.rtol = v,
             "relative tolerance of the integrator"),
         num("simulation.atol", "-", V(1e-6), open_closed(0.0, 1e3), |s| Some(s.simulation.solver.atol), |s, v| s.simulation.solver.atol = v,
@@ -240,6 +246,11 @@ fn declare() -> Vec<Param> {
             "polytropic coefficient of the outflow in eq 18"),
         num("pneumatic.alpha_volume", "-", Computed(|s| s.air.heat_capacity_ratio.min(1.2), "1.2 (at most k)"), ALPHA, |s| Some(s.chamber.alpha_volume), |s, v| s.chamber.alpha_volume = v,
             "polytropic coefficient of the volume change in eq 18"),
+
+        num("pneumatic.wall_heat_conductance_w_k", "W/K", V(1.0), closed(0.0, 1e3), |s| Some(s.chamber.wall_conductance_w_k), |s, v| s.chamber.wall_conductance_w_k = v,
+            "heat conductance hA_w between the chamber air and its walls: a time constant m·c_v/hA_w of ~2 s for 2.5 l at 1 atm; 0 = no exchange"),
+        num("pneumatic.wall_temperature_k", "K", Computed(|s| s.air.temperature_k, "pneumatic.air_temperature_k"), closed(150.0, 600.0),
+            |s| Some(s.chamber.wall_temperature_k), |s, v| s.chamber.wall_temperature_k = v, "wall temperature T_w"),
 
         // ── sump (physics §5) ───────────────────────────────────────────────────────────────
         num("sump.length_m", "m", V(0.3), closed(0.01, 2.0), |s| Some(s.sump.length_m), |s, v| s.sump.length_m = v, "base length l"),

@@ -8,6 +8,7 @@
 pub mod chamber;
 pub mod orifice;
 pub mod ports;
+pub mod spool;
 pub mod valve;
 
 pub use orifice::Air;

@@ -4,6 +4,7 @@
 //! place, its `pack`/`unpack`) plus a discrete mode (route piece, gear, held demand) that
 //! changes only at events and time stops. [`run`] picks the level's driver.
 
+pub mod hybrid;
 pub mod report;
 pub mod response;
 pub mod series;

@@ -28,14 +28,17 @@
 // Index loops over state components read like the maths (y_i, J_ij).
 #![allow(clippy::needless_range_loop)]
 
+use super::hybrid::{self, Model};
 use super::response::{staircase_metrics, step_metrics, StaircaseMetrics, StepMetrics};
 use super::series::TimeSeries;
-use super::{Progress, SimError};
+use super::{EndReason, Progress, SimError};
 use crate::control::{ControlMode, Signal};
-use crate::pneumatics::chamber::{pressure_rate, Flow};
+use crate::oil::clamp::OilClamp;
+use crate::pneumatics::chamber::{pressure_rate, wall_rate, Flow};
+use crate::pneumatics::spool::{self, SpoolMode};
 use crate::real::{c, Real};
 use crate::scenario::Scenario;
-use crate::solver::{still_holds, Direction, OdeSystem, Outcome, SolverStats, TrBdf2};
+use crate::solver::{Direction, Method, OdeSystem, SolverStats};
 use num_dual::Dual64;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -76,6 +79,21 @@ pub const STATE_NAMES: [&str; N] = [
     "oil_level_m",
 ];
 
+impl ValveState<f64> {
+    /// Each state's typical magnitude in its unit: its absolute tolerance is
+    /// `simulation.atol` times this (a 4.5 mm stroke, 1 bar, grams of air).
+    pub const ATOL_SCALE: ValveState<f64> = ValveState {
+        spool_position_m: 1e-3,
+        spool_velocity_m_s: 0.1,
+        chamber_pressure_pa: 1e5,
+        coil_current_a: 1.0,
+        air_in_kg: 1e-3,
+        air_out_kg: 1e-3,
+        filling: 1.0,
+        oil_level_m: 0.1,
+    };
+}
+
 impl<T: Copy> ValveState<T> {
     /// The solver's state vector (the only place that knows the order).
     pub fn pack(&self) -> [T; N] {
@@ -104,39 +122,6 @@ impl<T: Copy> ValveState<T> {
             oil_level_m: y[7],
         }
     }
-}
-
-/// The spool's friction / end-stop mode.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Spool {
-    /// Held by static friction.
-    Stuck,
-    /// Moving; the sign of the velocity (+1 or −1), which sets the friction's direction.
-    Sliding(f64),
-    /// Against the end stop on this side (+1 or −1).
-    AtStop(f64),
-}
-
-impl Spool {
-    /// −2, −1, 0, 1, 2 for the output column `spool_mode`.
-    fn code(self) -> f64 {
-        match self {
-            Spool::Stuck => 0.0,
-            Spool::Sliding(s) => s,
-            Spool::AtStop(s) => 2.0 * s,
-        }
-    }
-}
-
-/// The filling's clamp mode (brake level).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Oil {
-    /// Between the limits.
-    Free,
-    /// At the largest filling (full circuit, or the sump empty).
-    AtMax,
-    /// Empty circuit.
-    AtZero,
 }
 
 /// Oil-side values at one instant (brake level).
@@ -169,97 +154,149 @@ pub struct ValveEval<T> {
     pub flow_out_kg_s: T,
     /// Chamber temperature [K].
     pub chamber_temperature_k: T,
+    /// Heat from the chamber walls into the air [W].
+    pub wall_heat_w: T,
     /// Oil side (brake level only).
     pub oil: Option<OilEval<T>>,
     /// Time derivatives of the state.
     pub rate: ValveState<T>,
 }
 
-/// The valve level as an ODE system in a given spool mode.
+/// The brake's actuator: the proportional valve (spool, [`SpoolMode`]), its chamber, and at
+/// the brake and full levels the oil sump and working circuit ([`OilClamp`]). Its inputs are
+/// the commanded coil current and the rotor speed: signals at the valve and brake levels, the
+/// control unit and the vehicle at the full level.
 pub struct ValveSystem<'a> {
     sc: &'a Scenario,
-    current: &'a Signal,
+    current: Signal,
     /// The spool's mode.
-    pub spool: Spool,
-    /// The filling's clamp mode (brake level).
-    pub oil: Oil,
-    /// Whether the oil circuit is simulated (brake level).
-    pub brake: bool,
+    pub spool: SpoolMode,
+    /// The filling's clamp mode; `None` without the oil circuit (valve level).
+    pub oil: Option<OilClamp>,
     edges: Vec<f64>,
     /// Air mass in the chamber at t = 0 [kg].
     initial_air_kg: f64,
+    breakpoints: Vec<f64>,
+    /// Spool mode switches so far.
+    pub spool_switches: u64,
+    /// Switches of the filling's clamp so far.
+    pub oil_switches: u64,
 }
 
-/// The tiny offsets that make a switching function start strictly on its "before" side.
-const F_EPS: f64 = 1e-12;
-const V_EPS: f64 = 1e-12;
+/// Event slots of [`ValveSystem`]: the spool's, then the clamp's.
+mod ev {
+    /// First of the clamp's slots.
+    pub const OIL0: usize = crate::pneumatics::spool::EVENTS;
+    /// Slots in all.
+    pub const COUNT: usize = OIL0 + crate::oil::clamp::EVENTS;
+}
+
+/// Number of event slots of the actuator.
+pub const EVENT_COUNT: usize = ev::COUNT;
 
 impl<'a> ValveSystem<'a> {
-    /// The system of a scenario (its control mode must be `current`).
-    pub fn new(sc: &'a Scenario, current: &'a Signal) -> Self {
-        let g = &sc.valve.ports;
-        let edges = match g.shape {
-            crate::pneumatics::PortShape::Table { .. } => vec![],
-            _ => {
-                let (a, b) = (g.opening_position(), g.full_position());
-                vec![a, b, -a, -b]
-            }
-        };
-        let brake = sc.level == crate::scenario::ModelLevel::Brake;
+    /// The actuator of a scenario driven by `current`, with the oil circuit when
+    /// `with_oil` (brake and full levels).
+    pub fn with_current(sc: &'a Scenario, current: Signal, with_oil: bool) -> Self {
         let p0 = sc.ambient.pressure_pa + sc.initial.chamber_pressure_gauge_pa;
-        let v0 = if brake { sc.sump.air_volume(initial_oil_level(sc)) } else { sc.chamber_volume_m3 };
+        let v0 = chamber_volume(sc, with_oil, initial_oil_level(sc));
         let initial_air_kg = p0 * v0 / (sc.air.gas_constant_j_kg_k * sc.air.temperature_k);
-        Self { sc, current, spool: Spool::Stuck, oil: Oil::Free, brake, edges, initial_air_kg }
+        let t_end = sc.simulation.duration_s;
+        let mut breakpoints: Vec<f64> = current.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect();
+        if with_oil {
+            breakpoints.extend(sc.rotor_speed.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end));
+        }
+        breakpoints.sort_by(f64::total_cmp);
+        Self {
+            sc,
+            current,
+            spool: SpoolMode::Stuck,
+            oil: with_oil.then_some(OilClamp::Free),
+            edges: spool::edges(&sc.valve),
+            initial_air_kg,
+            breakpoints,
+            spool_switches: 0,
+            oil_switches: 0,
+        }
     }
 
-    /// Evaluates the model at `(t, y)` for any number type (f64 or dual).
+    /// The system of a valve- or brake-level scenario (its control mode must be `current`).
+    pub fn new(sc: &'a Scenario, current: &Signal) -> Self {
+        Self::with_current(sc, current.clone(), sc.level == crate::scenario::ModelLevel::Brake)
+    }
+
+    /// Whether the oil circuit is simulated.
+    pub fn brake(&self) -> bool {
+        self.oil.is_some()
+    }
+
+    /// The state at t = 0 with the current `i0` (the spool centred and at rest).
+    pub fn initial_state(&self, i0: f64) -> ValveState<f64> {
+        let sc = self.sc;
+        ValveState {
+            spool_position_m: 0.0,
+            spool_velocity_m_s: 0.0,
+            chamber_pressure_pa: sc.ambient.pressure_pa + sc.initial.chamber_pressure_gauge_pa,
+            coil_current_a: i0,
+            air_in_kg: 0.0,
+            air_out_kg: 0.0,
+            filling: if self.brake() { sc.initial.filling } else { 0.0 },
+            oil_level_m: initial_oil_level(sc),
+        }
+    }
+
+    /// Sets the modes that hold at a state (the spool at rest, the filling within or on its
+    /// limits), for the start of a run.
+    pub fn settle_modes(&mut self, e: &ValveEval<f64>, st: &ValveState<f64>) {
+        self.spool = SpoolMode::at_rest(e.drive_force_n, &self.sc.valve);
+        if let Some(oil) = &e.oil {
+            let p_max = self.sc.circuit.max_filling(&self.sc.sump);
+            self.oil = Some(OilClamp::initial(st.filling, p_max, oil.driven_net_flow_m3_s));
+        }
+    }
+
+    /// Evaluates the model at `(t, y)` with the inputs from its signals.
     pub fn evaluate<D: Real>(&self, t: f64, st: &ValveState<D>) -> ValveEval<D> {
+        self.evaluate_with(self.current.value(t), c(self.sc.rotor_speed.value(t).max(0.0)), st)
+    }
+
+    /// Evaluates the model for any number type (f64 or dual) with the commanded current
+    /// `i_cmd` [A] and the rotor speed `omega` [rad/s] as inputs.
+    pub fn evaluate_with<D: Real>(&self, i_cmd: f64, omega: D, st: &ValveState<D>) -> ValveEval<D> {
         let sc = self.sc;
         let v = &sc.valve;
         let p_atm = sc.ambient.pressure_pa;
-        let i_cmd = self.current.value(t);
         let tau = v.coil_time_constant_s;
         let current = if tau > 0.0 { st.coil_current_a } else { c(i_cmd) };
         let x = st.spool_position_m;
         let p = st.chamber_pressure_pa;
         let drive = v.driving_force(x, current, p - p_atm);
         // Oil side: flows, and the chamber volume with its rate (brake level).
-        let (oil, volume, dfill, dlevel) = if self.brake {
-            let omega = sc.rotor_speed.value(t).max(0.0);
-            let flows = sc.circuit.flows(
-                &sc.sump,
-                sc.retarder.oil_density_kg_m3,
-                sc.retarder.rotor_diameter_m,
-                st.filling,
-                st.oil_level_m,
-                p - p_atm,
-                c(omega),
-            );
-            let net = flows.q_in - flows.q_out;
-            // At a limit the flows balance: a full circuit (or an empty sump) takes in only
-            // what it returns; an empty circuit returns nothing.
-            let mut flows = flows;
-            let dfill = match self.oil {
-                Oil::Free => net * (1.0 / sc.circuit.circuit_volume_m3),
-                Oil::AtMax => {
-                    flows.q_in = flows.q_out;
-                    c(0.0)
-                }
-                Oil::AtZero => {
-                    flows.q_out = flows.q_in;
-                    c(0.0)
-                }
-            };
-            let dlevel = dfill * (-sc.circuit.circuit_volume_m3 / sc.sump.base_area());
-            let volume = (c::<D>(sc.sump.top_height_m) - st.oil_level_m) * sc.sump.base_area() + sc.sump.dead_volume_m3;
-            (
-                Some(OilEval { flows, driven_net_flow_m3_s: net, rotor_speed_rad_s: omega, chamber_volume_m3: volume }),
-                volume,
-                dfill,
-                dlevel,
-            )
-        } else {
-            (None, c(sc.chamber_volume_m3), c(0.0), c(0.0))
+        let (oil, volume, dfill, dlevel) = match self.oil {
+            Some(clamp) => {
+                let mut flows = sc.circuit.flows(
+                    &sc.sump,
+                    sc.retarder.oil_density_kg_m3,
+                    sc.retarder.rotor_diameter_m,
+                    st.filling,
+                    st.oil_level_m,
+                    p - p_atm,
+                    omega,
+                );
+                let net = flows.q_in - flows.q_out;
+                let dfill = clamp.filling_rate(&mut flows, &sc.circuit);
+                let dlevel = dfill * (-sc.circuit.circuit_volume_m3 / sc.sump.base_area());
+                let volume =
+                    (c::<D>(sc.sump.top_height_m) - st.oil_level_m) * sc.sump.base_area() + sc.sump.dead_volume_m3;
+                let rotor_speed_rad_s = omega.re();
+                (
+                    Some(OilEval { flows, driven_net_flow_m3_s: net, rotor_speed_rad_s, chamber_volume_m3: volume }),
+                    volume,
+                    dfill,
+                    dlevel,
+                )
+            }
+            None => (None, c(sc.chamber_volume_m3), c(0.0), c(0.0)),
         };
         let dvolume = dlevel * (-sc.sump.base_area());
         let (a_s, a_e) = v.areas(x);
@@ -273,15 +310,10 @@ impl<'a> ValveSystem<'a> {
         let m_out = sc.air.mass_flow(a_e * cf, p, t_c, c(p_atm), t_s);
         let inflow = Flow { mass_kg_s: m_in, temperature_k: if m_in.re() >= 0.0 { t_s } else { t_c } };
         let outflow = Flow { mass_kg_s: m_out, temperature_k: if m_out.re() >= 0.0 { t_c } else { t_s } };
-        let (dx, dv) = match self.spool {
-            Spool::Sliding(s) => (
-                st.spool_velocity_m_s,
-                (drive - st.spool_velocity_m_s * v.viscous_friction_n_s_m - c::<D>(s * v.coulomb_friction_n))
-                    * (1.0 / v.spool_mass_kg),
-            ),
-            Spool::Stuck | Spool::AtStop(_) => (c(0.0), c(0.0)),
-        };
-        let dp = pressure_rate(&sc.air, &sc.chamber, p, volume, dvolume, inflow, outflow);
+        let (dx, dv) = self.spool.rates(v, st.spool_velocity_m_s, drive);
+        let wall_heat = sc.chamber.wall_heat(t_c);
+        let dp = pressure_rate(&sc.air, &sc.chamber, p, volume, dvolume, inflow, outflow)
+            + wall_rate(&sc.air, wall_heat, volume);
         let di = if tau > 0.0 { (c::<D>(i_cmd) - st.coil_current_a) * (1.0 / tau) } else { c(0.0) };
         ValveEval {
             current_command_a: i_cmd,
@@ -291,6 +323,7 @@ impl<'a> ValveSystem<'a> {
             flow_in_kg_s: m_in,
             flow_out_kg_s: m_out,
             chamber_temperature_k: t_c,
+            wall_heat_w: wall_heat,
             oil,
             rate: ValveState {
                 spool_position_m: dx,
@@ -305,93 +338,53 @@ impl<'a> ValveSystem<'a> {
         }
     }
 
-    /// Fires event `index` at `(t, y)`: changes the spool or oil mode and puts the state on
-    /// the new mode's manifold (a stopped spool, a filling on its limit). Returns whether the
-    /// spool's and the oil's modes changed.
-    pub fn fire(&mut self, t: f64, y: &mut [f64; N], index: usize) -> (bool, bool) {
-        let sc = self.sc;
-        let mut st = ValveState::unpack(y);
-        let drive = self.evaluate(t, &st).drive_force_n;
-        let spool_before = self.spool;
-        if index >= ev::OIL_LIMIT {
-            // Snap the filling onto the limit, moving the same oil volume back to the sump so
-            // that l·b·h + p·V_wc stays V_oil.
-            let mut snap = |to: f64| {
-                let d = st.filling - to;
-                st.filling = to;
-                st.oil_level_m += d * sc.circuit.circuit_volume_m3 / sc.sump.base_area();
-            };
-            self.oil = match (self.oil, index) {
-                (Oil::Free, ev::OIL_LIMIT) => {
-                    snap(sc.circuit.max_filling(&sc.sump));
-                    Oil::AtMax
-                }
-                (Oil::Free, ev::OIL_EMPTY) => {
-                    snap(0.0);
-                    Oil::AtZero
-                }
-                _ => Oil::Free,
-            };
+    /// The event functions of an evaluation `e` at state `st`, into `g[..EVENT_COUNT]`.
+    pub fn events_of(&self, e: &ValveEval<f64>, st: &ValveState<f64>, g: &mut [f64]) {
+        let x = (st.spool_position_m, st.spool_velocity_m_s);
+        self.spool.events(&self.sc.valve, &self.edges, x.0, x.1, e.drive_force_n, &mut g[..spool::EVENTS]);
+        match (&e.oil, self.oil) {
+            (Some(o), Some(clamp)) => {
+                let p_max = self.sc.circuit.max_filling(&self.sc.sump);
+                clamp.events(st.filling, p_max, o.driven_net_flow_m3_s, &mut g[ev::OIL0..ev::COUNT]);
+            }
+            _ => g[ev::OIL0..ev::COUNT].iter_mut().for_each(|v| *v = -1.0),
         }
-        self.spool = match (self.spool, index) {
-            (Spool::Stuck, ev::SLIP_UP) => Spool::Sliding(1.0),
-            (Spool::Stuck, ev::SLIP_DOWN) => Spool::Sliding(-1.0),
-            (Spool::AtStop(s), ev::SLIP_UP) => Spool::Sliding(-s),
-            (Spool::Sliding(_), ev::VELOCITY_ZERO) => {
-                st.spool_velocity_m_s = 0.0;
-                self.mode_at_rest(drive)
-            }
-            (Spool::Sliding(s), ev::END_STOP) => {
-                st.spool_position_m = s * sc.valve.max_stroke_m;
-                st.spool_velocity_m_s = 0.0;
-                if -s * drive > sc.valve.coulomb_friction_n {
-                    Spool::Sliding(-s)
-                } else {
-                    Spool::AtStop(s)
-                }
-            }
-            (mode, _) => mode, // a port edge: restart only
-        };
-        *y = st.pack();
-        (self.spool != spool_before, index >= ev::OIL_LIMIT)
     }
 
-    /// The spool mode that holds at a state with zero velocity: stuck if the driving force is
-    /// within the friction, else sliding in its direction.
-    pub fn mode_at_rest(&self, drive: f64) -> Spool {
-        if drive.abs() <= self.sc.valve.coulomb_friction_n {
-            Spool::Stuck
+    /// Which crossings of slot `i` count.
+    pub fn direction(i: usize) -> Direction {
+        if i >= ev::OIL0 {
+            OilClamp::direction(i - ev::OIL0)
         } else {
-            Spool::Sliding(drive.signum())
+            SpoolMode::direction(i)
         }
     }
-}
 
-/// Event slots of [`ValveSystem`] (their meaning depends on the spool mode).
-mod ev {
-    /// Stuck: the driving force exceeds +F_c. AtStop(s): the force pulls the spool away.
-    pub const SLIP_UP: usize = 0;
-    /// Stuck: the driving force exceeds −F_c.
-    pub const SLIP_DOWN: usize = 1;
-    /// Sliding: the velocity passes through zero.
-    pub const VELOCITY_ZERO: usize = 2;
-    /// Sliding: the spool reaches the end stop.
-    pub const END_STOP: usize = 3;
-    /// First of the port-edge events (four slots).
-    pub const EDGE0: usize = 4;
-    /// Oil, free: the filling reaches its maximum. At a limit: the flows turn so it leaves it.
-    pub const OIL_LIMIT: usize = 8;
-    /// Oil, free: the filling reaches zero.
-    pub const OIL_EMPTY: usize = 9;
-    /// Slots in all.
-    pub const COUNT: usize = 10;
-    /// Smallest net flow that counts as leaving a limit [m³/s].
-    pub const Q_EPS: f64 = 1e-15;
+    /// Fires slot `index` with the driving force `drive` at the state `st`: the spool's or
+    /// the clamp's mode changes and the state is put on the new mode's manifold.
+    pub fn fire_on(&mut self, st: &mut ValveState<f64>, drive: f64, index: usize) {
+        let sc = self.sc;
+        if index >= ev::OIL0 {
+            if let Some(clamp) = self.oil {
+                self.oil =
+                    Some(clamp.fire(index - ev::OIL0, &sc.circuit, &sc.sump, &mut st.filling, &mut st.oil_level_m));
+                self.oil_switches += 1;
+            }
+        } else {
+            let before = self.spool;
+            self.spool = self.spool.fire(index, &sc.valve, &mut st.spool_position_m, &mut st.spool_velocity_m_s, drive);
+            self.spool_switches += u64::from(self.spool != before);
+        }
+    }
 }
 
 impl OdeSystem<N> for ValveSystem<'_> {
     fn state_names(&self) -> &[&'static str] {
         &STATE_NAMES
+    }
+
+    fn atol_scale(&self) -> [f64; N] {
+        ValveState::<f64>::ATOL_SCALE.pack()
     }
 
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
@@ -414,43 +407,34 @@ impl OdeSystem<N> for ValveSystem<'_> {
 
     fn events(&self, t: f64, y: &[f64; N], g: &mut [f64]) {
         let st = ValveState::unpack(y);
-        let e = self.evaluate(t, &st);
-        let fc = self.sc.valve.coulomb_friction_n;
-        g.iter_mut().for_each(|v| *v = -1.0);
-        match self.spool {
-            Spool::Stuck => {
-                g[ev::SLIP_UP] = e.drive_force_n - fc - F_EPS;
-                g[ev::SLIP_DOWN] = -e.drive_force_n - fc - F_EPS;
-            }
-            Spool::AtStop(s) => g[ev::SLIP_UP] = -s * e.drive_force_n - fc - F_EPS,
-            Spool::Sliding(s) => {
-                g[ev::VELOCITY_ZERO] = s * st.spool_velocity_m_s + V_EPS;
-                g[ev::END_STOP] = s * st.spool_position_m - self.sc.valve.max_stroke_m;
-                for (k, edge) in self.edges.iter().enumerate() {
-                    g[ev::EDGE0 + k] = st.spool_position_m - edge;
-                }
-            }
-        }
-        if let Some(oil) = &e.oil {
-            let net = oil.driven_net_flow_m3_s;
-            match self.oil {
-                Oil::Free => {
-                    g[ev::OIL_LIMIT] = st.filling - self.sc.circuit.max_filling(&self.sc.sump);
-                    g[ev::OIL_EMPTY] = st.filling;
-                }
-                Oil::AtMax => g[ev::OIL_LIMIT] = -net - ev::Q_EPS,
-                Oil::AtZero => g[ev::OIL_LIMIT] = net - ev::Q_EPS,
-            }
-        }
+        self.events_of(&self.evaluate(t, &st), &st, g);
     }
 
     fn event_direction(&self, i: usize) -> Direction {
-        match i {
-            ev::VELOCITY_ZERO | ev::OIL_EMPTY => Direction::Falling,
-            ev::OIL_LIMIT => Direction::Rising,
-            i if i >= ev::EDGE0 => Direction::Either,
-            _ => Direction::Rising,
-        }
+        Self::direction(i)
+    }
+}
+
+impl Model<N> for ValveSystem<'_> {
+    fn columns(&self) -> Vec<&'static str> {
+        columns(self.brake())
+    }
+
+    fn row(&self, t: f64, y: &[f64; N], out: &mut Vec<f64>) {
+        let st = ValveState::unpack(y);
+        push_row(self.sc, t, &st, &self.evaluate(t, &st), self.spool, out);
+    }
+
+    fn next_stop(&self, t: f64) -> f64 {
+        self.breakpoints.iter().copied().find(|&b| b > t + 1e-12).unwrap_or(f64::INFINITY)
+    }
+
+    fn fire(&mut self, t: f64, y: &mut [f64; N], index: usize) -> Option<EndReason> {
+        let mut st = ValveState::unpack(y);
+        let drive = self.evaluate(t, &st).drive_force_n;
+        self.fire_on(&mut st, drive, index);
+        *y = st.pack();
+        None
     }
 }
 
@@ -559,7 +543,7 @@ pub const COLUMNS: &[&str] = &[
     "air_mass_kg",
 ];
 
-fn push_row(sc: &Scenario, t: f64, st: &ValveState<f64>, e: &ValveEval<f64>, spool: Spool, out: &mut Vec<f64>) {
+fn push_row(sc: &Scenario, t: f64, st: &ValveState<f64>, e: &ValveEval<f64>, spool: SpoolMode, out: &mut Vec<f64>) {
     let rt = sc.air.gas_constant_j_kg_k * sc.air.temperature_k;
     let current = if sc.valve.coil_time_constant_s > 0.0 { st.coil_current_a } else { e.current_command_a };
     out.extend_from_slice(&[
@@ -630,9 +614,9 @@ pub struct ValveRunResult {
     /// The state at the end (for linearisation).
     pub final_state: [f64; N],
     /// The spool's mode at the end.
-    pub final_spool: Spool,
+    pub final_spool: SpoolMode,
     /// The filling's clamp mode at the end.
-    pub final_oil: Oil,
+    pub final_oil: OilClamp,
 }
 
 /// Simulates the valve level.
@@ -643,90 +627,23 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult,
         _ => return Err(SimError::NeedsCurrent),
     };
     let mut sys = ValveSystem::new(sc, current);
-    let p_atm = sc.ambient.pressure_pa;
-    let t_end = sc.simulation.duration_s;
-    let dt_out = sc.simulation.output_interval_s;
-    let x0 = ValveState {
-        spool_position_m: 0.0,
-        spool_velocity_m_s: 0.0,
-        chamber_pressure_pa: p_atm + sc.initial.chamber_pressure_gauge_pa,
-        coil_current_a: current.value(0.0),
-        air_in_kg: 0.0,
-        air_out_kg: 0.0,
-        filling: if sys.brake { sc.initial.filling } else { 0.0 },
-        oil_level_m: initial_oil_level(sc),
-    };
+    let x0 = sys.initial_state(current.value(0.0));
     let e0 = sys.evaluate(0.0, &x0);
-    sys.spool = sys.mode_at_rest(e0.drive_force_n);
-    if let Some(oil) = &e0.oil {
-        let p_max = sc.circuit.max_filling(&sc.sump);
-        let net = oil.driven_net_flow_m3_s;
-        sys.oil = if x0.filling <= 0.0 && net <= ev::Q_EPS {
-            Oil::AtZero
-        } else if x0.filling >= p_max && net >= -ev::Q_EPS {
-            Oil::AtMax
-        } else {
-            Oil::Free
-        };
+    sys.settle_modes(&e0, &x0);
+    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::TrBdf2, progress)?;
+    let t = run.end_time_s;
+    let final_state = ValveState::unpack(&run.final_state);
+    let mut summary = summarize(sc, current, &run.series, &final_state, t, sys.spool_switches, run.stats);
+    if sys.brake() {
+        summary.brake = Some(brake_figures(current, &run.series, t, sys.oil_switches));
     }
-    let mut solver = TrBdf2::new(0.0, x0.pack(), sc.simulation.solver);
-    let mut series = TimeSeries::new(&columns(sys.brake));
-    let mut breakpoints: Vec<f64> = current.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect();
-    breakpoints.sort_by(f64::total_cmp);
-    let mut next_bp = 0usize;
-    let mut next_out_k: u64 = 0;
-    let mut switches = 0u64;
-    let mut oil_switches = 0u64;
-    let mut t = 0.0;
-    loop {
-        while next_bp < breakpoints.len() && breakpoints[next_bp] <= t + 1e-12 {
-            next_bp += 1;
-        }
-        let t_stop = t_end.min(breakpoints.get(next_bp).copied().unwrap_or(f64::INFINITY));
-        let outcome = {
-            let sys_ref = &sys;
-            solver.advance(sys_ref, t_stop, |step, t_valid| {
-                while (next_out_k as f64) * dt_out <= t_valid + 1e-9 * dt_out {
-                    let to = (next_out_k as f64 * dt_out).min(t_valid);
-                    let st = ValveState::unpack(&step.eval(to));
-                    let e = sys_ref.evaluate(to, &st);
-                    push_row(sc, to, &st, &e, sys_ref.spool, &mut series.data);
-                    next_out_k += 1;
-                }
-                progress((t_valid / t_end).min(1.0));
-            })?
-        };
-        t = solver.time();
-        let mut y = *solver.state();
-        match outcome {
-            Outcome::Reached if t >= t_end => break,
-            Outcome::Reached => {}
-            Outcome::Events(fired) => {
-                for (k, &index) in fired.indices().iter().enumerate() {
-                    // Events of the same instant fire in order, each re-checked against the
-                    // modes the earlier ones left.
-                    if k > 0 && !still_holds(&sys, t, &y, index) {
-                        continue;
-                    }
-                    let (spool_switched, oil_switched) = sys.fire(t, &mut y, index);
-                    switches += u64::from(spool_switched);
-                    oil_switches += u64::from(oil_switched);
-                }
-            }
-        }
-        solver.restart(t, y);
-    }
-    let final_state = ValveState::unpack(solver.state());
-    if t > series.last("time_s").unwrap_or(f64::NEG_INFINITY) + 1e-9 * dt_out {
-        let e = sys.evaluate(t, &final_state);
-        push_row(sc, t, &final_state, &e, sys.spool, &mut series.data);
-    }
-    progress(1.0);
-    let mut summary = summarize(sc, current, &series, &final_state, t, switches, solver.stats);
-    if sys.brake {
-        summary.brake = Some(brake_figures(current, &series, t, oil_switches));
-    }
-    Ok(ValveRunResult { series, summary, final_state: *solver.state(), final_spool: sys.spool, final_oil: sys.oil })
+    Ok(ValveRunResult {
+        series: run.series,
+        summary,
+        final_state: run.final_state,
+        final_spool: sys.spool,
+        final_oil: sys.oil.unwrap_or(OilClamp::Free),
+    })
 }
 
 fn summarize(

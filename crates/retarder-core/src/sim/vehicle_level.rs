@@ -21,13 +21,13 @@
 //! end of the piece, end of the route, standstill, up- and downshift. Time stops: controller
 //! samples, the demand signal's breakpoints, the run's duration.
 
-use super::series::TimeSeries;
+use super::hybrid::{self, Model};
 use super::summary::{summarize, SummaryInput};
 use super::{EndReason, Progress, RunResult, SimError};
 use crate::constants::KMH;
 use crate::control::{ControlMode, Driver, Pid, Signal};
 use crate::scenario::Scenario;
-use crate::solver::{still_holds, Direction, Dopri5, OdeSystem, Outcome};
+use crate::solver::{Direction, Method, OdeSystem};
 use crate::vehicle::{longitudinal, Forces, LongitudinalInput, ShiftMode};
 use serde::Serialize;
 
@@ -207,12 +207,23 @@ pub struct Evaluation {
     pub forces: Forces,
 }
 
-/// The vehicle level as an ODE system in a given mode.
+/// The vehicle level: the ODE system in its current mode, and the sampled controllers that
+/// change the mode (the control unit's PID, the driver), as one [`Model`] of the hybrid driver.
 pub struct VehicleSystem<'a> {
     sc: &'a Scenario,
     /// The current mode.
     pub mode: Mode,
     demand_signal: Option<&'a Signal>,
+    pid: Option<Pid>,
+    set_speed: Option<f64>,
+    pid_clock: SampleClock,
+    driver: Option<Driver>,
+    driver_clock: SampleClock,
+    breakpoints: Vec<f64>,
+    /// Gear shifts so far.
+    pub shifts: u32,
+    /// The located events so far.
+    pub events: Vec<EventRecord>,
 }
 
 impl<'a> VehicleSystem<'a> {
@@ -230,7 +241,34 @@ impl<'a> VehicleSystem<'a> {
             held_demand: held,
             service_force_n: 0.0,
         };
-        Self { sc, mode, demand_signal }
+        let t_end = sc.simulation.duration_s;
+        let mut breakpoints: Vec<f64> = match &sc.control.mode {
+            ControlMode::Filling { demand } => {
+                demand.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect()
+            }
+            _ => vec![],
+        };
+        breakpoints.sort_by(f64::total_cmp);
+        let (pid, set_speed) = match &sc.control.mode {
+            ControlMode::ConstantSpeed { pid, set_speed_m_s } => (Some(Pid::new(*pid)), Some(*set_speed_m_s)),
+            _ => (None, None),
+        };
+        let pid_clock = SampleClock::new(pid.as_ref().map(|p| p.params.sample_time_s));
+        let driver = Driver::new(sc.driver, set_speed);
+        let driver_clock = SampleClock::new(driver.as_ref().map(|d| d.params.sample_time_s));
+        Self {
+            sc,
+            mode,
+            demand_signal,
+            pid,
+            set_speed,
+            pid_clock,
+            driver,
+            driver_clock,
+            breakpoints,
+            shifts: 0,
+            events: vec![],
+        }
     }
 
     /// Evaluates the model at `(t, state)` in the current mode.
@@ -307,6 +345,15 @@ mod ev {
 impl OdeSystem<N> for VehicleSystem<'_> {
     fn state_names(&self) -> &[&'static str] {
         &VehicleState::NAMES
+    }
+
+    /// Distance and speed control the steps (absolute tolerance `simulation.atol` in m and
+    /// m/s); the energies are diagnostic integrals that ride along.
+    fn atol_scale(&self) -> [f64; N] {
+        let mut s = [f64::INFINITY; N];
+        s[0] = 1.0;
+        s[1] = 1.0;
+        s
     }
 
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
@@ -417,158 +464,83 @@ pub fn kinetic_energy(sc: &Scenario, v: f64) -> f64 {
     0.5 * sc.vehicle.equivalent_mass() * v * v
 }
 
+impl Model<N> for VehicleSystem<'_> {
+    fn columns(&self) -> Vec<&'static str> {
+        COLUMNS.to_vec()
+    }
+
+    fn row(&self, t: f64, y: &[f64; N], out: &mut Vec<f64>) {
+        let st = VehicleState::unpack(y);
+        push_row(self.sc, t, &st, &self.evaluate(t, &st), &self.mode, out);
+    }
+
+    fn next_stop(&self, t: f64) -> f64 {
+        let bp = self.breakpoints.iter().copied().find(|&b| b > t + 1e-12).unwrap_or(f64::INFINITY);
+        bp.min(self.pid_clock.next()).min(self.driver_clock.next())
+    }
+
+    /// The control unit's PID and the driver's service brakes, at their samples.
+    fn at_stop(&mut self, t: f64, y: &[f64; N]) {
+        let sc = self.sc;
+        let st = VehicleState::unpack(y);
+        if let (Some(p), Some(vset)) = (self.pid.as_mut(), self.set_speed) {
+            if self.pid_clock.take_if_due(t) {
+                let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
+                let u_max = sc.retarder.filling_limit(omega);
+                self.mode.held_demand = p.update(st.speed_m_s - vset, u_max);
+            }
+        }
+        if let Some(d) = self.driver.as_mut() {
+            if self.driver_clock.take_if_due(t) {
+                self.mode.service_force_n = d.update(st.speed_m_s);
+            }
+        }
+    }
+
+    fn fire(&mut self, t: f64, y: &mut [f64; N], index: usize) -> Option<EndReason> {
+        let st = VehicleState::unpack(y);
+        let (kind, end) = match index {
+            ev::PIECE_END => {
+                self.mode.piece = (self.mode.piece + 1).max(self.sc.route.piece_at(st.distance_m));
+                (EventKind::PieceEnd { next_piece: self.mode.piece }, None)
+            }
+            ev::ROUTE_END => (EventKind::RouteEnd, Some(EndReason::RouteEnd)),
+            ev::STOP => (EventKind::Stopped, Some(EndReason::Stopped)),
+            ev::UPSHIFT | ev::DOWNSHIFT => {
+                let next = if index == ev::UPSHIFT { self.upshift_gear() } else { self.downshift_gear() };
+                self.mode.gear = next.map_or(self.mode.gear, |(_, g)| g);
+                self.shifts += 1;
+                (EventKind::Shift { to_gear: self.mode.gear }, None)
+            }
+            _ => unreachable!("vehicle level has {} events", ev::COUNT),
+        };
+        self.events.push(EventRecord { time_s: t, distance_m: st.distance_m, kind });
+        end
+    }
+}
+
 /// Simulates the vehicle level.
 pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimError> {
     sc.check().map_err(SimError::Invalid)?;
     let mut sys = VehicleSystem::new(sc);
-    let t_end = sc.simulation.duration_s;
-    let dt_out = sc.simulation.output_interval_s;
     let x0 = VehicleState {
         distance_m: sc.initial.distance_m,
         speed_m_s: sc.initial.speed_m_s,
         energy: Energies::default(),
     };
-    let mut solver = Dopri5::new(0.0, x0.pack(), sc.simulation.solver);
-    let mut series = TimeSeries::new(COLUMNS);
-    series.data.reserve(((t_end / dt_out) as usize + 2).min(10_000_000) * COLUMNS.len());
-
-    // Time stops: demand-signal breakpoints and controller samples.
-    let mut breakpoints: Vec<f64> = match &sc.control.mode {
-        ControlMode::Filling { demand } => demand.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect(),
-        _ => vec![],
-    };
-    breakpoints.sort_by(f64::total_cmp);
-    let mut next_bp = 0usize;
-    let mut pid = match &sc.control.mode {
-        ControlMode::ConstantSpeed { pid, .. } => Some(Pid::new(*pid)),
-        _ => None,
-    };
-    let set_speed = match &sc.control.mode {
-        ControlMode::ConstantSpeed { set_speed_m_s, .. } => Some(*set_speed_m_s),
-        _ => None,
-    };
-    let mut pid_clock = SampleClock::new(pid.as_ref().map(|p| p.params.sample_time_s));
-    let mut driver = Driver::new(sc.driver, set_speed);
-    let mut driver_clock = SampleClock::new(driver.as_ref().map(|d| d.params.sample_time_s));
-
-    let mut next_out_k: u64 = 0;
-    let mut shifts = 0u32;
-    let mut events = Vec::new();
-    let mut t = 0.0;
-    let end_reason;
-    loop {
-        // Discrete updates at this instant (the solver stands at a time stop and was
-        // restarted there): the control unit's PID and the driver's service brakes.
-        let st = VehicleState::unpack(solver.state());
-        if let (Some(p), Some(vset)) = (pid.as_mut(), set_speed) {
-            if pid_clock.take_if_due(t) {
-                let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
-                let u_max = sc.retarder.filling_limit(omega);
-                sys.mode.held_demand = p.update(st.speed_m_s - vset, u_max);
-            }
-        }
-        if let Some(d) = driver.as_mut() {
-            if driver_clock.take_if_due(t) {
-                sys.mode.service_force_n = d.update(st.speed_m_s);
-            }
-        }
-        while next_bp < breakpoints.len() && breakpoints[next_bp] <= t + 1e-12 {
-            next_bp += 1;
-        }
-        let t_stop = t_end
-            .min(pid_clock.next())
-            .min(driver_clock.next())
-            .min(breakpoints.get(next_bp).copied().unwrap_or(f64::INFINITY));
-        let outcome = {
-            let sys_ref = &sys;
-            solver.advance(sys_ref, t_stop, |dense, t_valid| {
-                while (next_out_k as f64) * dt_out <= t_valid + 1e-9 * dt_out {
-                    let to = (next_out_k as f64 * dt_out).min(t_valid);
-                    let st = VehicleState::unpack(&dense.eval(to));
-                    let e = sys_ref.evaluate(to, &st);
-                    push_row(sc, to, &st, &e, &sys_ref.mode, &mut series.data);
-                    next_out_k += 1;
-                }
-                progress((t_valid / t_end).min(1.0));
-            })?
-        };
-        t = solver.time();
-        match outcome {
-            Outcome::Reached => {
-                if t >= t_end {
-                    end_reason = EndReason::Duration;
-                    break;
-                }
-                // A breakpoint or a sample: the demand changes, the RHS jumps.
-                solver.restart(t, *solver.state());
-            }
-            Outcome::Events(fired) => {
-                let y = *solver.state();
-                let st = VehicleState::unpack(&y);
-                let mut ended = None;
-                for (k, &index) in fired.indices().iter().enumerate() {
-                    // Events of the same instant fire in order, each re-checked against the
-                    // mode the earlier ones left.
-                    if k > 0 && !still_holds(&sys, t, &y, index) {
-                        continue;
-                    }
-                    let kind = match index {
-                        ev::PIECE_END => {
-                            sys.mode.piece = (sys.mode.piece + 1).max(sc.route.piece_at(st.distance_m));
-                            EventKind::PieceEnd { next_piece: sys.mode.piece }
-                        }
-                        ev::ROUTE_END => {
-                            ended = Some(EndReason::RouteEnd);
-                            EventKind::RouteEnd
-                        }
-                        ev::STOP => {
-                            ended = Some(EndReason::Stopped);
-                            EventKind::Stopped
-                        }
-                        ev::UPSHIFT => {
-                            sys.mode.gear = sys.upshift_gear().map_or(sys.mode.gear, |(_, g)| g);
-                            shifts += 1;
-                            EventKind::Shift { to_gear: sys.mode.gear }
-                        }
-                        ev::DOWNSHIFT => {
-                            sys.mode.gear = sys.downshift_gear().map_or(sys.mode.gear, |(_, g)| g);
-                            shifts += 1;
-                            EventKind::Shift { to_gear: sys.mode.gear }
-                        }
-                        _ => unreachable!("vehicle level has {} events", ev::COUNT),
-                    };
-                    events.push(EventRecord { time_s: t, distance_m: st.distance_m, kind });
-                    if ended.is_some() {
-                        break;
-                    }
-                }
-                if let Some(reason) = ended {
-                    end_reason = reason;
-                    break;
-                }
-                solver.restart(t, y);
-            }
-        }
-    }
-    // The final instant, if it is not on the output grid.
-    let last_t = series.last("time_s").unwrap_or(f64::NEG_INFINITY);
-    let final_state = VehicleState::unpack(solver.state());
-    if t > last_t + 1e-9 * dt_out {
-        let e = sys.evaluate(t, &final_state);
-        push_row(sc, t, &final_state, &e, &sys.mode, &mut series.data);
-    }
-    progress(1.0);
+    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::Dopri5, progress)?;
+    let final_state = VehicleState::unpack(&run.final_state);
     let summary = summarize(&SummaryInput {
         scenario: sc,
-        series: &series,
-        end_reason,
-        end_time_s: t,
+        series: &run.series,
+        end_reason: run.end_reason,
+        end_time_s: run.end_time_s,
         final_energy: final_state.energy,
         initial_kinetic_j: kinetic_energy(sc, sc.initial.speed_m_s),
         final_kinetic_j: kinetic_energy(sc, final_state.speed_m_s),
-        gear_shifts: shifts,
-        set_speed_m_s: set_speed,
-        stats: solver.stats,
+        gear_shifts: sys.shifts,
+        set_speed_m_s: sys.set_speed,
+        stats: run.stats,
     });
-    Ok(RunResult { series, summary, events })
+    Ok(RunResult { series: run.series, summary, events: sys.events })
 }

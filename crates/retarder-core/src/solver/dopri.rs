@@ -14,7 +14,7 @@
 //! the crossing, so the event function already has its new sign).
 
 use super::events::{locate, Fired};
-use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
+use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -142,19 +142,10 @@ impl<const N: usize> Dopri5<N> {
         self.stats.restarts += 1;
     }
 
-    fn scale(&self, a: f64, b: f64) -> f64 {
-        self.opts.atol + self.opts.rtol * a.abs().max(b.abs())
-    }
-
-    fn norm(&self, v: &[f64; N], y: &[f64; N]) -> f64 {
-        let s: f64 = (0..N).map(|i| (v[i] / self.scale(y[i], y[i])).powi(2)).sum();
-        (s / N as f64).sqrt()
-    }
-
     /// Hairer's starting step (`HINIT`).
-    fn initial_step<S: OdeSystem<N>>(&mut self, sys: &S, span: f64) -> f64 {
-        let d0 = self.norm(&self.y, &self.y);
-        let d1 = self.norm(&self.f, &self.y);
+    fn initial_step<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, span: f64) -> f64 {
+        let d0 = w.norm(&self.y, &self.y, &self.y);
+        let d1 = w.norm(&self.f, &self.y, &self.y);
         let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
         let h0 = h0.min(span).min(self.opts.max_step);
         let y1 = axpy(&self.y, h0, &[(1.0, &self.f)]);
@@ -165,7 +156,7 @@ impl<const N: usize> Dopri5<N> {
         for i in 0..N {
             df[i] = f1[i] - self.f[i];
         }
-        let d2 = self.norm(&df, &self.y) / h0;
+        let d2 = w.norm(&df, &self.y, &self.y) / h0;
         let dm = d1.max(d2);
         let h1 = if dm <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / dm).powf(0.2) };
         (100.0 * h0).min(h1).min(self.opts.max_step)
@@ -183,8 +174,9 @@ impl<const N: usize> Dopri5<N> {
             derivative_at(sys, self.t, &self.y, &mut self.f, &mut self.stats)?;
             self.f_valid = true;
         }
+        let w = Weights::new(sys, &self.opts);
         if self.h <= 0.0 {
-            self.h = self.initial_step(sys, t_stop - self.t);
+            self.h = self.initial_step(sys, &w, t_stop - self.t);
         }
         let ne = sys.event_count();
         let mut g0 = [0.0; MAX_EVENTS];
@@ -215,13 +207,11 @@ impl<const N: usize> Dopri5<N> {
             let y_new = axpy(y, h, &[(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)]);
             sys.rhs(t_new, &y_new, &mut k7);
             self.stats.rhs_evaluations += 6;
-            let mut err_sum = 0.0;
+            let mut e = [0.0; N];
             for i in 0..N {
-                let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-                let sc = self.scale(y[i], y_new[i]);
-                err_sum += (e / sc) * (e / sc);
+                e[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             }
-            let err = (err_sum / N as f64).sqrt();
+            let err = w.norm(&e, y, &y_new);
             if !err.is_finite() {
                 // A stage left the domain of the model (NaN): retry much smaller.
                 self.stats.rejected_steps += 1;
@@ -282,6 +272,39 @@ impl<const N: usize> Dopri5<N> {
             }
         }
         Ok(Outcome::Reached)
+    }
+}
+
+impl<const N: usize> super::Interpolant<N> for DenseStep<N> {
+    fn eval(&self, t: f64) -> [f64; N] {
+        DenseStep::eval(self, t)
+    }
+}
+
+impl<const N: usize> super::Integrator<N> for Dopri5<N> {
+    type Step = DenseStep<N>;
+    fn start(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
+        Self::new(t0, y0, opts)
+    }
+    fn now(&self) -> f64 {
+        self.time()
+    }
+    fn current(&self) -> &[f64; N] {
+        self.state()
+    }
+    fn reset(&mut self, t: f64, y: [f64; N]) {
+        self.restart(t, y)
+    }
+    fn work(&self) -> SolverStats {
+        self.stats
+    }
+    fn step_to<S: OdeSystem<N>, F: FnMut(&Self::Step, f64)>(
+        &mut self,
+        sys: &S,
+        t_stop: f64,
+        on_step: F,
+    ) -> Result<super::Outcome, SolverError> {
+        self.advance(sys, t_stop, on_step)
     }
 }
 

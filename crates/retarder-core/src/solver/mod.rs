@@ -27,6 +27,13 @@ pub trait OdeSystem<const N: usize> {
     fn state_names(&self) -> &[&'static str] {
         &[]
     }
+    /// Each state's absolute tolerance as a multiple of `simulation.atol`: its typical
+    /// magnitude in its own unit (Pa, kg and m/s are not one scale). `f64::INFINITY` leaves a
+    /// state out of the step-size control: a diagnostic integral (an energy) is integrated
+    /// along but does not choose the steps.
+    fn atol_scale(&self) -> [f64; N] {
+        [1.0; N]
+    }
     /// Number of event functions (at most [`MAX_EVENTS`]).
     fn event_count(&self) -> usize {
         0
@@ -53,6 +60,51 @@ pub trait OdeSystem<const N: usize> {
             }
         }
     }
+}
+
+/// One accepted step's interpolant on `[t0, t0 + h]`.
+pub trait Interpolant<const N: usize> {
+    /// The interpolated state at `t` within the step.
+    fn eval(&self, t: f64) -> [f64; N];
+}
+
+/// What the hybrid driver (`sim::hybrid`) needs of an integrator: advance to a stop or an
+/// event, dense output of each step, restart after a discrete change. Dormand–Prince 5(4)
+/// and TR-BDF2 implement it; `simulation.method` chooses.
+pub trait Integrator<const N: usize>: Sized {
+    /// The interpolant of one accepted step.
+    type Step: Interpolant<N>;
+    /// An integrator at `(t0, y0)`.
+    fn start(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self;
+    /// Current time [s].
+    fn now(&self) -> f64;
+    /// Current state.
+    fn current(&self) -> &[f64; N];
+    /// Restarts at `(t, y)` after a discrete change.
+    fn reset(&mut self, t: f64, y: [f64; N]);
+    /// Work counters so far.
+    fn work(&self) -> SolverStats;
+    /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step
+    /// (`t_end`: where its valid part ends, the step's end or an event).
+    fn step_to<S: OdeSystem<N>, F: FnMut(&Self::Step, f64)>(
+        &mut self,
+        sys: &S,
+        t_stop: f64,
+        on_step: F,
+    ) -> Result<Outcome, SolverError>;
+}
+
+/// Which integrator a run uses (`simulation.method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The level's own choice: Dormand–Prince for the vehicle level, TR-BDF2 for the stiff
+    /// levels (valve, brake, full).
+    Auto,
+    /// Explicit Dormand–Prince 5(4) ([`Dopri5`]).
+    Dopri5,
+    /// Stiff TR-BDF2 ([`TrBdf2`]).
+    TrBdf2,
 }
 
 /// Most event functions a system may have.
@@ -85,6 +137,8 @@ impl Direction {
 /// Integrator settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SolverOptions {
+    /// Which integrator (`simulation.method`).
+    pub method: Method,
     /// Relative tolerance (`simulation.rtol`).
     pub rtol: f64,
     /// Absolute tolerance, in each state's SI unit (`simulation.atol`).
@@ -123,6 +177,46 @@ pub struct SolverStats {
     pub newton_iterations: u64,
     /// Steps rejected because Newton did not converge (implicit methods) [-].
     pub newton_failures: u64,
+}
+
+/// The weighted RMS norm of the error control:
+/// `‖v‖ = √(Σ' (vᵢ/(atolᵢ + rtol·max(|aᵢ|, |bᵢ|)))² / N')` over the states that control the step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Weights<const N: usize> {
+    atol: [f64; N],
+    rtol: f64,
+    active: f64,
+}
+
+impl<const N: usize> Weights<N> {
+    /// The weights of `sys` under `opts`.
+    pub(crate) fn new<S: OdeSystem<N>>(sys: &S, opts: &SolverOptions) -> Self {
+        let scale = sys.atol_scale();
+        let mut atol = [0.0; N];
+        for i in 0..N {
+            atol[i] = opts.atol * scale[i];
+        }
+        let active = scale.iter().filter(|s| s.is_finite()).count().max(1) as f64;
+        Self { atol, rtol: opts.rtol, active }
+    }
+
+    /// The scale of component `i` between values `a` and `b` (infinite: not controlled).
+    #[inline]
+    pub(crate) fn scale(&self, i: usize, a: f64, b: f64) -> f64 {
+        self.atol[i] + self.rtol * a.abs().max(b.abs())
+    }
+
+    /// `‖v‖` with the scales at `y0` and `y1`.
+    pub(crate) fn norm(&self, v: &[f64; N], y0: &[f64; N], y1: &[f64; N]) -> f64 {
+        let mut s = 0.0;
+        for i in 0..N {
+            if self.atol[i].is_finite() {
+                let e = v[i] / self.scale(i, y0[i], y1[i]);
+                s += e * e;
+            }
+        }
+        (s / self.active).sqrt()
+    }
 }
 
 /// The step an integrator takes next towards `t_stop` from `t` with proposal `h`: clipped to

@@ -19,7 +19,7 @@
 
 use super::events::locate;
 use super::linalg::Lu;
-use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, MAX_EVENTS};
+use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const GAMMA: f64 = 2.0 - SQRT2;
@@ -96,20 +96,13 @@ impl<const N: usize> TrBdf2<N> {
         self.stats.restarts += 1;
     }
 
-    fn scale(&self, y: f64) -> f64 {
-        self.opts.atol + self.opts.rtol * y.abs()
-    }
-
-    fn norm(&self, v: &[f64; N], y: &[f64; N]) -> f64 {
-        let s: f64 = (0..N).map(|i| (v[i] / self.scale(y[i])).powi(2)).sum();
-        (s / N as f64).sqrt()
-    }
-
     /// Solves `z = base + h·d·f(t, z)` by simplified Newton from `z`; returns `(z, k)` with
     /// `k = f(t, z)` recovered from the relation, or `None` if it does not converge.
+    #[allow(clippy::too_many_arguments)]
     fn newton<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
+        w: &Weights<N>,
         lu: &Lu<N>,
         t: f64,
         base: &[f64; N],
@@ -133,7 +126,7 @@ impl<const N: usize> TrBdf2<N> {
             if !z.iter().all(|v| v.is_finite()) {
                 return None;
             }
-            let n = self.norm(&dz, &z);
+            let n = w.norm(&dz, &z, &z);
             let rate = if it > 0 { n / last } else { 0.0 };
             if rate >= 1.0 {
                 return None;
@@ -161,8 +154,9 @@ impl<const N: usize> TrBdf2<N> {
             derivative_at(sys, self.t, &self.y, &mut self.f, &mut self.stats)?;
             self.f_valid = true;
         }
+        let w = Weights::new(sys, &self.opts);
         if self.h <= 0.0 {
-            let d1 = self.norm(&self.f, &self.y).max(1e-10);
+            let d1 = w.norm(&self.f, &self.y, &self.y).max(1e-10);
             self.h = (0.01 / d1).min(t_stop - self.t).min(self.opts.max_step).max(1e-10);
         }
         let ne = sys.event_count();
@@ -206,7 +200,7 @@ impl<const N: usize> TrBdf2<N> {
                 base2[i] += hd * k1[i];
                 guess2[i] += GAMMA * h * k1[i];
             }
-            let Some((_, k2)) = self.newton(sys, &lu, t + GAMMA * h, &base2, guess2, hd) else {
+            let Some((_, k2)) = self.newton(sys, &w, &lu, t + GAMMA * h, &base2, guess2, hd) else {
                 self.stats.newton_failures += 1;
                 self.stats.rejected_steps += 1;
                 self.h = h * 0.25;
@@ -220,7 +214,7 @@ impl<const N: usize> TrBdf2<N> {
                 base3[i] += h * W * (k1[i] + k2[i]);
                 guess3[i] += h * (W * k1[i] + (W + D) * k2[i]);
             }
-            let Some((y_new, k3)) = self.newton(sys, &lu, t + h, &base3, guess3, hd) else {
+            let Some((y_new, k3)) = self.newton(sys, &w, &lu, t + h, &base3, guess3, hd) else {
                 self.stats.newton_failures += 1;
                 self.stats.rejected_steps += 1;
                 self.h = h * 0.25;
@@ -232,12 +226,7 @@ impl<const N: usize> TrBdf2<N> {
                 est[i] = h * ((BH1 - W) * k1[i] + (BH2 - W) * k2[i] + (BH3 - D) * k3[i]);
             }
             let filtered = lu.solve(&est);
-            let mut err_sum = 0.0;
-            for i in 0..N {
-                let sc = self.opts.atol + self.opts.rtol * y[i].abs().max(y_new[i].abs());
-                err_sum += (filtered[i] / sc).powi(2);
-            }
-            let err = (err_sum / N as f64).sqrt();
+            let err = w.norm(&filtered, &y, &y_new);
             let fac = if err > 0.0 { 0.9 * err.powf(-1.0 / 3.0) } else { 5.0 };
             if err <= 1.0 && err.is_finite() {
                 self.stats.steps += 1;
@@ -273,6 +262,39 @@ impl<const N: usize> TrBdf2<N> {
             }
         }
         Ok(super::Outcome::Reached)
+    }
+}
+
+impl<const N: usize> super::Interpolant<N> for HermiteStep<N> {
+    fn eval(&self, t: f64) -> [f64; N] {
+        HermiteStep::eval(self, t)
+    }
+}
+
+impl<const N: usize> super::Integrator<N> for TrBdf2<N> {
+    type Step = HermiteStep<N>;
+    fn start(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
+        Self::new(t0, y0, opts)
+    }
+    fn now(&self) -> f64 {
+        self.time()
+    }
+    fn current(&self) -> &[f64; N] {
+        self.state()
+    }
+    fn reset(&mut self, t: f64, y: [f64; N]) {
+        self.restart(t, y)
+    }
+    fn work(&self) -> SolverStats {
+        self.stats
+    }
+    fn step_to<S: OdeSystem<N>, F: FnMut(&Self::Step, f64)>(
+        &mut self,
+        sys: &S,
+        t_stop: f64,
+        on_step: F,
+    ) -> Result<super::Outcome, SolverError> {
+        self.advance(sys, t_stop, on_step)
     }
 }
 
