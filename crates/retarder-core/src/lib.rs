@@ -32,4 +32,5 @@ pub mod route;
 pub mod scenario;
 pub mod sim;
 pub mod solver;
+pub mod thermal;
 pub mod vehicle;

@@ -23,3 +23,35 @@ pub fn with_slope<D: Real>(x: D, value: f64, slope: f64) -> D {
     let xr = x.re();
     D::from(value) + (x - D::from(xr)) * slope
 }
+
+/// `tanh(x)` that stays finite for large |x| (num-dual's tanh of a dual overflows in cosh
+/// beyond |x| ≈ 710 and gives NaN): beyond |x| = 20 it is ±1 with a zero slope, exact to
+/// machine precision (1 − tanh 20 ≈ 8e-18).
+#[inline]
+pub fn tanh<D: Real>(x: D) -> D {
+    let r = x.re();
+    if r > 20.0 {
+        D::from(1.0)
+    } else if r < -20.0 {
+        D::from(-1.0)
+    } else {
+        x.tanh()
+    }
+}
+
+/// The Jacobian `∂f/∂y` of a model written once over [`Real`], by forward-mode AD: one pass
+/// of `f` with dual numbers per column.
+pub fn ad_jacobian<const N: usize>(
+    y: &[f64; N],
+    f: impl Fn(&[num_dual::Dual64; N]) -> [num_dual::Dual64; N],
+    jac: &mut [[f64; N]; N],
+) {
+    for j in 0..N {
+        let yd: [num_dual::Dual64; N] =
+            std::array::from_fn(|i| num_dual::Dual64::new(y[i], if i == j { 1.0 } else { 0.0 }));
+        let r = f(&yd);
+        for (row, ri) in jac.iter_mut().zip(&r) {
+            row[j] = ri.eps;
+        }
+    }
+}

@@ -39,6 +39,31 @@ impl LambdaLaw {
         }
     }
 
+    /// `λ(p)` for any number type (the table's interval chosen at the value of `p`).
+    pub fn lambda_of<D: crate::real::Real>(&self, p: D) -> D {
+        let pr = p.re();
+        match self {
+            LambdaLaw::Linear { lambda0, lambda1 } => {
+                if pr <= 0.0 {
+                    D::from(*lambda0)
+                } else if pr >= 1.0 {
+                    D::from(lambda0 + lambda1)
+                } else {
+                    p * *lambda1 + *lambda0
+                }
+            }
+            LambdaLaw::Table { filling, lambda } => {
+                if pr <= filling[0] || pr >= filling[filling.len() - 1] {
+                    D::from(interp(filling, lambda, pr))
+                } else {
+                    let i = interval(filling, pr);
+                    let slope = (lambda[i + 1] - lambda[i]) / (filling[i + 1] - filling[i]);
+                    (p - filling[i]) * slope + lambda[i]
+                }
+            }
+        }
+    }
+
     /// `dλ/dp` at `p` [-] (the table's slope in the interval holding p).
     pub fn dlambda_dp(&self, p: f64) -> f64 {
         match self {
@@ -128,6 +153,12 @@ impl RetarderParams {
     /// [rad/s] (paper eq 2); positive opposes a positive rotation.
     pub fn torque(&self, filling: f64, omega: f64) -> f64 {
         self.lambda.lambda(filling) * self.torque_scale() * omega * omega.abs()
+    }
+
+    /// [`Self::torque`] for any number type.
+    pub fn torque_of<D: crate::real::Real>(&self, filling: D, omega: D) -> D {
+        let w_abs = if omega.re() < 0.0 { -omega } else { omega };
+        self.lambda.lambda_of(filling) * omega * w_abs * self.torque_scale()
     }
 
     /// Torque limit of the control unit at rotor speed `omega`: `min(T_max, P_max/|ω|)` [N m].

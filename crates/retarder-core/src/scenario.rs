@@ -84,6 +84,10 @@ pub struct InitialState {
     pub chamber_pressure_gauge_pa: f64,
     /// Filling of the working circuit [-] (`initial.filling`; brake level).
     pub filling: f64,
+    /// Coolant temperature [°C] (`initial.coolant_temperature_c`; full level).
+    pub coolant_temperature_c: f64,
+    /// Service-brake temperature [°C] (`initial.service_brake_temperature_c`; full level).
+    pub service_brake_temperature_c: f64,
 }
 
 impl Default for InitialState {
@@ -132,6 +136,10 @@ pub struct Scenario {
     pub simulation: SimulationParams,
     /// Initial state.
     pub initial: InitialState,
+    /// The coolant, its radiator and the derating (`thermal.*`; full level).
+    pub thermal: crate::thermal::ThermalParams,
+    /// The service brakes' heat (`service_brakes.*`; full level).
+    pub service_brakes: crate::thermal::BrakeHeatParams,
 }
 
 /// Most steps (accepted and rejected) of one run before the solver gives up.
@@ -231,6 +239,9 @@ impl Scenario {
             control: ControlParams {
                 mode: crate::control::ControlMode::Filling { demand: Signal::Constant(0.0) },
                 max_current_a: 0.0,
+                sample_time_s: 0.0,
+                stage_schedule: None,
+                speed_limits: vec![],
             },
             driver: DriverParams {
                 service_brakes: false,
@@ -252,7 +263,32 @@ impl Scenario {
                     max_steps: MAX_STEPS,
                 },
             },
-            initial: InitialState { speed_m_s: 0.0, distance_m: 0.0, chamber_pressure_gauge_pa: 0.0, filling: 0.0 },
+            initial: InitialState {
+                speed_m_s: 0.0,
+                distance_m: 0.0,
+                chamber_pressure_gauge_pa: 0.0,
+                coolant_temperature_c: 0.0,
+                service_brake_temperature_c: 0.0,
+                filling: 0.0,
+            },
+            thermal: crate::thermal::ThermalParams {
+                coolant_heat_capacity_j_k: 0.0,
+                thermostat: true,
+                thermostat_open_c: 0.0,
+                thermostat_full_c: 0.0,
+                engine_heat_w: 0.0,
+                radiator_conductance_w_k: 0.0,
+                ambient_temperature_c: 0.0,
+                derate_start_c: 0.0,
+                derate_band_k: 0.0,
+                min_derate_factor: 0.0,
+            },
+            service_brakes: crate::thermal::BrakeHeatParams {
+                heat_capacity_j_k: 0.0,
+                cooling_w_k: 0.0,
+                cooling_speed_w_s_k_m: 0.0,
+                fade_temperature_c: 0.0,
+            },
         }
     }
 }

@@ -92,3 +92,54 @@ fn brake_panels(s: &TimeSeries, t: &[f64]) -> Vec<Panel> {
         },
     ]
 }
+
+/// The whole chain over distance: speed with the set speed, coil current with its ceiling,
+/// sump pressure and filling, retarder torque and service-brake force, coolant and brake
+/// temperatures with the derate factor.
+pub fn chain_figure(s: &TimeSeries, title: &str) -> Figure {
+    let x: Vec<f64> = s.column("distance_m").iter().map(|d| d / 1000.0).collect();
+    let col = |n: &str| s.column(n);
+    let scaled = |n: &str, k: f64| s.column(n).iter().map(|v| v * k).collect::<Vec<f64>>();
+    let ceiling: Vec<f64> = col("full_current_a").iter().zip(col("derate_factor")).map(|(i, f)| i * f).collect();
+    Figure {
+        title: format!("{title}: the chain over distance"),
+        x_label: "distance [km]".into(),
+        panels: vec![
+            Panel {
+                y_label: "speed [km/h]".into(),
+                series: vec![
+                    Series::new("speed", x.clone(), col("speed_km_h")),
+                    Series::dashed("set speed", x.clone(), col("set_speed_km_h")),
+                ],
+            },
+            Panel {
+                y_label: "coil current [A]".into(),
+                series: vec![
+                    Series::new("current", x.clone(), col("current_command_a")),
+                    Series::dashed("ceiling (limit × derating)", x.clone(), ceiling),
+                ],
+            },
+            Panel {
+                y_label: "sump pressure [bar], filling [-]".into(),
+                series: vec![
+                    Series::new("sump pressure", x.clone(), scaled("sump_pressure_gauge_pa", 1e-5)),
+                    Series::dashed("filling", x.clone(), col("filling")),
+                ],
+            },
+            Panel {
+                y_label: "torque [kN m], force [kN]".into(),
+                series: vec![
+                    Series::new("retarder torque", x.clone(), scaled("retarder_torque_nm", 1e-3)),
+                    Series::dashed("service brakes", x.clone(), scaled("service_brake_force_n", 1e-3)),
+                ],
+            },
+            Panel {
+                y_label: "temperature [°C]".into(),
+                series: vec![
+                    Series::new("coolant", x.clone(), col("coolant_temperature_c")),
+                    Series::dashed("service brakes", x.clone(), col("service_brake_temperature_c")),
+                ],
+            },
+        ],
+    }
+}

@@ -62,21 +62,12 @@ pub fn execute(study: &Study, out_dir: &Path) -> Result<StudyOutput> {
 }
 
 fn summary_of(r: &LevelResult) -> Value {
-    match r {
-        LevelResult::Vehicle(v) => serde_json::to_value(&v.summary).unwrap_or(Value::Null),
-        LevelResult::Valve(v) => serde_json::to_value(&v.summary).unwrap_or(Value::Null),
-    }
+    r.summary_json()
 }
 
 /// The vehicle-level results of a study (the §2 studies run only that level).
 pub fn vehicle_results(results: &[(String, LevelResult)]) -> Vec<(String, retarder_core::sim::RunResult)> {
-    results
-        .iter()
-        .filter_map(|(l, r)| match r {
-            LevelResult::Vehicle(v) => Some((l.clone(), v.clone())),
-            LevelResult::Valve(_) => None,
-        })
-        .collect()
+    results.iter().filter_map(|(l, r)| r.as_vehicle().map(|v| (l.clone(), v.clone()))).collect()
 }
 
 /// A panel with one line per run: column `col` over time, scaled by `k`.

@@ -213,15 +213,13 @@ fn circ_figure(results: &[(String, LevelResult)]) -> Figure {
 fn port_findings(results: &[(String, LevelResult)]) -> Value {
     let steps: Vec<Value> = results
         .iter()
-        .map(|(l, r)| match r {
-            LevelResult::Valve(v) => json!({"run": l, "pressure_step": v.summary.pressure_step, "final_pressure_gauge_pa": v.summary.final_pressure_gauge_pa}),
-            LevelResult::Vehicle(_) => json!({}),
+        .map(|(l, r)| match r.as_valve() {
+            Some(v) => json!({"run": l, "pressure_step": v.summary.pressure_step, "final_pressure_gauge_pa": v.summary.final_pressure_gauge_pa}),
+            None => json!({}),
         })
         .collect();
-    let finals: Vec<f64> = results
-        .iter()
-        .filter_map(|(_, r)| if let LevelResult::Valve(v) = r { Some(v.summary.final_pressure_gauge_pa) } else { None })
-        .collect();
+    let finals: Vec<f64> =
+        results.iter().filter_map(|(_, r)| r.as_valve().map(|v| v.summary.final_pressure_gauge_pa)).collect();
     json!({
         "steps": steps,
         // A proportional valve doubles its pressure when the current doubles.

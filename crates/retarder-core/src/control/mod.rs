@@ -10,6 +10,7 @@
 pub mod driver;
 pub mod pid;
 pub mod signal;
+pub mod unit;
 
 pub use driver::{Driver, DriverParams};
 pub use pid::{Pid, PidParams};
@@ -55,6 +56,14 @@ pub struct ControlParams {
     /// Coil current at full demand, `i_c = u·i_max` [A] (`control.max_current_a`; used by the
     /// valve and brake levels).
     pub max_current_a: f64,
+    /// Sample time of the control unit at the full level, outside constant-speed mode (which
+    /// samples at `control.pid.sample_time_s`) [s] (`control.sample_time_s`).
+    pub sample_time_s: f64,
+    /// The stage over time or distance (`control.stage_schedule`; full level, stage mode).
+    pub stage_schedule: Option<unit::StageSchedule>,
+    /// Speed limits of route pieces: `(from distance [m], limit [m/s])`, in order; the set
+    /// speed is at most the limit in force (`control.speed_limits`; constant-speed mode).
+    pub speed_limits: Vec<(f64, f64)>,
 }
 
 impl Default for ControlParams {

@@ -4,6 +4,7 @@ use super::resolve::{unknown_key_message, ProfileKind, Resolver};
 use super::spec::{closed, open_closed, short, Custom, Issue, Kind, Range};
 use super::table::{params, GRADE};
 use super::value::Value;
+use crate::control::unit::StageSchedule;
 use crate::pneumatics::PortShape;
 use crate::retarder::LambdaLaw;
 use crate::route::{smooth_elevation, steep_piece, ProfilePoint, Route, RouteForm, RouteProfile};
@@ -495,3 +496,145 @@ fn smoothing_range() -> Range {
         })
         .unwrap_or(closed(0.0, 1e5))
 }
+
+fn ordered_from_zero(key: &str, name: &str, at: &[f64]) -> Vec<Issue> {
+    if at.is_empty() {
+        return vec![Issue::new(key, format!("needs {name} = […]"))];
+    }
+    if at[0] != 0.0 {
+        return vec![Issue::new(format!("{key}.{name}[0]"), "expected 0: the schedule starts at the start")];
+    }
+    match at.windows(2).position(|w| w[1] <= w[0]) {
+        Some(i) => vec![Issue::new(
+            format!("{key}.{name}[{}]", i + 1),
+            format!("expected strictly increasing values, got {} after {}", at[i + 1], at[i]),
+        )],
+        None => vec![],
+    }
+}
+
+fn schedule_issues(s: &StageSchedule) -> Vec<Issue> {
+    let key = "control.stage_schedule";
+    let (name, at, stage) = match s {
+        StageSchedule::Time { at, stage } => ("time_s", at, stage),
+        StageSchedule::Distance { at, stage } => ("distance_m", at, stage),
+    };
+    let mut out = ordered_from_zero(key, name, at);
+    if at.len() != stage.len() {
+        out.push(Issue::new(
+            key,
+            format!("expected equally long {name} and stage, got {} and {}", at.len(), stage.len()),
+        ));
+    }
+    for (i, &k) in stage.iter().enumerate() {
+        if k > 5 {
+            out.push(Issue::new(format!("{key}.stage[{i}]"), format!("expected a stage from 0 (off) to 5, got {k}")));
+        }
+    }
+    out
+}
+
+/// `control.stage_schedule`.
+pub const STAGE_SCHEDULE: Custom = Custom {
+    default: "none: control.stage throughout",
+    rule: "times or distances from 0, strictly increasing; stages 0 to 5",
+    required: None,
+    read: |v, r, sc| {
+        let key = "control.stage_schedule";
+        let Some(t) = table(key, v, "{ time_s = […], stage = […] } or { distance_m = […], stage = […] }", r)
+        else {
+            return;
+        };
+        let by_time = t.contains_key("time_s");
+        if by_time == t.contains_key("distance_m") {
+            r.err(key, "give either time_s = […] or distance_m = […]");
+            return;
+        }
+        let name = if by_time { "time_s" } else { "distance_m" };
+        let (Some(at), Some(stages)) = (column(key, t, name, r), column(key, t, "stage", r)) else { return };
+        let mut stage = Vec::with_capacity(stages.len());
+        for (i, &k) in stages.iter().enumerate() {
+            if k.fract() != 0.0 || !(0.0..=5.0).contains(&k) {
+                r.err(&format!("{key}.stage[{i}]"), format!("expected a stage from 0 (off) to 5, got {k}"));
+                return;
+            }
+            stage.push(k as usize);
+        }
+        let s = if by_time { StageSchedule::Time { at, stage } } else { StageSchedule::Distance { at, stage } };
+        let issues = schedule_issues(&s);
+        if issues.is_empty() {
+            sc.control.stage_schedule = Some(s);
+        }
+        r.issues.extend(issues);
+    },
+    get: |sc| {
+        sc.control.stage_schedule.as_ref().map(|s| {
+            let (name, at, stage) = match s {
+                StageSchedule::Time { at, stage } => ("time_s", at, stage),
+                StageSchedule::Distance { at, stage } => ("distance_m", at, stage),
+            };
+            Value::from_pairs([
+                (name, Value::numbers(at)),
+                ("stage", Value::Array(stage.iter().map(|&k| Value::Int(k as i64)).collect())),
+            ])
+        })
+    },
+    check: |sc, out| {
+        if let Some(s) = &sc.control.stage_schedule {
+            out.extend(schedule_issues(s));
+        }
+    },
+    fields: &["time_s", "distance_m", "stage"],
+};
+
+fn limits_issues(limits: &[(f64, f64)]) -> Vec<Issue> {
+    let key = "control.speed_limits";
+    let at: Vec<f64> = limits.iter().map(|l| l.0).collect();
+    let mut out = ordered_from_zero(key, "distance_m", &at);
+    for (i, l) in limits.iter().enumerate() {
+        if !(l.1 > 0.0 && l.1 <= 85.0) {
+            out.push(Issue::new(
+                format!("{key}.speed_km_h[{i}]"),
+                format!("expected a number in (0, 300], got {}", short(l.1 / crate::constants::KMH)),
+            ));
+        }
+    }
+    out
+}
+
+/// `control.speed_limits`.
+pub const SPEED_LIMITS: Custom = Custom {
+    default: "none",
+    rule: "distances from 0, strictly increasing; limits in (0, 300] km/h",
+    required: None,
+    read: |v, r, sc| {
+        let key = "control.speed_limits";
+        let Some(t) = table(key, v, "{ distance_m = […], speed_km_h = […] }", r) else { return };
+        let (Some(at), Some(kmh)) = (column(key, t, "distance_m", r), column(key, t, "speed_km_h", r)) else { return };
+        if at.len() != kmh.len() {
+            r.err(key, format!("expected equally long distance_m and speed_km_h, got {} and {}", at.len(), kmh.len()));
+            return;
+        }
+        let limits: Vec<(f64, f64)> = at.iter().zip(&kmh).map(|(&x, &k)| (x, k * crate::constants::KMH)).collect();
+        let issues = limits_issues(&limits);
+        if issues.is_empty() {
+            sc.control.speed_limits = limits;
+        }
+        r.issues.extend(issues);
+    },
+    get: |sc| {
+        (!sc.control.speed_limits.is_empty()).then(|| {
+            let l = &sc.control.speed_limits;
+            Value::from_pairs([
+                ("distance_m", Value::Array(l.iter().map(|x| Value::number(x.0)).collect())),
+                ("speed_km_h", Value::Array(l.iter().map(|x| Value::number(x.1 / crate::constants::KMH)).collect())),
+            ])
+        })
+    },
+    check: |sc, out| {
+        if !sc.control.speed_limits.is_empty() {
+            out.extend(limits_issues(&sc.control.speed_limits));
+        }
+    },
+    fields: &["distance_m", "speed_km_h"],
+};

@@ -268,6 +268,18 @@ pub fn resolve(input: &Value, stem: &str, loader: &dyn Loader) -> Result<Resolve
                 let w = p.when.map_or("", |w| w.text);
                 r.warn(p.key, format!("not used: it applies only when {w}"));
             }
+            // The model still holds the default (what a tool reading it gets), quietly.
+            if p.alias_of.is_none() && p.when.is_some_and(|w| w.keeps_default) {
+                let mut quiet = Resolver {
+                    input: r.input,
+                    loader: r.loader,
+                    issues: vec![],
+                    warnings: vec![],
+                    deferred: vec![],
+                    stem: r.stem.clone(),
+                };
+                read(p, None, &mut quiet, &mut sc);
+            }
             continue;
         }
         if v.is_some() {

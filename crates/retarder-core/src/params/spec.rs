@@ -33,6 +33,10 @@ pub struct When {
     pub test: fn(&Scenario) -> bool,
     /// The condition as a person reads it: `control.mode = "stage"`.
     pub text: &'static str,
+    /// Whether the model holds the default even where the parameter is not used (a plain
+    /// field of a level's component; not a field of a mode's variant, whose setter would
+    /// switch the mode).
+    pub keeps_default: bool,
 }
 
 /// One bound of a range.
@@ -355,9 +359,15 @@ pub struct Param {
 }
 
 impl Param {
-    /// Only used when `text` holds.
+    /// Only used when `text` holds (a mode's variant).
     pub const fn when(mut self, test: fn(&Scenario) -> bool, text: &'static str) -> Self {
-        self.when = Some(When { test, text });
+        self.when = Some(When { test, text, keeps_default: false });
+        self
+    }
+
+    /// Only used at some levels; elsewhere the model still holds the default.
+    pub const fn at_level(mut self, test: fn(&Scenario) -> bool, text: &'static str) -> Self {
+        self.when = Some(When { test, text, keeps_default: true });
         self
     }
 

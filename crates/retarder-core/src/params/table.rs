@@ -75,6 +75,10 @@ fn simc(sc: &Scenario) -> PidParams {
     let v = set_speed(sc).unwrap_or(1.0).max(0.1);
     PidParams::simc(&sc.vehicle, &sc.retarder, v, p.closed_loop_time_constant_s, p.sample_time_s)
 }
+fn full(sc: &Scenario) -> bool {
+    sc.level == ModelLevel::Full
+}
+const FULL: &str = "model.level = \"full\"";
 fn automatic(sc: &Scenario) -> bool {
     matches!(sc.vehicle.gearbox.shift, ShiftMode::Automatic { .. })
 }
@@ -101,7 +105,7 @@ fn declare() -> Vec<Param> {
             options: &["vehicle", "valve", "brake", "full"], default: "vehicle",
             get: |s| s.level.name(),
             set: |s, v| s.level = match v { "valve" => ModelLevel::Valve, "brake" => ModelLevel::Brake, "full" => ModelLevel::Full, _ => ModelLevel::Vehicle },
-        }), "what is simulated: \"vehicle\" (the filling is the input, physics §1–2), \"valve\" (current → chamber pressure, §4), \"brake\" (current → filling → torque at a rotor speed, §4–5); \"full\" is not available yet"),
+        }), "what is simulated: \"vehicle\" (the filling is the input, physics §1–2), \"valve\" (current → chamber pressure, §4), \"brake\" (current → filling → torque at a rotor speed, §4–5), \"full\" (the whole chain on the route with the coolant, §1–7, docs/chain.md)"),
 
         // ── simulation ──────────────────────────────────────────────────────────────────────
         num("simulation.duration_s", "s", V(600.0), open_closed(0.0, 1e8), |s| Some(s.simulation.duration_s), |s, v| s.simulation.duration_s = v,
@@ -345,6 +349,37 @@ fn declare() -> Vec<Param> {
             get: |s| s.route.source.clone(), set: |s, v| s.route.source = v,
         }), "the route's label in summaries"),
 
+        // ── heat (physics §7; full level) ───────────────────────────────────────────────────
+        num("thermal.coolant_heat_capacity_j_k", "J/K", V(280e3), closed(1e3, 1e7), |s| Some(s.thermal.coolant_heat_capacity_j_k), |s, v| s.thermal.coolant_heat_capacity_j_k = v,
+            "heat capacity of the coolant circuit C_cool (engine block, coolant, heat exchanger)").at_level(full, FULL),
+        param("thermal.thermostat", "-", Kind::Flag(Flag { default: true, get: |s| s.thermal.thermostat, set: |s, v| s.thermal.thermostat = v }),
+            "whether a thermostat throttles the radiator (false: always fully open)").at_level(full, FULL),
+        num("thermal.thermostat_open_c", "°C", V(83.0), closed(0.0, 150.0), |s| Some(s.thermal.thermostat_open_c), |s, v| s.thermal.thermostat_open_c = v,
+            "the thermostat starts to open, T_open").at_level(full, FULL),
+        num("thermal.thermostat_full_c", "°C", V(93.0),
+            Range { lo: Bound::ExclOf(|s| s.thermal.thermostat_open_c, "thermal.thermostat_open_c"), hi: Bound::Incl(160.0), inf: false },
+            |s| Some(s.thermal.thermostat_full_c), |s, v| s.thermal.thermostat_full_c = v, "the thermostat is fully open, T_full").at_level(full, FULL),
+        num("thermal.engine_heat_w", "W", V(0.0), closed(0.0, 1e6), |s| Some(s.thermal.engine_heat_w), |s, v| s.thermal.engine_heat_w = v,
+            "heat of the dragging or idling engine into the coolant, P_eng").at_level(full, FULL),
+        num("thermal.radiator_conductance_w_k", "W/K", V(4200.0), closed(0.0, 1e5), |s| Some(s.thermal.radiator_conductance_w_k), |s, v| s.thermal.radiator_conductance_w_k = v,
+            "radiator conductance UA, fully open (294 kW at 95 °C in 25 °C air)").at_level(full, FULL),
+        num("thermal.ambient_temperature_c", "°C", V(25.0), closed(-50.0, 60.0), |s| Some(s.thermal.ambient_temperature_c), |s, v| s.thermal.ambient_temperature_c = v,
+            "ambient air temperature T_amb").at_level(full, FULL),
+        num("thermal.derate_start_c", "°C", V(95.0), closed(0.0, 150.0), |s| Some(s.thermal.derate_start_c), |s, v| s.thermal.derate_start_c = v,
+            "coolant temperature at which the control unit starts to derate the retarder, T_derate").at_level(full, FULL),
+        num("thermal.derate_band_k", "K", V(10.0), open_closed(0.0, 100.0), |s| Some(s.thermal.derate_band_k), |s, v| s.thermal.derate_band_k = v,
+            "band over which the ceiling falls linearly to min_derate_factor (the paper: about 10 °C)").at_level(full, FULL),
+        num("thermal.min_derate_factor", "-", V(0.0), closed(0.0, 1.0), |s| Some(s.thermal.min_derate_factor), |s, v| s.thermal.min_derate_factor = v,
+            "the ceiling's smallest fraction, f_min").at_level(full, FULL),
+        num("service_brakes.heat_capacity_j_k", "J/K", V(240e3), closed(1e3, 1e7), |s| Some(s.service_brakes.heat_capacity_j_k), |s, v| s.service_brakes.heat_capacity_j_k = v,
+            "heat capacity of all drums or discs, C_b").at_level(full, FULL),
+        num("service_brakes.cooling_w_k", "W/K", V(40.0), closed(0.0, 1e5), |s| Some(s.service_brakes.cooling_w_k), |s, v| s.service_brakes.cooling_w_k = v,
+            "their cooling at standstill, h_0").at_level(full, FULL),
+        num("service_brakes.cooling_speed_w_s_k_m", "W s/(K m)", V(12.0), closed(0.0, 1e4), |s| Some(s.service_brakes.cooling_speed_w_s_k_m), |s, v| s.service_brakes.cooling_speed_w_s_k_m = v,
+            "their cooling per speed, h_1 in (h_0 + h_1·v)·(T_b − T_amb)").at_level(full, FULL),
+        num("service_brakes.fade_temperature_c", "°C", V(260.0), closed(50.0, 1000.0), |s| Some(s.service_brakes.fade_temperature_c), |s, v| s.service_brakes.fade_temperature_c = v,
+            "above it the brakes fade (260 °C = 500 °F, the GSRS limit): a warning").at_level(full, FULL),
+
         // ── initial state ───────────────────────────────────────────────────────────────────
         num("initial.speed_m_s", "m/s", V(50.0 * KMH), closed(0.0, 85.0), |s| Some(s.initial.speed_m_s), |s, v| s.initial.speed_m_s = v, "initial speed v(0)"),
         num("initial.speed_km_h", "km/h", Absent("initial.speed_m_s"), closed(0.0, 300.0), |s| Some(s.initial.speed_m_s / KMH), |s, v| s.initial.speed_m_s = v * KMH,
@@ -354,7 +389,11 @@ fn declare() -> Vec<Param> {
         num("initial.chamber_pressure_gauge_pa", "Pa", V(0.0), closed(-0.99e5, 5e6), |s| Some(s.initial.chamber_pressure_gauge_pa), |s, v| s.initial.chamber_pressure_gauge_pa = v,
             "valve and brake levels: chamber gauge pressure at t = 0"),
         num("initial.filling", "-", V(0.0), closed(0.0, 1.0), |s| Some(s.initial.filling), |s, v| s.initial.filling = v,
-            "brake level: filling of the working circuit at t = 0 (the sump holds the rest)"),
+            "brake and full levels: filling of the working circuit at t = 0 (the sump holds the rest)"),
+        num("initial.coolant_temperature_c", "°C", V(85.0), closed(-40.0, 150.0), |s| Some(s.initial.coolant_temperature_c), |s, v| s.initial.coolant_temperature_c = v,
+            "coolant temperature at t = 0 (a warm engine)").at_level(full, FULL),
+        num("initial.service_brake_temperature_c", "°C", Computed(|s| s.thermal.ambient_temperature_c, "thermal.ambient_temperature_c"), closed(-40.0, 800.0),
+            |s| Some(s.initial.service_brake_temperature_c), |s, v| s.initial.service_brake_temperature_c = v, "service-brake temperature at t = 0").at_level(full, FULL),
 
         // ── control unit (physics §6) ───────────────────────────────────────────────────────
         param("control.mode", "-", Kind::Choice(Choice {
@@ -406,6 +445,14 @@ fn declare() -> Vec<Param> {
             get: |s| match &s.control.mode { ControlMode::Current { current } => Some(current), _ => None },
             set: |s, v| if let ControlMode::Current { current } = &mut s.control.mode { *current = v },
         }), "the coil current").when(|s| matches!(s.control.mode, ControlMode::Current { .. }), "control.mode = \"current\""),
+        num("control.sample_time_s", "s", Computed(|s| s.simulation.duration_s.min(0.1), "0.1 (at most the duration)"), SAMPLE_TIME,
+            |s| Some(s.control.sample_time_s), |s, v| s.control.sample_time_s = v,
+            "the control unit's sample time at the full level (constant-speed mode samples at control.pid.sample_time_s)").at_level(|s| full(s) && !cs(s), "model.level = \"full\" outside constant-speed mode"),
+        param("control.stage_schedule", "s or m", Kind::Custom(custom::STAGE_SCHEDULE),
+            "the stage over time { time_s = […], stage = […] } or distance { distance_m = […], stage = […] }")
+            .when(|s| full(s) && matches!(s.control.mode, ControlMode::Stage { .. }), "model.level = \"full\" and control.mode = \"stage\""),
+        param("control.speed_limits", "m, km/h", Kind::Custom(custom::SPEED_LIMITS),
+            "speed limits of route pieces { distance_m = […], speed_km_h = […] }: the set speed is at most the limit in force").when(cs, "control.mode = \"constant_speed\""),
         num("control.max_current_a", "A", Computed(|s| s.valve.max_current_a.min(1.0), "1 (at most valve.max_current_a)"), Range { lo: Bound::Excl(0.0), ..CURRENT },
             |s| Some(s.control.max_current_a), |s, v| s.control.max_current_a = v,
             "coil current at full demand, i_c = u·i_max (valve and brake levels)"),
@@ -474,14 +521,11 @@ pub struct Rule {
 /// Rules between parameters, checked on every scenario.
 pub fn rules() -> &'static [Rule] {
     &[
-        Rule { key: "model.level", doc: "\"full\" is refused until that level exists", test: |s| {
-            (s.level == ModelLevel::Full).then(|| "\"full\" is not available in this version; use \"vehicle\", \"valve\" or \"brake\"".into())
-        }},
-        Rule { key: "control.mode", doc: "the valve and brake levels need control.mode = \"current\"; the vehicle level refuses it", test: |s| {
+        Rule { key: "control.mode", doc: "the valve and brake levels need control.mode = \"current\"; the vehicle level refuses it (the full level takes every mode)", test: |s| {
             let current = matches!(s.control.mode, ControlMode::Current { .. });
             match s.level {
                 ModelLevel::Valve | ModelLevel::Brake if !current => Some(format!("model.level = \"{}\" needs control.mode = \"current\" (and control.current_a)", s.level.name())),
-                ModelLevel::Vehicle if current => Some("\"current\" drives the valve: set model.level = \"valve\" or \"brake\"".into()),
+                ModelLevel::Vehicle if current => Some("\"current\" drives the valve: set model.level = \"valve\", \"brake\" or \"full\"".into()),
                 _ => None,
             }
         }},

@@ -4,6 +4,8 @@
 //! place, its `pack`/`unpack`) plus a discrete mode (route piece, gear, held demand) that
 //! changes only at events and time stops. [`run`] picks the level's driver.
 
+pub mod chain_summary;
+pub mod full_level;
 pub mod hybrid;
 pub mod report;
 pub mod response;
@@ -80,6 +82,8 @@ pub enum LevelResult {
     Vehicle(RunResult),
     /// `model.level = "valve"` or `"brake"`.
     Valve(valve_level::ValveRunResult),
+    /// `model.level = "full"`.
+    Full(full_level::FullRunResult),
 }
 
 impl LevelResult {
@@ -88,6 +92,7 @@ impl LevelResult {
         match self {
             LevelResult::Vehicle(r) => r.summary.end_time_s,
             LevelResult::Valve(r) => r.summary.end_time_s,
+            LevelResult::Full(r) => r.summary.vehicle.end_time_s,
         }
     }
 
@@ -96,6 +101,7 @@ impl LevelResult {
         match self {
             LevelResult::Vehicle(r) => &r.series,
             LevelResult::Valve(r) => &r.series,
+            LevelResult::Full(r) => &r.series,
         }
     }
 }
@@ -106,6 +112,6 @@ pub fn run_level(scenario: &Scenario, progress: Progress<'_>) -> Result<LevelRes
     match scenario.level {
         ModelLevel::Vehicle => vehicle_level::simulate(scenario, progress).map(LevelResult::Vehicle),
         ModelLevel::Valve | ModelLevel::Brake => valve_level::simulate(scenario, progress).map(LevelResult::Valve),
-        other => Err(SimError::UnsupportedLevel(other.name())),
+        ModelLevel::Full => full_level::simulate(scenario, progress).map(LevelResult::Full),
     }
 }

@@ -39,7 +39,6 @@ use crate::pneumatics::spool::{self, SpoolMode};
 use crate::real::{c, Real};
 use crate::scenario::Scenario;
 use crate::solver::{Direction, Method, OdeSystem, SolverStats};
-use num_dual::Dual64;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -255,6 +254,35 @@ impl<'a> ValveSystem<'a> {
         }
     }
 
+    /// After its inputs jumped (a new command of a sampled control unit): modes whose
+    /// switching condition now already holds switch, as their events would have, had the
+    /// jump been inside a step — a stuck spool whose driving force now exceeds the friction
+    /// slips, one at a stop that is now pulled away leaves it, a filling held at a limit that
+    /// the flows now drive back inside is freed.
+    pub fn resettle(&mut self, e: &ValveEval<f64>, st: &ValveState<f64>) {
+        let fc = self.sc.valve.coulomb_friction_n;
+        let drive = e.drive_force_n;
+        let before = self.spool;
+        self.spool = match self.spool {
+            SpoolMode::Stuck if drive.abs() > fc => SpoolMode::Sliding(drive.signum()),
+            SpoolMode::AtStop(s) if -s * drive > fc => SpoolMode::Sliding(-s),
+            m => m,
+        };
+        self.spool_switches += u64::from(self.spool != before);
+        if let (Some(clamp), Some(oil)) = (self.oil, &e.oil) {
+            let net = oil.driven_net_flow_m3_s;
+            let freed = match clamp {
+                OilClamp::AtZero => net > crate::oil::clamp::Q_EPS && st.filling <= 0.0,
+                OilClamp::AtMax => net < -crate::oil::clamp::Q_EPS,
+                OilClamp::Free => false,
+            };
+            if freed {
+                self.oil = Some(OilClamp::Free);
+                self.oil_switches += 1;
+            }
+        }
+    }
+
     /// Evaluates the model at `(t, y)` with the inputs from its signals.
     pub fn evaluate<D: Real>(&self, t: f64, st: &ValveState<D>) -> ValveEval<D> {
         self.evaluate_with(self.current.value(t), c(self.sc.rotor_speed.value(t).max(0.0)), st)
@@ -392,13 +420,7 @@ impl OdeSystem<N> for ValveSystem<'_> {
     }
 
     fn jacobian(&self, t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
-        for j in 0..N {
-            let yd: [Dual64; N] = std::array::from_fn(|i| Dual64::new(y[i], if i == j { 1.0 } else { 0.0 }));
-            let r = self.evaluate(t, &ValveState::unpack(&yd)).rate.pack();
-            for i in 0..N {
-                jac[i][j] = r[i].eps;
-            }
-        }
+        crate::real::ad_jacobian(y, |yd| self.evaluate(t, &ValveState::unpack(yd)).rate.pack(), jac);
     }
 
     fn event_count(&self) -> usize {

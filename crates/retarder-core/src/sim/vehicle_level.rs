@@ -26,6 +26,7 @@ use super::summary::{summarize, SummaryInput};
 use super::{EndReason, Progress, RunResult, SimError};
 use crate::constants::KMH;
 use crate::control::{ControlMode, Driver, Pid, Signal};
+use crate::real::Real;
 use crate::scenario::Scenario;
 use crate::solver::{Direction, Method, OdeSystem};
 use crate::vehicle::{longitudinal, Forces, LongitudinalInput, ShiftMode};
@@ -37,23 +38,59 @@ pub const N: usize = 9;
 /// Speed below which a run counts as stopped [m/s].
 pub const STOP_SPEED_M_S: f64 = 0.05;
 
-/// Cumulative energies [J] since the start of the run.
+/// Cumulative energies [J] since the start of the run (`T`: f64, or a dual number).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Energies {
+pub struct Energies<T = f64> {
     /// Work done by gravity (positive on a descent).
-    pub gravity_j: f64,
+    pub gravity_j: T,
     /// Absorbed by the retarder.
-    pub retarder_j: f64,
+    pub retarder_j: T,
     /// Absorbed by the engine drag.
-    pub drag_j: f64,
+    pub drag_j: T,
     /// Done against the air.
-    pub air_j: f64,
+    pub air_j: T,
     /// Done against rolling resistance.
-    pub rolling_j: f64,
+    pub rolling_j: T,
     /// Absorbed by the service brakes.
-    pub service_j: f64,
+    pub service_j: T,
     /// Lost in the final drive.
-    pub final_drive_j: f64,
+    pub final_drive_j: T,
+}
+
+impl<T: Copy> Energies<T> {
+    /// The seven energies in the order of the state vector.
+    pub fn to_array(&self) -> [T; 7] {
+        [self.gravity_j, self.retarder_j, self.drag_j, self.air_j, self.rolling_j, self.service_j, self.final_drive_j]
+    }
+
+    /// Inverse of [`Self::to_array`].
+    pub fn from_array(a: [T; 7]) -> Self {
+        Self {
+            gravity_j: a[0],
+            retarder_j: a[1],
+            drag_j: a[2],
+            air_j: a[3],
+            rolling_j: a[4],
+            service_j: a[5],
+            final_drive_j: a[6],
+        }
+    }
+}
+
+impl<D: Real> Energies<D> {
+    /// The rates of the energies: the power of each force [W] (docs/physics.md §1).
+    pub fn rates(sc: &Scenario, v: D, omega: D, t_ret: D, t_drag: D, f: &Forces<D>) -> Self {
+        let eta = sc.vehicle.final_drive_efficiency;
+        Self {
+            gravity_j: f.grade_n * v,
+            retarder_j: t_ret * omega,
+            drag_j: t_drag * omega,
+            air_j: f.air_n * v,
+            rolling_j: f.rolling_n * v,
+            service_j: f.service_n * v,
+            final_drive_j: (t_ret + t_drag) * omega * (1.0 / eta - 1.0),
+        }
+    }
 }
 
 /// The continuous state of the vehicle level.
@@ -83,18 +120,8 @@ impl VehicleState {
 
     /// The solver's state vector (the only place that knows the order).
     pub fn pack(&self) -> [f64; N] {
-        let e = &self.energy;
-        [
-            self.distance_m,
-            self.speed_m_s,
-            e.gravity_j,
-            e.retarder_j,
-            e.drag_j,
-            e.air_j,
-            e.rolling_j,
-            e.service_j,
-            e.final_drive_j,
-        ]
+        let e = self.energy.to_array();
+        [self.distance_m, self.speed_m_s, e[0], e[1], e[2], e[3], e[4], e[5], e[6]]
     }
 
     /// Inverse of [`Self::pack`].
@@ -102,15 +129,7 @@ impl VehicleState {
         Self {
             distance_m: y[0],
             speed_m_s: y[1],
-            energy: Energies {
-                gravity_j: y[2],
-                retarder_j: y[3],
-                drag_j: y[4],
-                air_j: y[5],
-                rolling_j: y[6],
-                service_j: y[7],
-                final_drive_j: y[8],
-            },
+            energy: Energies::from_array([y[2], y[3], y[4], y[5], y[6], y[7], y[8]]),
         }
     }
 }
@@ -161,23 +180,23 @@ pub enum EventKind {
 }
 
 /// The sample instants `k·T_s` of a sampled controller (none if `period` is `None`).
-struct SampleClock {
+pub(crate) struct SampleClock {
     period: Option<f64>,
     k: u64,
 }
 
 impl SampleClock {
-    fn new(period: Option<f64>) -> Self {
+    pub(crate) fn new(period: Option<f64>) -> Self {
         Self { period, k: 0 }
     }
 
     /// The next sample instant [s] (infinite without a controller).
-    fn next(&self) -> f64 {
+    pub(crate) fn next(&self) -> f64 {
         self.period.map_or(f64::INFINITY, |p| self.k as f64 * p)
     }
 
     /// Whether a sample is due at `t`; if so, it is consumed.
-    fn take_if_due(&mut self, t: f64) -> bool {
+    pub(crate) fn take_if_due(&mut self, t: f64) -> bool {
         let due = t >= self.next() - 1e-12;
         if due {
             self.k += 1;
@@ -274,12 +293,7 @@ impl<'a> VehicleSystem<'a> {
     /// Evaluates the model at `(t, state)` in the current mode.
     pub fn evaluate(&self, t: f64, st: &VehicleState) -> Evaluation {
         let sc = self.sc;
-        let veh = &sc.vehicle;
-        let grade = sc.route.grade_in(self.mode.piece, st.distance_m);
-        let theta = (grade / 100.0).atan();
-        let (sin_t, cos_t) = theta.sin_cos();
-        let v = st.speed_m_s;
-        let omega = veh.propshaft_speed(v);
+        let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
         let demand = match self.demand_signal {
             Some(s) => s.value(t),
             None => self.mode.held_demand,
@@ -287,48 +301,115 @@ impl<'a> VehicleSystem<'a> {
         .clamp(0.0, 1.0);
         let filling = demand.min(sc.retarder.filling_limit(omega));
         let t_ret = sc.retarder.torque(filling, omega);
-        let omega_reg = veh.propshaft_speed(veh.regularisation_speed_m_s);
-        let t_drag = veh.gearbox.drag_torque(self.mode.gear, omega, omega_reg);
-        let forces = longitudinal(
-            veh,
-            &sc.ambient,
-            &LongitudinalInput {
-                speed_m_s: v,
-                sin_theta: sin_t,
-                cos_theta: cos_t,
-                retarder_torque_nm: t_ret,
-                drag_torque_nm: t_drag,
-                service_force_n: self.mode.service_force_n,
-            },
-        );
+        let b = balance(sc, &self.mode, st.distance_m, st.speed_m_s, t_ret);
         Evaluation {
-            grade_percent: grade,
-            cos_theta: cos_t,
-            omega_p: omega,
+            grade_percent: b.grade_percent,
+            cos_theta: b.cos_theta,
+            omega_p: b.omega_p,
             demand,
             filling,
             retarder_torque_nm: t_ret,
+            drag_torque_nm: b.drag_torque_nm,
+            forces: b.forces,
+        }
+    }
+}
+
+/// The vehicle's force balance at one instant, for any number type.
+#[derive(Debug, Clone, Copy)]
+pub struct Balance<D> {
+    /// Grade [%].
+    pub grade_percent: f64,
+    /// cos θ.
+    pub cos_theta: f64,
+    /// Propeller-shaft speed ω_p [rad/s].
+    pub omega_p: D,
+    /// Engine drag torque [N m].
+    pub drag_torque_nm: D,
+    /// Forces and acceleration.
+    pub forces: Forces<D>,
+}
+
+/// The vehicle component: the force balance (eq V1) in mode `mode` at distance `x` and speed
+/// `v`, with the retarder's torque `t_ret` as its input (the brake's coupling).
+pub fn balance<D: Real>(sc: &Scenario, mode: &Mode, x: f64, v: D, t_ret: D) -> Balance<D> {
+    let veh = &sc.vehicle;
+    let grade = sc.route.grade_in(mode.piece, x);
+    let theta = (grade / 100.0).atan();
+    let (sin_t, cos_t) = theta.sin_cos();
+    let omega = v * (veh.final_drive_ratio / veh.wheel_radius_m);
+    let omega_reg = veh.propshaft_speed(veh.regularisation_speed_m_s);
+    let t_drag = veh.gearbox.drag_torque_of(mode.gear, omega, omega_reg);
+    let forces = longitudinal(
+        veh,
+        &sc.ambient,
+        &LongitudinalInput {
+            speed_m_s: v,
+            sin_theta: sin_t,
+            cos_theta: cos_t,
+            retarder_torque_nm: t_ret,
             drag_torque_nm: t_drag,
-            forces,
-        }
-    }
+            service_force_n: mode.service_force_n,
+        },
+    );
+    Balance { grade_percent: grade, cos_theta: cos_t, omega_p: omega, drag_torque_nm: t_drag, forces }
+}
 
-    fn upshift_gear(&self) -> Option<(f64, usize)> {
-        match self.sc.vehicle.gearbox.shift {
-            ShiftMode::Automatic { upshift_rpm, .. } if self.mode.gear < self.sc.vehicle.gearbox.ratios.len() => {
-                Some((upshift_rpm, self.mode.gear + 1))
-            }
-            _ => None,
+fn upshift(sc: &Scenario, mode: &Mode) -> Option<(f64, usize)> {
+    match sc.vehicle.gearbox.shift {
+        ShiftMode::Automatic { upshift_rpm, .. } if mode.gear < sc.vehicle.gearbox.ratios.len() => {
+            Some((upshift_rpm, mode.gear + 1))
         }
+        _ => None,
     }
+}
 
-    fn downshift_gear(&self) -> Option<(f64, usize)> {
-        match self.sc.vehicle.gearbox.shift {
-            ShiftMode::Automatic { downshift_rpm, .. } if self.mode.gear > 1 => {
-                Some((downshift_rpm, self.mode.gear - 1))
-            }
-            _ => None,
+fn downshift(sc: &Scenario, mode: &Mode) -> Option<(f64, usize)> {
+    match sc.vehicle.gearbox.shift {
+        ShiftMode::Automatic { downshift_rpm, .. } if mode.gear > 1 => Some((downshift_rpm, mode.gear - 1)),
+        _ => None,
+    }
+}
+
+/// Number of event slots of the vehicle component.
+pub const EVENTS: usize = ev::COUNT;
+
+/// The vehicle component's event functions at distance `x`, speed `v`, into `g[..EVENTS]`:
+/// the end of the route piece, the end of the route, standstill, up- and downshift.
+pub fn vehicle_events(sc: &Scenario, mode: &Mode, x: f64, v: f64, g: &mut [f64]) {
+    let end = sc.route.piece_end(mode.piece);
+    g[ev::PIECE_END] = if end.is_finite() { x - end } else { -1.0 };
+    g[ev::ROUTE_END] = sc.route.length_m.map_or(-1.0, |l| x - l);
+    g[ev::STOP] = v - STOP_SPEED_M_S;
+    let rpm = sc.vehicle.gearbox.engine_rpm(mode.gear, sc.vehicle.propshaft_speed(v));
+    g[ev::UPSHIFT] = upshift(sc, mode).map_or(-1.0, |(up, _)| rpm - up);
+    g[ev::DOWNSHIFT] = downshift(sc, mode).map_or(1.0, |(down, _)| rpm - down);
+}
+
+/// Which crossings of slot `i` count.
+pub fn vehicle_direction(i: usize) -> Direction {
+    match i {
+        ev::STOP | ev::DOWNSHIFT => Direction::Falling,
+        _ => Direction::Rising,
+    }
+}
+
+/// Fires the vehicle component's slot `index` at distance `x`: the next route piece, a gear
+/// shift, or the end of the run.
+pub fn vehicle_fire(sc: &Scenario, mode: &mut Mode, index: usize, x: f64) -> (EventKind, Option<EndReason>) {
+    match index {
+        ev::PIECE_END => {
+            mode.piece = (mode.piece + 1).max(sc.route.piece_at(x));
+            (EventKind::PieceEnd { next_piece: mode.piece }, None)
         }
+        ev::ROUTE_END => (EventKind::RouteEnd, Some(EndReason::RouteEnd)),
+        ev::STOP => (EventKind::Stopped, Some(EndReason::Stopped)),
+        ev::UPSHIFT | ev::DOWNSHIFT => {
+            let next = if index == ev::UPSHIFT { upshift(sc, mode) } else { downshift(sc, mode) };
+            mode.gear = next.map_or(mode.gear, |(_, g)| g);
+            (EventKind::Shift { to_gear: mode.gear }, None)
+        }
+        _ => unreachable!("the vehicle has {} event slots", ev::COUNT),
     }
 }
 
@@ -360,21 +441,10 @@ impl OdeSystem<N> for VehicleSystem<'_> {
         let st = VehicleState::unpack(y);
         let e = self.evaluate(t, &st);
         let v = st.speed_m_s;
-        let f = &e.forces;
-        let eta = self.sc.vehicle.final_drive_efficiency;
-        let brake_power = (e.retarder_torque_nm + e.drag_torque_nm) * e.omega_p;
         let rate = VehicleState {
             distance_m: v * e.cos_theta,
-            speed_m_s: f.accel_m_s2,
-            energy: Energies {
-                gravity_j: f.grade_n * v,
-                retarder_j: e.retarder_torque_nm * e.omega_p,
-                drag_j: e.drag_torque_nm * e.omega_p,
-                air_j: f.air_n * v,
-                rolling_j: f.rolling_n * v,
-                service_j: f.service_n * v,
-                final_drive_j: (1.0 / eta - 1.0) * brake_power,
-            },
+            speed_m_s: e.forces.accel_m_s2,
+            energy: Energies::rates(self.sc, v, e.omega_p, e.retarder_torque_nm, e.drag_torque_nm, &e.forces),
         };
         *dy = rate.pack();
     }
@@ -385,22 +455,11 @@ impl OdeSystem<N> for VehicleSystem<'_> {
 
     fn events(&self, _t: f64, y: &[f64; N], g: &mut [f64]) {
         let st = VehicleState::unpack(y);
-        let sc = self.sc;
-        let end = sc.route.piece_end(self.mode.piece);
-        g[ev::PIECE_END] = if end.is_finite() { st.distance_m - end } else { -1.0 };
-        g[ev::ROUTE_END] = sc.route.length_m.map_or(-1.0, |l| st.distance_m - l);
-        g[ev::STOP] = st.speed_m_s - STOP_SPEED_M_S;
-        let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
-        let rpm = sc.vehicle.gearbox.engine_rpm(self.mode.gear, omega);
-        g[ev::UPSHIFT] = self.upshift_gear().map_or(-1.0, |(up, _)| rpm - up);
-        g[ev::DOWNSHIFT] = self.downshift_gear().map_or(1.0, |(down, _)| rpm - down);
+        vehicle_events(self.sc, &self.mode, st.distance_m, st.speed_m_s, g);
     }
 
     fn event_direction(&self, i: usize) -> Direction {
-        match i {
-            ev::STOP | ev::DOWNSHIFT => Direction::Falling,
-            _ => Direction::Rising,
-        }
+        vehicle_direction(i)
     }
 }
 
@@ -409,7 +468,7 @@ macro_rules! vehicle_columns {
     ($( $name:literal => |$sc:ident, $t:ident, $st:ident, $e:ident, $m:ident| $val:expr ),* $(,)?) => {
         /// Column names of the vehicle level's time series.
         pub const COLUMNS: &[&str] = &[$($name),*];
-        fn push_row(sc: &Scenario, t: f64, st: &VehicleState, e: &Evaluation, mode: &Mode, out: &mut Vec<f64>) {
+        pub(crate) fn push_row(sc: &Scenario, t: f64, st: &VehicleState, e: &Evaluation, mode: &Mode, out: &mut Vec<f64>) {
             $( { let ($sc, $t, $st, $e, $m) = (sc, t, st, e, mode); let _ = (&$sc, &$t, &$st, &$e, &$m); out.push($val); } )*
         }
     };
@@ -499,21 +558,9 @@ impl Model<N> for VehicleSystem<'_> {
 
     fn fire(&mut self, t: f64, y: &mut [f64; N], index: usize) -> Option<EndReason> {
         let st = VehicleState::unpack(y);
-        let (kind, end) = match index {
-            ev::PIECE_END => {
-                self.mode.piece = (self.mode.piece + 1).max(self.sc.route.piece_at(st.distance_m));
-                (EventKind::PieceEnd { next_piece: self.mode.piece }, None)
-            }
-            ev::ROUTE_END => (EventKind::RouteEnd, Some(EndReason::RouteEnd)),
-            ev::STOP => (EventKind::Stopped, Some(EndReason::Stopped)),
-            ev::UPSHIFT | ev::DOWNSHIFT => {
-                let next = if index == ev::UPSHIFT { self.upshift_gear() } else { self.downshift_gear() };
-                self.mode.gear = next.map_or(self.mode.gear, |(_, g)| g);
-                self.shifts += 1;
-                (EventKind::Shift { to_gear: self.mode.gear }, None)
-            }
-            _ => unreachable!("vehicle level has {} events", ev::COUNT),
-        };
+        let gear = self.mode.gear;
+        let (kind, end) = vehicle_fire(self.sc, &mut self.mode, index, st.distance_m);
+        self.shifts += u32::from(self.mode.gear != gear);
         self.events.push(EventRecord { time_s: t, distance_m: st.distance_m, kind });
         end
     }

@@ -108,7 +108,7 @@ pub enum Method {
 }
 
 /// Most event functions a system may have.
-pub const MAX_EVENTS: usize = 12;
+pub const MAX_EVENTS: usize = 24;
 
 /// Direction of a zero crossing that triggers an event.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

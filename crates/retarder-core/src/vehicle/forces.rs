@@ -28,81 +28,85 @@
 
 use super::params::{Ambient, RollingLoad, VehicleParams};
 use crate::constants::G;
+use crate::real::Real;
 
-/// The inputs to the force balance at one instant.
+/// The inputs to the force balance at one instant (`D`: f64, or a dual number for the
+/// Jacobian of the full level).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LongitudinalInput {
+pub struct LongitudinalInput<D = f64> {
     /// Vehicle speed v [m/s], forward positive.
-    pub speed_m_s: f64,
+    pub speed_m_s: D,
     /// `sin θ` of the road angle, negative downhill.
     pub sin_theta: f64,
     /// `cos θ` of the road angle.
     pub cos_theta: f64,
     /// Propeller-shaft braking torque from the retarder [N m], positive braking.
-    pub retarder_torque_nm: f64,
+    pub retarder_torque_nm: D,
     /// Propeller-shaft braking torque from the engine drag [N m], positive braking.
-    pub drag_torque_nm: f64,
+    pub drag_torque_nm: D,
     /// Friction (service) brake force at the wheels [N], positive braking.
     pub service_force_n: f64,
 }
 
 /// Every force of the balance at one instant (outputs and power terms use the same values).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Forces {
+pub struct Forces<D = f64> {
     /// Gravity along the road F_grade [N], positive forward (on a descent).
-    pub grade_n: f64,
+    pub grade_n: D,
     /// Rolling resistance F_roll [N], positive opposing forward motion.
-    pub rolling_n: f64,
+    pub rolling_n: D,
     /// Air drag F_air [N], positive opposing forward motion.
-    pub air_n: f64,
+    pub air_n: D,
     /// Braking force of the propeller-shaft torques at the wheels [N], positive braking.
-    pub driveline_n: f64,
+    pub driveline_n: D,
     /// Service brake force [N], positive braking.
-    pub service_n: f64,
+    pub service_n: D,
     /// Rear (driven) axle load F_ra [N].
-    pub rear_axle_n: f64,
+    pub rear_axle_n: D,
     /// Front axle load F_fa [N].
-    pub front_axle_n: f64,
+    pub front_axle_n: D,
     /// Acceleration dv/dt [m/s²].
-    pub accel_m_s2: f64,
+    pub accel_m_s2: D,
 }
 
-/// Solves eq V1 and the axle loads for one instant.
-pub fn longitudinal(veh: &VehicleParams, amb: &Ambient, inp: &LongitudinalInput) -> Forces {
+/// Solves eq V1 and the axle loads for one instant, for any number type.
+pub fn longitudinal<D: Real>(veh: &VehicleParams, amb: &Ambient, inp: &LongitudinalInput<D>) -> Forces<D> {
     let m = veh.mass_kg;
     let v = inp.speed_m_s;
     let big_m = veh.equivalent_mass();
     let weight_normal = m * G * inp.cos_theta;
     let grade_n = -m * G * inp.sin_theta;
     let v_rel = v - amb.wind_speed_m_s;
-    let air_n = 0.5 * amb.air_density_kg_m3 * veh.drag_coefficient * veh.frontal_area_m2 * v_rel * v_rel.abs();
-    let driveline_n = veh.final_drive_ratio * (inp.drag_torque_nm + inp.retarder_torque_nm)
-        / (veh.final_drive_efficiency * veh.wheel_radius_m);
+    let v_abs = if v_rel.re() < 0.0 { -v_rel } else { v_rel };
+    let air_n = v_rel * v_abs * (0.5 * amb.air_density_kg_m3 * veh.drag_coefficient * veh.frontal_area_m2);
+    let driveline_n = (inp.drag_torque_nm + inp.retarder_torque_nm)
+        * (veh.final_drive_ratio / (veh.final_drive_efficiency * veh.wheel_radius_m));
     // Rolling-resistance coefficient times its regularised sign: F_roll = c·F_N.
-    let c = (veh.rolling_c0 + veh.rolling_c2_s2_m2 * v * v) * (v / veh.regularisation_speed_m_s).tanh();
+    let c =
+        (v * v * veh.rolling_c2_s2_m2 + veh.rolling_c0) * crate::real::tanh(v * (1.0 / veh.regularisation_speed_m_s));
     let l = veh.wheelbase_m;
     let hg = veh.cog_height_m;
     // Rear load without the inertial term, F_ra0 = [l_f·m·g·cosθ − h_g·F_grade + h_a·F_air]/L;
     // the full load is F_ra = F_ra0 + h_g·m·a/L.
-    let rear0 = (veh.cog_to_front_axle_m * weight_normal - hg * grade_n + veh.drag_height_m * air_n) / l;
-    let others = grade_n - air_n - driveline_n - inp.service_force_n;
+    let rear0 = (air_n * veh.drag_height_m + (veh.cog_to_front_axle_m * weight_normal - hg * grade_n)) * (1.0 / l);
+    let others = -air_n - driveline_n + (grade_n - inp.service_force_n);
     let accel = match veh.rolling_load {
-        RollingLoad::AllWheels => (others - c * weight_normal) / big_m,
-        RollingLoad::DrivenAxle => (others - c * rear0) / (big_m + c * hg * m / l),
+        RollingLoad::AllWheels => (others - c * weight_normal) * (1.0 / big_m),
+        RollingLoad::DrivenAxle => (others - c * rear0) / (c * (hg * m / l) + big_m),
     };
-    let rear_axle_n = rear0 + hg * m * accel / l;
+    let rear_axle_n = rear0 + accel * (hg * m / l);
     let rolling_n = match veh.rolling_load {
         RollingLoad::AllWheels => c * weight_normal,
         RollingLoad::DrivenAxle => c * rear_axle_n,
     };
     Forces {
-        grade_n,
+        grade_n: D::from(grade_n),
         rolling_n,
         air_n,
         driveline_n,
-        service_n: inp.service_force_n,
+        service_n: D::from(inp.service_force_n),
         rear_axle_n,
-        front_axle_n: weight_normal - rear_axle_n,
+        front_axle_n: -rear_axle_n + weight_normal,
         accel_m_s2: accel,
     }
 }

@@ -67,6 +67,16 @@ impl GearboxParams {
         }
     }
 
+    /// [`Self::drag_torque`] for any number type.
+    pub fn drag_torque_of<D: crate::real::Real>(&self, gear: usize, omega_p: D, omega_reg: f64) -> D {
+        match self.ratio(gear) {
+            None => D::from(0.0),
+            Some(g) => {
+                (crate::real::tanh(omega_p * (1.0 / omega_reg)) * self.drag_c0_nm + omega_p * self.drag_c1_nm_s_rad) * g
+            }
+        }
+    }
+
     /// Engine speed [rpm] in `gear` at propshaft speed `omega_p` [rad/s] (0 in neutral).
     pub fn engine_rpm(&self, gear: usize, omega_p: f64) -> f64 {
         self.ratio(gear).map_or(0.0, |g| g * omega_p * RPM_PER_RAD_S)

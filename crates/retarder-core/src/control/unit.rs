@@ -1,0 +1,237 @@
+//! The control unit of the whole chain (docs/physics.md §6, docs/chain.md): every sample it
+//! turns the driver's selection into a coil current,
+//!
+//! ```text
+//! demand u        stage switch (a schedule over time or distance), speed PID, a filling signal
+//! i_full(ω_p)     the current that gives the torque limit min(T_max, P_max/ω_p) at ω_p, from
+//!                 the brake's static characteristic (torque → λ → filling → sump pressure →
+//!                 current), at most control.max_current_a
+//! i = u·i_max     capped at i_full(ω_p)            (filling mode: the current for the filling u)
+//! i_c = min(i, f(T_cool)·i_full(ω_p))              derating: a hot coolant lowers the ceiling
+//! ```
+//! held until the next sample. **Decision:** derating caps the current rather than scaling
+//! every demand: the paper says the pressure "decreases linearly over the range of
+//! approximately 10 °C at the highest braking stage", which both readings give at the highest
+//! stage; a cap leaves a low stage alone until the ceiling reaches it, as a retarder's
+//! permitted torque does. In `current` mode (open loop) the current is the signal's, derated
+//! by the same cap but without the torque limit.
+
+use super::pid::Pid;
+use super::{ControlMode, Signal};
+use crate::scenario::Scenario;
+
+/// The current that sets sump gauge pressure `p_y` through the valve's regulation
+/// `p_y = K_fc·i/A_fb` (the dead band's centre) [A]; a balanced valve (A_fb = 0) has no such
+/// relation and gets the full current.
+pub fn current_for_pressure(sc: &Scenario, p_y: f64) -> f64 {
+    if sc.valve.feedback_area_m2 > 0.0 {
+        p_y * sc.valve.feedback_area_m2 / sc.valve.coil_force_n_a
+    } else {
+        sc.control.max_current_a
+    }
+}
+
+/// The current for filling `p` at rotor speed `omega` by the static balance [A].
+pub fn current_for_filling(sc: &Scenario, p: f64, omega: f64) -> f64 {
+    let r = &sc.retarder;
+    let p_y = sc.circuit.static_sump_pressure(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p, omega);
+    current_for_pressure(sc, p_y.max(0.0))
+}
+
+/// The current for `torque` at `omega`: λ → p → p_y → i. `None` if the torque needs more than
+/// the largest filling or is below the empty brake's.
+pub fn current_for_torque(sc: &Scenario, torque: f64, omega: f64) -> Option<f64> {
+    let r = &sc.retarder;
+    let lambda = torque / (r.torque_scale() * omega * omega);
+    let (l0, l1) = (r.lambda.lambda(0.0), r.lambda.lambda(sc.circuit.max_filling(&sc.sump)));
+    if !(lambda.is_finite() && lambda >= l0 * (1.0 - 1e-9) && lambda <= l1 * (1.0 + 1e-9)) {
+        return None;
+    }
+    Some(current_for_filling(sc, r.lambda.filling_for_lambda(lambda), omega))
+}
+
+/// The current that gives the control unit's torque limit at `omega`, at most the current at
+/// full demand [A]: the ceiling of every command.
+pub fn full_current(sc: &Scenario, omega: f64) -> f64 {
+    let i_max = sc.control.max_current_a;
+    let r = &sc.retarder;
+    let t_lim = r.torque_limit(omega);
+    let w = omega.abs();
+    if w <= 0.0 || !t_lim.is_finite() {
+        return i_max;
+    }
+    let lambda = t_lim / (r.torque_scale() * w * w);
+    if lambda <= r.lambda.lambda(0.0) {
+        return 0.0; // the empty brake already brakes harder than the limit
+    }
+    match current_for_torque(sc, t_lim, w) {
+        Some(i) => i.min(i_max),
+        None => i_max, // the limit needs more than the largest filling: no cap
+    }
+}
+
+/// When the stage changes (`control.stage_schedule`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub enum StageSchedule {
+    /// Stages from times [s] on.
+    Time {
+        /// Times, strictly increasing, the first 0.
+        at: Vec<f64>,
+        /// The stage from each time on (0–5).
+        stage: Vec<usize>,
+    },
+    /// Stages from route distances [m] on.
+    Distance {
+        /// Distances, strictly increasing, the first 0.
+        at: Vec<f64>,
+        /// The stage from each distance on (0–5).
+        stage: Vec<usize>,
+    },
+}
+
+impl StageSchedule {
+    /// The stage at time `t` and distance `x`.
+    pub fn stage(&self, t: f64, x: f64) -> usize {
+        let (at, stage, now) = match self {
+            StageSchedule::Time { at, stage } => (at, stage, t),
+            StageSchedule::Distance { at, stage } => (at, stage, x),
+        };
+        let i = at.partition_point(|&a| a <= now).saturating_sub(1);
+        stage[i]
+    }
+}
+
+/// The set speed at distance `x`: the set speed, or a lower limit of the route piece
+/// (`control.speed_limits`: `(from distance [m], limit [m/s])`, in order).
+pub fn set_speed_at(set: f64, limits: &[(f64, f64)], x: f64) -> f64 {
+    let i = limits.partition_point(|l| l.0 <= x);
+    if i == 0 {
+        set
+    } else {
+        set.min(limits[i - 1].1)
+    }
+}
+
+/// What the control unit commands, held from one sample to the next.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Command {
+    /// The coil current commanded [A].
+    pub current_a: f64,
+    /// The driver's demand u [-] (the target filling in filling mode).
+    pub demand: f64,
+    /// The ceiling of the current at this rotor speed before derating [A].
+    pub full_current_a: f64,
+    /// The derate factor f(T_cool) [-].
+    pub derate_factor: f64,
+    /// Whether the torque limit or the derating cut the command.
+    pub limited: bool,
+    /// The speed held (constant-speed mode) [m/s].
+    pub set_speed_m_s: Option<f64>,
+}
+
+/// The control unit's state between samples.
+#[derive(Debug, Clone)]
+pub struct ControlUnit {
+    pid: Option<Pid>,
+    /// The last command.
+    pub command: Command,
+}
+
+impl ControlUnit {
+    /// The control unit of a scenario.
+    pub fn new(sc: &Scenario) -> Self {
+        let pid = match &sc.control.mode {
+            ControlMode::ConstantSpeed { pid, .. } => Some(Pid::new(*pid)),
+            _ => None,
+        };
+        Self { pid, command: Command { derate_factor: 1.0, ..Command::default() } }
+    }
+
+    /// The sample time of its commands [s].
+    pub fn sample_time_s(sc: &Scenario) -> f64 {
+        match &sc.control.mode {
+            ControlMode::ConstantSpeed { pid, .. } => pid.sample_time_s,
+            _ => sc.control.sample_time_s,
+        }
+    }
+
+    /// One sample at time `t`, distance `x`, speed `v`, rotor speed `omega`, coolant
+    /// temperature `t_cool_k` [K].
+    pub fn sample(&mut self, sc: &Scenario, t: f64, x: f64, v: f64, omega: f64, t_cool_k: f64) -> Command {
+        let i_max = sc.control.max_current_a;
+        let i_full = full_current(sc, omega);
+        let f = sc.thermal.derate_factor(t_cool_k);
+        let ceiling = f * i_full;
+        let (demand, wanted, set_speed, open_loop) = match &sc.control.mode {
+            ControlMode::Stage { stage, demands } => {
+                let k = sc.control.stage_schedule.as_ref().map_or(*stage, |s| s.stage(t, x));
+                let u = if k == 0 { 0.0 } else { demands[k - 1] };
+                (u, u * i_max, None, false)
+            }
+            ControlMode::ConstantSpeed { set_speed_m_s, .. } => {
+                let vset = set_speed_at(*set_speed_m_s, &sc.control.speed_limits, x);
+                let u_max = if i_max > 0.0 { (ceiling / i_max).clamp(0.0, 1.0) } else { 0.0 };
+                let u = self.pid.as_mut().map_or(0.0, |p| p.update(v - vset, u_max));
+                (u, u * i_max, Some(vset), false)
+            }
+            ControlMode::Filling { demand } => {
+                let p = demand.value(t).clamp(0.0, 1.0);
+                (p, current_for_filling(sc, p, omega), None, false)
+            }
+            ControlMode::Current { current } => (current.value(t), current.value(t), None, true),
+        };
+        let cap = if open_loop { f * i_max } else { ceiling };
+        let current = wanted.min(cap).max(0.0);
+        self.command = Command {
+            current_a: current,
+            demand,
+            full_current_a: i_full,
+            derate_factor: f,
+            limited: wanted > cap + 1e-12,
+            set_speed_m_s: set_speed,
+        };
+        self.command
+    }
+}
+
+/// Every time at which a signal of the control mode jumps or kinks (time stops of the run).
+pub fn breakpoints(sc: &Scenario) -> Vec<f64> {
+    let sig: Option<&Signal> = match &sc.control.mode {
+        ControlMode::Filling { demand } => Some(demand),
+        ControlMode::Current { current } => Some(current),
+        _ => None,
+    };
+    sig.map_or(vec![], |s| s.breakpoints())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_full_current_gives_the_rated_torque() {
+        let sc = Scenario::default();
+        // At 1.5× the nominal speed the rated 4000 N m needs less than full filling: the
+        // current for it, put through the static balance, gives 4000 N m.
+        let w = 1.5 * sc.retarder.speed_for_torque(1.0, 4000.0);
+        let i = full_current(&sc, w);
+        assert!(i > 0.0 && i < sc.control.max_current_a, "{i}");
+        let p_y = i * sc.valve.coil_force_n_a / sc.valve.feedback_area_m2;
+        let r = &sc.retarder;
+        let p = sc.circuit.static_filling(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p_y, w);
+        assert!((r.torque(p, w) - 4000.0).abs() < 1e-6 * 4000.0, "{}", r.torque(p, w));
+        // Below the nominal speed even a full circuit stays below the rating: no cap.
+        assert_eq!(full_current(&sc, 0.5 * w), sc.control.max_current_a);
+    }
+
+    #[test]
+    fn schedules_and_limits_hold_from_their_start_on() {
+        let s = StageSchedule::Distance { at: vec![0.0, 1000.0, 2500.0], stage: vec![1, 5, 2] };
+        assert_eq!(s.stage(0.0, 999.0), 1);
+        assert_eq!(s.stage(0.0, 1000.0), 5);
+        assert_eq!(s.stage(0.0, 9e9), 2);
+        let limits = [(0.0, 20.0), (3000.0, 12.0)];
+        assert_eq!(set_speed_at(16.0, &limits, 100.0), 16.0);
+        assert_eq!(set_speed_at(16.0, &limits, 3000.0), 12.0);
+    }
+}

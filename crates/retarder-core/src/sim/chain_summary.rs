@@ -1,0 +1,310 @@
+//! What a full-level run reports: the vehicle's figures, the heat, the service brakes, the
+//! brake's response, the energy shares and a one-line verdict.
+
+use super::full_level::FullState;
+use super::hybrid::Run;
+use super::summary::{summarize as vehicle_summary, RunSummary, SummaryInput};
+use super::valve_level;
+use crate::constants::KMH;
+use crate::control::{ControlMode, Signal};
+use crate::scenario::{ModelLevel, Scenario};
+use crate::thermal::ZERO_C_K;
+use schemars::JsonSchema;
+use serde::Serialize;
+
+/// The coolant and the derating.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, JsonSchema)]
+pub struct ThermalFigures {
+    /// When the control unit first derated the retarder [s] (null: never).
+    pub derating_start_time_s: Option<f64>,
+    /// Where it first derated [m] (null: never).
+    pub derating_start_distance_m: Option<f64>,
+    /// The lowest derate factor of the run [-].
+    pub min_derate_factor: f64,
+    /// Highest coolant temperature [°C].
+    pub peak_coolant_temperature_c: f64,
+    /// Coolant temperature at the end [°C].
+    pub final_coolant_temperature_c: f64,
+    /// Heat the retarder put into the coolant, `∫P_ret dt` [J].
+    pub retarder_heat_j: f64,
+    /// Heat the radiator rejected [J].
+    pub radiator_heat_j: f64,
+    /// `|∫P_ret dt + ∫P_eng dt − C·ΔT − ∫Q_rad dt|` over the largest term [-]: the coolant's heat
+    /// balance, zero to the integration error.
+    pub heat_balance_relative_residual: f64,
+    /// Retarder power the coolant takes for ever without derating: the open radiator at the
+    /// derating temperature less the engine's heat [W].
+    pub sustained_power_w: f64,
+}
+
+/// The service brakes' heat.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, JsonSchema)]
+pub struct BrakeHeatFigures {
+    /// Highest brake temperature [°C].
+    pub peak_temperature_c: f64,
+    /// Whether the brakes went above the fade temperature.
+    pub fade_warning: bool,
+    /// Where they first went above it [m] (null: never).
+    pub fade_start_distance_m: Option<f64>,
+    /// Where the driver first used them [m] (null: never).
+    pub first_use_distance_m: Option<f64>,
+}
+
+/// The brake's own response at its nominal speed (a brake-level run of the same brake).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, JsonSchema)]
+pub struct ResponseFigures {
+    /// Rotor speed of the test [rad/s].
+    pub rotor_speed_rad_s: f64,
+    /// 90 % of the torque change after a current step 0 → control.max_current_a [s].
+    pub apply_time_s: Option<f64>,
+    /// 90 % of the torque change after the step back to 0 [s].
+    pub release_time_s: Option<f64>,
+    /// Whether both are within the paper's 1 s.
+    pub meets_1_s_requirement: Option<bool>,
+}
+
+/// Shares of the gravity work (plus the kinetic energy given up) [-].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, JsonSchema)]
+pub struct EnergyShares {
+    /// Retarder [-].
+    pub retarder: f64,
+    /// Engine drag [-].
+    pub engine_drag: f64,
+    /// Air drag [-].
+    pub air: f64,
+    /// Rolling resistance [-].
+    pub rolling: f64,
+    /// Service brakes [-].
+    pub service_brakes: f64,
+    /// Final drive [-].
+    pub final_drive: f64,
+}
+
+/// Everything `summary.json` reports for a full-level run.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct FullSummary {
+    /// The vehicle's figures (as at the vehicle level).
+    #[serde(flatten)]
+    pub vehicle: RunSummary,
+    /// One line: does the retarder hold the speed, where the service brakes are needed, fade,
+    /// derating.
+    pub verdict: String,
+    /// The coolant and the derating.
+    pub thermal: ThermalFigures,
+    /// The service brakes' heat.
+    pub service_brakes: BrakeHeatFigures,
+    /// The brake's apply and release times.
+    pub brake_response: ResponseFigures,
+    /// Shares of the energy taken by each brake and loss.
+    pub energy_shares: EnergyShares,
+    /// Where the highest speed was reached [m].
+    pub max_speed_distance_m: f64,
+    /// Time above the set speed plus the driver's margin (constant-speed mode) [s].
+    pub time_above_limit_s: f64,
+}
+
+/// The first distance at which `pred` holds for a row.
+fn first_where(x: &[f64], flags: impl Iterator<Item = bool>) -> Option<f64> {
+    x.iter().zip(flags).find(|(_, f)| *f).map(|(x, _)| *x)
+}
+
+/// Summarises a full-level run.
+pub fn summarize(
+    sc: &Scenario,
+    run: &Run<{ super::full_level::N }>,
+    fin: &FullState<f64>,
+    initial_kinetic_j: f64,
+    final_kinetic_j: f64,
+    gear_shifts: u32,
+) -> FullSummary {
+    let s = &run.series;
+    let set_speed = match &sc.control.mode {
+        ControlMode::ConstantSpeed { set_speed_m_s, .. } => Some(*set_speed_m_s),
+        _ => None,
+    };
+    let vehicle = vehicle_summary(&SummaryInput {
+        scenario: sc,
+        series: s,
+        end_reason: run.end_reason,
+        end_time_s: run.end_time_s,
+        final_energy: fin.energy,
+        initial_kinetic_j,
+        final_kinetic_j,
+        gear_shifts,
+        set_speed_m_s: set_speed,
+        stats: run.stats,
+    });
+    let t = s.column("time_s");
+    let x = s.column("distance_m");
+    let v = s.column("speed_km_h");
+    let derate = s.column("derate_factor");
+    let cool = s.column("coolant_temperature_c");
+    let brake_t = s.column("service_brake_temperature_c");
+    let service = s.column("service_brake_force_n");
+    let vset = s.column("set_speed_km_h");
+    let th = &sc.thermal;
+    let i_der = derate.iter().position(|&f| f < 1.0);
+    let t0 = sc.initial.coolant_temperature_c + ZERO_C_K;
+    let e_ret = fin.energy.retarder_j;
+    let stored = th.coolant_heat_capacity_j_k * (fin.coolant_temperature_k - t0);
+    let scale = e_ret.abs().max(fin.radiator_heat_j.abs()).max(stored.abs()).max(fin.engine_heat_j.abs()).max(1.0);
+    let thermal = ThermalFigures {
+        derating_start_time_s: i_der.map(|i| t[i]),
+        derating_start_distance_m: i_der.map(|i| x[i]),
+        min_derate_factor: derate.iter().copied().fold(1.0, f64::min),
+        peak_coolant_temperature_c: cool.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        final_coolant_temperature_c: fin.coolant_temperature_k - ZERO_C_K,
+        retarder_heat_j: e_ret,
+        radiator_heat_j: fin.radiator_heat_j,
+        heat_balance_relative_residual: (e_ret + fin.engine_heat_j - stored - fin.radiator_heat_j).abs() / scale,
+        sustained_power_w: th.sustained_power_w(),
+    };
+    let b = &sc.service_brakes;
+    let peak_b = brake_t.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let service_brakes = BrakeHeatFigures {
+        peak_temperature_c: peak_b,
+        fade_warning: peak_b > b.fade_temperature_c,
+        fade_start_distance_m: first_where(&x, brake_t.iter().map(|&tb| tb > b.fade_temperature_c)),
+        first_use_distance_m: first_where(&x, service.iter().map(|&f| f > 0.0)),
+    };
+    let (i_max_v, _) = v.iter().enumerate().fold((0, f64::NEG_INFINITY), |a, (i, &x)| if x > a.1 { (i, x) } else { a });
+    let margin = sc.driver.margin_m_s / KMH;
+    let time_above: f64 = if set_speed.is_some() {
+        t.windows(2).enumerate().filter(|(i, _)| v[*i] > vset[*i] + margin).map(|(_, w)| w[1] - w[0]).sum()
+    } else {
+        0.0
+    };
+    let e = &vehicle.energy;
+    let total = (e.gravity_j - e.kinetic_change_j).abs().max(1e-9);
+    let energy_shares = EnergyShares {
+        retarder: e.retarder_j / total,
+        engine_drag: e.drag_j / total,
+        air: e.air_j / total,
+        rolling: e.rolling_j / total,
+        service_brakes: e.service_j / total,
+        final_drive: e.final_drive_j / total,
+    };
+    let brake_response = brake_response(sc);
+    let mut out = FullSummary {
+        verdict: String::new(),
+        thermal,
+        service_brakes,
+        brake_response,
+        energy_shares,
+        max_speed_distance_m: x.get(i_max_v).copied().unwrap_or(0.0),
+        time_above_limit_s: time_above,
+        vehicle,
+    };
+    out.verdict = verdict(sc, &out);
+    out
+}
+
+/// The one-line verdict.
+pub fn verdict(sc: &Scenario, s: &FullSummary) -> String {
+    let km = |x: f64| format!("km {:.1}", x / 1000.0);
+    let whole = match s.vehicle.end_reason {
+        super::EndReason::RouteEnd => "for the whole route".to_string(),
+        super::EndReason::Duration => format!("for the whole {:.0} s simulated", s.vehicle.end_time_s),
+        super::EndReason::Stopped => "until the vehicle stopped".to_string(),
+    };
+    let mut line = match (&sc.control.mode, &s.vehicle.speed_hold) {
+        (ControlMode::ConstantSpeed { set_speed_m_s, .. }, Some(hold)) => {
+            let set = set_speed_m_s / KMH;
+            if let Some(x) = s.service_brakes.first_use_distance_m {
+                format!(
+                    "needs service brakes from {}; brakes peak at {:.0} °C",
+                    km(x),
+                    s.service_brakes.peak_temperature_c
+                )
+            } else if s.time_above_limit_s > 0.0 {
+                format!(
+                    "cannot hold {set:.0} km/h on the retarder alone: up to {:.1} km/h at {}",
+                    s.vehicle.max_speed_km_h,
+                    km(s.max_speed_distance_m)
+                )
+            } else if hold.settling_time_s.is_some() {
+                format!("holds {set:.0} km/h on the retarder alone {whole}")
+            } else {
+                format!("stays below {:.0} km/h on the retarder alone {whole}", set + sc.driver.margin_m_s / KMH)
+            }
+        }
+        _ => {
+            let what = match &sc.control.mode {
+                ControlMode::Stage { stage, .. } if sc.control.stage_schedule.is_none() => format!("stage {stage}"),
+                ControlMode::Stage { .. } => "the stage schedule".into(),
+                ControlMode::Filling { .. } => "the filling signal".into(),
+                _ => "the current signal".into(),
+            };
+            let mut l = format!(
+                "with {what}: {:.0} km/h at the end, at most {:.0} km/h at {}",
+                s.vehicle.final_speed_km_h,
+                s.vehicle.max_speed_km_h,
+                km(s.max_speed_distance_m)
+            );
+            if let Some(x) = s.service_brakes.first_use_distance_m {
+                l.push_str(&format!(
+                    "; service brakes from {}, peak {:.0} °C",
+                    km(x),
+                    s.service_brakes.peak_temperature_c
+                ));
+            }
+            l
+        }
+    };
+    if s.service_brakes.fade_warning {
+        line.push_str(": fade risk");
+    }
+    if let Some(x) = s.thermal.derating_start_distance_m {
+        line.push_str(&format!(
+            "; the coolant derates the retarder from {} (down to {:.0} %)",
+            km(x),
+            100.0 * s.thermal.min_derate_factor
+        ));
+    }
+    line
+}
+
+/// The brake's apply and release times at its nominal speed: a brake-level run of the same
+/// brake with the current 0 → i_max at 0.2 s and back to 0 at 3.2 s.
+pub fn brake_response(sc: &Scenario) -> ResponseFigures {
+    let omega = sc.retarder.speed_for_torque(1.0, sc.retarder.max_torque_nm).min(2000.0);
+    let i_max = sc.control.max_current_a;
+    let mut b = sc.clone();
+    b.level = ModelLevel::Brake;
+    b.control.mode = ControlMode::Current {
+        current: Signal::Table { time_s: vec![0.0, 0.2, 3.2], value: vec![0.0, i_max, 0.0], hold: true },
+    };
+    b.rotor_speed = Signal::Constant(omega);
+    b.simulation.duration_s = 6.2;
+    b.simulation.output_interval_s = 0.002;
+    b.initial.filling = 0.0;
+    b.initial.chamber_pressure_gauge_pa = 0.0;
+    let none = ResponseFigures {
+        rotor_speed_rad_s: omega,
+        apply_time_s: None,
+        release_time_s: None,
+        meets_1_s_requirement: None,
+    };
+    let Ok(r) = valve_level::simulate(&b, &mut |_| {}) else { return none };
+    let t = r.series.column("time_s");
+    let q = r.series.column("retarder_torque_nm");
+    let at = |time: f64| t.iter().rposition(|&x| x <= time).map(|i| q[i]);
+    let (Some(q0), Some(q1), Some(q2)) = (at(0.2 - 1e-9), at(3.2 - 1e-9), q.last().copied()) else { return none };
+    let cross = |from: f64, target: f64, up: bool| {
+        t.iter()
+            .zip(&q)
+            .find(|(ti, qi)| **ti >= from && if up { **qi >= target } else { **qi <= target })
+            .map(|(ti, _)| ti - from)
+    };
+    let apply = (q1 - q0 > 1e-9 * q1.abs().max(1.0)).then(|| cross(0.2, q0 + 0.9 * (q1 - q0), true)).flatten();
+    let release = (q1 - q2 > 1e-9 * q1.abs().max(1.0)).then(|| cross(3.2, q1 - 0.9 * (q1 - q2), false)).flatten();
+    let meets = apply
+        .zip(release)
+        .map(|(a, r)| a <= valve_level::RESPONSE_REQUIREMENT_S && r <= valve_level::RESPONSE_REQUIREMENT_S);
+    ResponseFigures {
+        rotor_speed_rad_s: omega,
+        apply_time_s: apply,
+        release_time_s: release,
+        meets_1_s_requirement: meets,
+    }
+}

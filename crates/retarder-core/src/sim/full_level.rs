@@ -1,0 +1,494 @@
+//! `model.level = "full"`: the whole chain on a route (docs/chain.md, physics §1–§7).
+//!
+//! A composition of the components, coupled by named quantities:
+//!
+//! ```text
+//! control unit ──i_c──▶ valve (spool, chamber) ──p_y──▶ sump & circuit ──p──▶ retarder torque
+//!      ▲  ▲                                                  ▲ ω_p             │ T_ret
+//!      │  └──────────── T_cool ◀── coolant ◀── P_ret = T_ret·ω_p               ▼
+//!      └──── v, x ◀─────────────────────────────────────── vehicle on the route (eq V1)
+//!                                   service brakes ──F_s──▶ vehicle;  F_s·v ──▶ brake heat
+//! ```
+//! - [`vehicle_level::balance`]: the vehicle's force balance with `T_ret` as its input;
+//! - [`ValveSystem::evaluate_with`]: the actuator (valve, chamber, oil circuit) with the coil
+//!   current and the rotor speed ω_p as its inputs;
+//! - [`crate::thermal`]: the coolant (fed by P_ret, cooled by the radiator behind the
+//!   thermostat) and the service brakes' heat;
+//! - [`ControlUnit`] (sampled): demand → torque limit → derating → coil current; the driver's
+//!   service brakes (sampled).
+//!
+//! Continuous state (packed only by [`FullState::pack`]/[`FullState::unpack`]): the vehicle's
+//! distance and speed, the actuator's eight states, the coolant and brake temperatures, and
+//! the diagnostic integrals (seven energies and three heats, outside the step control).
+
+use super::hybrid::{self, Model};
+use super::valve_level::{self, ValveState, ValveSystem};
+use super::vehicle_level::{
+    self, balance, kinetic_energy, vehicle_direction, vehicle_events, vehicle_fire, Energies, Evaluation, EventRecord,
+    Mode, SampleClock, VehicleState,
+};
+use super::{EndReason, Progress, SimError};
+use crate::constants::KMH;
+use crate::control::unit::{breakpoints, ControlUnit};
+use crate::control::Driver;
+use crate::real::{c, Real};
+use crate::scenario::Scenario;
+use crate::solver::{Direction, Method, OdeSystem};
+use crate::thermal::ZERO_C_K;
+
+/// Number of continuous states.
+pub const N: usize = 22;
+
+/// The continuous state of the full level.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FullState<T> {
+    /// Horizontal route distance x [m].
+    pub distance_m: T,
+    /// Speed along the road v [m/s].
+    pub speed_m_s: T,
+    /// The actuator: spool, chamber, filling, sump level.
+    pub actuator: ValveState<T>,
+    /// Coolant temperature [K].
+    pub coolant_temperature_k: T,
+    /// Service-brake temperature [K].
+    pub brake_temperature_k: T,
+    /// Cumulative energies of the vehicle [J].
+    pub energy: Energies<T>,
+    /// Heat rejected by the radiator [J].
+    pub radiator_heat_j: T,
+    /// Heat of the engine into the coolant [J].
+    pub engine_heat_j: T,
+    /// Heat the service brakes lost to the air [J].
+    pub brake_cooling_j: T,
+}
+
+/// Names of the packed states, in [`FullState::pack`]'s order.
+pub const STATE_NAMES: [&str; N] = [
+    "distance_m",
+    "speed_m_s",
+    "spool_position_m",
+    "spool_velocity_m_s",
+    "chamber_pressure_pa",
+    "coil_current_a",
+    "air_in_kg",
+    "air_out_kg",
+    "filling",
+    "oil_level_m",
+    "coolant_temperature_k",
+    "service_brake_temperature_k",
+    "energy_gravity_j",
+    "energy_retarder_j",
+    "energy_drag_j",
+    "energy_air_j",
+    "energy_rolling_j",
+    "energy_service_j",
+    "energy_final_drive_j",
+    "heat_radiator_j",
+    "heat_engine_j",
+    "heat_brake_cooling_j",
+];
+
+impl<T: Copy> FullState<T> {
+    /// The solver's state vector (the only place that knows the order).
+    pub fn pack(&self) -> [T; N] {
+        let a = self.actuator.pack();
+        let e = self.energy.to_array();
+        [
+            self.distance_m,
+            self.speed_m_s,
+            a[0],
+            a[1],
+            a[2],
+            a[3],
+            a[4],
+            a[5],
+            a[6],
+            a[7],
+            self.coolant_temperature_k,
+            self.brake_temperature_k,
+            e[0],
+            e[1],
+            e[2],
+            e[3],
+            e[4],
+            e[5],
+            e[6],
+            self.radiator_heat_j,
+            self.engine_heat_j,
+            self.brake_cooling_j,
+        ]
+    }
+
+    /// Inverse of [`Self::pack`].
+    pub fn unpack(y: &[T; N]) -> Self {
+        Self {
+            distance_m: y[0],
+            speed_m_s: y[1],
+            actuator: ValveState::unpack(&[y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9]]),
+            coolant_temperature_k: y[10],
+            brake_temperature_k: y[11],
+            energy: Energies::from_array([y[12], y[13], y[14], y[15], y[16], y[17], y[18]]),
+            radiator_heat_j: y[19],
+            engine_heat_j: y[20],
+            brake_cooling_j: y[21],
+        }
+    }
+}
+
+/// Each state's typical magnitude (its absolute tolerance is `simulation.atol` times this);
+/// infinite for the diagnostic integrals, which do not choose the steps.
+fn atol_scale() -> [f64; N] {
+    let a = ValveState::<f64>::ATOL_SCALE;
+    let inf = f64::INFINITY;
+    FullState {
+        distance_m: 1.0,
+        speed_m_s: 1.0,
+        actuator: a,
+        coolant_temperature_k: 1.0,
+        brake_temperature_k: 1.0,
+        energy: Energies::from_array([inf; 7]),
+        radiator_heat_j: inf,
+        engine_heat_j: inf,
+        brake_cooling_j: inf,
+    }
+    .pack()
+}
+
+/// Everything computed at one instant.
+#[derive(Debug, Clone, Copy)]
+pub struct FullEval<D> {
+    /// The vehicle's force balance.
+    pub vehicle: vehicle_level::Balance<D>,
+    /// The actuator.
+    pub actuator: valve_level::ValveEval<D>,
+    /// Retarder torque [N m].
+    pub retarder_torque_nm: D,
+    /// Heat the radiator rejects [W].
+    pub radiator_heat_w: D,
+    /// Heat the service brakes lose to the air [W].
+    pub brake_cooling_w: D,
+    /// Time derivatives of the state.
+    pub rate: FullState<D>,
+}
+
+/// The full level: the components, their modes and the sampled controllers.
+pub struct FullSystem<'a> {
+    sc: &'a Scenario,
+    /// The vehicle's mode (route piece, gear, service-brake force).
+    pub mode: Mode,
+    /// The actuator (its spool and clamp modes).
+    pub actuator: ValveSystem<'a>,
+    /// The control unit.
+    pub unit: ControlUnit,
+    unit_clock: SampleClock,
+    driver: Option<Driver>,
+    driver_clock: SampleClock,
+    breakpoints: Vec<f64>,
+    /// Gear shifts so far.
+    pub shifts: u32,
+    /// The vehicle's events so far.
+    pub events: Vec<EventRecord>,
+}
+
+/// Event slots: the vehicle's, the actuator's, the thermostat's two corners.
+mod ev {
+    pub const ACTUATOR0: usize = super::vehicle_level::EVENTS;
+    pub const THERMOSTAT0: usize = ACTUATOR0 + super::valve_level::EVENT_COUNT;
+    pub const COUNT: usize = THERMOSTAT0 + 2;
+}
+
+impl<'a> FullSystem<'a> {
+    /// The system of a full-level scenario, with the state at t = 0.
+    pub fn new(sc: &'a Scenario) -> (Self, FullState<f64>) {
+        let mut actuator = ValveSystem::with_current(sc, crate::control::Signal::Constant(0.0), true);
+        let omega0 = sc.vehicle.propshaft_speed(sc.initial.speed_m_s);
+        let mode = Mode {
+            piece: sc.route.piece_at(sc.initial.distance_m),
+            gear: sc.vehicle.gearbox.initial_gear(omega0),
+            held_demand: 0.0,
+            service_force_n: 0.0,
+        };
+        let mut unit = ControlUnit::new(sc);
+        let t_cool = sc.initial.coolant_temperature_c + ZERO_C_K;
+        let i0 = unit.sample(sc, 0.0, sc.initial.distance_m, sc.initial.speed_m_s, omega0, t_cool).current_a;
+        let a0 = actuator.initial_state(i0);
+        let e0 = actuator.evaluate_with(i0, omega0, &a0);
+        actuator.settle_modes(&e0, &a0);
+        // The first sample happened at the start; the clock's next is one period on.
+        let mut unit_clock = SampleClock::new(Some(ControlUnit::sample_time_s(sc)));
+        unit_clock.take_if_due(0.0);
+        let set_speed = unit.command.set_speed_m_s;
+        let driver = Driver::new(sc.driver, set_speed);
+        let driver_clock = SampleClock::new(driver.as_ref().map(|d| d.params.sample_time_s));
+        let t_end = sc.simulation.duration_s;
+        let mut bps: Vec<f64> = breakpoints(sc).into_iter().filter(|&b| b > 0.0 && b < t_end).collect();
+        bps.sort_by(f64::total_cmp);
+        let x0 = FullState {
+            distance_m: sc.initial.distance_m,
+            speed_m_s: sc.initial.speed_m_s,
+            actuator: a0,
+            coolant_temperature_k: t_cool,
+            brake_temperature_k: sc.initial.service_brake_temperature_c + ZERO_C_K,
+            energy: Energies::default(),
+            radiator_heat_j: 0.0,
+            engine_heat_j: 0.0,
+            brake_cooling_j: 0.0,
+        };
+        let sys = Self {
+            sc,
+            mode,
+            actuator,
+            unit,
+            unit_clock,
+            driver,
+            driver_clock,
+            breakpoints: bps,
+            shifts: 0,
+            events: vec![],
+        };
+        (sys, x0)
+    }
+
+    /// Evaluates the chain at `(t, y)` for any number type (f64 or dual).
+    pub fn evaluate<D: Real>(&self, st: &FullState<D>) -> FullEval<D> {
+        let sc = self.sc;
+        let v = st.speed_m_s;
+        let omega = v * (sc.vehicle.final_drive_ratio / sc.vehicle.wheel_radius_m);
+        let rotor = if omega.re() < 0.0 { c(0.0) } else { omega };
+        let act = self.actuator.evaluate_with(self.unit.command.current_a, rotor, &st.actuator);
+        let t_ret = sc.retarder.torque_of(st.actuator.filling, omega);
+        let veh = balance(sc, &self.mode, st.distance_m.re(), v, t_ret);
+        let f = &veh.forces;
+        let p_ret = t_ret * omega;
+        let th = &sc.thermal;
+        let radiator = th.radiator_heat(st.coolant_temperature_k);
+        let dt_cool = (p_ret + th.engine_heat_w - radiator) * (1.0 / th.coolant_heat_capacity_j_k);
+        let b = &sc.service_brakes;
+        let cooling = b.cooling(st.brake_temperature_k, v, th.ambient_temperature_c);
+        let dt_brake = (f.service_n * v - cooling) * (1.0 / b.heat_capacity_j_k);
+        let rate = FullState {
+            distance_m: v * veh.cos_theta,
+            speed_m_s: f.accel_m_s2,
+            actuator: act.rate,
+            coolant_temperature_k: dt_cool,
+            brake_temperature_k: dt_brake,
+            energy: Energies::rates(sc, v, omega, t_ret, veh.drag_torque_nm, f),
+            radiator_heat_j: radiator,
+            engine_heat_j: c(th.engine_heat_w),
+            brake_cooling_j: cooling,
+        };
+        FullEval {
+            vehicle: veh,
+            actuator: act,
+            retarder_torque_nm: t_ret,
+            radiator_heat_w: radiator,
+            brake_cooling_w: cooling,
+            rate,
+        }
+    }
+}
+
+impl OdeSystem<N> for FullSystem<'_> {
+    fn state_names(&self) -> &[&'static str] {
+        &STATE_NAMES
+    }
+
+    fn atol_scale(&self) -> [f64; N] {
+        atol_scale()
+    }
+
+    fn rhs(&self, _t: f64, y: &[f64; N], dy: &mut [f64; N]) {
+        *dy = self.evaluate(&FullState::unpack(y)).rate.pack();
+    }
+
+    fn jacobian(&self, _t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
+        crate::real::ad_jacobian(y, |yd| self.evaluate(&FullState::unpack(yd)).rate.pack(), jac);
+    }
+
+    fn event_count(&self) -> usize {
+        ev::COUNT
+    }
+
+    fn events(&self, _t: f64, y: &[f64; N], g: &mut [f64]) {
+        let st = FullState::unpack(y);
+        vehicle_events(self.sc, &self.mode, st.distance_m, st.speed_m_s, &mut g[..ev::ACTUATOR0]);
+        let e = self.evaluate(&st);
+        self.actuator.events_of(&e.actuator, &st.actuator, &mut g[ev::ACTUATOR0..ev::THERMOSTAT0]);
+        let [open, full] = self.sc.thermal.corners_k();
+        let on = self.sc.thermal.thermostat;
+        g[ev::THERMOSTAT0] = if on { st.coolant_temperature_k - open } else { -1.0 };
+        g[ev::THERMOSTAT0 + 1] = if on { st.coolant_temperature_k - full } else { -1.0 };
+    }
+
+    fn event_direction(&self, i: usize) -> Direction {
+        if i >= ev::THERMOSTAT0 {
+            Direction::Either
+        } else if i >= ev::ACTUATOR0 {
+            ValveSystem::direction(i - ev::ACTUATOR0)
+        } else {
+            vehicle_direction(i)
+        }
+    }
+}
+
+/// Columns the full level adds to the vehicle level's.
+pub const EXTRA_COLUMNS: &[&str] = &[
+    "set_speed_km_h",
+    "current_command_a",
+    "full_current_a",
+    "derate_factor",
+    "torque_limited",
+    "coil_current_a",
+    "spool_position_m",
+    "spool_mode",
+    "supply_area_m2",
+    "exhaust_area_m2",
+    "air_mass_flow_in_kg_s",
+    "air_mass_flow_out_kg_s",
+    "sump_pressure_gauge_pa",
+    "chamber_temperature_k",
+    "oil_level_m",
+    "oil_flow_in_m3_s",
+    "oil_flow_out_m3_s",
+    "coolant_temperature_c",
+    "radiator_heat_w",
+    "service_brake_temperature_c",
+    "heat_radiator_j",
+    "heat_engine_j",
+    "heat_brake_cooling_j",
+];
+
+impl Model<N> for FullSystem<'_> {
+    fn columns(&self) -> Vec<&'static str> {
+        let mut c = vehicle_level::COLUMNS.to_vec();
+        c.extend_from_slice(EXTRA_COLUMNS);
+        c
+    }
+
+    fn row(&self, t: f64, y: &[f64; N], out: &mut Vec<f64>) {
+        let sc = self.sc;
+        let st = FullState::unpack(y);
+        let e = self.evaluate(&st);
+        let veh = VehicleState { distance_m: st.distance_m, speed_m_s: st.speed_m_s, energy: st.energy };
+        let cmd = &self.unit.command;
+        let ve = Evaluation {
+            grade_percent: e.vehicle.grade_percent,
+            cos_theta: e.vehicle.cos_theta,
+            omega_p: e.vehicle.omega_p,
+            demand: cmd.demand,
+            filling: st.actuator.filling,
+            retarder_torque_nm: e.retarder_torque_nm,
+            drag_torque_nm: e.vehicle.drag_torque_nm,
+            forces: e.vehicle.forces,
+        };
+        vehicle_level::push_row(sc, t, &veh, &ve, &self.mode, out);
+        let a = &st.actuator;
+        let oil = e.actuator.oil.expect("the full level has the oil circuit");
+        let coil = if sc.valve.coil_time_constant_s > 0.0 { a.coil_current_a } else { cmd.current_a };
+        out.extend_from_slice(&[
+            cmd.set_speed_m_s.map_or(f64::NAN, |v| v / KMH),
+            cmd.current_a,
+            cmd.full_current_a,
+            cmd.derate_factor,
+            if cmd.limited { 1.0 } else { 0.0 },
+            coil,
+            a.spool_position_m,
+            self.actuator.spool.code(),
+            e.actuator.supply_area_m2,
+            e.actuator.exhaust_area_m2,
+            e.actuator.flow_in_kg_s,
+            e.actuator.flow_out_kg_s,
+            a.chamber_pressure_pa - sc.ambient.pressure_pa,
+            e.actuator.chamber_temperature_k,
+            a.oil_level_m,
+            oil.flows.q_in,
+            oil.flows.q_out,
+            st.coolant_temperature_k - ZERO_C_K,
+            e.radiator_heat_w,
+            st.brake_temperature_k - ZERO_C_K,
+            st.radiator_heat_j,
+            st.engine_heat_j,
+            st.brake_cooling_j,
+        ]);
+        // The set speed is absent outside constant-speed mode: written as the speed held,
+        // never NaN (0 when nothing is held).
+        let j = out.len() - EXTRA_COLUMNS.len();
+        if out[j].is_nan() {
+            out[j] = 0.0;
+        }
+    }
+
+    fn next_stop(&self, t: f64) -> f64 {
+        let bp = self.breakpoints.iter().copied().find(|&b| b > t + 1e-12).unwrap_or(f64::INFINITY);
+        bp.min(self.unit_clock.next()).min(self.driver_clock.next())
+    }
+
+    /// The control unit's and the driver's samples.
+    fn at_stop(&mut self, t: f64, y: &[f64; N]) {
+        let sc = self.sc;
+        let st = FullState::unpack(y);
+        let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
+        if self.unit_clock.take_if_due(t) {
+            let cmd = self.unit.sample(sc, t, st.distance_m, st.speed_m_s, omega, st.coolant_temperature_k);
+            // The coil current jumped: the actuator's modes follow.
+            let e = self.evaluate(&st);
+            self.actuator.resettle(&e.actuator, &st.actuator);
+            if let (Some(d), Some(vset)) = (self.driver.as_mut(), cmd.set_speed_m_s) {
+                if sc.driver.target_speed_m_s.is_none() {
+                    d.threshold_m_s = vset + d.params.margin_m_s;
+                }
+            }
+        }
+        if let Some(d) = self.driver.as_mut() {
+            if self.driver_clock.take_if_due(t) {
+                self.mode.service_force_n = d.update(st.speed_m_s);
+            }
+        }
+    }
+
+    fn fire(&mut self, t: f64, y: &mut [f64; N], index: usize) -> Option<EndReason> {
+        let mut st = FullState::unpack(y);
+        if index >= ev::THERMOSTAT0 {
+            return None; // a corner of the thermostat's law: restart only
+        }
+        if index >= ev::ACTUATOR0 {
+            let drive = self.evaluate(&st).actuator.drive_force_n;
+            self.actuator.fire_on(&mut st.actuator, drive, index - ev::ACTUATOR0);
+            *y = st.pack();
+            return None;
+        }
+        let gear = self.mode.gear;
+        let (kind, end) = vehicle_fire(self.sc, &mut self.mode, index, st.distance_m);
+        self.shifts += u32::from(self.mode.gear != gear);
+        self.events.push(EventRecord { time_s: t, distance_m: st.distance_m, kind });
+        end
+    }
+}
+
+/// The outcome of a full-level run.
+#[derive(Debug, Clone)]
+pub struct FullRunResult {
+    /// Output rows.
+    pub series: super::TimeSeries,
+    /// Figures of merit.
+    pub summary: super::chain_summary::FullSummary,
+    /// The vehicle's events.
+    pub events: Vec<EventRecord>,
+}
+
+/// Simulates the full level.
+pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<FullRunResult, SimError> {
+    sc.check().map_err(SimError::Invalid)?;
+    let (mut sys, x0) = FullSystem::new(sc);
+    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::TrBdf2, progress)?;
+    let fin = FullState::unpack(&run.final_state);
+    let summary = super::chain_summary::summarize(
+        sc,
+        &run,
+        &fin,
+        kinetic_energy(sc, sc.initial.speed_m_s),
+        kinetic_energy(sc, fin.speed_m_s),
+        sys.shifts,
+    );
+    Ok(FullRunResult { series: run.series, summary, events: sys.events })
+}
