@@ -194,6 +194,10 @@ fn a_circuit_larger_than_the_oil_is_a_warning() {
 fn brake_level_needs_a_current_and_a_refused_level_says_only_that() {
     let e = err("[model]\nlevel = \"brake\"\n");
     assert!(e.contains("model.level = \"brake\" needs control.mode = \"current\""), "{e}");
-    let e = err("[model]\nlevel = \"full\"\n[control]\nmode = \"current\"\ncurrent_a = 0.5\n");
+    let e = err("[model]\nlevel = \"flight\"\n[control]\nmode = \"current\"\ncurrent_a = 0.5\n");
     assert_eq!(e.lines().count(), 1, "{e}");
+    // The full level takes every control mode.
+    for mode in ["[control]\nmode = \"current\"\ncurrent_a = 0.5\n", "[control]\nmode = \"stage\"\nstage = 3\n", ""] {
+        load(&format!("[model]\nlevel = \"full\"\n{mode}")).unwrap_or_else(|e| panic!("{mode}: {e}"));
+    }
 }
