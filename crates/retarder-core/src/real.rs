@@ -40,13 +40,18 @@ pub fn tanh<D: Real>(x: D) -> D {
 }
 
 /// The Jacobian `∂f/∂y` of a model written once over [`Real`], by forward-mode AD: one pass
-/// of `f` with dual numbers per column.
+/// of `f` with dual numbers per column, for the first `columns` columns (the rest, the
+/// columns of passive states, are zero).
 pub fn ad_jacobian<const N: usize>(
     y: &[f64; N],
+    columns: usize,
     f: impl Fn(&[num_dual::Dual64; N]) -> [num_dual::Dual64; N],
     jac: &mut [[f64; N]; N],
 ) {
-    for j in 0..N {
+    for row in jac.iter_mut() {
+        row[columns.min(N)..].iter_mut().for_each(|x| *x = 0.0);
+    }
+    for j in 0..columns.min(N) {
         let yd: [num_dual::Dual64; N] =
             std::array::from_fn(|i| num_dual::Dual64::new(y[i], if i == j { 1.0 } else { 0.0 }));
         let r = f(&yd);

@@ -39,6 +39,9 @@ use crate::thermal::ZERO_C_K;
 /// Number of continuous states.
 pub const N: usize = 22;
 
+/// The trailing diagnostic integrals (seven energies, three heats): no rate depends on them.
+pub const PASSIVE: usize = 10;
+
 /// The continuous state of the full level.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FullState<T> {
@@ -297,12 +300,16 @@ impl OdeSystem<N> for FullSystem<'_> {
         atol_scale()
     }
 
+    fn passive_tail(&self) -> usize {
+        PASSIVE
+    }
+
     fn rhs(&self, _t: f64, y: &[f64; N], dy: &mut [f64; N]) {
         *dy = self.evaluate(&FullState::unpack(y)).rate.pack();
     }
 
     fn jacobian(&self, _t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
-        crate::real::ad_jacobian(y, |yd| self.evaluate(&FullState::unpack(yd)).rate.pack(), jac);
+        crate::real::ad_jacobian(y, N - PASSIVE, |yd| self.evaluate(&FullState::unpack(yd)).rate.pack(), jac);
     }
 
     fn event_count(&self) -> usize {

@@ -420,7 +420,7 @@ impl OdeSystem<N> for ValveSystem<'_> {
     }
 
     fn jacobian(&self, t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
-        crate::real::ad_jacobian(y, |yd| self.evaluate(t, &ValveState::unpack(yd)).rate.pack(), jac);
+        crate::real::ad_jacobian(y, N, |yd| self.evaluate(t, &ValveState::unpack(yd)).rate.pack(), jac);
     }
 
     fn event_count(&self) -> usize {

@@ -428,6 +428,10 @@ impl OdeSystem<N> for VehicleSystem<'_> {
         &VehicleState::NAMES
     }
 
+    fn passive_tail(&self) -> usize {
+        7
+    }
+
     /// Distance and speed control the steps (absolute tolerance `simulation.atol` in m and
     /// m/s); the energies are diagnostic integrals that ride along.
     fn atol_scale(&self) -> [f64; N] {

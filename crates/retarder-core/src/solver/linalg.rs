@@ -2,52 +2,63 @@
 // Index loops over state components read like the maths (y_i, J_ij).
 #![allow(clippy::needless_range_loop)]
 
-/// An LU factorisation `P·A = L·U` of an N×N matrix, stored in place.
+/// An LU factorisation `P·A = L·U` of the leading `n × n` block of an N×N matrix, stored in
+/// place (the rest is not used: the trailing states of a system whose rates depend on no state
+/// are solved by the caller).
 #[derive(Debug, Clone, Copy)]
 pub struct Lu<const N: usize> {
     lu: [[f64; N]; N],
     piv: [usize; N],
+    n: usize,
 }
 
 impl<const N: usize> Lu<N> {
     /// Factorises `a`; `None` if it is singular to working precision.
-    pub fn new(mut a: [[f64; N]; N]) -> Option<Self> {
+    pub fn new(a: [[f64; N]; N]) -> Option<Self> {
+        Self::leading(a, N)
+    }
+
+    /// Factorises the leading `n × n` block of `a`.
+    pub fn leading(mut a: [[f64; N]; N], n: usize) -> Option<Self> {
         let mut piv = [0usize; N];
-        for k in 0..N {
-            let (p, max) = (k..N).map(|i| (i, a[i][k].abs())).fold((k, -1.0), |b, c| if c.1 > b.1 { c } else { b });
+        for k in 0..n {
+            let (p, max) = (k..n).map(|i| (i, a[i][k].abs())).fold((k, -1.0), |b, c| if c.1 > b.1 { c } else { b });
             if max.is_nan() || max <= 0.0 || max.is_infinite() {
                 return None;
             }
             piv[k] = p;
             a.swap(k, p);
-            let d = a[k][k];
-            for i in k + 1..N {
-                let f = a[i][k] / d;
-                a[i][k] = f;
-                for j in k + 1..N {
-                    a[i][j] -= f * a[k][j];
+            let (top, bottom) = a.split_at_mut(k + 1);
+            let pivot_row = &top[k];
+            let d = pivot_row[k];
+            for row in bottom[..n - k - 1].iter_mut() {
+                let f = row[k] / d;
+                row[k] = f;
+                for (r, p) in row[k + 1..n].iter_mut().zip(&pivot_row[k + 1..n]) {
+                    *r -= f * p;
                 }
             }
         }
-        Some(Self { lu: a, piv })
+        Some(Self { lu: a, piv, n })
     }
 
-    /// Solves `A·x = b`.
+    /// Solves `A·x = b` for the leading block; the trailing entries of `b` are returned as
+    /// they are.
     pub fn solve(&self, b: &[f64; N]) -> [f64; N] {
+        let n = self.n;
         let mut x = *b;
-        for k in 0..N {
+        for k in 0..n {
             x.swap(k, self.piv[k]);
         }
-        for i in 0..N {
-            for j in 0..i {
-                x[i] -= self.lu[i][j] * x[j];
-            }
+        for i in 1..n {
+            let (done, rest) = x.split_at_mut(i);
+            let s: f64 = self.lu[i][..i].iter().zip(done.iter()).map(|(l, x)| l * x).sum();
+            rest[0] -= s;
         }
-        for i in (0..N).rev() {
-            for j in i + 1..N {
-                x[i] -= self.lu[i][j] * x[j];
-            }
-            x[i] /= self.lu[i][i];
+        for i in (0..n).rev() {
+            let (head, tail) = x.split_at_mut(i + 1);
+            let s: f64 = self.lu[i][i + 1..n].iter().zip(tail[..n - i - 1].iter()).map(|(u, x)| u * x).sum();
+            head[i] = (head[i] - s) / self.lu[i][i];
         }
         x
     }

@@ -27,6 +27,12 @@ pub trait OdeSystem<const N: usize> {
     fn state_names(&self) -> &[&'static str] {
         &[]
     }
+    /// How many trailing states are *passive*: diagnostic integrals (energies, heats) on
+    /// which no rate depends. An implicit method solves only the leading states and gets
+    /// these from their rates (their Jacobian columns are zero).
+    fn passive_tail(&self) -> usize {
+        0
+    }
     /// Each state's absolute tolerance as a multiple of `simulation.atol`: its typical
     /// magnitude in its own unit (Pa, kg and m/s are not one scale). `f64::INFINITY` leaves a
     /// state out of the step-size control: a diagnostic integral (an energy) is integrated

@@ -29,6 +29,8 @@ const BH1: f64 = (1.0 - W) / 3.0;
 const BH2: f64 = (3.0 * W + 1.0) / 3.0;
 const BH3: f64 = D / 3.0;
 const NEWTON_MAX: usize = 7;
+/// Most Newton iterations per stage with which the Jacobian is kept for the next step.
+const JACOBIAN_REUSE_ITERATIONS: usize = 2;
 
 /// One accepted step's cubic Hermite interpolant.
 #[derive(Debug, Clone, Copy)]
@@ -68,6 +70,10 @@ pub struct TrBdf2<const N: usize> {
     f_valid: bool,
     h: f64,
     opts: SolverOptions,
+    /// The Jacobian, kept across accepted steps until a restart (a mode may have changed) or a
+    /// Newton failure.
+    jac: [[f64; N]; N],
+    jac_valid: bool,
     /// Work counters.
     pub stats: SolverStats,
 }
@@ -75,7 +81,17 @@ pub struct TrBdf2<const N: usize> {
 impl<const N: usize> TrBdf2<N> {
     /// An integrator at `(t0, y0)`.
     pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
-        Self { t: t0, y: y0, f: [0.0; N], f_valid: false, h: 0.0, opts, stats: SolverStats::default() }
+        Self {
+            t: t0,
+            y: y0,
+            f: [0.0; N],
+            f_valid: false,
+            h: 0.0,
+            opts,
+            jac: [[0.0; N]; N],
+            jac_valid: false,
+            stats: SolverStats::default(),
+        }
     }
 
     /// Current time [s].
@@ -93,6 +109,7 @@ impl<const N: usize> TrBdf2<N> {
         self.t = t;
         self.y = y;
         self.f_valid = false;
+        self.jac_valid = false;
         self.stats.restarts += 1;
     }
 
@@ -108,7 +125,7 @@ impl<const N: usize> TrBdf2<N> {
         base: &[f64; N],
         mut z: [f64; N],
         hd: f64,
-    ) -> Option<([f64; N], [f64; N])> {
+    ) -> Option<([f64; N], [f64; N], usize)> {
         let mut last = f64::INFINITY;
         for it in 0..NEWTON_MAX {
             let mut fz = [0.0; N];
@@ -136,7 +153,7 @@ impl<const N: usize> TrBdf2<N> {
                 for i in 0..N {
                     k[i] = (z[i] - base[i]) / hd;
                 }
-                return Some((z, k));
+                return Some((z, k, it + 1));
             }
             last = n;
         }
@@ -163,8 +180,6 @@ impl<const N: usize> TrBdf2<N> {
         let mut g0 = [0.0; MAX_EVENTS];
         let mut g1 = [0.0; MAX_EVENTS];
         sys.events(self.t, &self.y, &mut g0[..ne]);
-        let mut jac = [[0.0; N]; N];
-        let mut jac_valid = false;
         while self.t < t_stop {
             let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y, sys.state_names())?
             else {
@@ -172,20 +187,22 @@ impl<const N: usize> TrBdf2<N> {
                 break;
             };
             let (t, y, k1) = (self.t, self.y, self.f);
-            if !jac_valid {
-                sys.jacobian(t, &y, &mut jac);
+            if !self.jac_valid {
+                sys.jacobian(t, &y, &mut self.jac);
                 self.stats.jacobian_evaluations += 1;
-                jac_valid = true;
+                self.jac_valid = true;
             }
+            let jac = &self.jac;
             let hd = h * D;
+            let na = N - sys.passive_tail().min(N);
             let mut m = [[0.0; N]; N];
-            for i in 0..N {
-                for j in 0..N {
+            for i in 0..na {
+                for j in 0..na {
                     m[i][j] = if i == j { 1.0 } else { 0.0 } - hd * jac[i][j];
                 }
             }
             self.stats.lu_decompositions += 1;
-            let lu = match Lu::new(m) {
+            let lu = match Lu::leading(m, na) {
                 Some(lu) => lu,
                 None => {
                     self.stats.rejected_steps += 1;
@@ -200,11 +217,11 @@ impl<const N: usize> TrBdf2<N> {
                 base2[i] += hd * k1[i];
                 guess2[i] += GAMMA * h * k1[i];
             }
-            let Some((_, k2)) = self.newton(sys, &w, &lu, t + GAMMA * h, &base2, guess2, hd) else {
+            let Some((_, k2, it2)) = self.newton(sys, &w, &lu, t + GAMMA * h, &base2, guess2, hd) else {
                 self.stats.newton_failures += 1;
                 self.stats.rejected_steps += 1;
                 self.h = h * 0.25;
-                jac_valid = false;
+                self.jac_valid = false;
                 continue;
             };
             // Stage 3 (BDF2 to t + h).
@@ -214,11 +231,11 @@ impl<const N: usize> TrBdf2<N> {
                 base3[i] += h * W * (k1[i] + k2[i]);
                 guess3[i] += h * (W * k1[i] + (W + D) * k2[i]);
             }
-            let Some((y_new, k3)) = self.newton(sys, &w, &lu, t + h, &base3, guess3, hd) else {
+            let Some((y_new, k3, it3)) = self.newton(sys, &w, &lu, t + h, &base3, guess3, hd) else {
                 self.stats.newton_failures += 1;
                 self.stats.rejected_steps += 1;
                 self.h = h * 0.25;
-                jac_valid = false;
+                self.jac_valid = false;
                 continue;
             };
             let mut est = [0.0; N];
@@ -239,7 +256,9 @@ impl<const N: usize> TrBdf2<N> {
                 let t_new = t + h;
                 let h_next = h * fac.clamp(0.2, 5.0);
                 self.h = if h < self.h { h_next.max(self.h) } else { h_next };
-                jac_valid = false;
+                // Keep the Jacobian while Newton converges fast with it (at most two
+                // iterations a stage); a slower convergence asks for a fresh one.
+                self.jac_valid = it2.max(it3) <= JACOBIAN_REUSE_ITERATIONS;
                 if ne > 0 {
                     sys.events(t_new, &y_new, &mut g1[..ne]);
                     if let Some((fired, te)) = locate(sys, |tt| step.eval(tt), t, t_new, &g0[..ne], &g1[..ne]) {
