@@ -108,6 +108,21 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
+    /// The retarding chart: the steepest descent held at each speed, short term and sustained
+    /// (coolant), with and without engine drag, per gear.
+    Capability {
+        /// Scenario whose vehicle and brake to use (default: the paper's bus).
+        file: Option<PathBuf>,
+        /// Highest speed of the chart [km/h].
+        #[arg(long, default_value_t = 100.0)]
+        max_speed_km_h: f64,
+        /// Output folder (default: out/capability-<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scenario key (as for simulate).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
     /// Linear models: at an operating point (two of speed, filling, grade; the third is the
     /// steady state) with Bode data, margins, steps and PID tuning, or the paper's eight.
     Linearize {
@@ -154,6 +169,18 @@ enum Command {
     },
 }
 
+/// `retarder capability`.
+fn capability(file: Option<&std::path::Path>, max_km_h: f64, out: Option<PathBuf>, sets: &[String]) -> Result<(), u8> {
+    if !(max_km_h.is_finite() && (10.0..=300.0).contains(&max_km_h)) {
+        eprintln!("error: --max-speed-km-h must be in [10, 300], got {max_km_h}");
+        return Err(EXIT_INPUT);
+    }
+    let (base, inputs) = valve_curve::base_scenario(file, sets)?;
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(format!("capability-{}", base.name)));
+    check_out(&dir, &inputs)?;
+    report(retarder_studies::capability::capability(&base, max_km_h, &dir).map(|o| (o.report, o.dir)), EXIT_RUN)
+}
+
 /// `retarder schema NAME`.
 fn schema(name: &str) -> Result<(), u8> {
     let level = name.strip_prefix("summary-").unwrap_or("");
@@ -163,7 +190,7 @@ fn schema(name: &str) -> Result<(), u8> {
             Ok(())
         }
         None => {
-            eprintln!("error: no schema named '{name}'; there are summary-vehicle and summary-valve");
+            eprintln!("error: no schema named '{name}'; there are summary-vehicle, summary-valve and summary-full");
             Err(EXIT_INPUT)
         }
     }
@@ -189,6 +216,9 @@ fn main() -> ExitCode {
         Command::Check { file, sets } => check::run(&file, &sets),
         Command::Study { name, list, all, out } => study::run(name.as_deref(), list, all, out),
         Command::Schema { name } => schema(&name),
+        Command::Capability { file, max_speed_km_h, out, sets } => {
+            capability(file.as_deref(), max_speed_km_h, out, &sets)
+        }
         Command::ValveCurve { file, out, sets } => valve_curve::run(file.as_deref(), out, &sets),
         Command::Static { file, out, sets } => static_cmd::run(file.as_deref(), out, &sets),
         Command::Linearize { file, paper_set, at, sets, tau_c, tolerance, out } => {

@@ -20,6 +20,7 @@
 //! - [`sim`]: the hybrid simulation of each model level, records and summaries
 //! - [`scenario`]: the checked, typed description of one run
 
+pub mod capability;
 pub mod constants;
 pub mod control;
 pub mod linear;

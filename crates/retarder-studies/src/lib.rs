@@ -5,6 +5,7 @@
 //! states its finding in numbers. `retarder study --list` shows them.
 
 pub mod brake;
+pub mod capability;
 pub mod linearize;
 mod paper_ch2;
 mod runner;

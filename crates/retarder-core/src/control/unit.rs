@@ -70,6 +70,36 @@ pub fn full_current(sc: &Scenario, omega: f64) -> f64 {
     }
 }
 
+/// The delay the default gains of the full level allow for: the brake's own response
+/// (valve, sump, circuit; its 90 % apply time is 0.86 s with the paper's brake, a first-order
+/// lag of about 0.4 s plus dead time) [s].
+pub const CHAIN_DELAY_S: f64 = 0.5;
+
+/// Default PID gains of the full level by the SIMC rule for an integrating process with delay
+/// (Skogestad 2003), with the gain of the whole chain: demand → current → sump pressure →
+/// filling → torque by the static characteristic at the set speed,
+///
+/// ```text
+/// b = i_fd·(∂T/∂u)/(η_fd·r·M),   ∂T/∂u at u = 0.5 (central difference of the static map)
+/// K_p = 1/(b·(τ_c + θ)),   K_i = K_p/(4·(τ_c + θ)),   K_d = 0,   θ = CHAIN_DELAY_S
+/// ```
+pub fn chain_simc(sc: &Scenario, v_set: f64, tau_c: f64, sample_time_s: f64) -> super::PidParams {
+    let veh = &sc.vehicle;
+    let omega = veh.propshaft_speed(v_set);
+    let i_max = sc.control.max_current_a;
+    let torque = |u: f64| {
+        let r = &sc.retarder;
+        let p_y = u * i_max * sc.valve.coil_force_n_a / sc.valve.feedback_area_m2.max(1e-12);
+        let p = sc.circuit.static_filling(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p_y, omega);
+        r.torque(p, omega)
+    };
+    let dt_du = (torque(0.55) - torque(0.45)) / 0.1;
+    let b = veh.final_drive_ratio * dt_du / (veh.final_drive_efficiency * veh.wheel_radius_m * veh.equivalent_mass());
+    let t = tau_c + CHAIN_DELAY_S;
+    let kp = if b > 0.0 && b.is_finite() { 1.0 / (b * t) } else { 0.0 };
+    super::PidParams { kp, ki: kp / (4.0 * t), kd: 0.0, sample_time_s, closed_loop_time_constant_s: tau_c }
+}
+
 /// When the stage changes (`control.stage_schedule`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub enum StageSchedule {

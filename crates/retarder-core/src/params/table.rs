@@ -73,7 +73,11 @@ fn simc(sc: &Scenario) -> PidParams {
         closed_loop_time_constant_s: 3.0,
     });
     let v = set_speed(sc).unwrap_or(1.0).max(0.1);
-    PidParams::simc(&sc.vehicle, &sc.retarder, v, p.closed_loop_time_constant_s, p.sample_time_s)
+    if full(sc) {
+        crate::control::unit::chain_simc(sc, v, p.closed_loop_time_constant_s, p.sample_time_s)
+    } else {
+        PidParams::simc(&sc.vehicle, &sc.retarder, v, p.closed_loop_time_constant_s, p.sample_time_s)
+    }
 }
 fn full(sc: &Scenario) -> bool {
     sc.level == ModelLevel::Full
@@ -188,6 +192,9 @@ fn declare() -> Vec<Param> {
             "engine drag T_drag = G·(c_0 + c_1·ω_p) (eq 12), in gear only: c_0"),
         num("vehicle.gearbox.drag_c1_nm_s_rad", "N m s/rad", V(1.52), closed(0.0, 1e3), |s| Some(s.vehicle.gearbox.drag_c1_nm_s_rad), |s, v| s.vehicle.gearbox.drag_c1_nm_s_rad = v,
             "engine drag: c_1"),
+
+        num("vehicle.gearbox.max_engine_rpm", "rpm", V(2600.0), closed(1000.0, 1e4), |s| Some(s.vehicle.gearbox.max_engine_rpm), |s, v| s.vehicle.gearbox.max_engine_rpm = v,
+            "the engine's highest allowed speed: the retarding chart uses a gear only below it (and above 600 rpm idle)"),
 
         // ── ambient ─────────────────────────────────────────────────────────────────────────
         num("ambient.air_density_kg_m3", "kg/m³", V(1.25), closed(0.1, 2.0), |s| Some(s.ambient.air_density_kg_m3), |s, v| s.ambient.air_density_kg_m3 = v,
@@ -396,6 +403,9 @@ fn declare() -> Vec<Param> {
             |s| Some(s.initial.service_brake_temperature_c), |s, v| s.initial.service_brake_temperature_c = v, "service-brake temperature at t = 0").at_level(full, FULL),
 
         // ── control unit (physics §6) ───────────────────────────────────────────────────────
+        num("control.max_current_a", "A", Computed(|s| s.valve.max_current_a.min(1.0), "1 (at most valve.max_current_a)"), Range { lo: Bound::Excl(0.0), ..CURRENT },
+            |s| Some(s.control.max_current_a), |s, v| s.control.max_current_a = v,
+            "coil current at full demand, i_c = u·i_max (valve and brake levels)"),
         param("control.mode", "-", Kind::Choice(Choice {
             options: &["filling", "stage", "constant_speed", "current"], default: "filling",
             get: |s| match s.control.mode { ControlMode::Filling { .. } => "filling", ControlMode::Stage { .. } => "stage", ControlMode::ConstantSpeed { .. } => "constant_speed", ControlMode::Current { .. } => "current" },
@@ -431,7 +441,7 @@ fn declare() -> Vec<Param> {
         num("control.pid.closed_loop_time_constant_s", "s", V(crate::control::pid::DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S), open_closed(0.0, 1e3),
             |s| pid(s).map(|p| p.closed_loop_time_constant_s), |s, v| if let Some(p) = pid_mut(s) { p.closed_loop_time_constant_s = v },
             "τ_c of the SIMC rule that gives the default gains (docs/control.md)").when(cs, "control.mode = \"constant_speed\""),
-        num("control.pid.kp", "1/(m/s)", Computed(|s| simc(s).kp, "SIMC at the set speed"), closed(0.0, 1e4),
+        num("control.pid.kp", "1/(m/s)", Computed(|s| simc(s).kp, "SIMC at the set speed (the full level: with the chain's static gain and 0.5 s delay)"), closed(0.0, 1e4),
             |s| pid(s).map(|p| p.kp), |s, v| if let Some(p) = pid_mut(s) { p.kp = v },
             "proportional gain K_p").when(cs, "control.mode = \"constant_speed\""),
         num("control.pid.ki", "1/m", Computed(|s| simc(s).ki, "SIMC: K_p/(4·τ_c)"), closed(0.0, 1e4),
@@ -453,9 +463,6 @@ fn declare() -> Vec<Param> {
             .when(|s| full(s) && matches!(s.control.mode, ControlMode::Stage { .. }), "model.level = \"full\" and control.mode = \"stage\""),
         param("control.speed_limits", "m, km/h", Kind::Custom(custom::SPEED_LIMITS),
             "speed limits of route pieces { distance_m = […], speed_km_h = […] }: the set speed is at most the limit in force").when(cs, "control.mode = \"constant_speed\""),
-        num("control.max_current_a", "A", Computed(|s| s.valve.max_current_a.min(1.0), "1 (at most valve.max_current_a)"), Range { lo: Bound::Excl(0.0), ..CURRENT },
-            |s| Some(s.control.max_current_a), |s, v| s.control.max_current_a = v,
-            "coil current at full demand, i_c = u·i_max (valve and brake levels)"),
 
         // ── driver: the service brakes (physics §6) ─────────────────────────────────────────
         param("driver.service_brakes", "-", Kind::Flag(Flag { default: true, get: |s| s.driver.service_brakes, set: |s, v| s.driver.service_brakes = v }),

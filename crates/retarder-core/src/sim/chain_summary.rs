@@ -212,8 +212,10 @@ pub fn verdict(sc: &Scenario, s: &FullSummary) -> String {
             let set = set_speed_m_s / KMH;
             if let Some(x) = s.service_brakes.first_use_distance_m {
                 format!(
-                    "needs service brakes from {}; brakes peak at {:.0} °C",
+                    "needs service brakes from {} ({:.0} s, {:.0} % of the energy); brakes peak at {:.0} °C",
                     km(x),
+                    s.vehicle.service_brake_time_s,
+                    100.0 * s.energy_shares.service_brakes,
                     s.service_brakes.peak_temperature_c
                 )
             } else if s.time_above_limit_s > 0.0 {

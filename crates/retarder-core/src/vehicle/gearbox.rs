@@ -39,6 +39,9 @@ pub struct GearboxParams {
     pub drag_c0_nm: f64,
     /// Speed-proportional part of the engine drag c_1 [N m s/rad] (`vehicle.gearbox.drag_c1_nm_s_rad`).
     pub drag_c1_nm_s_rad: f64,
+    /// The engine's highest allowed speed [rpm] (`vehicle.gearbox.max_engine_rpm`; the
+    /// retarding chart uses a gear only below it).
+    pub max_engine_rpm: f64,
 }
 
 impl Default for GearboxParams {
