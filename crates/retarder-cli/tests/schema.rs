@@ -124,7 +124,7 @@ fn undocumented(root: &Value, s: &Value, path: &str, out: &mut Vec<String>) {
 
 #[test]
 fn the_checked_in_schemas_are_the_generated_ones_and_document_every_key() {
-    for name in ["summary-vehicle", "summary-valve"] {
+    for name in ["summary-vehicle", "summary-valve", "summary-full"] {
         let s = schema(name);
         let mut missing = vec![];
         undocumented(&s, &s, name, &mut missing);
@@ -146,7 +146,7 @@ fn the_checked_in_schemas_are_the_generated_ones_and_document_every_key() {
 #[test]
 fn every_examples_summary_validates_against_its_schema() {
     let tmp = tempfile::tempdir().unwrap();
-    let (vehicle, valve) = (schema("summary-vehicle"), schema("summary-valve"));
+    let (vehicle, valve, full) = (schema("summary-vehicle"), schema("summary-valve"), schema("summary-full"));
     let mut n = 0;
     for e in std::fs::read_dir(root().join("examples")).unwrap() {
         let p = e.unwrap().path();
@@ -161,7 +161,11 @@ fn every_examples_summary_validates_against_its_schema() {
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-        let s = if summary["level"] == "vehicle" { &vehicle } else { &valve };
+        let s = match summary["level"].as_str() {
+            Some("vehicle") => &vehicle,
+            Some("full") => &full,
+            _ => &valve,
+        };
         validate(s, s, &summary, "summary").unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         n += 1;
     }
