@@ -132,7 +132,8 @@ fn study_writes_runs_figure_and_summary() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let runs = summary["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 2);
+    // Both brakes, at the filling-input level and as the whole chain.
+    assert_eq!(runs.len(), 4);
     for r in runs {
         assert!(out.join(r["file"].as_str().unwrap()).is_file());
     }

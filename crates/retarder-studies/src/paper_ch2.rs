@@ -8,14 +8,16 @@
 //! bus at 50 km/h only down to about −1.4 % (−1.1 % with the 0.25 m brake). The slopes below
 //! are chosen in that range so that the studies show the behaviour the paper describes.
 
-use crate::runner::{vehicle_results, Study};
+use crate::runner::{time_panel, vehicle_results, Study};
 use retarder_core::constants::KMH;
 use retarder_core::control::pid::{DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S};
+use retarder_core::control::unit::chain_simc;
 use retarder_core::control::{ControlMode, PidParams, Signal};
 use retarder_core::retarder::RetarderParams;
 use retarder_core::route::Route;
-use retarder_core::scenario::Scenario;
-use retarder_core::sim::RunResult;
+use retarder_core::scenario::{ModelLevel, Scenario};
+use retarder_core::sim::series::TimeSeries;
+use retarder_core::sim::{LevelResult, RunResult};
 use retarder_plot::{Figure, Panel, Series};
 use serde_json::{json, Value};
 
@@ -139,8 +141,13 @@ fn fig27_figure(results: &[(String, RunResult)]) -> Figure {
 }
 
 fn swing(r: &RunResult, col: &str, t0: f64) -> f64 {
-    let t = r.series.column("time_s");
-    let v = r.series.column(col);
+    swing_of(&r.series, col, t0)
+}
+
+/// Peak-to-peak of a column from `t0` on.
+fn swing_of(series: &TimeSeries, col: &str, t0: f64) -> f64 {
+    let t = series.column("time_s");
+    let v = series.column(col);
     let sel: Vec<f64> = t.iter().zip(&v).filter(|(ti, _)| **ti >= t0).map(|(_, x)| *x).collect();
     sel.iter().copied().fold(f64::NEG_INFINITY, f64::max) - sel.iter().copied().fold(f64::INFINITY, f64::min)
 }
@@ -152,27 +159,33 @@ fn fig27_findings(results: &[(String, RunResult)]) -> Value {
     })
 }
 
+/// The closed loop of Fig 2.9/2.10 at two levels for each brake: the paper's (the PID sets the
+/// filling directly) and the whole chain (the PID's demand sets the coil current; the valve,
+/// the sump and the working circuit set the filling). Both with SIMC gains for τ_c = 3 s, each
+/// for its own plant, so that what differs is what the valve and the oil add: their delay
+/// (about 0.9 s to 90 % filling) and the valve's pressure hysteresis (±8.6 kPa in its overlap).
 fn pid_scenarios(name: &str, route: Route) -> Vec<(String, Scenario)> {
-    brakes()
-        .into_iter()
-        .map(|(label, brake)| {
-            let mut sc = base(name, 900.0);
-            sc.retarder = brake;
-            sc.route = route.clone();
-            sc.initial.speed_m_s = 50.0 * KMH;
-            let pid = PidParams::simc(
-                &sc.vehicle,
-                &sc.retarder,
-                50.0 * KMH,
-                DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S,
-                DEFAULT_SAMPLE_TIME_S,
-            );
-            sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 50.0 * KMH, pid };
-            // The paper's closed loop is the retarder alone: no service brakes.
-            sc.driver.service_brakes = false;
-            (label.to_string(), sc)
-        })
-        .collect()
+    let mut out = Vec::new();
+    for (label, brake) in brakes() {
+        let mut sc = base(name, 900.0);
+        sc.retarder = brake;
+        sc.route = route.clone();
+        sc.initial.speed_m_s = 50.0 * KMH;
+        // The paper's closed loop is the retarder alone: no service brakes.
+        sc.driver.service_brakes = false;
+        let v = 50.0 * KMH;
+        let mut vehicle = sc.clone();
+        let pid =
+            PidParams::simc(&sc.vehicle, &sc.retarder, v, DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S);
+        vehicle.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: v, pid };
+        out.push((format!("{label}, filling input"), vehicle));
+        let mut full = sc;
+        full.level = ModelLevel::Full;
+        let pid = chain_simc(&full, v, DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S);
+        full.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: v, pid };
+        out.push((format!("{label}, whole chain"), full));
+    }
+    out
 }
 
 fn fig29_scenarios() -> Vec<(String, Scenario)> {
@@ -183,38 +196,39 @@ fn fig210_scenarios() -> Vec<(String, Scenario)> {
     pid_scenarios("paper-fig-2.10", Route::sine(-1.15, 0.2, 1500.0, 0.0, None))
 }
 
-fn pid_figure(title: &str, results: &[(String, RunResult)]) -> Figure {
+fn pid_figure(title: &str, results: &[(String, LevelResult)]) -> Figure {
     Figure {
         title: title.into(),
         x_label: "time [s]".into(),
         panels: vec![
-            panel(results, "speed_km_h", "speed [km/h]", 1.0),
-            panel(results, "propshaft_speed_rad_s", "ω_p [rad/s]", 1.0),
-            panel(results, "retarder_torque_nm", "retarder torque [N m]", 1.0),
-            panel(results, "filling", "filling [-]", 1.0),
-            panel(results, "grade_percent", "grade [%]", 1.0),
+            time_panel(results, "speed_km_h", "speed [km/h]", 1.0),
+            time_panel(results, "retarder_torque_nm", "retarder torque [N m]", 1.0),
+            time_panel(results, "filling", "filling [-]", 1.0),
+            time_panel(results, "brake_demand", "PID output [-]", 1.0),
+            time_panel(results, "grade_percent", "grade [%]", 1.0),
         ],
     }
 }
 
-fn fig29_figure(results: &[(String, RunResult)]) -> Figure {
-    pid_figure("Fig 2.9: constant speed 50 km/h, PID, constant slope −1.2 %", results)
+fn fig29_figure(results: &[(String, LevelResult)]) -> Figure {
+    pid_figure("Fig 2.9: constant speed 50 km/h, PID, constant slope −1.2 %: filling input and whole chain", results)
 }
 
-fn fig210_figure(results: &[(String, RunResult)]) -> Figure {
-    pid_figure("Fig 2.10: constant speed 50 km/h, PID, slope −1.15 ± 0.2 % (wavelength 1.5 km)", results)
+fn fig210_figure(results: &[(String, LevelResult)]) -> Figure {
+    pid_figure("Fig 2.10: constant speed 50 km/h, PID, slope −1.15 ± 0.2 %: filling input and whole chain", results)
 }
 
-fn pid_findings(results: &[(String, RunResult)]) -> Value {
+fn pid_findings(results: &[(String, LevelResult)]) -> Value {
     json!({
-        "note": "speed_hold: settling into ±0.5 km/h and the largest error after it; a brake that reaches filling 1 has run out of torque",
-        "runs": results.iter().map(|(l, r)| json!({
+        "note": "speed_hold: settling into ±0.5 km/h and the largest error after it; a brake that reaches filling 1 has run out of torque. 'whole chain' runs the full level: the PID's demand sets the coil current, the valve and oil set the filling",
+        "runs": results.iter().filter_map(|(l, r)| r.vehicle_summary().map(|s| json!({
             "run": l,
-            "holds_within_band": r.summary.speed_hold.and_then(|h| h.max_error_after_settling_km_h).is_some(),
-            "speed_hold": r.summary.speed_hold,
-            "max_filling": r.summary.max_filling,
-            "max_speed_km_h": r.summary.max_speed_km_h,
-        })).collect::<Vec<_>>(),
+            "holds_within_band": s.speed_hold.and_then(|h| h.max_error_after_settling_km_h).is_some(),
+            "speed_hold": s.speed_hold,
+            "max_filling": s.max_filling,
+            "max_speed_km_h": s.max_speed_km_h,
+            "speed_swing_after_400_s_km_h": swing_of(r.series(), "speed_km_h", 400.0),
+        }))).collect::<Vec<_>>(),
     })
 }
 
@@ -237,17 +251,17 @@ pub fn studies() -> Vec<Study> {
         },
         Study {
             name: "paper-fig-2.9",
-            description: "Fig 2.9: constant-speed PID at 50 km/h on a constant −1.2 % slope, both brakes",
+            description: "Fig 2.9: constant-speed PID at 50 km/h on a constant −1.2 % slope, both brakes, filling input and whole chain",
             scenarios: fig29_scenarios,
-            figure: |r| fig29_figure(&vehicle_results(r)),
-            findings: |r| pid_findings(&vehicle_results(r)),
+            figure: fig29_figure,
+            findings: pid_findings,
         },
         Study {
             name: "paper-fig-2.10",
-            description: "Fig 2.10: constant-speed PID at 50 km/h on a sine slope −1.15 ± 0.2 %, both brakes",
+            description: "Fig 2.10: constant-speed PID at 50 km/h on a sine slope −1.15 ± 0.2 %, both brakes, filling input and whole chain",
             scenarios: fig210_scenarios,
-            figure: |r| fig210_figure(&vehicle_results(r)),
-            findings: |r| pid_findings(&vehicle_results(r)),
+            figure: fig210_figure,
+            findings: pid_findings,
         },
     ]
 }

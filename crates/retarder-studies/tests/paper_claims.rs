@@ -26,17 +26,34 @@ fn fig_2_7_speed_swings_with_the_slope() {
     }
 }
 
+/// Fig 2.9/2.10 with both brakes, each at the filling-input level (runs 0, 2) and as the whole
+/// chain (runs 1, 3: PID → coil current → valve → sump → filling).
 #[test]
 fn fig_2_9_and_2_10_large_brake_holds_small_brake_runs_out() {
     for name in ["paper-fig-2.9", "paper-fig-2.10"] {
         let f = findings(name);
         let runs = f["runs"].as_array().unwrap();
-        // Run 0: D = 0.32 m holds within ±0.5 km/h; run 1: D = 0.25 m saturates (filling 1).
+        let num = |k: usize, key: &str| runs[k][key].as_f64().unwrap();
+        // D = 0.32 m holds within ±0.5 km/h with the filling as input.
         assert_eq!(runs[0]["holds_within_band"], true, "{name}: {}", runs[0]);
-        assert!(runs[0]["max_filling"].as_f64().unwrap() < 1.0, "{name}");
-        assert_eq!(runs[1]["max_filling"].as_f64().unwrap(), 1.0, "{name}");
-        assert!(runs[1]["max_speed_km_h"].as_f64().unwrap() > 51.0, "{name}");
+        assert!(num(0, "max_filling") < 1.0, "{name}");
+        // D = 0.25 m saturates (filling 1) at both levels: once full, the valve does not
+        // matter, and the speed is the same.
+        for k in [2, 3] {
+            assert!(num(k, "max_filling") > 1.0 - 1e-9, "{name}: {}", runs[k]);
+            assert!(num(k, "max_speed_km_h") > 51.0, "{name}");
+        }
+        assert!((num(2, "max_speed_km_h") - num(3, "max_speed_km_h")).abs() < 0.1, "{name}");
+        // The whole chain hunts: the valve's pressure hysteresis (±8.6 kPa, a large part of
+        // the 0.1 A that fills this brake at ω_p = 25 rad/s) under the PID's integral action
+        // makes a limit cycle, which the filling input does not have.
+        let (swing_filling, swing_chain) =
+            (num(0, "speed_swing_after_400_s_km_h"), num(1, "speed_swing_after_400_s_km_h"));
+        assert!(swing_chain > swing_filling + 0.1, "{name}: swing {swing_chain} vs {swing_filling}");
     }
+    // On the constant slope the hunting stays inside the ±0.5 km/h band.
+    let f = findings("paper-fig-2.9");
+    assert_eq!(f["runs"][1]["holds_within_band"], true, "{}", f["runs"][1]);
 }
 
 /// §3: "for two step inputs the pressures are proportional with the inputs".

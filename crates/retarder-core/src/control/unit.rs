@@ -80,9 +80,14 @@ pub const CHAIN_DELAY_S: f64 = 0.5;
 /// filling → torque by the static characteristic at the set speed,
 ///
 /// ```text
-/// b = i_fd·(∂T/∂u)/(η_fd·r·M),   ∂T/∂u at u = 0.5 (central difference of the static map)
+/// b = i_fd·(∂T/∂u)/(η_fd·r·M),   ∂T/∂u at u_top/2 (central difference of the static map;
+///                                 u_top: the demand that fills the brake or reaches the limit)
 /// K_p = 1/(b·(τ_c + θ)),   K_i = K_p/(4·(τ_c + θ)),   K_d = 0,   θ = CHAIN_DELAY_S
 /// ```
+/// The full level's default τ_c is θ (SIMC's "tight control"): with the vehicle level's 3 s
+/// the integral time is 14 s and a descent that steepens to 16 % over 600 m leaves the speed
+/// 3 to 7 km/h above the set speed (the ramp error `ġ/(b·K_i)`); with τ_c = θ it stays within
+/// 1 km/h (tests/full_chain.rs).
 pub fn chain_simc(sc: &Scenario, v_set: f64, tau_c: f64, sample_time_s: f64) -> super::PidParams {
     let veh = &sc.vehicle;
     let omega = veh.propshaft_speed(v_set);
@@ -93,7 +98,20 @@ pub fn chain_simc(sc: &Scenario, v_set: f64, tau_c: f64, sample_time_s: f64) -> 
         let p = sc.circuit.static_filling(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p_y, omega);
         r.torque(p, omega)
     };
-    let dt_du = (torque(0.55) - torque(0.45)) / 0.1;
+    // The demand range that moves the torque: up to where the filling saturates or the torque
+    // reaches its limit (the paper's bus, i_fd = 1, fills completely at a tenth of the current).
+    let top = torque(1.0).min(sc.retarder.torque_limit(omega));
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if torque(mid) >= top * (1.0 - 1e-9) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let (u_mid, du) = (0.5 * hi, 0.05 * hi);
+    let dt_du = (torque(u_mid + du) - torque(u_mid - du)) / (2.0 * du);
     let b = veh.final_drive_ratio * dt_du / (veh.final_drive_efficiency * veh.wheel_radius_m * veh.equivalent_mass());
     let t = tau_c + CHAIN_DELAY_S;
     let kp = if b > 0.0 && b.is_finite() { 1.0 / (b * t) } else { 0.0 };

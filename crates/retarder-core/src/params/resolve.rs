@@ -232,6 +232,18 @@ fn unknown_keys(r: &mut Resolver<'_>, v: &Value, prefix: &str) {
     }
 }
 
+/// Whether a key that may stand in for `key` (its partner in an exclusive group) is given: a
+/// required key is then not missing.
+fn alternative_given(input: &Value, key: &str) -> bool {
+    exclusive_groups().iter().any(|(group, _)| {
+        group.iter().any(|alts| alts.split('|').any(|k| k == key))
+            && group
+                .iter()
+                .filter(|alts| !alts.split('|').any(|k| k == key))
+                .any(|alts| alts.split('|').any(|k| present(input, k)))
+    })
+}
+
 fn present(input: &Value, key: &str) -> bool {
     input.get_path(key).is_some()
 }
@@ -342,6 +354,7 @@ fn read(p: &Param, v: Option<&Value>, r: &mut Resolver<'_>, sc: &mut Scenario) {
                     Some(x)
                 }
                 Dflt::Absent(_) => None,
+                Dflt::Required(_) if alternative_given(r.input, key) => None,
                 Dflt::Required(m) => {
                     r.err(key, m);
                     None
@@ -379,6 +392,7 @@ fn read(p: &Param, v: Option<&Value>, r: &mut Resolver<'_>, sc: &mut Scenario) {
                     Dflt::Value(x) => Some(x),
                     Dflt::Computed(f, _) => Some(f(sc)),
                     Dflt::Absent(_) => None,
+                    Dflt::Required(_) if alternative_given(r.input, key) => None,
                     Dflt::Required(m) => {
                         r.err(key, m);
                         None
@@ -457,6 +471,7 @@ fn read(p: &Param, v: Option<&Value>, r: &mut Resolver<'_>, sc: &mut Scenario) {
                     Dflt::Value(x) => Some(crate::control::Signal::Constant(x)),
                     Dflt::Computed(f, _) => Some(crate::control::Signal::Constant(f(sc))),
                     Dflt::Absent(_) => None,
+                    Dflt::Required(_) if alternative_given(r.input, key) => None,
                     Dflt::Required(m) => {
                         r.err(key, m);
                         None

@@ -422,7 +422,7 @@ fn declare() -> Vec<Param> {
             set: |s, v| if let ControlMode::Filling { demand } = &mut s.control.mode { *demand = v },
         }), "the brake demand u (= the filling at the vehicle level)").when(|s| matches!(s.control.mode, ControlMode::Filling { .. }), "control.mode = \"filling\""),
         param("control.stage", "-", Kind::Int(Int {
-            default: Required("control.mode = \"stage\" needs control.stage (0 = off, 1 to 5)"), lo: 0, hi: (|_| 5, "5"),
+            default: Required("control.mode = \"stage\" needs control.stage (0 = off, 1 to 5) or control.stage_schedule"), lo: 0, hi: (|_| 5, "5"),
             get: |s| match s.control.mode { ControlMode::Stage { stage, .. } => stage as i64, _ => 0 },
             set: |s, v| if let ControlMode::Stage { stage, .. } = &mut s.control.mode { *stage = v as usize },
         }), "the selected stage: 0 = off, 1 to 5").when(|s| matches!(s.control.mode, ControlMode::Stage { .. }), "control.mode = \"stage\""),
@@ -438,7 +438,7 @@ fn declare() -> Vec<Param> {
         num("control.pid.sample_time_s", "s", Computed(|s| s.simulation.duration_s.min(0.1), "0.1 (at most the duration)"), SAMPLE_TIME,
             |s| pid(s).map(|p| p.sample_time_s), |s, v| if let Some(p) = pid_mut(s) { p.sample_time_s = v },
             "controller sample time T_s (zero-order hold between samples)").when(cs, "control.mode = \"constant_speed\""),
-        num("control.pid.closed_loop_time_constant_s", "s", V(crate::control::pid::DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S), open_closed(0.0, 1e3),
+        num("control.pid.closed_loop_time_constant_s", "s", Computed(|s| if full(s) { crate::control::unit::CHAIN_DELAY_S } else { crate::control::pid::DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S }, "3 (the full level: 0.5, the chain's delay: SIMC's tight control τ_c = θ)"), open_closed(0.0, 1e3),
             |s| pid(s).map(|p| p.closed_loop_time_constant_s), |s, v| if let Some(p) = pid_mut(s) { p.closed_loop_time_constant_s = v },
             "τ_c of the SIMC rule that gives the default gains (docs/control.md)").when(cs, "control.mode = \"constant_speed\""),
         num("control.pid.kp", "1/(m/s)", Computed(|s| simc(s).kp, "SIMC at the set speed (the full level: with the chain's static gain and 0.5 s delay)"), closed(0.0, 1e4),
@@ -507,6 +507,7 @@ pub fn exclusive_groups() -> &'static [(&'static [&'static str], &'static str)] 
             &["retarder.lambda0|retarder.lambda1", "retarder.lambda_table"],
             "give either lambda0/lambda1 or lambda_table, not both",
         ),
+        (&["control.stage", "control.stage_schedule"], "give either control.stage or control.stage_schedule"),
         (
             &["route.grade_percent", "route.segments", "route.sine", "route.profile", "route.file"],
             "give one route form",

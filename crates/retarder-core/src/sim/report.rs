@@ -78,6 +78,15 @@ impl LevelResult {
         }
     }
 
+    /// The vehicle's summary: of the vehicle level, or the vehicle part of the full level's.
+    pub fn vehicle_summary(&self) -> Option<&super::RunSummary> {
+        match self {
+            LevelResult::Vehicle(r) => Some(&r.summary),
+            LevelResult::Full(r) => Some(&r.summary.vehicle),
+            LevelResult::Valve(_) => None,
+        }
+    }
+
     /// The valve or brake level's result, if it is one.
     pub fn as_valve(&self) -> Option<&ValveRunResult> {
         match self {
