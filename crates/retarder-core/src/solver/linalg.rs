@@ -19,12 +19,36 @@ impl<const N: usize> Lu<N> {
     }
 
     /// Factorises the leading `n × n` block of `a`.
-    pub fn leading(mut a: [[f64; N]; N], n: usize) -> Option<Self> {
-        let mut piv = [0usize; N];
+    pub fn leading(a: [[f64; N]; N], n: usize) -> Option<Self> {
+        let mut lu = Self { lu: a, piv: [0; N], n };
+        lu.factor_in_place(n).then_some(lu)
+    }
+
+    /// Storage for [`Lu::factor_with`], holding nothing yet.
+    pub fn empty() -> Self {
+        Self { lu: [[0.0; N]; N], piv: [0; N], n: 0 }
+    }
+
+    /// Factorises, in this storage (no copy of the matrix), the leading `n × n` block of the
+    /// matrix whose entries `fill(i, j)` gives; `false` if it is singular (the factorisation is
+    /// then not usable).
+    pub fn factor_with(&mut self, n: usize, mut fill: impl FnMut(usize, usize) -> f64) -> bool {
+        for i in 0..n {
+            for j in 0..n {
+                self.lu[i][j] = fill(i, j);
+            }
+        }
+        self.factor_in_place(n)
+    }
+
+    fn factor_in_place(&mut self, n: usize) -> bool {
+        self.n = n;
+        let (a, piv) = (&mut self.lu, &mut self.piv);
         for k in 0..n {
             let (p, max) = (k..n).map(|i| (i, a[i][k].abs())).fold((k, -1.0), |b, c| if c.1 > b.1 { c } else { b });
             if max.is_nan() || max <= 0.0 || max.is_infinite() {
-                return None;
+                self.n = 0;
+                return false;
             }
             piv[k] = p;
             a.swap(k, p);
@@ -39,7 +63,7 @@ impl<const N: usize> Lu<N> {
                 }
             }
         }
-        Some(Self { lu: a, piv, n })
+        true
     }
 
     /// Solves `A·x = b` for the leading block; the trailing entries of `b` are returned as

@@ -1,0 +1,80 @@
+//! The whole chain (model.level = "full"): a 30-minute descent of the coach of the examples
+//! under constant-speed control, output every 0.1 s (18 000 rows). The issue's target is
+//! under 1 s on one core. Run with `cargo bench -p retarder-core --bench full_chain`; the
+//! solver statistics and the real-time factor of one run are printed first.
+//!
+//! The route: 30 pieces of 1 km alternating −3 … −8 %, which the coach holds at 60 km/h on
+//! the retarder alone (its sustained limit at 60 km/h is −11.5 %), with the control unit
+//! sampled every 0.1 s (18 000 samples, each a restart of the integrator).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use retarder_core::params::{resolve, NoFiles, Value};
+use retarder_core::scenario::Scenario;
+use retarder_core::sim::full_level::simulate;
+use std::hint::black_box;
+use std::time::Instant;
+
+fn coach_descent() -> Scenario {
+    let mut v = Value::table();
+    let n = Value::Num;
+    let pieces: Vec<Value> = (0..30)
+        .map(|k| {
+            let grade = -3.0 - 5.0 * f64::from((k * 7) % 10) / 9.0;
+            Value::from_pairs([("length_m", n(1000.0)), ("grade_percent", n(grade))])
+        })
+        .collect();
+    for (k, x) in [
+        ("model.level", Value::Str("full".into())),
+        ("vehicle.mass_kg", n(18000.0)),
+        ("vehicle.final_drive_ratio", n(4.1)),
+        ("vehicle.final_drive_efficiency", n(0.97)),
+        ("vehicle.gearbox.gear", Value::Int(4)),
+        ("retarder.max_power_w", n(500e3)),
+        ("retarder.lambda0", n(0.0005)),
+        ("retarder.lambda1", n(0.1399)),
+        ("retarder.dynamic_pressure_coefficient", n(6.9)),
+        ("initial.speed_km_h", n(60.0)),
+        ("control.mode", Value::Str("constant_speed".into())),
+        ("control.set_speed_km_h", n(60.0)),
+        ("route.segments", Value::Array(pieces)),
+        ("simulation.duration_s", n(1800.0)),
+        ("simulation.output_interval_s", n(0.1)),
+    ] {
+        v.set_path(k, x);
+    }
+    resolve(&v, "bench", &NoFiles).expect("the bench scenario is valid").scenario
+}
+
+fn bench(c: &mut Criterion) {
+    let sc = coach_descent();
+    let t0 = Instant::now();
+    let r = simulate(&sc, &mut |_| {}).unwrap();
+    let wall = t0.elapsed().as_secs_f64();
+    let s = &r.summary.vehicle;
+    assert!(s.end_time_s >= 1799.0, "the descent must last 30 min: {}", s.end_time_s);
+    let st = &s.solver;
+    eprintln!(
+        "full level, 30 min: {} rows; {} steps ({} rejected), {} Jacobians, {} LU, {} Newton iterations, {} restarts; \
+         one run {:.3} s ({:.0}× real time); verdict: {}",
+        r.series.len(),
+        st.steps,
+        st.rejected_steps,
+        st.jacobian_evaluations,
+        st.lu_decompositions,
+        st.newton_iterations,
+        st.restarts,
+        wall,
+        1800.0 / wall,
+        r.summary.verdict
+    );
+    c.bench_function("full_level_30_min_constant_speed", |b| {
+        b.iter(|| black_box(simulate(black_box(&sc), &mut |_| {}).unwrap()))
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(10);
+    targets = bench
+}
+criterion_main!(benches);
