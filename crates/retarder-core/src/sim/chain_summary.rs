@@ -170,7 +170,7 @@ pub fn summarize(
     let (i_max_v, _) = v.iter().enumerate().fold((0, f64::NEG_INFINITY), |a, (i, &x)| if x > a.1 { (i, x) } else { a });
     let margin = sc.driver.margin_m_s / KMH;
     let time_above: f64 = if set_speed.is_some() {
-        t.windows(2).enumerate().filter(|(i, _)| v[*i] > vset[*i] + margin).map(|(_, w)| w[1] - w[0]).sum()
+        t.windows(2).enumerate().filter(|(i, _)| v[*i] > vset[*i] + margin).fold(0.0, |a, (_, w)| a + (w[1] - w[0]))
     } else {
         0.0
     };

@@ -253,7 +253,8 @@ pub fn summarize(inp: &SummaryInput<'_>) -> RunSummary {
     }
     intervals.extend(open);
     let service = s.column("service_brake_force_n");
-    let service_time: f64 = t.windows(2).zip(service.iter()).filter(|(_, f)| **f > 0.0).map(|(w, _)| w[1] - w[0]).sum();
+    let service_time: f64 =
+        t.windows(2).zip(service.iter()).filter(|(_, f)| **f > 0.0).fold(0.0, |a, (w, _)| a + (w[1] - w[0]));
     let limited = demand.iter().zip(&filling).filter(|(d, f)| **d > **f + 1e-12).count();
     let z0 = sc.route.elevation_at(sc.initial.distance_m);
     let x_end = x.last().copied().unwrap_or(sc.initial.distance_m);
