@@ -305,3 +305,43 @@ fn a_stage_schedule_over_distance_switches_the_stage() {
     }
     let _ = Signal::Constant(0.0);
 }
+
+/// A speed limit on a route piece lowers the set speed there, at the vehicle level and the
+/// full level alike: 60 km/h, then 40 km/h from km 2 on a constant −6 %; the speed settles
+/// within 1 km/h of each, and the speed-hold figures are against the limit in force.
+#[test]
+fn a_speed_limit_lowers_the_set_speed_at_both_levels() {
+    let mut extra = cs(60.0);
+    extra.push(("route.grade_percent", Value::Num(-6.0)));
+    extra.push((
+        "control.speed_limits",
+        Value::from_pairs([
+            ("distance_m", Value::numbers(&[0.0, 2000.0])),
+            ("speed_km_h", Value::numbers(&[80.0, 40.0])),
+        ]),
+    ));
+    extra.push(("simulation.duration_s", Value::Num(400.0)));
+    let full = coach(&extra);
+    // The vehicle level with its own default gains.
+    extra.push(("model.level", Value::Str("vehicle".into())));
+    let vehicle = coach(&extra);
+    let a = run(&full);
+    let b = vehicle_level::simulate(&vehicle, &mut |_| {}).unwrap();
+    for (name, series, hold) in
+        [("full", &a.series, a.summary.vehicle.speed_hold), ("vehicle", &b.series, b.summary.speed_hold)]
+    {
+        let (x, v) = (series.column("distance_m"), series.column("speed_km_h"));
+        let near = |lo: f64, hi: f64, target: f64| {
+            (0..x.len()).filter(|&i| x[i] > lo && x[i] < hi).map(|i| (v[i] - target).abs()).fold(0.0, f64::max)
+        };
+        assert!(near(1000.0, 2000.0, 60.0) < 1.0, "{name}: before the limit {}", near(1000.0, 2000.0, 60.0));
+        assert!(x.last().unwrap() > &3500.0, "{name}: the run must pass the limit well");
+        assert!(
+            near(3000.0, f64::INFINITY, 40.0) < 1.0,
+            "{name}: under the limit {}",
+            near(3000.0, f64::INFINITY, 40.0)
+        );
+        let hold = hold.expect("constant speed");
+        assert!(hold.mean_error_second_half_km_h.abs() < 0.5, "{name}: {hold:?}");
+    }
+}

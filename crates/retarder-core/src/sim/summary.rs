@@ -36,7 +36,8 @@ pub struct SpeedHold {
     pub band_km_h: f64,
     /// Time after which the speed stays within the band [s] (None: never settles).
     pub settling_time_s: Option<f64>,
-    /// Largest |v − v_set| after settling [km/h].
+    /// Largest |v − v_set| after settling [km/h] (v_set: the set speed in force, lowered by
+    /// `control.speed_limits`).
     pub max_error_after_settling_km_h: Option<f64>,
     /// Largest |v − v_set| in the whole run [km/h].
     pub max_error_km_h: f64,
@@ -200,9 +201,10 @@ pub fn energy_balance(e: &Energies, kinetic_change_j: f64) -> EnergyBalance {
     }
 }
 
-/// Settling of `v` into the band around `v_set`.
-pub fn speed_hold(t: &[f64], v: &[f64], v_set: f64) -> SpeedHold {
-    let err: Vec<f64> = v.iter().map(|x| x - v_set).collect();
+/// Settling of `v` into the band around the set speed in force at each row, `v_set_rows`
+/// (the set speed `v_set`, lowered where `control.speed_limits` says).
+pub fn speed_hold(t: &[f64], v: &[f64], v_set: f64, v_set_rows: &[f64]) -> SpeedHold {
+    let err: Vec<f64> = v.iter().zip(v_set_rows).map(|(x, s)| x - s).collect();
     let last_out = err.iter().rposition(|e| e.abs() > SPEED_BAND_M_S);
     let (settling, after) = match last_out {
         None => (Some(t[0]), Some(max_of(&err.iter().map(|e| e.abs()).collect::<Vec<_>>()))),
@@ -261,7 +263,9 @@ pub fn summarize(inp: &SummaryInput<'_>) -> RunSummary {
     let z1 = sc.route.elevation_at(x_end);
     let speed_hold = inp.set_speed_m_s.map(|vs| {
         let vm: Vec<f64> = v.iter().map(|k| k * KMH).collect();
-        speed_hold(&t, &vm, vs)
+        let rows: Vec<f64> =
+            x.iter().map(|&xi| crate::control::unit::set_speed_at(vs, &sc.control.speed_limits, xi)).collect();
+        speed_hold(&t, &vm, vs, &rows)
     });
     RunSummary {
         scenario: sc.name.clone(),

@@ -546,11 +546,19 @@ impl Model<N> for VehicleSystem<'_> {
     fn at_stop(&mut self, t: f64, y: &[f64; N]) {
         let sc = self.sc;
         let st = VehicleState::unpack(y);
-        if let (Some(p), Some(vset)) = (self.pid.as_mut(), self.set_speed) {
+        if let (Some(p), Some(set)) = (self.pid.as_mut(), self.set_speed) {
             if self.pid_clock.take_if_due(t) {
                 let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
                 let u_max = sc.retarder.filling_limit(omega);
+                // A lower speed limit of the route piece lowers the set speed, and the
+                // driver's threshold with it (as at the full level).
+                let vset = crate::control::unit::set_speed_at(set, &sc.control.speed_limits, st.distance_m);
                 self.mode.held_demand = p.update(st.speed_m_s - vset, u_max);
+                if let Some(d) = self.driver.as_mut() {
+                    if sc.driver.target_speed_m_s.is_none() {
+                        d.threshold_m_s = vset + d.params.margin_m_s;
+                    }
+                }
             }
         }
         if let Some(d) = self.driver.as_mut() {
