@@ -28,6 +28,22 @@ fn hour_descent() -> Scenario {
 }
 
 fn bench(c: &mut Criterion) {
+    // The solver alone: filling 0.5 on a constant −3 % for an hour, rtol 1e-6, two rows.
+    let mut plain = Scenario { name: "bench".into(), route: Route::constant(-3.0, None), ..Scenario::default() };
+    plain.simulation.duration_s = 3600.0;
+    plain.simulation.output_interval_s = 3600.0;
+    plain.control.mode = ControlMode::Filling { demand: Signal::Constant(0.5) };
+    let r = run(&plain, &mut |_| {}).unwrap();
+    eprintln!(
+        "solver alone: {} steps, {} RHS evaluations, {} rows",
+        r.summary.solver.steps,
+        r.summary.solver.rhs_evaluations,
+        r.series.len()
+    );
+    c.bench_function("solver_alone_minus_3_percent_1_h", |b| {
+        b.iter(|| black_box(run(black_box(&plain), &mut |_| {}).unwrap()))
+    });
+
     let sc = hour_descent();
     let r = run(&sc, &mut |_| {}).unwrap();
     assert!(r.summary.end_time_s >= 3599.0, "the bench route must last the hour: {}", r.summary.end_time_s);

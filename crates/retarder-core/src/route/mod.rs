@@ -9,6 +9,14 @@
 //! boundary is a discontinuity of the grade and is located as a solver event. A sine route is
 //! smooth.
 
+/// `(sin θ, cos θ)` of the slope angle θ = atan(grade/100) at `grade_percent`, without the
+/// trigonometry: `sin θ = g/√(1 + g²)`, `cos θ = 1/√(1 + g²)`, g = grade/100.
+pub fn slope_sin_cos(grade_percent: f64) -> (f64, f64) {
+    let g = grade_percent / 100.0;
+    let c = 1.0 / (1.0 + g * g).sqrt();
+    (g * c, c)
+}
+
 pub mod profile;
 
 pub use profile::{smooth_elevation, steep_piece, ProfilePoint, MAX_GRADE_PERCENT};
@@ -293,5 +301,18 @@ mod tests {
             assert_relative_eq!(dz, r.grade_at(x) / 100.0, epsilon = 1e-8);
         }
         assert_eq!(r.elevation_at(0.0), 0.0);
+    }
+}
+
+#[cfg(test)]
+mod slope_tests {
+    /// The algebraic sine and cosine are the trigonometric ones of atan(grade/100).
+    #[test]
+    fn slope_sin_cos_is_the_trigonometry_of_the_grade() {
+        for g in [-50.0, -12.5, -3.0, -0.01, 0.0, 0.7, 8.0, 50.0] {
+            let th = (g / 100.0_f64).atan();
+            let (s, c) = super::slope_sin_cos(g);
+            assert!((s - th.sin()).abs() <= 2e-16 && (c - th.cos()).abs() <= 2e-16, "{g}: {s} {c}");
+        }
     }
 }

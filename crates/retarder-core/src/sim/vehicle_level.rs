@@ -335,8 +335,7 @@ pub struct Balance<D> {
 pub fn balance<D: Real>(sc: &Scenario, mode: &Mode, x: f64, v: D, t_ret: D) -> Balance<D> {
     let veh = &sc.vehicle;
     let grade = sc.route.grade_in(mode.piece, x);
-    let theta = (grade / 100.0).atan();
-    let (sin_t, cos_t) = theta.sin_cos();
+    let (sin_t, cos_t) = crate::route::slope_sin_cos(grade);
     let omega = v * (veh.final_drive_ratio / veh.wheel_radius_m);
     let omega_reg = veh.propshaft_speed(veh.regularisation_speed_m_s);
     let t_drag = veh.gearbox.drag_torque_of(mode.gear, omega, omega_reg);
