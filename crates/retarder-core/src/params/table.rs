@@ -118,10 +118,14 @@ fn declare() -> Vec<Param> {
             |s| Some(s.simulation.output_interval_s), |s, v| s.simulation.output_interval_s = v,
             "output grid of timeseries.csv (the final instant is always written)"),
         param("simulation.method", "-", Kind::Choice(Choice {
-            options: &["auto", "dopri5", "trbdf2"], default: "auto",
-            get: |s| match s.simulation.solver.method { Method::Auto => "auto", Method::Dopri5 => "dopri5", Method::TrBdf2 => "trbdf2" },
-            set: |s, v| s.simulation.solver.method = match v { "dopri5" => Method::Dopri5, "trbdf2" => Method::TrBdf2, _ => Method::Auto },
-        }), "the integrator: \"auto\" (Dormand–Prince 5(4) for the vehicle level, TR-BDF2 for the stiff levels), \"dopri5\" or \"trbdf2\" (docs/numerics.md)"),
+            options: &["auto", "dopri5", "trbdf2", "radau5"], default: "auto",
+            get: |s| match s.simulation.solver.method {
+                Method::Auto => "auto", Method::Dopri5 => "dopri5", Method::TrBdf2 => "trbdf2", Method::Radau5 => "radau5",
+            },
+            set: |s, v| s.simulation.solver.method = match v {
+                "dopri5" => Method::Dopri5, "trbdf2" => Method::TrBdf2, "radau5" => Method::Radau5, _ => Method::Auto,
+            },
+        }), "the integrator: \"auto\" (Dormand–Prince 5(4) for the vehicle level, TR-BDF2 for the stiff levels), \"dopri5\", \"trbdf2\" or \"radau5\" (Radau IIA, order 5; docs/numerics.md)"),
         num("simulation.rtol", "-", V(1e-6), closed(1e-14, 0.1), |s| Some(s.simulation.solver.rtol), |s, v| s.simulation.solver.rtol = v,
             "relative tolerance of the integrator"),
         num("simulation.atol", "-", V(1e-6), open_closed(0.0, 1e3), |s| Some(s.simulation.solver.atol), |s, v| s.simulation.solver.atol = v,

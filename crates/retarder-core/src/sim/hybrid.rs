@@ -20,7 +20,7 @@ use super::series::TimeSeries;
 use super::{EndReason, Progress};
 use crate::scenario::SimulationParams;
 use crate::solver::{still_holds, Dopri5, Integrator, Interpolant, Method, OdeSystem, Outcome, SolverError};
-use crate::solver::{SolverStats, TrBdf2};
+use crate::solver::{Radau5, SolverStats, TrBdf2};
 
 /// A level as the driver sees it.
 pub trait Model<const N: usize>: OdeSystem<N> {
@@ -69,6 +69,7 @@ pub fn run<const N: usize, M: Model<N>>(
     };
     match method {
         Method::TrBdf2 => drive::<N, M, TrBdf2<N>>(model, y0, sim, progress),
+        Method::Radau5 => drive::<N, M, Radau5<N>>(model, y0, sim, progress),
         _ => drive::<N, M, Dopri5<N>>(model, y0, sim, progress),
     }
 }

@@ -88,6 +88,81 @@ impl<const N: usize> Lu<N> {
     }
 }
 
+/// An LU factorisation with partial pivoting of an `n × n` matrix whose size is known only at
+/// run time (the `3N × 3N` stage system of Radau IIA), stored row-major in place.
+#[derive(Debug, Clone, Default)]
+pub struct DynLu {
+    n: usize,
+    lu: Vec<f64>,
+    piv: Vec<usize>,
+}
+
+impl DynLu {
+    /// Factorises the `n × n` matrix with entries `fill(i, j)`; `false` if it is singular.
+    pub fn factor_with(&mut self, n: usize, mut fill: impl FnMut(usize, usize) -> f64) -> bool {
+        self.n = n;
+        self.lu.resize(n * n, 0.0);
+        self.piv.resize(n, 0);
+        for i in 0..n {
+            for j in 0..n {
+                self.lu[i * n + j] = fill(i, j);
+            }
+        }
+        let a = &mut self.lu;
+        for k in 0..n {
+            let mut p = k;
+            let mut max = a[k * n + k].abs();
+            for i in k + 1..n {
+                let v = a[i * n + k].abs();
+                if v > max {
+                    (p, max) = (i, v);
+                }
+            }
+            if max.is_nan() || max <= 0.0 || max.is_infinite() {
+                self.n = 0;
+                return false;
+            }
+            self.piv[k] = p;
+            if p != k {
+                for j in 0..n {
+                    a.swap(k * n + j, p * n + j);
+                }
+            }
+            let d = a[k * n + k];
+            let (top, bottom) = a.split_at_mut((k + 1) * n);
+            let pivot_row = &top[k * n..(k + 1) * n];
+            for row in bottom.chunks_exact_mut(n) {
+                let f = row[k] / d;
+                row[k] = f;
+                if f != 0.0 {
+                    for (r, p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+                        *r -= f * p;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// Solves `A·x = b` in place (`b.len() == n`).
+    pub fn solve(&self, b: &mut [f64]) {
+        let n = self.n;
+        for k in 0..n {
+            b.swap(k, self.piv[k]);
+        }
+        for i in 1..n {
+            let row = &self.lu[i * n..i * n + i];
+            let s: f64 = row.iter().zip(&b[..i]).map(|(l, x)| l * x).sum();
+            b[i] -= s;
+        }
+        for i in (0..n).rev() {
+            let row = &self.lu[i * n..(i + 1) * n];
+            let s: f64 = row[i + 1..].iter().zip(&b[i + 1..n]).map(|(u, x)| u * x).sum();
+            b[i] = (b[i] - s) / row[i];
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,5 +177,13 @@ mod tests {
             assert!((s[i] - x[i]).abs() < 1e-14);
         }
         assert!(Lu::new([[1.0, 2.0], [2.0, 4.0]]).is_none());
+        let mut d = DynLu::default();
+        assert!(d.factor_with(3, |i, j| a[i][j]));
+        let mut bb = b;
+        d.solve(&mut bb);
+        for i in 0..3 {
+            assert!((bb[i] - x[i]).abs() < 1e-14);
+        }
+        assert!(!d.factor_with(2, |i, j| [[1.0, 2.0], [2.0, 4.0]][i][j]));
     }
 }

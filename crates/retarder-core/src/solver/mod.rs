@@ -10,12 +10,14 @@ pub mod dopri;
 pub mod error;
 pub mod events;
 pub mod linalg;
+pub mod radau5;
 pub mod trbdf2;
 
 pub use dopri::{DenseStep, Dopri5, Outcome};
 pub use error::{NamedState, SolverError};
 pub use events::{still_holds, Fired};
 use serde::Serialize;
+pub use radau5::Radau5;
 pub use trbdf2::TrBdf2;
 
 /// The continuous part of a model, `dy/dt = f(t, y)`, with event functions `g_i(t, y)`
@@ -109,8 +111,10 @@ pub enum Method {
     Auto,
     /// Explicit Dormand–Prince 5(4) ([`Dopri5`]).
     Dopri5,
-    /// Stiff TR-BDF2 ([`TrBdf2`]).
+    /// Stiff TR-BDF2 ([`TrBdf2`]), order 2.
     TrBdf2,
+    /// Stiff Radau IIA ([`Radau5`]), order 5.
+    Radau5,
 }
 
 /// Most event functions a system may have.

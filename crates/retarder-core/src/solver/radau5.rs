@@ -1,0 +1,472 @@
+//! Radau IIA of order 5: the three-stage collocation method at the Radau points, L-stable and
+//! stiffly accurate (Hairer & Wanner, *Solving Ordinary Differential Equations II*, §IV.5, §IV.8;
+//! their code RADAU5). For the stiff levels at tight tolerances, where the second-order
+//! TR-BDF2 needs many more steps.
+//!
+//! ```text
+//! c = ((4 − √6)/10, (4 + √6)/10, 1)
+//! A = [ (88 − 7√6)/360      (296 − 169√6)/1800   (−2 + 3√6)/225 ]
+//!     [ (296 + 169√6)/1800  (88 + 7√6)/360       (−2 − 3√6)/225 ]
+//!     [ (16 − √6)/36        (16 + √6)/36         1/9            ]      b = the last row
+//! ```
+//! The stage increments `Z_i = Y_i − y₀` solve `Z = h·(A ⊗ I)·F(Z)` by simplified Newton with the
+//! one matrix `I − h·(A ⊗ J)` (the leading, non-passive block; J kept across steps while Newton
+//! converges in at most three iterations; the factorisation kept while h does not change, as
+//! RADAU5 keeps h when the proposal is within [1, 1.2]·h). **Decision:** the stage system is
+//! solved as one real `3n × 3n` system instead of RADAU5's transformation into a real and a
+//! complex `n × n` system: simpler, and for the project's n ≤ 12 still small.
+//!
+//! Error estimate (RADAU5's): an embedded order-3 solution with weight γ₀ on `f(t₀, y₀)`, γ₀
+//! the real eigenvalue of A, filtered through `(I − h·γ₀·J)⁻¹`:
+//! `err = (I − hγ₀J)⁻¹·(hγ₀·f₀ + Σ eᵢ·Zᵢ)`, with `eᵢ = Σⱼ b̂ⱼ·(A⁻¹)ⱼᵢ − δᵢ₃` and b̂ from the
+//! order-3 conditions; the step factor `0.9·err^(−1/4)` within [0.2, 8]. Dense output is the
+//! collocation polynomial through `(0, y₀)` and `(cᵢ, y₀ + Zᵢ)` (order 3 between the nodes);
+//! events as in Dormand–Prince ([`super::events`]).
+// Index loops over state components and stages read like the maths (Z_i, J_pq).
+#![allow(clippy::needless_range_loop)]
+
+use super::events::locate;
+use super::linalg::{DynLu, Lu};
+use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
+
+const NEWTON_MAX: usize = 7;
+/// Most Newton iterations with which the Jacobian is kept for the next step.
+const JACOBIAN_REUSE_ITERATIONS: usize = 3;
+
+/// The method's constants, computed once from the tableau.
+#[derive(Debug, Clone, Copy)]
+struct Tableau {
+    c: [f64; 3],
+    a: [[f64; 3]; 3],
+    /// Real eigenvalue of A.
+    gamma0: f64,
+    /// Error weights eᵢ of the stage increments.
+    e: [f64; 3],
+}
+
+fn tableau() -> Tableau {
+    let s6 = 6f64.sqrt();
+    let c = [(4.0 - s6) / 10.0, (4.0 + s6) / 10.0, 1.0];
+    let a = [
+        [(88.0 - 7.0 * s6) / 360.0, (296.0 - 169.0 * s6) / 1800.0, (-2.0 + 3.0 * s6) / 225.0],
+        [(296.0 + 169.0 * s6) / 1800.0, (88.0 + 7.0 * s6) / 360.0, (-2.0 - 3.0 * s6) / 225.0],
+        [(16.0 - s6) / 36.0, (16.0 + s6) / 36.0, 1.0 / 9.0],
+    ];
+    // The real eigenvalue of A: (6 + 81^(1/3) − 9^(1/3))/30 (RADAU5's 1/U1).
+    let gamma0 = (6.0 + 81f64.cbrt() - 9f64.cbrt()) / 30.0;
+    // b̂ (weights of the embedded solution at c) from γ₀ + Σb̂ = 1, Σb̂·c = 1/2, Σb̂·c² = 1/3.
+    let m = [[1.0, 1.0, 1.0], [c[0], c[1], c[2]], [c[0] * c[0], c[1] * c[1], c[2] * c[2]]];
+    let bh = solve3(m, [1.0 - gamma0, 0.5, 1.0 / 3.0]);
+    let ainv = inverse3(a);
+    let mut e = [0.0; 3];
+    for i in 0..3 {
+        e[i] = (0..3).map(|j| bh[j] * ainv[j][i]).sum::<f64>() - if i == 2 { 1.0 } else { 0.0 };
+    }
+    Tableau { c, a, gamma0, e }
+}
+
+fn det3(m: [[f64; 3]; 3]) -> f64 {
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+}
+
+fn inverse3(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let d = det3(m);
+    let mut r = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            let (i1, i2) = ((j + 1) % 3, (j + 2) % 3);
+            let (j1, j2) = ((i + 1) % 3, (i + 2) % 3);
+            r[i][j] = (m[i1][j1] * m[i2][j2] - m[i1][j2] * m[i2][j1]) / d;
+        }
+    }
+    r
+}
+
+fn solve3(m: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
+    let inv = inverse3(m);
+    [0, 1, 2].map(|i| (0..3).map(|j| inv[i][j] * b[j]).sum())
+}
+
+/// One accepted step's collocation polynomial.
+#[derive(Debug, Clone, Copy)]
+pub struct RadauStep<const N: usize> {
+    /// Start [s].
+    pub t0: f64,
+    /// Step size [s].
+    pub h: f64,
+    c: [f64; 3],
+    y0: [f64; N],
+    z: [[f64; N]; 3],
+}
+
+impl<const N: usize> RadauStep<N> {
+    /// The state at `t ∈ [t0, t0 + h]` (also a little beyond: the predictor of the next step).
+    pub fn eval(&self, t: f64) -> [f64; N] {
+        let s = (t - self.t0) / self.h;
+        let c = self.c;
+        // ℓᵢ(s) = s/cᵢ·Π_{j≠i}(s − cⱼ)/(cᵢ − cⱼ): 0 at s = 0, δᵢⱼ at the nodes.
+        let mut l = [0.0; 3];
+        for i in 0..3 {
+            let mut v = s / c[i];
+            for j in 0..3 {
+                if j != i {
+                    v *= (s - c[j]) / (c[i] - c[j]);
+                }
+            }
+            l[i] = v;
+        }
+        let mut y = self.y0;
+        for k in 0..N {
+            y[k] += l[0] * self.z[0][k] + l[1] * self.z[1][k] + l[2] * self.z[2][k];
+        }
+        y
+    }
+}
+
+impl<const N: usize> super::Interpolant<N> for RadauStep<N> {
+    fn eval(&self, t: f64) -> [f64; N] {
+        RadauStep::eval(self, t)
+    }
+}
+
+/// The integrator's state between calls.
+#[derive(Debug, Clone)]
+pub struct Radau5<const N: usize> {
+    t: f64,
+    y: [f64; N],
+    f: [f64; N],
+    f_valid: bool,
+    h: f64,
+    opts: SolverOptions,
+    tab: Tableau,
+    jac: [[f64; N]; N],
+    jac_valid: bool,
+    /// `I − h·(A ⊗ J)` factorised, for the step size `lu_h` (0: none).
+    stage_lu: DynLu,
+    lu_h: f64,
+    /// `I − h·γ₀·J` factorised (the error filter), for the same step size.
+    err_lu: Lu<N>,
+    /// The last accepted step (its polynomial predicts the next stages), if no restart since.
+    last: Option<RadauStep<N>>,
+    /// Work counters.
+    pub stats: SolverStats,
+}
+
+impl<const N: usize> Radau5<N> {
+    /// An integrator at `(t0, y0)`.
+    pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
+        Self {
+            t: t0,
+            y: y0,
+            f: [0.0; N],
+            f_valid: false,
+            h: 0.0,
+            opts,
+            tab: tableau(),
+            jac: [[0.0; N]; N],
+            jac_valid: false,
+            stage_lu: DynLu::default(),
+            lu_h: 0.0,
+            err_lu: Lu::empty(),
+            last: None,
+            stats: SolverStats::default(),
+        }
+    }
+
+    /// Restarts at `(t, y)` after a discrete change.
+    pub fn restart(&mut self, t: f64, y: [f64; N]) {
+        self.t = t;
+        self.y = y;
+        self.f_valid = false;
+        self.jac_valid = false;
+        self.lu_h = 0.0;
+        self.last = None;
+        self.stats.restarts += 1;
+    }
+
+    /// Factorises the stage matrix and the error filter for step size `h` over the leading
+    /// `na` states; `false` if singular.
+    fn factorise(&mut self, h: f64, na: usize) -> bool {
+        let (a, jac, g0) = (self.tab.a, &self.jac, self.tab.gamma0);
+        self.stats.lu_decompositions += 1;
+        let ok = self.stage_lu.factor_with(3 * na, |r, s| {
+            let (i, p, j, q) = (r / na, r % na, s / na, s % na);
+            let id = if r == s { 1.0 } else { 0.0 };
+            id - h * a[i][j] * jac[p][q]
+        });
+        let ok = ok && self.err_lu.factor_with(na, |p, q| if p == q { 1.0 } else { 0.0 } - h * g0 * jac[p][q]);
+        self.lu_h = if ok { h } else { 0.0 };
+        ok
+    }
+
+    /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step.
+    pub fn advance<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        t_stop: f64,
+        mut on_step: impl FnMut(&RadauStep<N>, f64),
+    ) -> Result<super::Outcome, SolverError> {
+        if !self.f_valid {
+            derivative_at(sys, self.t, &self.y, &mut self.f, &mut self.stats)?;
+            self.f_valid = true;
+        }
+        let w = Weights::new(sys, &self.opts);
+        if self.h <= 0.0 {
+            let d1 = w.norm(&self.f, &self.y, &self.y).max(1e-10);
+            self.h = (0.1 * self.opts.rtol.powf(0.2) / d1).min(t_stop - self.t).min(self.opts.max_step).max(1e-10);
+        }
+        let na = N - sys.passive_tail().min(N);
+        let (c, a) = (self.tab.c, self.tab.a);
+        let ne = sys.event_count();
+        let mut g0 = [0.0; MAX_EVENTS];
+        let mut g1 = [0.0; MAX_EVENTS];
+        sys.events(self.t, &self.y, &mut g0[..ne]);
+        let mut rhs = vec![0.0; 3 * na];
+        while self.t < t_stop {
+            let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y, sys.state_names())?
+            else {
+                self.t = t_stop;
+                break;
+            };
+            let (t, y) = (self.t, self.y);
+            if !self.jac_valid {
+                sys.jacobian(t, &y, &mut self.jac);
+                self.stats.jacobian_evaluations += 1;
+                self.jac_valid = true;
+                self.lu_h = 0.0;
+            }
+            if self.lu_h != h && !self.factorise(h, na) {
+                self.stats.rejected_steps += 1;
+                self.h = h * 0.25;
+                continue;
+            }
+            // Predictor: the last step's polynomial extrapolated, else zero increments.
+            let mut z = [[0.0; N]; 3];
+            if let Some(last) = &self.last {
+                for i in 0..3 {
+                    let yi = last.eval(t + c[i] * h);
+                    for k in 0..N {
+                        z[i][k] = yi[k] - y[k];
+                    }
+                }
+            }
+            // Simplified Newton on the leading block; the passive tail from the stage rates.
+            let mut fz = [[0.0; N]; 3];
+            let mut converged = None;
+            let mut last_norm = f64::INFINITY;
+            for it in 0..NEWTON_MAX {
+                for i in 0..3 {
+                    let mut yi = y;
+                    for k in 0..N {
+                        yi[k] += z[i][k];
+                    }
+                    sys.rhs(t + c[i] * h, &yi, &mut fz[i]);
+                }
+                self.stats.rhs_evaluations += 3;
+                self.stats.newton_iterations += 1;
+                for i in 0..3 {
+                    for k in 0..N {
+                        let hf = h * (a[i][0] * fz[0][k] + a[i][1] * fz[1][k] + a[i][2] * fz[2][k]);
+                        if k < na {
+                            rhs[i * na + k] = hf - z[i][k];
+                        } else {
+                            z[i][k] = hf;
+                        }
+                    }
+                }
+                self.stage_lu.solve(&mut rhs);
+                let mut norm: f64 = 0.0;
+                for i in 0..3 {
+                    let mut dz = [0.0; N];
+                    for k in 0..na {
+                        dz[k] = rhs[i * na + k];
+                        z[i][k] += dz[k];
+                    }
+                    norm = norm.max(w.norm(&dz, &y, &y));
+                }
+                if !z.iter().all(|zi| zi.iter().all(|v| v.is_finite())) {
+                    break;
+                }
+                let rate = if it > 0 { norm / last_norm } else { 0.0 };
+                if rate >= 1.0 {
+                    break;
+                }
+                if norm < 1e-3 || (it > 0 && rate / (1.0 - rate) * norm < 0.03) {
+                    converged = Some(it + 1);
+                    break;
+                }
+                last_norm = norm;
+            }
+            let Some(iterations) = converged else {
+                self.stats.newton_failures += 1;
+                self.stats.rejected_steps += 1;
+                self.h = h * 0.5;
+                self.jac_valid = false;
+                continue;
+            };
+            let mut y_new = y;
+            for k in 0..N {
+                y_new[k] += z[2][k];
+            }
+            // Error estimate, filtered.
+            let (g, e) = (self.tab.gamma0, self.tab.e);
+            let mut raw = [0.0; N];
+            for k in 0..na {
+                raw[k] = h * g * self.f[k] + e[0] * z[0][k] + e[1] * z[1][k] + e[2] * z[2][k];
+            }
+            let est = self.err_lu.solve(&raw);
+            let err = w.norm(&est, &y, &y_new);
+            let newton_safety = 0.9 * (2 * NEWTON_MAX + 1) as f64 / (2 * NEWTON_MAX + iterations) as f64;
+            let fac = if err > 0.0 { newton_safety * err.powf(-0.25) } else { 8.0 };
+            if err <= 1.0 && err.is_finite() {
+                self.stats.steps += 1;
+                let mut f_new = [0.0; N];
+                sys.rhs(t + h, &y_new, &mut f_new);
+                self.stats.rhs_evaluations += 1;
+                let step = RadauStep { t0: t, h, c, y0: y, z };
+                let t_new = t + h;
+                let ratio = fac.clamp(0.2, 8.0);
+                // Keep h (and its factorisation) for a modest proposed growth.
+                let h_next = if (1.0..1.2).contains(&ratio) { h } else { h * ratio };
+                self.h = if h < self.h { h_next.max(self.h) } else { h_next };
+                self.jac_valid = iterations <= JACOBIAN_REUSE_ITERATIONS;
+                if ne > 0 {
+                    sys.events(t_new, &y_new, &mut g1[..ne]);
+                    if let Some((fired, te)) = locate(sys, |tt| step.eval(tt), t, t_new, &g0[..ne], &g1[..ne]) {
+                        on_step(&step, te);
+                        self.t = te;
+                        self.y = step.eval(te);
+                        self.f_valid = false;
+                        self.last = None;
+                        self.stats.events += fired.indices().len() as u64;
+                        return Ok(super::Outcome::Events(fired));
+                    }
+                    g0 = g1;
+                }
+                on_step(&step, t_new);
+                self.t = if t_new >= t_stop { t_stop } else { t_new };
+                self.y = y_new;
+                self.f = f_new;
+                self.last = Some(step);
+            } else {
+                self.stats.rejected_steps += 1;
+                self.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };
+            }
+        }
+        Ok(super::Outcome::Reached)
+    }
+}
+
+impl<const N: usize> super::Integrator<N> for Radau5<N> {
+    type Step = RadauStep<N>;
+    fn start(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
+        Self::new(t0, y0, opts)
+    }
+    fn now(&self) -> f64 {
+        self.t
+    }
+    fn current(&self) -> &[f64; N] {
+        &self.y
+    }
+    fn reset(&mut self, t: f64, y: [f64; N]) {
+        self.restart(t, y)
+    }
+    fn work(&self) -> SolverStats {
+        self.stats
+    }
+    fn step_to<S: OdeSystem<N>, F: FnMut(&Self::Step, f64)>(
+        &mut self,
+        sys: &S,
+        t_stop: f64,
+        on_step: F,
+    ) -> Result<super::Outcome, SolverError> {
+        self.advance(sys, t_stop, on_step)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tableau: row sums are the nodes, the simplifying conditions C(3) and B(5) hold
+    /// (order 5), γ₀ is an eigenvalue of A, and the embedded weights have order 3.
+    #[test]
+    fn the_tableau_has_its_orders() {
+        let t = tableau();
+        for i in 0..3 {
+            for k in 1..=3 {
+                let lhs: f64 = (0..3).map(|j| t.a[i][j] * t.c[j].powi(k - 1)).sum();
+                assert!((lhs - t.c[i].powi(k) / k as f64).abs() < 1e-14, "C({k}) row {i}");
+            }
+        }
+        for k in 1..=5 {
+            let lhs: f64 = (0..3).map(|j| t.a[2][j] * t.c[j].powi(k - 1)).sum();
+            assert!((lhs - 1.0 / k as f64).abs() < 1e-14, "B({k})");
+        }
+        let mut m = t.a;
+        for i in 0..3 {
+            m[i][i] -= t.gamma0;
+        }
+        assert!(det3(m).abs() < 1e-14, "γ₀ is an eigenvalue: {}", det3(m));
+        // Applied to y' = 1 (Z_i = c_i·h) and y' = t (Z_i = c_i²h²/2) the estimate vanishes:
+        // with f₀ = 1, resp. 0, and h = 1.
+        let e1 = t.gamma0 + (0..3).map(|i| t.e[i] * t.c[i]).sum::<f64>();
+        let e2: f64 = (0..3).map(|i| t.e[i] * t.c[i] * t.c[i] / 2.0).sum();
+        assert!(e1.abs() < 1e-14 && e2.abs() < 1e-14, "{e1} {e2}");
+    }
+
+    struct Prothero;
+    impl OdeSystem<1> for Prothero {
+        fn rhs(&self, t: f64, y: &[f64; 1], dy: &mut [f64; 1]) {
+            dy[0] = -1e6 * (y[0] - t.cos()) - t.sin();
+        }
+    }
+
+    /// Prothero–Robinson, λ = −1e6: accurate at the step ends with few steps; between them
+    /// the collocation polynomial (a cubic through 0, c₁, c₂, 1) is within the interpolation
+    /// bound `max|y⁗|/4!·|s(s − c₁)(s − c₂)(s − 1)|·h⁴ ≤ h⁴/24` of cos t, plus the nodes' error.
+    #[test]
+    fn stiff_problem_with_few_steps() {
+        let opts = SolverOptions { rtol: 1e-8, atol: 1e-10, ..SolverOptions::default() };
+        let mut s = Radau5::new(0.0, [1.0], opts);
+        let mut excess: f64 = f64::NEG_INFINITY;
+        s.advance(&Prothero, 10.0, |st, te| {
+            assert_eq!(te, st.t0 + st.h);
+            assert!((st.eval(te)[0] - (st.y0[0] + st.z[2][0])).abs() < 1e-14);
+            for k in 1..8 {
+                let tt = st.t0 + st.h * k as f64 / 8.0;
+                let bound = st.h.powi(4) / 24.0 + 1e-7;
+                excess = excess.max((st.eval(tt)[0] - tt.cos()).abs() - bound);
+            }
+        })
+        .unwrap();
+        assert!((s.y[0] - 10f64.cos()).abs() < 1e-8, "{}", s.y[0] - 10f64.cos());
+        assert!(excess <= 0.0, "dense output beyond its bound by {excess}");
+        assert!(s.stats.steps < 400, "{:?}", s.stats);
+    }
+
+    /// Order 5: the global error on an oscillator falls like N^−5 (between 4 and 6.5).
+    #[test]
+    fn observed_order_five_on_a_linear_oscillator() {
+        struct Osc;
+        impl OdeSystem<2> for Osc {
+            fn rhs(&self, _t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
+                dy[0] = y[1];
+                dy[1] = -y[0];
+            }
+        }
+        let mut pts = vec![];
+        for &tol in &[1e-5, 1e-7, 1e-9] {
+            let opts = SolverOptions { rtol: tol, atol: tol, ..SolverOptions::default() };
+            let mut s = Radau5::new(0.0, [1.0, 0.0], opts);
+            s.advance(&Osc, 20.0, |_, _| {}).unwrap();
+            let e = ((s.y[0] - 20f64.cos()).powi(2) + (s.y[1] + 20f64.sin()).powi(2)).sqrt();
+            pts.push((s.stats.steps as f64, e));
+        }
+        for w in pts.windows(2) {
+            let order = -(w[1].1 / w[0].1).ln() / (w[1].0 / w[0].0).ln();
+            assert!((4.0..6.5).contains(&order), "order {order}: {pts:?}");
+        }
+    }
+}
