@@ -11,6 +11,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use retarder_core::params::{resolve, NoFiles, Value};
 use retarder_core::scenario::Scenario;
 use retarder_core::sim::full_level::simulate;
+use retarder_core::solver::Method;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -70,6 +71,19 @@ fn bench(c: &mut Criterion) {
     c.bench_function("full_level_30_min_constant_speed", |b| {
         b.iter(|| black_box(simulate(black_box(&sc), &mut |_| {}).unwrap()))
     });
+    for method in [Method::TrBdf2, Method::Radau5] {
+        let mut m = sc.clone();
+        m.simulation.solver.method = method;
+        let r = simulate(&m, &mut |_| {}).unwrap();
+        let st = &r.summary.vehicle.solver;
+        eprintln!(
+            "  {method:?}: {} steps ({} rejected), {} Jacobians, {} LU, {} Newton iterations",
+            st.steps, st.rejected_steps, st.jacobian_evaluations, st.lu_decompositions, st.newton_iterations
+        );
+        c.bench_function(&format!("full_level_30_min_constant_speed_{method:?}").to_lowercase(), |b| {
+            b.iter(|| black_box(simulate(black_box(&m), &mut |_| {}).unwrap()))
+        });
+    }
 }
 
 criterion_group! {

@@ -1,5 +1,7 @@
 //! The valve level: a 10 s current step response (0 → 0.5 A at 0.5 s) at rtol 1e-6 with the
-//! paper's valve (issue: well under 50 ms). `cargo bench -p retarder-core --bench valve`.
+//! paper's valve, 0.01 s output (issue: well under 50 ms). `cargo bench -p retarder-core
+//! --bench valve`; with `RETARDER_WORK_PRECISION=1` it first prints the work-precision table of
+//! both stiff methods (docs/numerics.md).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use retarder_core::control::{ControlMode, Signal};
@@ -65,11 +67,6 @@ fn bench(c: &mut Criterion) {
     let circ = step(PortShape::Circular);
     c.bench_function("valve_step_10s_circular", |b| {
         b.iter(|| black_box(simulate(black_box(&circ), &mut |_| {}).unwrap()))
-    });
-    let mut radau = circ.clone();
-    radau.simulation.solver.method = Method::Radau5;
-    c.bench_function("valve_step_10s_circular_radau5", |b| {
-        b.iter(|| black_box(simulate(black_box(&radau), &mut |_| {}).unwrap()))
     });
     let rect = step(PortShape::Rectangular { slot_width_m: 0.004 });
     c.bench_function("valve_step_10s_rectangular", |b| {

@@ -125,7 +125,7 @@ fn declare() -> Vec<Param> {
             set: |s, v| s.simulation.solver.method = match v {
                 "dopri5" => Method::Dopri5, "trbdf2" => Method::TrBdf2, "radau5" => Method::Radau5, _ => Method::Auto,
             },
-        }), "the integrator: \"auto\" (Dormand–Prince 5(4) for the vehicle level, TR-BDF2 for the stiff levels), \"dopri5\", \"trbdf2\" or \"radau5\" (Radau IIA, order 5; docs/numerics.md)"),
+        }), "the integrator: \"auto\" (Dormand–Prince 5(4) for the vehicle level, Radau IIA for the valve and brake levels, TR-BDF2 for the full level), \"dopri5\", \"trbdf2\" or \"radau5\" (docs/numerics.md)"),
         num("simulation.rtol", "-", V(1e-6), closed(1e-14, 0.1), |s| Some(s.simulation.solver.rtol), |s, v| s.simulation.solver.rtol = v,
             "relative tolerance of the integrator"),
         num("simulation.atol", "-", V(1e-6), open_closed(0.0, 1e3), |s| Some(s.simulation.solver.atol), |s, v| s.simulation.solver.atol = v,

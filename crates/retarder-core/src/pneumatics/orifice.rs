@@ -54,18 +54,68 @@ impl Air {
         (2.0 / (k + 1.0)).powf(k / (k - 1.0))
     }
 
-    /// The flow function ψ(r) for `r ∈ [0, 1]`.
-    pub fn psi<D: Real>(&self, r: D) -> D {
+    /// The flow law with its constants computed once (what a simulation evaluates).
+    pub fn flow_law(&self) -> FlowLaw {
         let k = self.heat_capacity_ratio;
-        let rr = r.re();
-        if rr <= self.p_cr() {
-            c(self.c1())
-        } else if rr <= self.laminar_ratio {
-            r.powf(1.0 / k) * (c::<D>(1.0) - r.powf((k - 1.0) / k)).sqrt() * self.c2()
+        let rl = self.laminar_ratio;
+        let c2 = self.c2();
+        let psi_l = c2 * rl.powf(1.0 / k) * (1.0 - rl.powf((k - 1.0) / k)).sqrt();
+        FlowLaw {
+            inv_k: 1.0 / k,
+            c1: self.c1(),
+            c2,
+            // r ≤ P_cr  ⇔  r^((k−1)/k) ≤ 2/(k + 1): the test costs no extra power.
+            choked_power: 2.0 / (k + 1.0),
+            laminar_ratio: rl,
+            laminar_slope: psi_l / (1.0 - rl),
+        }
+    }
+
+    /// The flow function ψ(r) for `r ∈ [0, 1]` (see [`FlowLaw::psi`]).
+    pub fn psi<D: Real>(&self, r: D) -> D {
+        self.flow_law().psi(r)
+    }
+
+    /// Mass flow [kg/s] from side 1 to side 2 (see [`FlowLaw::mass_flow`]).
+    pub fn mass_flow<D: Real>(&self, cf_area: D, p1: D, t1: D, p2: D, t2: D) -> D {
+        self.flow_law().mass_flow(cf_area, p1, t1, p2, t2)
+    }
+
+    /// Mass flow at the supply temperature on both sides (see [`FlowLaw::mass_flow`]).
+    pub fn mass_flow_at_supply_temperature<D: Real>(&self, cf_area: D, p1: D, p2: D) -> D {
+        let t = c(self.temperature_k);
+        self.mass_flow(cf_area, p1, t, p2, t)
+    }
+}
+
+/// The orifice law of eqs 20–21 with the constants of an [`Air`] computed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlowLaw {
+    inv_k: f64,
+    c1: f64,
+    c2: f64,
+    /// `2/(k + 1) = P_cr^((k−1)/k)`.
+    choked_power: f64,
+    laminar_ratio: f64,
+    /// `ψ(r_lam)/(1 − r_lam)`.
+    laminar_slope: f64,
+}
+
+impl FlowLaw {
+    /// The flow function ψ(r) for `r ∈ [0, 1]`: one power, `r^((k−1)/k) = r/r^(1/k)`.
+    pub fn psi<D: Real>(&self, r: D) -> D {
+        if r.re() > self.laminar_ratio {
+            return (c::<D>(1.0) - r) * self.laminar_slope;
+        }
+        if r.re() <= 0.0 {
+            return c(self.c1);
+        }
+        let q = r.powf(self.inv_k);
+        let s = r / q;
+        if s.re() <= self.choked_power {
+            c(self.c1)
         } else {
-            let rl = self.laminar_ratio;
-            let psi_l = self.c2() * rl.powf(1.0 / k) * (1.0 - rl.powf((k - 1.0) / k)).sqrt();
-            (c::<D>(1.0) - r) * (psi_l / (1.0 - rl))
+            q * (c::<D>(1.0) - s).sqrt() * self.c2
         }
     }
 
@@ -81,12 +131,6 @@ impl Air {
         } else {
             -(cf_area * p2 * self.psi(p1 / p2) / t2.sqrt())
         }
-    }
-
-    /// Mass flow at the supply temperature on both sides (see [`Self::mass_flow`]).
-    pub fn mass_flow_at_supply_temperature<D: Real>(&self, cf_area: D, p1: D, p2: D) -> D {
-        let t = c(self.temperature_k);
-        self.mass_flow(cf_area, p1, t, p2, t)
     }
 }
 

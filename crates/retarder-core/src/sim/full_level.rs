@@ -487,6 +487,9 @@ pub struct FullRunResult {
 pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<FullRunResult, SimError> {
     sc.check().map_err(SimError::Invalid)?;
     let (mut sys, x0) = FullSystem::new(sc);
+    // TR-BDF2 by default: the whole chain's steps are bound by its samples and the spool's
+    // stick-slip events, not by the order; Radau IIA took 1.07 s against 0.89 s on the
+    // benchmark (docs/numerics.md).
     let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::TrBdf2, progress)?;
     let fin = FullState::unpack(&run.final_state);
     let summary = super::chain_summary::summarize(

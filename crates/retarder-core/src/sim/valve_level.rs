@@ -35,6 +35,7 @@ use super::{EndReason, Progress, SimError};
 use crate::control::{ControlMode, Signal};
 use crate::oil::clamp::OilClamp;
 use crate::pneumatics::chamber::{pressure_rate, wall_rate, Flow};
+use crate::pneumatics::orifice::FlowLaw;
 use crate::pneumatics::spool::{self, SpoolMode};
 use crate::real::{c, Real};
 use crate::scenario::Scenario;
@@ -173,6 +174,8 @@ pub struct ValveSystem<'a> {
     /// The filling's clamp mode; `None` without the oil circuit (valve level).
     pub oil: Option<OilClamp>,
     edges: Vec<f64>,
+    /// The orifice law with its constants (eqs 20–21).
+    flow: FlowLaw,
     /// Air mass in the chamber at t = 0 [kg].
     initial_air_kg: f64,
     breakpoints: Vec<f64>,
@@ -212,6 +215,7 @@ impl<'a> ValveSystem<'a> {
             spool: SpoolMode::Stuck,
             oil: with_oil.then_some(OilClamp::Free),
             edges: spool::edges(&sc.valve),
+            flow: sc.air.flow_law(),
             initial_air_kg,
             breakpoints,
             spool_switches: 0,
@@ -334,8 +338,8 @@ impl<'a> ValveSystem<'a> {
         let mass = st.air_in_kg - st.air_out_kg + self.initial_air_kg;
         let t_c = p * volume * (1.0 / sc.air.gas_constant_j_kg_k) / mass;
         let t_s = c::<D>(sc.air.temperature_k);
-        let m_in = sc.air.mass_flow(a_s * cf, p_s, t_s, p, t_c);
-        let m_out = sc.air.mass_flow(a_e * cf, p, t_c, c(p_atm), t_s);
+        let m_in = self.flow.mass_flow(a_s * cf, p_s, t_s, p, t_c);
+        let m_out = self.flow.mass_flow(a_e * cf, p, t_c, c(p_atm), t_s);
         let inflow = Flow { mass_kg_s: m_in, temperature_k: if m_in.re() >= 0.0 { t_s } else { t_c } };
         let outflow = Flow { mass_kg_s: m_out, temperature_k: if m_out.re() >= 0.0 { t_c } else { t_s } };
         let (dx, dv) = self.spool.rates(v, st.spool_velocity_m_s, drive);
@@ -652,7 +656,9 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult,
     let x0 = sys.initial_state(current.value(0.0));
     let e0 = sys.evaluate(0.0, &x0);
     sys.settle_modes(&e0, &x0);
-    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::TrBdf2, progress)?;
+    // Radau IIA by default: at equal accuracy of the final pressure 4–9× faster than TR-BDF2
+    // here (docs/numerics.md, work-precision).
+    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::Radau5, progress)?;
     let t = run.end_time_s;
     let final_state = ValveState::unpack(&run.final_state);
     let mut summary = summarize(sc, current, &run.series, &final_state, t, sys.spool_switches, run.stats);

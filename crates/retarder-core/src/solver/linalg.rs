@@ -88,32 +88,37 @@ impl<const N: usize> Lu<N> {
     }
 }
 
-/// An LU factorisation with partial pivoting of an `n × n` matrix whose size is known only at
-/// run time (the `3N × 3N` stage system of Radau IIA), stored row-major in place.
-#[derive(Debug, Clone, Default)]
-pub struct DynLu {
+/// A complex LU factorisation `P·A = L·U` of the leading `n × n` block of an N×N complex matrix
+/// (real and imaginary parts stored apart), for Radau IIA's complex stage system.
+#[derive(Debug, Clone, Copy)]
+pub struct ComplexLu<const N: usize> {
+    re: [[f64; N]; N],
+    im: [[f64; N]; N],
+    piv: [usize; N],
     n: usize,
-    lu: Vec<f64>,
-    piv: Vec<usize>,
 }
 
-impl DynLu {
-    /// Factorises the `n × n` matrix with entries `fill(i, j)`; `false` if it is singular.
-    pub fn factor_with(&mut self, n: usize, mut fill: impl FnMut(usize, usize) -> f64) -> bool {
+impl<const N: usize> ComplexLu<N> {
+    /// Storage holding nothing yet.
+    pub fn empty() -> Self {
+        Self { re: [[0.0; N]; N], im: [[0.0; N]; N], piv: [0; N], n: 0 }
+    }
+
+    /// Factorises the leading `n × n` block of the matrix with entries `fill(i, j) = (re, im)`;
+    /// `false` if it is singular.
+    pub fn factor_with(&mut self, n: usize, mut fill: impl FnMut(usize, usize) -> (f64, f64)) -> bool {
         self.n = n;
-        self.lu.resize(n * n, 0.0);
-        self.piv.resize(n, 0);
         for i in 0..n {
             for j in 0..n {
-                self.lu[i * n + j] = fill(i, j);
+                (self.re[i][j], self.im[i][j]) = fill(i, j);
             }
         }
-        let a = &mut self.lu;
+        let (re, im) = (&mut self.re, &mut self.im);
         for k in 0..n {
             let mut p = k;
-            let mut max = a[k * n + k].abs();
+            let mut max = re[k][k].hypot(im[k][k]);
             for i in k + 1..n {
-                let v = a[i * n + k].abs();
+                let v = re[i][k].hypot(im[i][k]);
                 if v > max {
                     (p, max) = (i, v);
                 }
@@ -123,42 +128,58 @@ impl DynLu {
                 return false;
             }
             self.piv[k] = p;
-            if p != k {
-                for j in 0..n {
-                    a.swap(k * n + j, p * n + j);
+            re.swap(k, p);
+            im.swap(k, p);
+            // 1/d for d = a + ib: (a − ib)/(a² + b²).
+            let (a, b) = (re[k][k], im[k][k]);
+            let m2 = a * a + b * b;
+            let (dr, di) = (a / m2, -b / m2);
+            for i in k + 1..n {
+                let (xr, xi) = (re[i][k], im[i][k]);
+                let (fr, fi) = (xr * dr - xi * di, xr * di + xi * dr);
+                re[i][k] = fr;
+                im[i][k] = fi;
+                if fr == 0.0 && fi == 0.0 {
+                    continue;
                 }
-            }
-            let d = a[k * n + k];
-            let (top, bottom) = a.split_at_mut((k + 1) * n);
-            let pivot_row = &top[k * n..(k + 1) * n];
-            for row in bottom.chunks_exact_mut(n) {
-                let f = row[k] / d;
-                row[k] = f;
-                if f != 0.0 {
-                    for (r, p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
-                        *r -= f * p;
-                    }
+                for j in k + 1..n {
+                    let (ur, ui) = (re[k][j], im[k][j]);
+                    re[i][j] -= fr * ur - fi * ui;
+                    im[i][j] -= fr * ui + fi * ur;
                 }
             }
         }
         true
     }
 
-    /// Solves `A·x = b` in place (`b.len() == n`).
-    pub fn solve(&self, b: &mut [f64]) {
+    /// Solves `A·x = b` for the leading block, `b = br + i·bi` in place.
+    pub fn solve(&self, br: &mut [f64; N], bi: &mut [f64; N]) {
         let n = self.n;
         for k in 0..n {
-            b.swap(k, self.piv[k]);
+            br.swap(k, self.piv[k]);
+            bi.swap(k, self.piv[k]);
         }
         for i in 1..n {
-            let row = &self.lu[i * n..i * n + i];
-            let s: f64 = row.iter().zip(&b[..i]).map(|(l, x)| l * x).sum();
-            b[i] -= s;
+            let (mut sr, mut si) = (0.0, 0.0);
+            for j in 0..i {
+                let (lr, li) = (self.re[i][j], self.im[i][j]);
+                sr += lr * br[j] - li * bi[j];
+                si += lr * bi[j] + li * br[j];
+            }
+            br[i] -= sr;
+            bi[i] -= si;
         }
         for i in (0..n).rev() {
-            let row = &self.lu[i * n..(i + 1) * n];
-            let s: f64 = row[i + 1..].iter().zip(&b[i + 1..n]).map(|(u, x)| u * x).sum();
-            b[i] = (b[i] - s) / row[i];
+            let (mut sr, mut si) = (br[i], bi[i]);
+            for j in i + 1..n {
+                let (ur, ui) = (self.re[i][j], self.im[i][j]);
+                sr -= ur * br[j] - ui * bi[j];
+                si -= ur * bi[j] + ui * br[j];
+            }
+            let (a, b) = (self.re[i][i], self.im[i][i]);
+            let m2 = a * a + b * b;
+            br[i] = (sr * a + si * b) / m2;
+            bi[i] = (si * a - sr * b) / m2;
         }
     }
 }
@@ -177,13 +198,27 @@ mod tests {
             assert!((s[i] - x[i]).abs() < 1e-14);
         }
         assert!(Lu::new([[1.0, 2.0], [2.0, 4.0]]).is_none());
-        let mut d = DynLu::default();
-        assert!(d.factor_with(3, |i, j| a[i][j]));
-        let mut bb = b;
-        d.solve(&mut bb);
+    }
+
+    /// A complex system with a known solution: A = R + i·S, x = u + i·v, b = A·x.
+    #[test]
+    fn solves_a_complex_system() {
+        let r = [[0.0, 2.0, 1.0], [1.0, 1.0, 0.0], [3.0, 0.0, 1.0]];
+        let s = [[1.0, -1.0, 0.5], [0.0, 2.0, -1.0], [0.3, 0.0, 0.0]];
+        let (u, v) = ([1.0, -2.0, 3.0], [0.5, 0.0, -1.0]);
+        let mut br = [0.0; 3];
+        let mut bi = [0.0; 3];
         for i in 0..3 {
-            assert!((bb[i] - x[i]).abs() < 1e-14);
+            for j in 0..3 {
+                br[i] += r[i][j] * u[j] - s[i][j] * v[j];
+                bi[i] += r[i][j] * v[j] + s[i][j] * u[j];
+            }
         }
-        assert!(!d.factor_with(2, |i, j| [[1.0, 2.0], [2.0, 4.0]][i][j]));
+        let mut lu = ComplexLu::<3>::empty();
+        assert!(lu.factor_with(3, |i, j| (r[i][j], s[i][j])));
+        lu.solve(&mut br, &mut bi);
+        for i in 0..3 {
+            assert!((br[i] - u[i]).abs() < 1e-13 && (bi[i] - v[i]).abs() < 1e-13, "{br:?} {bi:?}");
+        }
     }
 }

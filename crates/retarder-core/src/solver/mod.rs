@@ -16,8 +16,8 @@ pub mod trbdf2;
 pub use dopri::{DenseStep, Dopri5, Outcome};
 pub use error::{NamedState, SolverError};
 pub use events::{still_holds, Fired};
-use serde::Serialize;
 pub use radau5::Radau5;
+use serde::Serialize;
 pub use trbdf2::TrBdf2;
 
 /// The continuous part of a model, `dy/dt = f(t, y)`, with event functions `g_i(t, y)`
@@ -106,8 +106,8 @@ pub trait Integrator<const N: usize>: Sized {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// The level's own choice: Dormand–Prince for the vehicle level, TR-BDF2 for the stiff
-    /// levels (valve, brake, full).
+    /// The level's own choice: Dormand–Prince for the vehicle level, Radau IIA for the valve
+    /// and brake levels, TR-BDF2 for the full level.
     Auto,
     /// Explicit Dormand–Prince 5(4) ([`Dopri5`]).
     Dopri5,

@@ -9,12 +9,13 @@
 //!     [ (296 + 169√6)/1800  (88 + 7√6)/360       (−2 − 3√6)/225 ]
 //!     [ (16 − √6)/36        (16 + √6)/36         1/9            ]      b = the last row
 //! ```
-//! The stage increments `Z_i = Y_i − y₀` solve `Z = h·(A ⊗ I)·F(Z)` by simplified Newton with the
-//! one matrix `I − h·(A ⊗ J)` (the leading, non-passive block; J kept across steps while Newton
-//! converges in at most three iterations; the factorisation kept while h does not change, as
-//! RADAU5 keeps h when the proposal is within [1, 1.2]·h). **Decision:** the stage system is
-//! solved as one real `3n × 3n` system instead of RADAU5's transformation into a real and a
-//! complex `n × n` system: simpler, and for the project's n ≤ 12 still small.
+//! The stage increments `Z_i = Y_i − y₀` solve `Z = h·(A ⊗ I)·F(Z)` by simplified Newton. As in
+//! RADAU5 the iteration runs on `W = (T⁻¹ ⊗ I)·Z`, T the eigenvectors of A⁻¹ (computed here from
+//! the tableau: `T⁻¹·A⁻¹·T = [γ 0 0; 0 α β; 0 −β α]`), which splits the `3n × 3n` system into
+//! a real `n × n` one with `γ/h·I − J` and a complex one with `(α − iβ)/h·I − J` (the leading,
+//! non-passive block). J is kept across steps while Newton converges in at most three
+//! iterations; the factorisations are kept while h does not change (RADAU5 keeps h when the
+//! proposal is within [1, 1.2]·h).
 //!
 //! Error estimate (RADAU5's): an embedded order-3 solution with weight γ₀ on `f(t₀, y₀)`, γ₀
 //! the real eigenvalue of A, filtered through `(I − h·γ₀·J)⁻¹`:
@@ -26,7 +27,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::events::locate;
-use super::linalg::{DynLu, Lu};
+use super::linalg::{ComplexLu, Lu};
 use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
 const NEWTON_MAX: usize = 7;
@@ -42,6 +43,14 @@ struct Tableau {
     gamma0: f64,
     /// Error weights eᵢ of the stage increments.
     e: [f64; 3],
+    /// Eigenvalues of A⁻¹: γ = 1/γ₀ and α ± iβ.
+    gamma: f64,
+    alpha: f64,
+    beta: f64,
+    /// Its real eigenvector and the real and imaginary parts of a complex one, as columns.
+    t: [[f64; 3]; 3],
+    /// T⁻¹.
+    tinv: [[f64; 3]; 3],
 }
 
 fn tableau() -> Tableau {
@@ -62,7 +71,41 @@ fn tableau() -> Tableau {
     for i in 0..3 {
         e[i] = (0..3).map(|j| bh[j] * ainv[j][i]).sum::<f64>() - if i == 2 { 1.0 } else { 0.0 };
     }
-    Tableau { c, a, gamma0, e }
+    let (gamma, alpha, beta, t) = eigen_basis(ainv, 1.0 / gamma0);
+    Tableau { c, a, gamma0, e, gamma, alpha, beta, t, tinv: inverse3(t) }
+}
+
+/// Eigenvalues `γ` (real, refined from `guess`) and `α ± iβ` of the 3×3 matrix `m`, and
+/// `T = [v_γ, Re v, Im v]` with `m·v = (α + iβ)·v`, so that `T⁻¹·m·T = [γ 0 0; 0 α β; 0 −β α]`.
+fn eigen_basis(m: [[f64; 3]; 3], guess: f64) -> (f64, f64, f64, [[f64; 3]; 3]) {
+    let tr = m[0][0] + m[1][1] + m[2][2];
+    let c2 = m[0][0] * m[1][1] - m[0][1] * m[1][0] + m[0][0] * m[2][2] - m[0][2] * m[2][0] + m[1][1] * m[2][2]
+        - m[1][2] * m[2][1];
+    let d = det3(m);
+    let mut g = guess;
+    for _ in 0..8 {
+        let p = ((g - tr) * g + c2) * g - d;
+        let dp = (3.0 * g - 2.0 * tr) * g + c2;
+        g -= p / dp;
+    }
+    let alpha = (tr - g) / 2.0;
+    let beta = (d / g - alpha * alpha).sqrt();
+    // Null vectors as cross products of two rows of m − λ·I.
+    let row = |i: usize, lr: f64, li: f64| {
+        [0, 1, 2].map(|j| (m[i][j] - if i == j { lr } else { 0.0 }, if i == j { -li } else { 0.0 }))
+    };
+    let mul = |a: (f64, f64), b: (f64, f64)| (a.0 * b.0 - a.1 * b.1, a.0 * b.1 + a.1 * b.0);
+    let cross = |a: [(f64, f64); 3], b: [(f64, f64); 3]| {
+        [0, 1, 2].map(|k| {
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let (x, y) = (mul(a[i], b[j]), mul(a[j], b[i]));
+            (x.0 - y.0, x.1 - y.1)
+        })
+    };
+    let v1 = cross(row(0, g, 0.0), row(1, g, 0.0));
+    let v = cross(row(0, alpha, beta), row(1, alpha, beta));
+    let t = [0, 1, 2].map(|i| [v1[i].0, v[i].0, v[i].1]);
+    (g, alpha, beta, t)
 }
 
 fn det3(m: [[f64; 3]; 3]) -> f64 {
@@ -142,11 +185,11 @@ pub struct Radau5<const N: usize> {
     tab: Tableau,
     jac: [[f64; N]; N],
     jac_valid: bool,
-    /// `I − h·(A ⊗ J)` factorised, for the step size `lu_h` (0: none).
-    stage_lu: DynLu,
+    /// `γ/h·I − J` factorised, for the step size `lu_h` (0: none); also the error filter.
+    real_lu: Lu<N>,
+    /// `(α − iβ)/h·I − J` factorised, for the same step size.
+    complex_lu: ComplexLu<N>,
     lu_h: f64,
-    /// `I − h·γ₀·J` factorised (the error filter), for the same step size.
-    err_lu: Lu<N>,
     /// The last accepted step (its polynomial predicts the next stages), if no restart since.
     last: Option<RadauStep<N>>,
     /// Work counters.
@@ -166,9 +209,9 @@ impl<const N: usize> Radau5<N> {
             tab: tableau(),
             jac: [[0.0; N]; N],
             jac_valid: false,
-            stage_lu: DynLu::default(),
+            real_lu: Lu::empty(),
+            complex_lu: ComplexLu::empty(),
             lu_h: 0.0,
-            err_lu: Lu::empty(),
             last: None,
             stats: SolverStats::default(),
         }
@@ -185,17 +228,15 @@ impl<const N: usize> Radau5<N> {
         self.stats.restarts += 1;
     }
 
-    /// Factorises the stage matrix and the error filter for step size `h` over the leading
+    /// Factorises the real and the complex stage matrices for step size `h` over the leading
     /// `na` states; `false` if singular.
     fn factorise(&mut self, h: f64, na: usize) -> bool {
-        let (a, jac, g0) = (self.tab.a, &self.jac, self.tab.gamma0);
+        let tab = self.tab;
+        let jac = &self.jac;
         self.stats.lu_decompositions += 1;
-        let ok = self.stage_lu.factor_with(3 * na, |r, s| {
-            let (i, p, j, q) = (r / na, r % na, s / na, s % na);
-            let id = if r == s { 1.0 } else { 0.0 };
-            id - h * a[i][j] * jac[p][q]
-        });
-        let ok = ok && self.err_lu.factor_with(na, |p, q| if p == q { 1.0 } else { 0.0 } - h * g0 * jac[p][q]);
+        let (g, al, be) = (tab.gamma / h, tab.alpha / h, tab.beta / h);
+        let ok = self.real_lu.factor_with(na, |p, q| if p == q { g } else { 0.0 } - jac[p][q])
+            && self.complex_lu.factor_with(na, |p, q| if p == q { (al - jac[p][q], -be) } else { (-jac[p][q], 0.0) });
         self.lu_h = if ok { h } else { 0.0 };
         ok
     }
@@ -222,7 +263,6 @@ impl<const N: usize> Radau5<N> {
         let mut g0 = [0.0; MAX_EVENTS];
         let mut g1 = [0.0; MAX_EVENTS];
         sys.events(self.t, &self.y, &mut g0[..ne]);
-        let mut rhs = vec![0.0; 3 * na];
         while self.t < t_stop {
             let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y, sys.state_names())?
             else {
@@ -251,7 +291,17 @@ impl<const N: usize> Radau5<N> {
                     }
                 }
             }
-            // Simplified Newton on the leading block; the passive tail from the stage rates.
+            // Simplified Newton on W = (T⁻¹ ⊗ I)·Z over the leading block; the passive tail
+            // from the stage rates.
+            let tab = self.tab;
+            let (tm, ti) = (tab.t, tab.tinv);
+            let (gh, ah, bh) = (tab.gamma / h, tab.alpha / h, tab.beta / h);
+            let mut wv = [[0.0; N]; 3];
+            for m in 0..3 {
+                for k in 0..na {
+                    wv[m][k] = ti[m][0] * z[0][k] + ti[m][1] * z[1][k] + ti[m][2] * z[2][k];
+                }
+            }
             let mut fz = [[0.0; N]; 3];
             let mut converged = None;
             let mut last_norm = f64::INFINITY;
@@ -265,25 +315,34 @@ impl<const N: usize> Radau5<N> {
                 }
                 self.stats.rhs_evaluations += 3;
                 self.stats.newton_iterations += 1;
-                for i in 0..3 {
-                    for k in 0..N {
-                        let hf = h * (a[i][0] * fz[0][k] + a[i][1] * fz[1][k] + a[i][2] * fz[2][k]);
-                        if k < na {
-                            rhs[i * na + k] = hf - z[i][k];
-                        } else {
-                            z[i][k] = hf;
+                let (mut r1, mut r2, mut r3) = ([0.0; N], [0.0; N], [0.0; N]);
+                for k in 0..N {
+                    if k < na {
+                        let g = [0, 1, 2].map(|m| ti[m][0] * fz[0][k] + ti[m][1] * fz[1][k] + ti[m][2] * fz[2][k]);
+                        r1[k] = g[0] - gh * wv[0][k];
+                        r2[k] = g[1] - (ah * wv[1][k] + bh * wv[2][k]);
+                        r3[k] = g[2] - (ah * wv[2][k] - bh * wv[1][k]);
+                    } else {
+                        for i in 0..3 {
+                            z[i][k] = h * (a[i][0] * fz[0][k] + a[i][1] * fz[1][k] + a[i][2] * fz[2][k]);
                         }
                     }
                 }
-                self.stage_lu.solve(&mut rhs);
+                let dw1 = self.real_lu.solve(&r1);
+                self.complex_lu.solve(&mut r2, &mut r3);
                 let mut norm: f64 = 0.0;
                 for i in 0..3 {
                     let mut dz = [0.0; N];
                     for k in 0..na {
-                        dz[k] = rhs[i * na + k];
+                        dz[k] = tm[i][0] * dw1[k] + tm[i][1] * r2[k] + tm[i][2] * r3[k];
                         z[i][k] += dz[k];
                     }
                     norm = norm.max(w.norm(&dz, &y, &y));
+                }
+                for k in 0..na {
+                    wv[0][k] += dw1[k];
+                    wv[1][k] += r2[k];
+                    wv[2][k] += r3[k];
                 }
                 if !z.iter().all(|zi| zi.iter().all(|v| v.is_finite())) {
                     break;
@@ -310,12 +369,13 @@ impl<const N: usize> Radau5<N> {
                 y_new[k] += z[2][k];
             }
             // Error estimate, filtered.
-            let (g, e) = (self.tab.gamma0, self.tab.e);
+            // (I − hγ₀J)⁻¹ = (γ/h)·(γ/h·I − J)⁻¹, with γ = 1/γ₀.
+            let (gamma0, e) = (tab.gamma0, tab.e);
             let mut raw = [0.0; N];
             for k in 0..na {
-                raw[k] = h * g * self.f[k] + e[0] * z[0][k] + e[1] * z[1][k] + e[2] * z[2][k];
+                raw[k] = gh * (h * gamma0 * self.f[k] + e[0] * z[0][k] + e[1] * z[1][k] + e[2] * z[2][k]);
             }
-            let est = self.err_lu.solve(&raw);
+            let est = self.real_lu.solve(&raw);
             let err = w.norm(&est, &y, &y_new);
             let newton_safety = 0.9 * (2 * NEWTON_MAX + 1) as f64 / (2 * NEWTON_MAX + iterations) as f64;
             let fac = if err > 0.0 { newton_safety * err.powf(-0.25) } else { 8.0 };
@@ -409,6 +469,21 @@ mod tests {
             m[i][i] -= t.gamma0;
         }
         assert!(det3(m).abs() < 1e-14, "γ₀ is an eigenvalue: {}", det3(m));
+        // T⁻¹·A⁻¹·T is block diagonal: γ, then the rotation-scaling [α β; −β α].
+        let ainv = inverse3(t.a);
+        let mut lam = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                lam[i][j] = (0..3).map(|k| (0..3).map(|l| t.tinv[i][k] * ainv[k][l] * t.t[l][j]).sum::<f64>()).sum();
+            }
+        }
+        let want = [[t.gamma, 0.0, 0.0], [0.0, t.alpha, t.beta], [0.0, -t.beta, t.alpha]];
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((lam[i][j] - want[i][j]).abs() < 1e-12, "Λ = {lam:?}");
+            }
+        }
+        assert!((t.gamma * t.gamma0 - 1.0).abs() < 1e-14 && t.beta > 0.0);
         // Applied to y' = 1 (Z_i = c_i·h) and y' = t (Z_i = c_i²h²/2) the estimate vanishes:
         // with f₀ = 1, resp. 0, and h = 1.
         let e1 = t.gamma0 + (0..3).map(|i| t.e[i] * t.c[i]).sum::<f64>();
