@@ -67,22 +67,30 @@ impl<const N: usize> Lu<N> {
     }
 
     /// Solves `A·x = b` for the leading block; the trailing entries of `b` are returned as
-    /// they are.
+    /// they are. Column-oriented substitution (`x_i −= l_ij·x_j` for all i below j): the updates
+    /// are independent, where row-oriented dot products would wait on one long chain of adds.
     pub fn solve(&self, b: &[f64; N]) -> [f64; N] {
         let n = self.n;
         let mut x = *b;
         for k in 0..n {
             x.swap(k, self.piv[k]);
         }
-        for i in 1..n {
-            let (done, rest) = x.split_at_mut(i);
-            let s: f64 = self.lu[i][..i].iter().zip(done.iter()).map(|(l, x)| l * x).sum();
-            rest[0] -= s;
+        for j in 0..n {
+            let xj = x[j];
+            if xj != 0.0 {
+                for i in j + 1..n {
+                    x[i] -= self.lu[i][j] * xj;
+                }
+            }
         }
-        for i in (0..n).rev() {
-            let (head, tail) = x.split_at_mut(i + 1);
-            let s: f64 = self.lu[i][i + 1..n].iter().zip(tail[..n - i - 1].iter()).map(|(u, x)| u * x).sum();
-            head[i] = (head[i] - s) / self.lu[i][i];
+        for j in (0..n).rev() {
+            x[j] /= self.lu[j][j];
+            let xj = x[j];
+            if xj != 0.0 {
+                for i in 0..j {
+                    x[i] -= self.lu[i][j] * xj;
+                }
+            }
         }
         x
     }
@@ -152,34 +160,34 @@ impl<const N: usize> ComplexLu<N> {
         true
     }
 
-    /// Solves `A·x = b` for the leading block, `b = br + i·bi` in place.
+    /// Solves `A·x = b` for the leading block, `b = br + i·bi` in place (column-oriented, as
+    /// [`Lu::solve`]).
     pub fn solve(&self, br: &mut [f64; N], bi: &mut [f64; N]) {
         let n = self.n;
         for k in 0..n {
             br.swap(k, self.piv[k]);
             bi.swap(k, self.piv[k]);
         }
-        for i in 1..n {
-            let (mut sr, mut si) = (0.0, 0.0);
-            for j in 0..i {
+        for j in 0..n {
+            let (xr, xi) = (br[j], bi[j]);
+            for i in j + 1..n {
                 let (lr, li) = (self.re[i][j], self.im[i][j]);
-                sr += lr * br[j] - li * bi[j];
-                si += lr * bi[j] + li * br[j];
+                br[i] -= lr * xr - li * xi;
+                bi[i] -= lr * xi + li * xr;
             }
-            br[i] -= sr;
-            bi[i] -= si;
         }
-        for i in (0..n).rev() {
-            let (mut sr, mut si) = (br[i], bi[i]);
-            for j in i + 1..n {
-                let (ur, ui) = (self.re[i][j], self.im[i][j]);
-                sr -= ur * br[j] - ui * bi[j];
-                si -= ur * bi[j] + ui * br[j];
-            }
-            let (a, b) = (self.re[i][i], self.im[i][i]);
+        for j in (0..n).rev() {
+            let (a, b) = (self.re[j][j], self.im[j][j]);
             let m2 = a * a + b * b;
-            br[i] = (sr * a + si * b) / m2;
-            bi[i] = (si * a - sr * b) / m2;
+            let (sr, si) = (br[j], bi[j]);
+            let (xr, xi) = ((sr * a + si * b) / m2, (si * a - sr * b) / m2);
+            br[j] = xr;
+            bi[j] = xi;
+            for i in 0..j {
+                let (ur, ui) = (self.re[i][j], self.im[i][j]);
+                br[i] -= ur * xr - ui * xi;
+                bi[i] -= ur * xi + ui * xr;
+            }
         }
     }
 }

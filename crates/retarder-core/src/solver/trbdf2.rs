@@ -74,6 +74,10 @@ pub struct TrBdf2<const N: usize> {
     /// Newton failure.
     jac: [[f64; N]; N],
     jac_valid: bool,
+    /// The iteration matrix `I − h·d·J`, factorised in place, for the step size `lu_h` with
+    /// the present Jacobian (0: to be factorised).
+    lu: Lu<N>,
+    lu_h: f64,
     /// Work counters.
     pub stats: SolverStats,
 }
@@ -90,6 +94,8 @@ impl<const N: usize> TrBdf2<N> {
             opts,
             jac: [[0.0; N]; N],
             jac_valid: false,
+            lu: Lu::empty(),
+            lu_h: 0.0,
             stats: SolverStats::default(),
         }
     }
@@ -110,6 +116,7 @@ impl<const N: usize> TrBdf2<N> {
         self.y = y;
         self.f_valid = false;
         self.jac_valid = false;
+        self.lu_h = 0.0;
         self.stats.restarts += 1;
     }
 
@@ -117,7 +124,7 @@ impl<const N: usize> TrBdf2<N> {
     /// `k = f(t, z)` recovered from the relation, or `None` if it does not converge.
     #[allow(clippy::too_many_arguments)]
     fn newton<S: OdeSystem<N>>(
-        &mut self,
+        stats: &mut SolverStats,
         sys: &S,
         w: &Weights<N>,
         lu: &Lu<N>,
@@ -130,8 +137,8 @@ impl<const N: usize> TrBdf2<N> {
         for it in 0..NEWTON_MAX {
             let mut fz = [0.0; N];
             sys.rhs(t, &z, &mut fz);
-            self.stats.rhs_evaluations += 1;
-            self.stats.newton_iterations += 1;
+            stats.rhs_evaluations += 1;
+            stats.newton_iterations += 1;
             let mut res = [0.0; N];
             for i in 0..N {
                 res[i] = base[i] + hd * fz[i] - z[i];
@@ -191,25 +198,22 @@ impl<const N: usize> TrBdf2<N> {
                 sys.jacobian(t, &y, &mut self.jac);
                 self.stats.jacobian_evaluations += 1;
                 self.jac_valid = true;
+                self.lu_h = 0.0;
             }
-            let jac = &self.jac;
             let hd = h * D;
             let na = N - sys.passive_tail().min(N);
-            let mut m = [[0.0; N]; N];
-            for i in 0..na {
-                for j in 0..na {
-                    m[i][j] = if i == j { 1.0 } else { 0.0 } - hd * jac[i][j];
-                }
-            }
-            self.stats.lu_decompositions += 1;
-            let lu = match Lu::leading(m, na) {
-                Some(lu) => lu,
-                None => {
+            if self.lu_h != h {
+                let jac = &self.jac;
+                self.stats.lu_decompositions += 1;
+                if !self.lu.factor_with(na, |i, j| if i == j { 1.0 } else { 0.0 } - hd * jac[i][j]) {
+                    self.lu_h = 0.0;
                     self.stats.rejected_steps += 1;
                     self.h = h * 0.25;
                     continue;
                 }
-            };
+                self.lu_h = h;
+            }
+            let lu = &self.lu;
             // Stage 2 (trapezoidal rule to t + γh).
             let mut base2 = y;
             let mut guess2 = y;
@@ -217,7 +221,8 @@ impl<const N: usize> TrBdf2<N> {
                 base2[i] += hd * k1[i];
                 guess2[i] += GAMMA * h * k1[i];
             }
-            let Some((_, k2, it2)) = self.newton(sys, &w, &lu, t + GAMMA * h, &base2, guess2, hd) else {
+            let Some((_, k2, it2)) = Self::newton(&mut self.stats, sys, &w, lu, t + GAMMA * h, &base2, guess2, hd)
+            else {
                 self.stats.newton_failures += 1;
                 self.stats.rejected_steps += 1;
                 self.h = h * 0.25;
@@ -231,7 +236,7 @@ impl<const N: usize> TrBdf2<N> {
                 base3[i] += h * W * (k1[i] + k2[i]);
                 guess3[i] += h * (W * k1[i] + (W + D) * k2[i]);
             }
-            let Some((y_new, k3, it3)) = self.newton(sys, &w, &lu, t + h, &base3, guess3, hd) else {
+            let Some((y_new, k3, it3)) = Self::newton(&mut self.stats, sys, &w, lu, t + h, &base3, guess3, hd) else {
                 self.stats.newton_failures += 1;
                 self.stats.rejected_steps += 1;
                 self.h = h * 0.25;
@@ -254,7 +259,9 @@ impl<const N: usize> TrBdf2<N> {
                 self.stats.rhs_evaluations += 1;
                 let step = HermiteStep { t0: t, h, y0: y, y1: y_new, f0: k1, f1: f_new };
                 let t_new = t + h;
-                let h_next = h * fac.clamp(0.2, 5.0);
+                let ratio = fac.clamp(0.2, 5.0);
+                // Keep h (and its factorisation) for a modest proposed growth.
+                let h_next = if (1.0..1.2).contains(&ratio) { h } else { h * ratio };
                 self.h = if h < self.h { h_next.max(self.h) } else { h_next };
                 // Keep the Jacobian while Newton converges fast with it (at most two
                 // iterations a stage); a slower convergence asks for a fresh one.
