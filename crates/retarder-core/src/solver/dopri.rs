@@ -13,7 +13,7 @@
 //! regula falsi to ~1e-12 s, and the step is cut there (the returned time lies just *after*
 //! the crossing, so the event function already has its new sign).
 
-use super::events::{locate, Fired};
+use super::events::{step_events, Fired};
 use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
 const C2: f64 = 1.0 / 5.0;
@@ -180,7 +180,6 @@ impl<const N: usize> Dopri5<N> {
         }
         let ne = sys.event_count();
         let mut g0 = [0.0; MAX_EVENTS];
-        let mut g1 = [0.0; MAX_EVENTS];
         sys.events(self.t, &self.y, &mut g0[..ne]);
         let mut rejected_last = false;
         while self.t < t_stop {
@@ -248,17 +247,13 @@ impl<const N: usize> Dopri5<N> {
                     h_next = h_next.max(self.h);
                 }
                 self.h = h_next;
-                if ne > 0 {
-                    sys.events(t_new, &y_new, &mut g1[..ne]);
-                    if let Some((fired, te)) = locate(sys, |t| dense.eval(t), t, t_new, &g0[..ne], &g1[..ne]) {
-                        on_step(&dense, te);
-                        self.t = te;
-                        self.y = dense.eval(te);
-                        self.f_valid = false;
-                        self.stats.events += fired.indices().len() as u64;
-                        return Ok(Outcome::Events(fired));
-                    }
-                    g0 = g1;
+                if let Some((fired, te)) = step_events(sys, |t| dense.eval(t), t, t_new, &y_new, &mut g0) {
+                    on_step(&dense, te);
+                    self.t = te;
+                    self.y = dense.eval(te);
+                    self.f_valid = false;
+                    self.stats.events += fired.indices().len() as u64;
+                    return Ok(Outcome::Events(fired));
                 }
                 on_step(&dense, t_new);
                 self.t = if t_new >= t_stop { t_stop } else { t_new };
@@ -275,38 +270,7 @@ impl<const N: usize> Dopri5<N> {
     }
 }
 
-impl<const N: usize> super::Interpolant<N> for DenseStep<N> {
-    fn eval(&self, t: f64) -> [f64; N] {
-        DenseStep::eval(self, t)
-    }
-}
-
-impl<const N: usize> super::Integrator<N> for Dopri5<N> {
-    type Step = DenseStep<N>;
-    fn start(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
-        Self::new(t0, y0, opts)
-    }
-    fn now(&self) -> f64 {
-        self.time()
-    }
-    fn current(&self) -> &[f64; N] {
-        self.state()
-    }
-    fn reset(&mut self, t: f64, y: [f64; N]) {
-        self.restart(t, y)
-    }
-    fn work(&self) -> SolverStats {
-        self.stats
-    }
-    fn step_to<S: OdeSystem<N>, F: FnMut(&Self::Step, f64)>(
-        &mut self,
-        sys: &S,
-        t_stop: f64,
-        on_step: F,
-    ) -> Result<super::Outcome, SolverError> {
-        self.advance(sys, t_stop, on_step)
-    }
-}
+super::one_step_integrator!(Dopri5, DenseStep);
 
 #[cfg(test)]
 mod tests {

@@ -45,6 +45,30 @@ impl Fired {
     }
 }
 
+/// The events of an accepted step from `t0` to `t1` (state `y1` there, interpolant `interp`):
+/// their values at `t1` against `g`, their values at `t0`; the crossings located, if any, else
+/// `g` moves on to the values at `t1`.
+pub(crate) fn step_events<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    interp: impl Fn(f64) -> [f64; N],
+    t0: f64,
+    t1: f64,
+    y1: &[f64; N],
+    g: &mut [f64; MAX_EVENTS],
+) -> Option<(Fired, f64)> {
+    let ne = sys.event_count();
+    if ne == 0 {
+        return None;
+    }
+    let mut g1 = [0.0; MAX_EVENTS];
+    sys.events(t1, y1, &mut g1[..ne]);
+    let hit = locate(sys, interp, t0, t1, &g[..ne], &g1[..ne]);
+    if hit.is_none() {
+        *g = g1;
+    }
+    hit
+}
+
 /// Located crossings in `[t0, t1]`: the time just after the earliest, and every event that
 /// has changed sign (in its direction) by then, earliest first. `None`: no crossing.
 pub fn locate<const N: usize, S: OdeSystem<N>>(

@@ -11,6 +11,8 @@ pub mod error;
 pub mod events;
 pub mod linalg;
 pub mod radau5;
+#[cfg(test)]
+mod test_problems;
 pub mod trbdf2;
 
 pub use dopri::{DenseStep, Dopri5, Outcome};
@@ -101,6 +103,47 @@ pub trait Integrator<const N: usize>: Sized {
         on_step: F,
     ) -> Result<Outcome, SolverError>;
 }
+
+/// Implements [`Interpolant`] for a step type with an inherent `eval`, and [`Integrator`] for an
+/// integrator with fields `t`, `y`, `stats` and inherent `new`, `restart`, `advance`: the
+/// three integrators share this one adapter.
+macro_rules! one_step_integrator {
+    ($integrator:ident, $step:ident) => {
+        impl<const N: usize> $crate::solver::Interpolant<N> for $step<N> {
+            fn eval(&self, t: f64) -> [f64; N] {
+                $step::eval(self, t)
+            }
+        }
+
+        impl<const N: usize> $crate::solver::Integrator<N> for $integrator<N> {
+            type Step = $step<N>;
+            fn start(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
+                Self::new(t0, y0, opts)
+            }
+            fn now(&self) -> f64 {
+                self.t
+            }
+            fn current(&self) -> &[f64; N] {
+                &self.y
+            }
+            fn reset(&mut self, t: f64, y: [f64; N]) {
+                self.restart(t, y)
+            }
+            fn work(&self) -> SolverStats {
+                self.stats
+            }
+            fn step_to<S: OdeSystem<N>, F: FnMut(&Self::Step, f64)>(
+                &mut self,
+                sys: &S,
+                t_stop: f64,
+                on_step: F,
+            ) -> Result<$crate::solver::Outcome, SolverError> {
+                self.advance(sys, t_stop, on_step)
+            }
+        }
+    };
+}
+pub(crate) use one_step_integrator;
 
 /// Which integrator a run uses (`simulation.method`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -26,7 +26,7 @@
 // Index loops over state components and stages read like the maths (Z_i, J_pq).
 #![allow(clippy::needless_range_loop)]
 
-use super::events::locate;
+use super::events::step_events;
 use super::linalg::{ComplexLu, Lu};
 use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
@@ -167,12 +167,6 @@ impl<const N: usize> RadauStep<N> {
     }
 }
 
-impl<const N: usize> super::Interpolant<N> for RadauStep<N> {
-    fn eval(&self, t: f64) -> [f64; N] {
-        RadauStep::eval(self, t)
-    }
-}
-
 /// The integrator's state between calls.
 #[derive(Debug, Clone)]
 pub struct Radau5<const N: usize> {
@@ -261,7 +255,6 @@ impl<const N: usize> Radau5<N> {
         let (c, a) = (self.tab.c, self.tab.a);
         let ne = sys.event_count();
         let mut g0 = [0.0; MAX_EVENTS];
-        let mut g1 = [0.0; MAX_EVENTS];
         sys.events(self.t, &self.y, &mut g0[..ne]);
         while self.t < t_stop {
             let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y, sys.state_names())?
@@ -391,18 +384,14 @@ impl<const N: usize> Radau5<N> {
                 let h_next = if (1.0..1.2).contains(&ratio) { h } else { h * ratio };
                 self.h = if h < self.h { h_next.max(self.h) } else { h_next };
                 self.jac_valid = iterations <= JACOBIAN_REUSE_ITERATIONS;
-                if ne > 0 {
-                    sys.events(t_new, &y_new, &mut g1[..ne]);
-                    if let Some((fired, te)) = locate(sys, |tt| step.eval(tt), t, t_new, &g0[..ne], &g1[..ne]) {
-                        on_step(&step, te);
-                        self.t = te;
-                        self.y = step.eval(te);
-                        self.f_valid = false;
-                        self.last = None;
-                        self.stats.events += fired.indices().len() as u64;
-                        return Ok(super::Outcome::Events(fired));
-                    }
-                    g0 = g1;
+                if let Some((fired, te)) = step_events(sys, |tt| step.eval(tt), t, t_new, &y_new, &mut g0) {
+                    on_step(&step, te);
+                    self.t = te;
+                    self.y = step.eval(te);
+                    self.f_valid = false;
+                    self.last = None;
+                    self.stats.events += fired.indices().len() as u64;
+                    return Ok(super::Outcome::Events(fired));
                 }
                 on_step(&step, t_new);
                 self.t = if t_new >= t_stop { t_stop } else { t_new };
@@ -418,35 +407,11 @@ impl<const N: usize> Radau5<N> {
     }
 }
 
-impl<const N: usize> super::Integrator<N> for Radau5<N> {
-    type Step = RadauStep<N>;
-    fn start(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
-        Self::new(t0, y0, opts)
-    }
-    fn now(&self) -> f64 {
-        self.t
-    }
-    fn current(&self) -> &[f64; N] {
-        &self.y
-    }
-    fn reset(&mut self, t: f64, y: [f64; N]) {
-        self.restart(t, y)
-    }
-    fn work(&self) -> SolverStats {
-        self.stats
-    }
-    fn step_to<S: OdeSystem<N>, F: FnMut(&Self::Step, f64)>(
-        &mut self,
-        sys: &S,
-        t_stop: f64,
-        on_step: F,
-    ) -> Result<super::Outcome, SolverError> {
-        self.advance(sys, t_stop, on_step)
-    }
-}
+super::one_step_integrator!(Radau5, RadauStep);
 
 #[cfg(test)]
 mod tests {
+    use super::super::test_problems::{oscillator_error, Oscillator, Prothero};
     use super::*;
 
     /// The tableau: row sums are the nodes, the simplifying conditions C(3) and B(5) hold
@@ -491,13 +456,6 @@ mod tests {
         assert!(e1.abs() < 1e-14 && e2.abs() < 1e-14, "{e1} {e2}");
     }
 
-    struct Prothero;
-    impl OdeSystem<1> for Prothero {
-        fn rhs(&self, t: f64, y: &[f64; 1], dy: &mut [f64; 1]) {
-            dy[0] = -1e6 * (y[0] - t.cos()) - t.sin();
-        }
-    }
-
     /// Prothero–Robinson, λ = −1e6: accurate at the step ends with few steps; between them
     /// the collocation polynomial (a cubic through 0, c₁, c₂, 1) is within the interpolation
     /// bound `max|y⁗|/4!·|s(s − c₁)(s − c₂)(s − 1)|·h⁴ ≤ h⁴/24` of cos t, plus the nodes' error.
@@ -524,19 +482,12 @@ mod tests {
     /// Order 5: the global error on an oscillator falls like N^−5 (between 4 and 6.5).
     #[test]
     fn observed_order_five_on_a_linear_oscillator() {
-        struct Osc;
-        impl OdeSystem<2> for Osc {
-            fn rhs(&self, _t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
-                dy[0] = y[1];
-                dy[1] = -y[0];
-            }
-        }
         let mut pts = vec![];
         for &tol in &[1e-5, 1e-7, 1e-9] {
             let opts = SolverOptions { rtol: tol, atol: tol, ..SolverOptions::default() };
             let mut s = Radau5::new(0.0, [1.0, 0.0], opts);
-            s.advance(&Osc, 20.0, |_, _| {}).unwrap();
-            let e = ((s.y[0] - 20f64.cos()).powi(2) + (s.y[1] + 20f64.sin()).powi(2)).sqrt();
+            s.advance(&Oscillator, 20.0, |_, _| {}).unwrap();
+            let e = oscillator_error(&s.y, 20.0);
             pts.push((s.stats.steps as f64, e));
         }
         for w in pts.windows(2) {

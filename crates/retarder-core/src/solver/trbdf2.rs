@@ -17,7 +17,7 @@
 // Index loops over state components read like the maths (y_i, J_ij).
 #![allow(clippy::needless_range_loop)]
 
-use super::events::locate;
+use super::events::step_events;
 use super::linalg::Lu;
 use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
@@ -185,7 +185,6 @@ impl<const N: usize> TrBdf2<N> {
         }
         let ne = sys.event_count();
         let mut g0 = [0.0; MAX_EVENTS];
-        let mut g1 = [0.0; MAX_EVENTS];
         sys.events(self.t, &self.y, &mut g0[..ne]);
         while self.t < t_stop {
             let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y, sys.state_names())?
@@ -266,17 +265,13 @@ impl<const N: usize> TrBdf2<N> {
                 // Keep the Jacobian while Newton converges fast with it (at most two
                 // iterations a stage); a slower convergence asks for a fresh one.
                 self.jac_valid = it2.max(it3) <= JACOBIAN_REUSE_ITERATIONS;
-                if ne > 0 {
-                    sys.events(t_new, &y_new, &mut g1[..ne]);
-                    if let Some((fired, te)) = locate(sys, |tt| step.eval(tt), t, t_new, &g0[..ne], &g1[..ne]) {
-                        on_step(&step, te);
-                        self.t = te;
-                        self.y = step.eval(te);
-                        self.f_valid = false;
-                        self.stats.events += fired.indices().len() as u64;
-                        return Ok(super::Outcome::Events(fired));
-                    }
-                    g0 = g1;
+                if let Some((fired, te)) = step_events(sys, |tt| step.eval(tt), t, t_new, &y_new, &mut g0) {
+                    on_step(&step, te);
+                    self.t = te;
+                    self.y = step.eval(te);
+                    self.f_valid = false;
+                    self.stats.events += fired.indices().len() as u64;
+                    return Ok(super::Outcome::Events(fired));
                 }
                 on_step(&step, t_new);
                 self.t = if t_new >= t_stop { t_stop } else { t_new };
@@ -291,51 +286,12 @@ impl<const N: usize> TrBdf2<N> {
     }
 }
 
-impl<const N: usize> super::Interpolant<N> for HermiteStep<N> {
-    fn eval(&self, t: f64) -> [f64; N] {
-        HermiteStep::eval(self, t)
-    }
-}
-
-impl<const N: usize> super::Integrator<N> for TrBdf2<N> {
-    type Step = HermiteStep<N>;
-    fn start(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
-        Self::new(t0, y0, opts)
-    }
-    fn now(&self) -> f64 {
-        self.time()
-    }
-    fn current(&self) -> &[f64; N] {
-        self.state()
-    }
-    fn reset(&mut self, t: f64, y: [f64; N]) {
-        self.restart(t, y)
-    }
-    fn work(&self) -> SolverStats {
-        self.stats
-    }
-    fn step_to<S: OdeSystem<N>, F: FnMut(&Self::Step, f64)>(
-        &mut self,
-        sys: &S,
-        t_stop: f64,
-        on_step: F,
-    ) -> Result<super::Outcome, SolverError> {
-        self.advance(sys, t_stop, on_step)
-    }
-}
+super::one_step_integrator!(TrBdf2, HermiteStep);
 
 #[cfg(test)]
 mod tests {
+    use super::super::test_problems::{oscillator_error, Oscillator, Prothero};
     use super::*;
-
-    /// The Prothero–Robinson problem y' = λ(y − cos t) − sin t, y(0) = 1, exact y = cos t,
-    /// with λ = −1e6: stiff; an explicit method would need h < 3e-6.
-    struct Prothero;
-    impl OdeSystem<1> for Prothero {
-        fn rhs(&self, t: f64, y: &[f64; 1], dy: &mut [f64; 1]) {
-            dy[0] = -1e6 * (y[0] - t.cos()) - t.sin();
-        }
-    }
 
     #[test]
     fn stiff_problem_with_few_steps() {
@@ -354,19 +310,12 @@ mod tests {
     /// Order 2: measured against the number of steps N, the global error falls like N^−2.
     #[test]
     fn observed_order_two_on_a_linear_oscillator() {
-        struct Osc;
-        impl OdeSystem<2> for Osc {
-            fn rhs(&self, _t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
-                dy[0] = y[1];
-                dy[1] = -y[0];
-            }
-        }
         let mut pts = vec![];
         for &tol in &[1e-4, 1e-6, 1e-8] {
             let opts = SolverOptions { rtol: tol, atol: tol, ..SolverOptions::default() };
             let mut s = TrBdf2::new(0.0, [1.0, 0.0], opts);
-            s.advance(&Osc, 10.0, |_, _| {}).unwrap();
-            let e = ((s.state()[0] - 10f64.cos()).powi(2) + (s.state()[1] + 10f64.sin()).powi(2)).sqrt();
+            s.advance(&Oscillator, 10.0, |_, _| {}).unwrap();
+            let e = oscillator_error(s.state(), 10.0);
             pts.push((s.stats.steps as f64, e));
         }
         for w in pts.windows(2) {
