@@ -2,9 +2,10 @@
 
 use crate::progress::Progress;
 use crate::{EXIT_INPUT, EXIT_RUN};
-use retarder_core::sim::{run_level, LevelResult};
+use retarder_core::sim::sink::Tee;
+use retarder_core::sim::{run_level_into, Envelope, LevelResult};
 use retarder_io::output::Staging;
-use retarder_io::write::{write_csv, write_json, write_scenario};
+use retarder_io::write::{write_json, write_scenario, CsvSink};
 use retarder_io::{load_scenario, Loaded};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -41,19 +42,27 @@ fn fail(msg: impl std::fmt::Display) -> u8 {
     EXIT_RUN
 }
 
-/// Runs a scenario file.
+/// Runs a scenario file: the rows stream into `timeseries.csv` of a staging folder as they
+/// are computed (memory does not grow with the run; the figures draw a bounded envelope of
+/// the rows), and the folder takes the results' place whole at the end.
 pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet: bool) -> Result<(), u8> {
     let loaded = load(file, sets)?;
     let sc = &loaded.scenario;
     let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
     crate::check_out(&out_dir, &loaded.input_files)?;
+    let stage = Staging::with_inputs(&out_dir, &loaded.input_files).map_err(fail)?;
+    let csv_path = stage.file("timeseries.csv");
+    let mut csv = CsvSink::create(&csv_path).map_err(|e| fail(format!("cannot write {}: {e}", csv_path.display())))?;
+    let mut envelope = Envelope::default();
     let mut progress = Progress::new(quiet);
     let t0 = Instant::now();
-    let result = run_level(sc, &mut |f| progress.update(f));
+    let result = run_level_into(sc, &mut |f| progress.update(f), &mut Tee { a: &mut csv, b: &mut envelope });
     progress.finish();
     let wall = t0.elapsed().as_secs_f64();
-    let result = result.map_err(|e| fail(format!("{}: simulation failed: {e}", file.display())))?;
-    write_outputs(&out_dir, &loaded, &result, wall, plot).map_err(fail)?;
+    let mut result = result.map_err(|e| fail(format!("{}: simulation failed: {e}", file.display())))?;
+    csv.finish().map_err(|e| fail(format!("cannot write {}: {e}", csv_path.display())))?;
+    result.set_series(envelope.series());
+    write_outputs(stage, &out_dir, &loaded, &result, wall, plot).map_err(fail)?;
     if !quiet {
         print!("{}", result.report(wall));
         println!("  wrote {}", out_dir.display());
@@ -61,10 +70,15 @@ pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet
     Ok(())
 }
 
-fn write_outputs(dir: &Path, loaded: &Loaded, r: &LevelResult, wall_s: f64, plot: bool) -> anyhow::Result<()> {
+fn write_outputs(
+    stage: Staging,
+    dir: &Path,
+    loaded: &Loaded,
+    r: &LevelResult,
+    wall_s: f64,
+    plot: bool,
+) -> anyhow::Result<()> {
     use anyhow::Context;
-    let stage = Staging::with_inputs(dir, &loaded.input_files)?;
-    write_csv(&stage.file("timeseries.csv"), r.series()).context("cannot write timeseries.csv")?;
     let summary = r.summary_file(wall_s, loaded.warnings.clone());
     write_json(&stage.file("summary.json"), &summary).context("cannot write summary.json")?;
     write_scenario(&stage.file("scenario.json"), &loaded.scenario).context("cannot write scenario.json")?;

@@ -334,3 +334,37 @@ fn contradictory_arguments_are_refused() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--paper-set"), "{}", stderr(&o));
 }
+
+/// `simulate` streams the rows to `timeseries.csv` while it runs (formatted on other threads,
+/// in blocks): the file holds exactly the rows of the same run kept in memory, in order, to
+/// the bit, across many blocks; the summary counts them.
+#[test]
+fn streamed_csv_is_the_in_memory_series_to_the_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ex = examples().join("paper-bus-descent.toml");
+    let sets = ["simulation.output_interval_s=0.05".to_string()];
+    let out = tmp.path().join("res");
+    let o = run(
+        &["simulate", ex.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plot", "-q", "--set", &sets[0]],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let loaded = retarder_io::load_scenario(&ex, &sets).unwrap();
+    let kept = retarder_core::sim::run_level(&loaded.scenario, &mut |_| {}).unwrap();
+    let s = kept.series();
+    assert!(s.len() > 5 * 2048, "{} rows: not many blocks", s.len());
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next().unwrap(), s.columns.join(","));
+    let mut n = 0;
+    for (i, line) in lines.enumerate() {
+        let bits: Vec<u64> = line.split(',').map(|x| x.parse::<f64>().unwrap().to_bits()).collect();
+        let want: Vec<u64> = s.row(i).iter().map(|x| x.to_bits()).collect();
+        assert_eq!(bits, want, "row {i}");
+        n += 1;
+    }
+    assert_eq!(n, s.len());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["output_rows"].as_u64(), Some(n as u64));
+}

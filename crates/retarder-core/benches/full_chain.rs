@@ -8,42 +8,27 @@
 //! sampled every 0.1 s (18 000 samples, each a restart of the integrator).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use retarder_core::params::{resolve, NoFiles, Value};
+use retarder_core::params::Value;
 use retarder_core::scenario::Scenario;
 use retarder_core::sim::full_level::simulate;
 use retarder_core::solver::Method;
+#[path = "../tests/support/mod.rs"]
+mod support;
+
 use std::hint::black_box;
 use std::time::Instant;
 
 fn coach_descent() -> Scenario {
-    let mut v = Value::table();
     let n = Value::Num;
-    let pieces: Vec<Value> = (0..30)
-        .map(|k| {
-            let grade = -3.0 - 5.0 * f64::from((k * 7) % 10) / 9.0;
-            Value::from_pairs([("length_m", n(1000.0)), ("grade_percent", n(grade))])
-        })
-        .collect();
-    for (k, x) in [
-        ("model.level", Value::Str("full".into())),
-        ("vehicle.mass_kg", n(18000.0)),
-        ("vehicle.final_drive_ratio", n(4.1)),
-        ("vehicle.final_drive_efficiency", n(0.97)),
-        ("vehicle.gearbox.gear", Value::Int(4)),
-        ("retarder.max_power_w", n(500e3)),
-        ("retarder.lambda0", n(0.0005)),
-        ("retarder.lambda1", n(0.1399)),
-        ("retarder.dynamic_pressure_coefficient", n(6.9)),
-        ("initial.speed_km_h", n(60.0)),
-        ("control.mode", Value::Str("constant_speed".into())),
-        ("control.set_speed_km_h", n(60.0)),
+    let pieces: Vec<Value> =
+        (0..30).map(|k| support::piece(1000.0, -3.0 - 5.0 * f64::from((k * 7) % 10) / 9.0)).collect();
+    let mut keys = support::constant_speed(60.0);
+    keys.extend([
         ("route.segments", Value::Array(pieces)),
         ("simulation.duration_s", n(1800.0)),
         ("simulation.output_interval_s", n(0.1)),
-    ] {
-        v.set_path(k, x);
-    }
-    resolve(&v, "bench", &NoFiles).expect("the bench scenario is valid").scenario
+    ]);
+    support::coach(&keys)
 }
 
 fn bench(c: &mut Criterion) {

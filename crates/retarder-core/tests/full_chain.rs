@@ -11,37 +11,15 @@ use retarder_core::scenario::{ModelLevel, Scenario};
 use retarder_core::sim::full_level::{simulate, FullRunResult};
 use retarder_core::sim::vehicle_level;
 
-/// The coach of the examples (realistic axle ratio, λ law and dynamic pressure) at the full
-/// level, built from keys as a file would give them.
-fn coach(extra: &[(&str, Value)]) -> Scenario {
-    let mut v = Value::table();
-    let n = Value::Num;
-    for (k, x) in [
-        ("model.level", Value::Str("full".into())),
-        ("vehicle.mass_kg", n(18000.0)),
-        ("vehicle.final_drive_ratio", n(4.1)),
-        ("vehicle.final_drive_efficiency", n(0.97)),
-        ("vehicle.gearbox.gear", Value::Int(4)),
-        ("retarder.max_power_w", n(500e3)),
-        ("retarder.lambda0", n(0.0005)),
-        ("retarder.lambda1", n(0.1399)),
-        ("retarder.dynamic_pressure_coefficient", n(6.9)),
-        ("initial.speed_km_h", n(60.0)),
-    ] {
-        v.set_path(k, x);
-    }
-    for (k, x) in extra {
-        v.set_path(k, x.clone());
-    }
-    resolve(&v, "coach", &NoFiles).unwrap_or_else(|e| panic!("{e:?}")).scenario
-}
+mod support;
+use support::coach;
 
 fn run(sc: &Scenario) -> FullRunResult {
     simulate(sc, &mut |_| {}).expect("full run")
 }
 
 fn cs(kmh: f64) -> Vec<(&'static str, Value)> {
-    vec![("control.mode", Value::Str("constant_speed".into())), ("control.set_speed_km_h", Value::Num(kmh))]
+    support::constant_speed(kmh)
 }
 
 /// Energy on a full descent with the service brakes working: the work of gravity is the
@@ -342,6 +320,7 @@ fn a_speed_limit_lowers_the_set_speed_at_both_levels() {
             near(3000.0, f64::INFINITY, 40.0)
         );
         let hold = hold.expect("constant speed");
-        assert!(hold.mean_error_second_half_km_h.abs() < 0.5, "{name}: {hold:?}");
+        let mean = hold.mean_error_after_settling_km_h.expect("settles under the limit");
+        assert!(mean.abs() < 0.5, "{name}: {hold:?}");
     }
 }

@@ -220,7 +220,20 @@ fn default_pid_holds_50_kmh_on_minus_1_2_percent() {
     // At steady state the filling equals the force balance's: p ≈ 0.53 (docs/control.md).
     let p = r.series.last("filling").unwrap();
     assert!((p - 0.53).abs() < 0.02, "filling {p}");
-    assert!(h.mean_error_second_half_km_h.abs() < 0.05);
+    let mean = h.mean_error_after_settling_km_h.expect("settles");
+    assert!(mean.abs() < 0.05, "{mean}");
+    // The summary accumulates row by row as the rows stream past; the same figures from the
+    // whole record: the first row after the last one outside the band, and the trapezoidal
+    // mean of v − v_set from there.
+    let (t, v) = (r.series.column("time_s"), r.series.column("speed_km_h"));
+    let err: Vec<f64> = v.iter().map(|x| x - 50.0).collect();
+    let i0 = err.iter().rposition(|e| e.abs() > 0.5).map_or(0, |i| i + 1);
+    assert_eq!(t[i0], settle);
+    let area: f64 = (i0..t.len() - 1).map(|i| 0.5 * (err[i] + err[i + 1]) * (t[i + 1] - t[i])).sum();
+    let direct = area / (t[t.len() - 1] - t[i0]);
+    assert!((direct - mean).abs() < 1e-9, "{direct} vs {mean}");
+    let max_after = err[i0..].iter().fold(0.0f64, |a, e| a.max(e.abs()));
+    assert!((max_after - h.max_error_after_settling_km_h.unwrap()).abs() < 1e-9);
 }
 
 /// The PID demand is capped by the torque limit and the integral does not wind up: the small

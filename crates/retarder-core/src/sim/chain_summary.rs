@@ -3,7 +3,8 @@
 
 use super::full_level::FullState;
 use super::hybrid::Run;
-use super::summary::{summarize as vehicle_summary, RunSummary, SummaryInput};
+use super::sink::{column_index, OutputError, RowSink};
+use super::summary::{summarize as vehicle_summary, RunSummary, SummaryInput, VehicleFigures};
 use super::valve_level;
 use crate::constants::KMH;
 use crate::control::{ControlMode, Signal};
@@ -103,76 +104,163 @@ pub struct FullSummary {
     pub time_above_limit_s: f64,
 }
 
-/// The first distance at which `pred` holds for a row.
-fn first_where(x: &[f64], flags: impl Iterator<Item = bool>) -> Option<f64> {
-    x.iter().zip(flags).find(|(_, f)| *f).map(|(x, _)| *x)
+/// Column indices the chain's figures read.
+#[derive(Debug, Clone, Copy, Default)]
+struct Cols {
+    t: usize,
+    x: usize,
+    v: usize,
+    derate: usize,
+    coolant: usize,
+    brake_t: usize,
+    service: usize,
+    vset: usize,
 }
 
-/// Summarises a full-level run.
+/// The full level's figures, accumulated row by row (a [`RowSink`]), the vehicle's with them.
+#[derive(Debug, Clone)]
+pub struct ChainFigures<'a> {
+    sc: &'a Scenario,
+    /// The vehicle's figures.
+    pub vehicle: VehicleFigures<'a>,
+    constant_speed: bool,
+    c: Cols,
+    /// Where and when the derate factor first fell under 1: (t, x).
+    derating_start: Option<(f64, f64)>,
+    min_derate: f64,
+    coolant_max: f64,
+    brake_t_max: f64,
+    fade_start_x: Option<f64>,
+    first_use_x: Option<f64>,
+    /// The highest speed and where (the first row with it).
+    v_max: (f64, f64),
+    /// Time, and whether the speed was above the set speed plus the margin, of the last row.
+    prev_above: Option<(f64, bool)>,
+    time_above: f64,
+}
+
+impl<'a> ChainFigures<'a> {
+    /// Figures of a full-level run of `sc`.
+    pub fn new(sc: &'a Scenario) -> Self {
+        let set_speed = set_speed(sc);
+        Self {
+            sc,
+            vehicle: VehicleFigures::new(sc, set_speed),
+            constant_speed: set_speed.is_some(),
+            c: Cols::default(),
+            derating_start: None,
+            min_derate: 1.0,
+            coolant_max: f64::NEG_INFINITY,
+            brake_t_max: f64::NEG_INFINITY,
+            fade_start_x: None,
+            first_use_x: None,
+            v_max: (f64::NEG_INFINITY, 0.0),
+            prev_above: None,
+            time_above: 0.0,
+        }
+    }
+}
+
+fn set_speed(sc: &Scenario) -> Option<f64> {
+    match &sc.control.mode {
+        ControlMode::ConstantSpeed { set_speed_m_s, .. } => Some(*set_speed_m_s),
+        _ => None,
+    }
+}
+
+impl RowSink for ChainFigures<'_> {
+    fn begin(&mut self, columns: &[&'static str]) -> Result<(), OutputError> {
+        self.vehicle.begin(columns)?;
+        let i = |n| column_index(columns, n);
+        self.c = Cols {
+            t: i("time_s"),
+            x: i("distance_m"),
+            v: i("speed_km_h"),
+            derate: i("derate_factor"),
+            coolant: i("coolant_temperature_c"),
+            brake_t: i("service_brake_temperature_c"),
+            service: i("service_brake_force_n"),
+            vset: i("set_speed_km_h"),
+        };
+        Ok(())
+    }
+
+    fn push(&mut self, r: &[f64]) -> Result<(), OutputError> {
+        self.vehicle.push(r)?;
+        let c = self.c;
+        let (t, x, v) = (r[c.t], r[c.x], r[c.v]);
+        let derate = r[c.derate];
+        if derate < 1.0 && self.derating_start.is_none() {
+            self.derating_start = Some((t, x));
+        }
+        self.min_derate = self.min_derate.min(derate);
+        self.coolant_max = self.coolant_max.max(r[c.coolant]);
+        let tb = r[c.brake_t];
+        self.brake_t_max = self.brake_t_max.max(tb);
+        if tb > self.sc.service_brakes.fade_temperature_c && self.fade_start_x.is_none() {
+            self.fade_start_x = Some(x);
+        }
+        if r[c.service] > 0.0 && self.first_use_x.is_none() {
+            self.first_use_x = Some(x);
+        }
+        if v > self.v_max.0 {
+            self.v_max = (v, x);
+        }
+        // Time above the limit: the intervals that start above it.
+        if let Some((t0, true)) = self.prev_above {
+            self.time_above += t - t0;
+        }
+        let margin = self.sc.driver.margin_m_s / KMH;
+        self.prev_above = Some((t, self.constant_speed && v > r[c.vset] + margin));
+        Ok(())
+    }
+}
+
+/// Summarises a full-level run from its accumulated figures.
 pub fn summarize(
     sc: &Scenario,
     run: &Run<{ super::full_level::N }>,
+    f: &ChainFigures<'_>,
     fin: &FullState<f64>,
     initial_kinetic_j: f64,
     final_kinetic_j: f64,
     gear_shifts: u32,
 ) -> FullSummary {
-    let s = &run.series;
-    let set_speed = match &sc.control.mode {
-        ControlMode::ConstantSpeed { set_speed_m_s, .. } => Some(*set_speed_m_s),
-        _ => None,
-    };
-    let vehicle = vehicle_summary(&SummaryInput {
-        scenario: sc,
-        series: s,
-        end_reason: run.end_reason,
-        end_time_s: run.end_time_s,
-        final_energy: fin.energy,
-        initial_kinetic_j,
-        final_kinetic_j,
-        gear_shifts,
-        set_speed_m_s: set_speed,
-        stats: run.stats,
-    });
-    let t = s.column("time_s");
-    let x = s.column("distance_m");
-    let v = s.column("speed_km_h");
-    let derate = s.column("derate_factor");
-    let cool = s.column("coolant_temperature_c");
-    let brake_t = s.column("service_brake_temperature_c");
-    let service = s.column("service_brake_force_n");
-    let vset = s.column("set_speed_km_h");
+    let vehicle = vehicle_summary(
+        &SummaryInput {
+            scenario: sc,
+            end_reason: run.end_reason,
+            end_time_s: run.end_time_s,
+            final_energy: fin.energy,
+            initial_kinetic_j,
+            final_kinetic_j,
+            gear_shifts,
+            set_speed_m_s: set_speed(sc),
+            stats: run.stats,
+        },
+        &f.vehicle,
+    );
     let th = &sc.thermal;
-    let i_der = derate.iter().position(|&f| f < 1.0);
     let t0 = sc.initial.coolant_temperature_c + ZERO_C_K;
     let e_ret = fin.energy.retarder_j;
     let stored = th.coolant_heat_capacity_j_k * (fin.coolant_temperature_k - t0);
     let scale = e_ret.abs().max(fin.radiator_heat_j.abs()).max(stored.abs()).max(fin.engine_heat_j.abs()).max(1.0);
     let thermal = ThermalFigures {
-        derating_start_time_s: i_der.map(|i| t[i]),
-        derating_start_distance_m: i_der.map(|i| x[i]),
-        min_derate_factor: derate.iter().copied().fold(1.0, f64::min),
-        peak_coolant_temperature_c: cool.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        derating_start_time_s: f.derating_start.map(|d| d.0),
+        derating_start_distance_m: f.derating_start.map(|d| d.1),
+        min_derate_factor: f.min_derate,
+        peak_coolant_temperature_c: f.coolant_max,
         final_coolant_temperature_c: fin.coolant_temperature_k - ZERO_C_K,
         retarder_heat_j: e_ret,
         radiator_heat_j: fin.radiator_heat_j,
         heat_balance_relative_residual: (e_ret + fin.engine_heat_j - stored - fin.radiator_heat_j).abs() / scale,
         sustained_power_w: th.sustained_power_w(),
     };
-    let b = &sc.service_brakes;
-    let peak_b = brake_t.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let service_brakes = BrakeHeatFigures {
-        peak_temperature_c: peak_b,
-        fade_warning: peak_b > b.fade_temperature_c,
-        fade_start_distance_m: first_where(&x, brake_t.iter().map(|&tb| tb > b.fade_temperature_c)),
-        first_use_distance_m: first_where(&x, service.iter().map(|&f| f > 0.0)),
-    };
-    let (i_max_v, _) = v.iter().enumerate().fold((0, f64::NEG_INFINITY), |a, (i, &x)| if x > a.1 { (i, x) } else { a });
-    let margin = sc.driver.margin_m_s / KMH;
-    let time_above: f64 = if set_speed.is_some() {
-        t.windows(2).enumerate().filter(|(i, _)| v[*i] > vset[*i] + margin).fold(0.0, |a, (_, w)| a + (w[1] - w[0]))
-    } else {
-        0.0
+        peak_temperature_c: f.brake_t_max,
+        fade_warning: f.brake_t_max > sc.service_brakes.fade_temperature_c,
+        fade_start_distance_m: f.fade_start_x,
+        first_use_distance_m: f.first_use_x,
     };
     let e = &vehicle.energy;
     let total = (e.gravity_j - e.kinetic_change_j).abs().max(1e-9);
@@ -191,8 +279,8 @@ pub fn summarize(
         service_brakes,
         brake_response,
         energy_shares,
-        max_speed_distance_m: x.get(i_max_v).copied().unwrap_or(0.0),
-        time_above_limit_s: time_above,
+        max_speed_distance_m: if f.v_max.0.is_finite() { f.v_max.1 } else { 0.0 },
+        time_above_limit_s: f.time_above,
         vehicle,
     };
     out.verdict = verdict(sc, &out);

@@ -22,6 +22,7 @@
 //! the diagnostic integrals (seven energies and three heats, outside the step control).
 
 use super::hybrid::{self, Model};
+use super::sink::{RowSink, Tee};
 use super::valve_level::{self, ValveState, ValveSystem};
 use super::vehicle_level::{
     self, balance, kinetic_energy, vehicle_direction, vehicle_events, vehicle_fire, Energies, Evaluation, EventRecord,
@@ -483,22 +484,33 @@ pub struct FullRunResult {
     pub events: Vec<EventRecord>,
 }
 
-/// Simulates the full level.
+/// Simulates the full level, keeping every row.
 pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<FullRunResult, SimError> {
+    let mut series = super::TimeSeries::default();
+    let r = simulate_into(sc, progress, &mut series)?;
+    Ok(FullRunResult { series, ..r })
+}
+
+/// Simulates the full level, handing the rows to `sink` as they come (the result's series is
+/// empty).
+pub fn simulate_into(sc: &Scenario, progress: Progress<'_>, sink: &mut dyn RowSink) -> Result<FullRunResult, SimError> {
     sc.check().map_err(SimError::Invalid)?;
     let (mut sys, x0) = FullSystem::new(sc);
+    let mut figures = super::chain_summary::ChainFigures::new(sc);
+    let mut tee = Tee { a: &mut figures, b: sink };
     // TR-BDF2 by default: the whole chain's steps are bound by its samples and the spool's
     // stick-slip events, not by the order; Radau IIA took 1.07 s against 0.89 s on the
     // benchmark (docs/numerics.md).
-    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::TrBdf2, progress)?;
+    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::TrBdf2, progress, &mut tee)?;
     let fin = FullState::unpack(&run.final_state);
     let summary = super::chain_summary::summarize(
         sc,
         &run,
+        &figures,
         &fin,
         kinetic_energy(sc, sc.initial.speed_m_s),
         kinetic_energy(sc, fin.speed_m_s),
         sys.shifts,
     );
-    Ok(FullRunResult { series: run.series, summary, events: sys.events })
+    Ok(FullRunResult { series: super::TimeSeries::new(&sys.columns()), summary, events: sys.events })
 }

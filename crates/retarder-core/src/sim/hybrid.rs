@@ -15,11 +15,15 @@
 //!       reached a stop       → restart
 //!       events (in order)    → model.fire(t, y, i) each, re-checked; an end reason ends the run
 //! ```
+//!
+//! Rows go to a [`RowSink`] as they are computed; the driver keeps none (one reused row
+//! buffer), so a run's memory does not depend on its duration.
 
-use super::series::TimeSeries;
+use super::sink::{OutputError, RowSink};
+use super::SimError;
 use super::{EndReason, Progress};
 use crate::scenario::SimulationParams;
-use crate::solver::{still_holds, Dopri5, Integrator, Interpolant, Method, OdeSystem, Outcome, SolverError};
+use crate::solver::{still_holds, Dopri5, Integrator, Interpolant, Method, OdeSystem, Outcome};
 use crate::solver::{Radau5, SolverStats, TrBdf2};
 
 /// A level as the driver sees it.
@@ -42,8 +46,8 @@ pub trait Model<const N: usize>: OdeSystem<N> {
 /// What a run of the driver produced.
 #[derive(Debug, Clone)]
 pub struct Run<const N: usize> {
-    /// Output rows.
-    pub series: TimeSeries,
+    /// Output rows handed to the sink.
+    pub rows: u64,
     /// Why the run ended.
     pub end_reason: EndReason,
     /// Final time [s].
@@ -62,15 +66,16 @@ pub fn run<const N: usize, M: Model<N>>(
     sim: &SimulationParams,
     default: Method,
     progress: Progress<'_>,
-) -> Result<Run<N>, SolverError> {
+    sink: &mut dyn RowSink,
+) -> Result<Run<N>, SimError> {
     let method = match sim.solver.method {
         Method::Auto => default,
         m => m,
     };
     match method {
-        Method::TrBdf2 => drive::<N, M, TrBdf2<N>>(model, y0, sim, progress),
-        Method::Radau5 => drive::<N, M, Radau5<N>>(model, y0, sim, progress),
-        _ => drive::<N, M, Dopri5<N>>(model, y0, sim, progress),
+        Method::TrBdf2 => drive::<N, M, TrBdf2<N>>(model, y0, sim, progress, sink),
+        Method::Radau5 => drive::<N, M, Radau5<N>>(model, y0, sim, progress, sink),
+        _ => drive::<N, M, Dopri5<N>>(model, y0, sim, progress, sink),
     }
 }
 
@@ -79,13 +84,18 @@ fn drive<const N: usize, M: Model<N>, I: Integrator<N>>(
     y0: [f64; N],
     sim: &SimulationParams,
     progress: Progress<'_>,
-) -> Result<Run<N>, SolverError> {
+    sink: &mut dyn RowSink,
+) -> Result<Run<N>, SimError> {
     let t_end = sim.duration_s;
     let dt_out = sim.output_interval_s;
     let mut solver = I::start(0.0, y0, sim.solver);
-    let mut series = TimeSeries::new(&model.columns());
-    let width = series.columns.len();
-    series.data.reserve(((t_end / dt_out) as usize + 2).min(1_000_000) * width);
+    let columns = model.columns();
+    sink.begin(&columns).map_err(SimError::Output)?;
+    let mut row: Vec<f64> = Vec::with_capacity(columns.len());
+    let mut rows: u64 = 0;
+    let mut last_row_t = f64::NEG_INFINITY;
+    // The sink's first error: rows stop there and the run ends with it after the step.
+    let mut failed: Option<OutputError> = None;
     let mut next_out_k: u64 = 0;
     let mut t = 0.0;
     let end_reason = loop {
@@ -93,16 +103,24 @@ fn drive<const N: usize, M: Model<N>, I: Integrator<N>>(
         let t_stop = t_end.min(model.next_stop(t));
         let outcome = {
             let m: &M = model;
-            let data = &mut series.data;
             solver.step_to(m, t_stop, |step, t_valid| {
                 while (next_out_k as f64) * dt_out <= t_valid + 1e-9 * dt_out {
                     let to = (next_out_k as f64 * dt_out).min(t_valid);
-                    m.row(to, &step.eval(to), data);
+                    if failed.is_none() {
+                        row.clear();
+                        m.row(to, &step.eval(to), &mut row);
+                        failed = sink.push(&row).err();
+                        rows += 1;
+                        last_row_t = to;
+                    }
                     next_out_k += 1;
                 }
                 progress((t_valid / t_end).min(1.0));
             })?
         };
+        if let Some(e) = failed {
+            return Err(SimError::Output(e));
+        }
         t = solver.now();
         match outcome {
             Outcome::Reached if t >= t_end => break EndReason::Duration,
@@ -131,10 +149,12 @@ fn drive<const N: usize, M: Model<N>, I: Integrator<N>>(
     };
     // The final instant, if it is not on the output grid.
     let final_state = *solver.current();
-    let last_t = series.len().checked_sub(1).map_or(f64::NEG_INFINITY, |i| series.row(i)[0]);
-    if t > last_t + 1e-9 * dt_out {
-        model.row(t, &final_state, &mut series.data);
+    if t > last_row_t + 1e-9 * dt_out {
+        row.clear();
+        model.row(t, &final_state, &mut row);
+        sink.push(&row).map_err(SimError::Output)?;
+        rows += 1;
     }
     progress(1.0);
-    Ok(Run { series, end_reason, end_time_s: t, final_state, stats: solver.work() })
+    Ok(Run { rows, end_reason, end_time_s: t, final_state, stats: solver.work() })
 }

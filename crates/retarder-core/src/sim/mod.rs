@@ -5,16 +5,20 @@
 //! changes only at events and time stops. [`run`] picks the level's driver.
 
 pub mod chain_summary;
+pub mod envelope;
 pub mod full_level;
 pub mod hybrid;
 pub mod report;
 pub mod response;
 pub mod series;
+pub mod sink;
 pub mod summary;
 pub mod valve_level;
 pub mod vehicle_level;
 
+pub use envelope::Envelope;
 pub use series::TimeSeries;
+pub use sink::{Discard, OutputError, RowSink};
 pub use summary::RunSummary;
 
 use crate::scenario::{ModelLevel, Scenario};
@@ -35,6 +39,9 @@ pub enum SimError {
     /// The valve and brake levels need `control.mode = "current"`.
     #[error("model.level = \"valve\" or \"brake\" needs control.mode = \"current\"")]
     NeedsCurrent,
+    /// The output sink could not take a row (a full disk, a closed pipe).
+    #[error("cannot write the output rows: {0}")]
+    Output(OutputError),
     /// The scenario breaks a parameter's range or a rule between parameters.
     #[error("invalid scenario: {}", .0.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))]
     Invalid(Vec<crate::params::Issue>),
@@ -104,14 +111,39 @@ impl LevelResult {
             LevelResult::Full(r) => &r.series,
         }
     }
+
+    /// Replaces the time series (the rows a sink kept, or a figure's envelope of them).
+    pub fn set_series(&mut self, series: TimeSeries) {
+        match self {
+            LevelResult::Vehicle(r) => r.series = series,
+            LevelResult::Valve(r) => r.series = series,
+            LevelResult::Full(r) => r.series = series,
+        }
+    }
 }
 
-/// Runs a scenario at its model level.
+/// Runs a scenario at its model level, keeping every row in the result's series.
 pub fn run_level(scenario: &Scenario, progress: Progress<'_>) -> Result<LevelResult, SimError> {
+    let mut series = TimeSeries::default();
+    let mut r = run_level_into(scenario, progress, &mut series)?;
+    r.set_series(series);
+    Ok(r)
+}
+
+/// Runs a scenario at its model level, handing each row to `sink` as it is produced; the
+/// result's series is empty (its columns only). Memory does not grow with the duration, the
+/// valve and brake levels' step figures aside (they keep 3–4 columns).
+pub fn run_level_into(
+    scenario: &Scenario,
+    progress: Progress<'_>,
+    sink: &mut dyn RowSink,
+) -> Result<LevelResult, SimError> {
     scenario.check().map_err(SimError::Invalid)?;
     match scenario.level {
-        ModelLevel::Vehicle => vehicle_level::simulate(scenario, progress).map(LevelResult::Vehicle),
-        ModelLevel::Valve | ModelLevel::Brake => valve_level::simulate(scenario, progress).map(LevelResult::Valve),
-        ModelLevel::Full => full_level::simulate(scenario, progress).map(LevelResult::Full),
+        ModelLevel::Vehicle => vehicle_level::simulate_into(scenario, progress, sink).map(LevelResult::Vehicle),
+        ModelLevel::Valve | ModelLevel::Brake => {
+            valve_level::simulate_into(scenario, progress, sink).map(LevelResult::Valve)
+        }
+        ModelLevel::Full => full_level::simulate_into(scenario, progress, sink).map(LevelResult::Full),
     }
 }

@@ -1,6 +1,6 @@
 //! Figures of merit of a run (written as `summary.json`).
 
-use super::series::TimeSeries;
+use super::sink::{column_index, OutputError, RowSink};
 use super::vehicle_level::Energies;
 use super::EndReason;
 use crate::constants::KMH;
@@ -41,8 +41,9 @@ pub struct SpeedHold {
     pub max_error_after_settling_km_h: Option<f64>,
     /// Largest |v − v_set| in the whole run [km/h].
     pub max_error_km_h: f64,
-    /// Mean v − v_set over the second half of the run [km/h].
-    pub mean_error_second_half_km_h: f64,
+    /// Mean v − v_set from settling to the end, the offset the function holds [km/h]
+    /// (None: never settles).
+    pub mean_error_after_settling_km_h: Option<f64>,
 }
 
 /// Energy balance at the end of the run [J].
@@ -133,12 +134,10 @@ pub struct RunSummary {
     pub output_rows: usize,
 }
 
-/// What [`summarize`] needs.
+/// What [`summarize`] needs besides the rows.
 pub struct SummaryInput<'a> {
     /// The scenario.
     pub scenario: &'a Scenario,
-    /// The output rows.
-    pub series: &'a TimeSeries,
     /// Why the run ended.
     pub end_reason: EndReason,
     /// Final time [s].
@@ -155,23 +154,6 @@ pub struct SummaryInput<'a> {
     pub set_speed_m_s: Option<f64>,
     /// Solver statistics.
     pub stats: SolverStats,
-}
-
-fn max_of(v: &[f64]) -> f64 {
-    v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-}
-
-fn min_of(v: &[f64]) -> f64 {
-    v.iter().copied().fold(f64::INFINITY, f64::min)
-}
-
-/// Time mean of `y(t)` by the trapezoidal rule.
-fn time_mean(t: &[f64], y: &[f64]) -> f64 {
-    if t.len() < 2 || t[t.len() - 1] <= t[0] {
-        return y.first().copied().unwrap_or(0.0);
-    }
-    let area: f64 = t.windows(2).zip(y.windows(2)).map(|(tw, yw)| 0.5 * (yw[0] + yw[1]) * (tw[1] - tw[0])).sum();
-    area / (t[t.len() - 1] - t[0])
 }
 
 /// The energy balance from the final cumulative energies.
@@ -201,72 +183,208 @@ pub fn energy_balance(e: &Energies, kinetic_change_j: f64) -> EnergyBalance {
     }
 }
 
-/// Settling of `v` into the band around the set speed in force at each row, `v_set_rows`
-/// (the set speed `v_set`, lowered where `control.speed_limits` says).
-pub fn speed_hold(t: &[f64], v: &[f64], v_set: f64, v_set_rows: &[f64]) -> SpeedHold {
-    let err: Vec<f64> = v.iter().zip(v_set_rows).map(|(x, s)| x - s).collect();
-    let last_out = err.iter().rposition(|e| e.abs() > SPEED_BAND_M_S);
-    let (settling, after) = match last_out {
-        None => (Some(t[0]), Some(max_of(&err.iter().map(|e| e.abs()).collect::<Vec<_>>()))),
-        Some(i) if i + 1 < t.len() => {
-            (Some(t[i + 1]), Some(max_of(&err[i + 1..].iter().map(|e| e.abs()).collect::<Vec<_>>())))
+/// The trapezoidal integral of a sampled signal, row by row.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Trapezoid {
+    /// ∫ y dt so far.
+    pub area: f64,
+    last: Option<(f64, f64)>,
+    start_t: f64,
+}
+
+impl Trapezoid {
+    /// Adds the sample `y` at `t` (times increasing).
+    pub fn push(&mut self, t: f64, y: f64) {
+        match self.last {
+            Some((t0, y0)) => self.area += 0.5 * (y0 + y) * (t - t0),
+            None => self.start_t = t,
         }
-        Some(_) => (None, None),
-    };
-    let half = t.len() / 2;
-    SpeedHold {
-        set_speed_m_s: v_set,
-        set_speed_km_h: v_set / KMH,
-        band_km_h: SPEED_BAND_M_S / KMH,
-        settling_time_s: settling,
-        max_error_after_settling_km_h: after.map(|a| a / KMH),
-        max_error_km_h: max_of(&err.iter().map(|e| e.abs()).collect::<Vec<_>>()) / KMH,
-        mean_error_second_half_km_h: time_mean(&t[half..], &err[half..]) / KMH,
+        self.last = Some((t, y));
+    }
+
+    /// The time mean since the first sample (the sample itself if only one, 0 if none).
+    pub fn mean(&self) -> f64 {
+        match self.last {
+            Some((t, _)) if t > self.start_t => self.area / (t - self.start_t),
+            Some((_, y)) => y,
+            None => 0.0,
+        }
     }
 }
 
-/// Builds the summary of a vehicle-level run.
-pub fn summarize(inp: &SummaryInput<'_>) -> RunSummary {
-    let s = inp.series;
-    let sc = inp.scenario;
-    let t = s.column("time_s");
-    let x = s.column("distance_m");
-    let v = s.column("speed_km_h");
-    let torque = s.column("retarder_torque_nm");
-    let power = s.column("retarder_power_w");
-    let demand = s.column("brake_demand");
-    let filling = s.column("filling");
-    let mu = s.column("adhesion_used");
-    let mut intervals: Vec<AdhesionInterval> = Vec::new();
-    let mut open: Option<AdhesionInterval> = None;
-    for i in 0..t.len() {
-        if mu[i] > sc.road.adhesion {
-            let iv = open.get_or_insert(AdhesionInterval {
-                start_s: t[i],
-                end_s: t[i],
-                start_distance_m: x[i],
-                max_adhesion_used: mu[i],
-            });
-            iv.end_s = t[i];
-            iv.max_adhesion_used = iv.max_adhesion_used.max(mu[i]);
-        } else if let Some(iv) = open.take() {
-            intervals.push(iv);
+/// Settling of the speed into the band around the set speed in force, row by row: the first
+/// row after the last one outside the band, and the largest and mean error since then.
+#[derive(Debug, Clone, Copy)]
+struct HoldTracker {
+    set_speed_m_s: f64,
+    max_error: f64,
+    /// Since the last row outside the band: when, the largest |error|, ∫ error dt.
+    settled: Option<(f64, f64, Trapezoid)>,
+}
+
+impl HoldTracker {
+    fn push(&mut self, t: f64, err: f64) {
+        self.max_error = self.max_error.max(err.abs());
+        if err.abs() > SPEED_BAND_M_S {
+            self.settled = None;
+            return;
+        }
+        let (_, max_after, mean) = self.settled.get_or_insert((t, 0.0, Trapezoid::default()));
+        *max_after = max_after.max(err.abs());
+        mean.push(t, err);
+    }
+
+    fn figures(&self) -> SpeedHold {
+        SpeedHold {
+            set_speed_m_s: self.set_speed_m_s,
+            set_speed_km_h: self.set_speed_m_s / KMH,
+            band_km_h: SPEED_BAND_M_S / KMH,
+            settling_time_s: self.settled.map(|s| s.0),
+            max_error_after_settling_km_h: self.settled.map(|s| s.1 / KMH),
+            max_error_km_h: self.max_error / KMH,
+            mean_error_after_settling_km_h: self.settled.map(|s| s.2.mean() / KMH),
         }
     }
-    intervals.extend(open);
-    let service = s.column("service_brake_force_n");
-    let service_time: f64 =
-        t.windows(2).zip(service.iter()).filter(|(_, f)| **f > 0.0).fold(0.0, |a, (w, _)| a + (w[1] - w[0]));
-    let limited = demand.iter().zip(&filling).filter(|(d, f)| **d > **f + 1e-12).count();
+}
+
+/// Column indices the vehicle figures read.
+#[derive(Debug, Clone, Copy, Default)]
+struct Cols {
+    t: usize,
+    x: usize,
+    v: usize,
+    torque: usize,
+    power: usize,
+    demand: usize,
+    filling: usize,
+    mu: usize,
+    service: usize,
+}
+
+/// The vehicle's figures of merit, accumulated row by row (a [`RowSink`]): memory does not
+/// grow with the run (the adhesion intervals aside, one per excursion).
+#[derive(Debug, Clone)]
+pub struct VehicleFigures<'a> {
+    sc: &'a Scenario,
+    c: Cols,
+    rows: usize,
+    x_last: Option<f64>,
+    v_last: f64,
+    v_min: f64,
+    v_max: f64,
+    v_mean: Trapezoid,
+    torque_max: f64,
+    power_max: f64,
+    power_mean: Trapezoid,
+    filling_max: f64,
+    service_max: f64,
+    mu_max: f64,
+    limited: usize,
+    /// Time and service-brake force of the previous row.
+    prev: Option<(f64, f64)>,
+    service_time: f64,
+    intervals: Vec<AdhesionInterval>,
+    open: Option<AdhesionInterval>,
+    hold: Option<HoldTracker>,
+}
+
+impl<'a> VehicleFigures<'a> {
+    /// Figures of a run of `sc`; with a set speed, how well it was held.
+    pub fn new(sc: &'a Scenario, set_speed_m_s: Option<f64>) -> Self {
+        Self {
+            sc,
+            c: Cols::default(),
+            rows: 0,
+            x_last: None,
+            v_last: 0.0,
+            v_min: f64::INFINITY,
+            v_max: f64::NEG_INFINITY,
+            v_mean: Trapezoid::default(),
+            torque_max: f64::NEG_INFINITY,
+            power_max: f64::NEG_INFINITY,
+            power_mean: Trapezoid::default(),
+            filling_max: f64::NEG_INFINITY,
+            service_max: f64::NEG_INFINITY,
+            mu_max: f64::NEG_INFINITY,
+            limited: 0,
+            prev: None,
+            service_time: 0.0,
+            intervals: Vec::new(),
+            open: None,
+            hold: set_speed_m_s.map(|v| HoldTracker { set_speed_m_s: v, max_error: 0.0, settled: None }),
+        }
+    }
+}
+
+impl RowSink for VehicleFigures<'_> {
+    fn begin(&mut self, columns: &[&'static str]) -> Result<(), OutputError> {
+        let i = |n| column_index(columns, n);
+        self.c = Cols {
+            t: i("time_s"),
+            x: i("distance_m"),
+            v: i("speed_km_h"),
+            torque: i("retarder_torque_nm"),
+            power: i("retarder_power_w"),
+            demand: i("brake_demand"),
+            filling: i("filling"),
+            mu: i("adhesion_used"),
+            service: i("service_brake_force_n"),
+        };
+        Ok(())
+    }
+
+    fn push(&mut self, r: &[f64]) -> Result<(), OutputError> {
+        let c = self.c;
+        let (t, x, v) = (r[c.t], r[c.x], r[c.v]);
+        self.rows += 1;
+        self.x_last = Some(x);
+        self.v_last = v;
+        self.v_min = self.v_min.min(v);
+        self.v_max = self.v_max.max(v);
+        self.v_mean.push(t, v);
+        self.torque_max = self.torque_max.max(r[c.torque]);
+        self.power_max = self.power_max.max(r[c.power]);
+        self.power_mean.push(t, r[c.power]);
+        self.filling_max = self.filling_max.max(r[c.filling]);
+        self.service_max = self.service_max.max(r[c.service]);
+        let mu = r[c.mu];
+        self.mu_max = self.mu_max.max(mu);
+        self.limited += usize::from(r[c.demand] > r[c.filling] + 1e-12);
+        // Service-brake time: the intervals that start with the brakes applied.
+        if let Some((t0, f0)) = self.prev {
+            if f0 > 0.0 {
+                self.service_time += t - t0;
+            }
+        }
+        self.prev = Some((t, r[c.service]));
+        if mu > self.sc.road.adhesion {
+            let iv = self.open.get_or_insert(AdhesionInterval {
+                start_s: t,
+                end_s: t,
+                start_distance_m: x,
+                max_adhesion_used: mu,
+            });
+            iv.end_s = t;
+            iv.max_adhesion_used = iv.max_adhesion_used.max(mu);
+        } else if let Some(iv) = self.open.take() {
+            self.intervals.push(iv);
+        }
+        if let Some(h) = self.hold.as_mut() {
+            let vset = crate::control::unit::set_speed_at(h.set_speed_m_s, &self.sc.control.speed_limits, x);
+            h.push(t, v * KMH - vset);
+        }
+        Ok(())
+    }
+}
+
+/// Builds the summary of a vehicle-level run from its accumulated figures.
+pub fn summarize(inp: &SummaryInput<'_>, f: &VehicleFigures<'_>) -> RunSummary {
+    let sc = inp.scenario;
+    let mut intervals = f.intervals.clone();
+    intervals.extend(f.open);
     let z0 = sc.route.elevation_at(sc.initial.distance_m);
-    let x_end = x.last().copied().unwrap_or(sc.initial.distance_m);
+    let x_end = f.x_last.unwrap_or(sc.initial.distance_m);
     let z1 = sc.route.elevation_at(x_end);
-    let speed_hold = inp.set_speed_m_s.map(|vs| {
-        let vm: Vec<f64> = v.iter().map(|k| k * KMH).collect();
-        let rows: Vec<f64> =
-            x.iter().map(|&xi| crate::control::unit::set_speed_at(vs, &sc.control.speed_limits, xi)).collect();
-        speed_hold(&t, &vm, vs, &rows)
-    });
     RunSummary {
         scenario: sc.name.clone(),
         level: sc.level.name(),
@@ -277,24 +395,24 @@ pub fn summarize(inp: &SummaryInput<'_>) -> RunSummary {
         end_elevation_m: z1,
         elevation_drop_m: z0 - z1,
         initial_speed_km_h: sc.initial.speed_m_s / KMH,
-        final_speed_km_h: v.last().copied().unwrap_or(0.0),
-        min_speed_km_h: min_of(&v),
-        max_speed_km_h: max_of(&v),
-        mean_speed_km_h: time_mean(&t, &v),
-        max_retarder_torque_nm: max_of(&torque),
-        max_retarder_power_w: max_of(&power),
-        mean_retarder_power_w: time_mean(&t, &power),
-        max_filling: max_of(&filling),
-        torque_limited_fraction: if t.is_empty() { 0.0 } else { limited as f64 / t.len() as f64 },
+        final_speed_km_h: if f.rows > 0 { f.v_last } else { 0.0 },
+        min_speed_km_h: f.v_min,
+        max_speed_km_h: f.v_max,
+        mean_speed_km_h: f.v_mean.mean(),
+        max_retarder_torque_nm: f.torque_max,
+        max_retarder_power_w: f.power_max,
+        mean_retarder_power_w: f.power_mean.mean(),
+        max_filling: f.filling_max,
+        torque_limited_fraction: if f.rows == 0 { 0.0 } else { f.limited as f64 / f.rows as f64 },
         gear_shifts: inp.gear_shifts,
-        max_service_brake_force_n: max_of(&service).max(0.0),
-        service_brake_time_s: service_time,
-        max_adhesion_used: max_of(&mu),
+        max_service_brake_force_n: f.service_max.max(0.0),
+        service_brake_time_s: f.service_time,
+        max_adhesion_used: f.mu_max,
         road_adhesion: sc.road.adhesion,
         adhesion_exceeded: intervals,
-        speed_hold,
+        speed_hold: f.hold.map(|h| h.figures()),
         energy: energy_balance(&inp.final_energy, inp.final_kinetic_j - inp.initial_kinetic_j),
         solver: inp.stats,
-        output_rows: s.len(),
+        output_rows: f.rows,
     }
 }

@@ -31,6 +31,7 @@
 use super::hybrid::{self, Model};
 use super::response::{staircase_metrics, step_metrics, StaircaseMetrics, StepMetrics};
 use super::series::TimeSeries;
+use super::sink::{RowSink, Tee};
 use super::{EndReason, Progress, SimError};
 use crate::control::{ControlMode, Signal};
 use crate::oil::clamp::OilClamp;
@@ -645,8 +646,73 @@ pub struct ValveRunResult {
     pub final_oil: OilClamp,
 }
 
-/// Simulates the valve level.
+/// Simulates the valve level, keeping every row.
 pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult, SimError> {
+    let mut series = TimeSeries::default();
+    let r = simulate_into(sc, progress, &mut series)?;
+    Ok(ValveRunResult { series, ..r })
+}
+
+/// What the valve and brake figures read, kept row by row (a [`RowSink`]): the columns of the
+/// step and staircase figures (whose thresholds depend on the final value, so they need the
+/// whole record: 24–32 bytes a row, against 8 bytes a column a row for the full table) and
+/// running extremes of the rest.
+#[derive(Debug, Clone, Default)]
+pub struct ValveFigures {
+    /// time, chamber pressure, supply area (and torque at the brake level).
+    kept: TimeSeries,
+    picks: Vec<usize>,
+    rows: usize,
+    chamber_temperature: Option<usize>,
+    final_chamber_temperature_k: Option<f64>,
+    filling: Option<usize>,
+    final_filling: f64,
+    oil_error: Option<usize>,
+    max_oil_error: f64,
+    max_pressure: f64,
+    row: Vec<f64>,
+}
+
+/// The columns [`ValveFigures`] keeps whole.
+const KEPT: &[&str] = &["time_s", "sump_pressure_gauge_pa", "supply_area_m2", "retarder_torque_nm"];
+
+impl RowSink for ValveFigures {
+    fn begin(&mut self, columns: &[&'static str]) -> Result<(), super::OutputError> {
+        let find = |n: &str| columns.iter().position(|c| *c == n);
+        let kept: Vec<&'static str> = KEPT.iter().copied().filter(|n| find(n).is_some()).collect();
+        self.picks = kept.iter().filter_map(|n| find(n)).collect();
+        self.kept = TimeSeries::new(&kept);
+        self.chamber_temperature = find("chamber_temperature_k");
+        self.filling = find("filling");
+        self.oil_error = find("oil_conservation_error_m3");
+        self.max_pressure = f64::NEG_INFINITY;
+        Ok(())
+    }
+
+    fn push(&mut self, r: &[f64]) -> Result<(), super::OutputError> {
+        self.rows += 1;
+        self.row.clear();
+        self.row.extend(self.picks.iter().map(|&j| r[j]));
+        self.max_pressure = self.max_pressure.max(self.row[1]);
+        self.kept.data.extend_from_slice(&self.row);
+        self.final_chamber_temperature_k = self.chamber_temperature.map(|j| r[j]);
+        if let Some(j) = self.filling {
+            self.final_filling = r[j];
+        }
+        if let Some(j) = self.oil_error {
+            self.max_oil_error = self.max_oil_error.max(r[j].abs());
+        }
+        Ok(())
+    }
+}
+
+/// Simulates the valve level, handing the rows to `sink` as they come (the result's series
+/// is empty).
+pub fn simulate_into(
+    sc: &Scenario,
+    progress: Progress<'_>,
+    sink: &mut dyn RowSink,
+) -> Result<ValveRunResult, SimError> {
     sc.check().map_err(SimError::Invalid)?;
     let current = match &sc.control.mode {
         ControlMode::Current { current } => current,
@@ -656,17 +722,19 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult,
     let x0 = sys.initial_state(current.value(0.0));
     let e0 = sys.evaluate(0.0, &x0);
     sys.settle_modes(&e0, &x0);
+    let mut figures = ValveFigures::default();
+    let mut tee = Tee { a: &mut figures, b: sink };
     // Radau IIA by default: at equal accuracy of the final pressure 4–9× faster than TR-BDF2
     // here (docs/numerics.md, work-precision).
-    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::Radau5, progress)?;
+    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::Radau5, progress, &mut tee)?;
     let t = run.end_time_s;
     let final_state = ValveState::unpack(&run.final_state);
-    let mut summary = summarize(sc, current, &run.series, &final_state, t, sys.spool_switches, run.stats);
+    let mut summary = summarize(sc, current, &figures, &final_state, t, sys.spool_switches, run.stats);
     if sys.brake() {
-        summary.brake = Some(brake_figures(current, &run.series, t, sys.oil_switches));
+        summary.brake = Some(brake_figures(current, &figures, t, sys.oil_switches));
     }
     Ok(ValveRunResult {
-        series: run.series,
+        series: TimeSeries::new(&sys.columns()),
         summary,
         final_state: run.final_state,
         final_spool: sys.spool,
@@ -677,12 +745,13 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<ValveRunResult,
 fn summarize(
     sc: &Scenario,
     current: &Signal,
-    s: &TimeSeries,
+    f: &ValveFigures,
     fin: &ValveState<f64>,
     t_end: f64,
     switches: u64,
     stats: SolverStats,
 ) -> ValveSummary {
+    let s = &f.kept;
     let t = s.column("time_s");
     let p = s.column("sump_pressure_gauge_pa");
     let a = s.column("supply_area_m2");
@@ -721,7 +790,7 @@ fn summarize(
         level: sc.level.name(),
         end_time_s: t_end,
         final_pressure_gauge_pa: fin.chamber_pressure_pa - sc.ambient.pressure_pa,
-        max_pressure_gauge_pa: p.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        max_pressure_gauge_pa: f.max_pressure,
         regulated_pressure_gauge_pa: sc.valve.reachable_pressure(i_end).0,
         regulated_pressure_limited_by_supply: sc.valve.reachable_pressure(i_end).1,
         pressure_step,
@@ -729,11 +798,11 @@ fn summarize(
         undefined,
         staircase,
         air_mass_balance_relative: ((m1 - m0) - (fin.air_in_kg - fin.air_out_kg)).abs() / m1,
-        final_chamber_temperature_k: s.last("chamber_temperature_k").unwrap_or(sc.air.temperature_k),
+        final_chamber_temperature_k: f.final_chamber_temperature_k.unwrap_or(sc.air.temperature_k),
         spool_mode_switches: switches,
         brake: None,
         solver: stats,
-        output_rows: s.len(),
+        output_rows: f.rows,
     }
 }
 
@@ -742,7 +811,8 @@ fn defined<T>(name: &'static str, r: Result<T, String>, undefined: &mut BTreeMap
     r.map_err(|why| undefined.insert(name, why)).ok()
 }
 
-fn brake_figures(current: &Signal, s: &TimeSeries, t_end: f64, switches: u64) -> BrakeFigures {
+fn brake_figures(current: &Signal, f: &ValveFigures, t_end: f64, switches: u64) -> BrakeFigures {
+    let s = &f.kept;
     let t = s.column("time_s");
     let torque = s.column("retarder_torque_nm");
     let mut undefined = BTreeMap::new();
@@ -761,16 +831,13 @@ fn brake_figures(current: &Signal, s: &TimeSeries, t_end: f64, switches: u64) ->
             .map(|(ti, _)| ti - m.step_time_s)
     });
     BrakeFigures {
-        final_filling: s.last("filling").unwrap_or(0.0),
+        final_filling: f.final_filling,
         final_torque_nm: s.last("retarder_torque_nm").unwrap_or(0.0),
         max_torque_nm: torque.iter().copied().fold(0.0, f64::max),
         torque_step,
         response_time_90_s: response,
         meets_1_s_requirement: response.map(|r| r <= RESPONSE_REQUIREMENT_S),
-        max_oil_conservation_error_m3: s
-            .column("oil_conservation_error_m3")
-            .iter()
-            .fold(0.0, |a: f64, e| a.max(e.abs())),
+        max_oil_conservation_error_m3: f.max_oil_error,
         filling_limit_switches: switches,
         undefined,
     }

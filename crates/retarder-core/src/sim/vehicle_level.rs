@@ -22,8 +22,9 @@
 //! samples, the demand signal's breakpoints, the run's duration.
 
 use super::hybrid::{self, Model};
-use super::summary::{summarize, SummaryInput};
-use super::{EndReason, Progress, RunResult, SimError};
+use super::sink::{RowSink, Tee};
+use super::summary::{summarize, SummaryInput, VehicleFigures};
+use super::{EndReason, Progress, RunResult, SimError, TimeSeries};
 use crate::constants::KMH;
 use crate::control::{ControlMode, Driver, Pid, Signal};
 use crate::real::Real;
@@ -577,8 +578,16 @@ impl Model<N> for VehicleSystem<'_> {
     }
 }
 
-/// Simulates the vehicle level.
+/// Simulates the vehicle level, keeping every row.
 pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimError> {
+    let mut series = TimeSeries::default();
+    let r = simulate_into(sc, progress, &mut series)?;
+    Ok(RunResult { series, ..r })
+}
+
+/// Simulates the vehicle level, handing the rows to `sink` as they come (the result's
+/// series is empty).
+pub fn simulate_into(sc: &Scenario, progress: Progress<'_>, sink: &mut dyn RowSink) -> Result<RunResult, SimError> {
     sc.check().map_err(SimError::Invalid)?;
     let mut sys = VehicleSystem::new(sc);
     let x0 = VehicleState {
@@ -586,11 +595,12 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimE
         speed_m_s: sc.initial.speed_m_s,
         energy: Energies::default(),
     };
-    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::Dopri5, progress)?;
+    let mut figures = VehicleFigures::new(sc, sys.set_speed);
+    let mut tee = Tee { a: &mut figures, b: sink };
+    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::Dopri5, progress, &mut tee)?;
     let final_state = VehicleState::unpack(&run.final_state);
-    let summary = summarize(&SummaryInput {
+    let input = SummaryInput {
         scenario: sc,
-        series: &run.series,
         end_reason: run.end_reason,
         end_time_s: run.end_time_s,
         final_energy: final_state.energy,
@@ -599,6 +609,7 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimE
         gear_shifts: sys.shifts,
         set_speed_m_s: sys.set_speed,
         stats: run.stats,
-    });
-    Ok(RunResult { series: run.series, summary, events: sys.events })
+    };
+    let summary = summarize(&input, &figures);
+    Ok(RunResult { series: TimeSeries::new(&sys.columns()), summary, events: sys.events })
 }
