@@ -319,13 +319,14 @@ impl OdeSystem<N> for FullSystem<'_> {
 
     fn events(&self, _t: f64, y: &[f64; N], g: &mut [f64]) {
         let st = FullState::unpack(y);
-        vehicle_events(self.sc, &self.mode, st.distance_m, st.speed_m_s, &mut g[..ev::ACTUATOR0]);
+        self.events_of(&st, &self.evaluate(&st), g);
+    }
+
+    fn rhs_and_events(&self, _t: f64, y: &[f64; N], dy: &mut [f64; N], g: &mut [f64]) {
+        let st = FullState::unpack(y);
         let e = self.evaluate(&st);
-        self.actuator.events_of(&e.actuator, &st.actuator, &mut g[ev::ACTUATOR0..ev::THERMOSTAT0]);
-        let [open, full] = self.sc.thermal.corners_k();
-        let on = self.sc.thermal.thermostat;
-        g[ev::THERMOSTAT0] = if on { st.coolant_temperature_k - open } else { -1.0 };
-        g[ev::THERMOSTAT0 + 1] = if on { st.coolant_temperature_k - full } else { -1.0 };
+        *dy = e.rate.pack();
+        self.events_of(&st, &e, g);
     }
 
     fn event_direction(&self, i: usize) -> Direction {
@@ -336,6 +337,18 @@ impl OdeSystem<N> for FullSystem<'_> {
         } else {
             vehicle_direction(i)
         }
+    }
+}
+
+impl FullSystem<'_> {
+    /// The event functions at `st`, evaluated as `e`.
+    fn events_of(&self, st: &FullState<f64>, e: &FullEval<f64>, g: &mut [f64]) {
+        vehicle_events(self.sc, &self.mode, st.distance_m, st.speed_m_s, &mut g[..ev::ACTUATOR0]);
+        self.actuator.events_of(&e.actuator, &st.actuator, &mut g[ev::ACTUATOR0..ev::THERMOSTAT0]);
+        let [open, full] = self.sc.thermal.corners_k();
+        let on = self.sc.thermal.thermostat;
+        g[ev::THERMOSTAT0] = if on { st.coolant_temperature_k - open } else { -1.0 };
+        g[ev::THERMOSTAT0 + 1] = if on { st.coolant_temperature_k - full } else { -1.0 };
     }
 }
 

@@ -38,7 +38,7 @@ use crate::oil::clamp::OilClamp;
 use crate::pneumatics::chamber::{pressure_rate, wall_rate, Flow};
 use crate::pneumatics::orifice::FlowLaw;
 use crate::pneumatics::spool::{self, SpoolMode};
-use crate::real::{c, Real};
+use crate::real::{c, with_slope, Real};
 use crate::scenario::Scenario;
 use crate::solver::{Direction, Method, OdeSystem, SolverStats};
 use serde::Serialize;
@@ -332,15 +332,20 @@ impl<'a> ValveSystem<'a> {
             None => (None, c(sc.chamber_volume_m3), c(0.0), c(0.0)),
         };
         let dvolume = dlevel * (-sc.sump.base_area());
-        let (a_s, a_e) = v.areas(x);
+        // Each port's area and slope once (the circular port's costs an arccosine).
+        let (supply, exhaust) = (v.ports.area_and_slope(x.re()), v.ports.area_and_slope(-x.re()));
+        let (a_s, a_e) = (with_slope(x, supply.0, supply.1), with_slope(-x, exhaust.0, exhaust.1));
         let cf = v.discharge_coefficient;
         let p_s = c::<D>(p_atm + v.supply_pressure_gauge_pa);
         // Chamber temperature from its air mass: T_c = P·V/(R·m), m = m₀ + in − out.
         let mass = st.air_in_kg - st.air_out_kg + self.initial_air_kg;
         let t_c = p * volume * (1.0 / sc.air.gas_constant_j_kg_k) / mass;
         let t_s = c::<D>(sc.air.temperature_k);
-        let m_in = self.flow.mass_flow(a_s * cf, p_s, t_s, p, t_c);
-        let m_out = self.flow.mass_flow(a_e * cf, p, t_c, c(p_atm), t_s);
+        // A closed port (no area, no slope: the zero of every derivative too) passes nothing;
+        // one of the two is closed most of the time, and the flow law costs a power.
+        let closed = |port: (f64, f64)| port == (0.0, 0.0);
+        let m_in = if closed(supply) { c(0.0) } else { self.flow.mass_flow(a_s * cf, p_s, t_s, p, t_c) };
+        let m_out = if closed(exhaust) { c(0.0) } else { self.flow.mass_flow(a_e * cf, p, t_c, c(p_atm), t_s) };
         let inflow = Flow { mass_kg_s: m_in, temperature_k: if m_in.re() >= 0.0 { t_s } else { t_c } };
         let outflow = Flow { mass_kg_s: m_out, temperature_k: if m_out.re() >= 0.0 { t_c } else { t_s } };
         let (dx, dv) = self.spool.rates(v, st.spool_velocity_m_s, drive);
@@ -424,8 +429,19 @@ impl OdeSystem<N> for ValveSystem<'_> {
         *dy = self.evaluate(t, &ValveState::unpack(y)).rate.pack();
     }
 
+    /// At the valve level the filling and the oil level (the last two states) do not move:
+    /// they stay out of the Newton block (a 6×6 system instead of 8×8).
+    fn passive_tail(&self) -> usize {
+        if self.brake() {
+            0
+        } else {
+            2
+        }
+    }
+
     fn jacobian(&self, t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
-        crate::real::ad_jacobian(y, N, |yd| self.evaluate(t, &ValveState::unpack(yd)).rate.pack(), jac);
+        let active = N - self.passive_tail();
+        crate::real::ad_jacobian(y, active, |yd| self.evaluate(t, &ValveState::unpack(yd)).rate.pack(), jac);
     }
 
     fn event_count(&self) -> usize {
@@ -435,6 +451,13 @@ impl OdeSystem<N> for ValveSystem<'_> {
     fn events(&self, t: f64, y: &[f64; N], g: &mut [f64]) {
         let st = ValveState::unpack(y);
         self.events_of(&self.evaluate(t, &st), &st, g);
+    }
+
+    fn rhs_and_events(&self, t: f64, y: &[f64; N], dy: &mut [f64; N], g: &mut [f64]) {
+        let st = ValveState::unpack(y);
+        let e = self.evaluate(t, &st);
+        *dy = e.rate.pack();
+        self.events_of(&e, &st, g);
     }
 
     fn event_direction(&self, i: usize) -> Direction {

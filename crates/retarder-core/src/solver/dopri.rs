@@ -247,7 +247,9 @@ impl<const N: usize> Dopri5<N> {
                     h_next = h_next.max(self.h);
                 }
                 self.h = h_next;
-                if let Some((fired, te)) = step_events(sys, |t| dense.eval(t), t, t_new, &y_new, &mut g0) {
+                let mut g1 = [0.0; MAX_EVENTS];
+                sys.events(t_new, &y_new, &mut g1[..ne]);
+                if let Some((fired, te)) = step_events(sys, |t| dense.eval(t), t, t_new, &g1, &mut g0) {
                     on_step(&dense, te);
                     self.t = te;
                     self.y = dense.eval(te);

@@ -45,26 +45,24 @@ impl Fired {
     }
 }
 
-/// The events of an accepted step from `t0` to `t1` (state `y1` there, interpolant `interp`):
-/// their values at `t1` against `g`, their values at `t0`; the crossings located, if any, else
-/// `g` moves on to the values at `t1`.
+/// The events of an accepted step from `t0` to `t1` (interpolant `interp`): their values
+/// `g1` at `t1` against `g`, their values at `t0`; the crossings located, if any, else `g`
+/// moves on to `g1`.
 pub(crate) fn step_events<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     interp: impl Fn(f64) -> [f64; N],
     t0: f64,
     t1: f64,
-    y1: &[f64; N],
+    g1: &[f64; MAX_EVENTS],
     g: &mut [f64; MAX_EVENTS],
 ) -> Option<(Fired, f64)> {
     let ne = sys.event_count();
     if ne == 0 {
         return None;
     }
-    let mut g1 = [0.0; MAX_EVENTS];
-    sys.events(t1, y1, &mut g1[..ne]);
     let hit = locate(sys, interp, t0, t1, &g[..ne], &g1[..ne]);
     if hit.is_none() {
-        *g = g1;
+        *g = *g1;
     }
     hit
 }

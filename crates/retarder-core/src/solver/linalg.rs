@@ -8,6 +8,8 @@
 #[derive(Debug, Clone, Copy)]
 pub struct Lu<const N: usize> {
     lu: [[f64; N]; N],
+    /// The reciprocals of U's diagonal.
+    inv: [f64; N],
     piv: [usize; N],
     n: usize,
 }
@@ -20,13 +22,13 @@ impl<const N: usize> Lu<N> {
 
     /// Factorises the leading `n × n` block of `a`.
     pub fn leading(a: [[f64; N]; N], n: usize) -> Option<Self> {
-        let mut lu = Self { lu: a, piv: [0; N], n };
+        let mut lu = Self { lu: a, inv: [0.0; N], piv: [0; N], n };
         lu.factor_in_place(n).then_some(lu)
     }
 
     /// Storage for [`Lu::factor_with`], holding nothing yet.
     pub fn empty() -> Self {
-        Self { lu: [[0.0; N]; N], piv: [0; N], n: 0 }
+        Self { lu: [[0.0; N]; N], inv: [0.0; N], piv: [0; N], n: 0 }
     }
 
     /// Factorises, in this storage (no copy of the matrix), the leading `n × n` block of the
@@ -43,7 +45,7 @@ impl<const N: usize> Lu<N> {
 
     fn factor_in_place(&mut self, n: usize) -> bool {
         self.n = n;
-        let (a, piv) = (&mut self.lu, &mut self.piv);
+        let (a, piv, inv) = (&mut self.lu, &mut self.piv, &mut self.inv);
         for k in 0..n {
             let (p, max) = (k..n).map(|i| (i, a[i][k].abs())).fold((k, -1.0), |b, c| if c.1 > b.1 { c } else { b });
             if max.is_nan() || max <= 0.0 || max.is_infinite() {
@@ -51,12 +53,17 @@ impl<const N: usize> Lu<N> {
                 return false;
             }
             piv[k] = p;
-            a.swap(k, p);
+            if p != k {
+                // Only the leading block: a whole row of N would cost a call to memcpy.
+                let (upper, lower) = a.split_at_mut(p);
+                upper[k][..n].swap_with_slice(&mut lower[0][..n]);
+            }
             let (top, bottom) = a.split_at_mut(k + 1);
             let pivot_row = &top[k];
-            let d = pivot_row[k];
+            let r = 1.0 / pivot_row[k];
+            inv[k] = r;
             for row in bottom[..n - k - 1].iter_mut() {
-                let f = row[k] / d;
+                let f = row[k] * r;
                 row[k] = f;
                 for (r, p) in row[k + 1..n].iter_mut().zip(&pivot_row[k + 1..n]) {
                     *r -= f * p;
@@ -84,7 +91,7 @@ impl<const N: usize> Lu<N> {
             }
         }
         for j in (0..n).rev() {
-            x[j] /= self.lu[j][j];
+            x[j] *= self.inv[j];
             let xj = x[j];
             if xj != 0.0 {
                 for i in 0..j {
@@ -102,6 +109,8 @@ impl<const N: usize> Lu<N> {
 pub struct ComplexLu<const N: usize> {
     re: [[f64; N]; N],
     im: [[f64; N]; N],
+    /// The reciprocals of U's diagonal, `(re, im)`.
+    inv: [(f64, f64); N],
     piv: [usize; N],
     n: usize,
 }
@@ -109,7 +118,7 @@ pub struct ComplexLu<const N: usize> {
 impl<const N: usize> ComplexLu<N> {
     /// Storage holding nothing yet.
     pub fn empty() -> Self {
-        Self { re: [[0.0; N]; N], im: [[0.0; N]; N], piv: [0; N], n: 0 }
+        Self { re: [[0.0; N]; N], im: [[0.0; N]; N], inv: [(0.0, 0.0); N], piv: [0; N], n: 0 }
     }
 
     /// Factorises the leading `n × n` block of the matrix with entries `fill(i, j) = (re, im)`;
@@ -123,10 +132,11 @@ impl<const N: usize> ComplexLu<N> {
         }
         let (re, im) = (&mut self.re, &mut self.im);
         for k in 0..n {
+            // Pivot: the largest |a|² (the same order as |a|, without a square root).
             let mut p = k;
-            let mut max = re[k][k].hypot(im[k][k]);
+            let mut max = re[k][k] * re[k][k] + im[k][k] * im[k][k];
             for i in k + 1..n {
-                let v = re[i][k].hypot(im[i][k]);
+                let v = re[i][k] * re[i][k] + im[i][k] * im[i][k];
                 if v > max {
                     (p, max) = (i, v);
                 }
@@ -136,12 +146,17 @@ impl<const N: usize> ComplexLu<N> {
                 return false;
             }
             self.piv[k] = p;
-            re.swap(k, p);
-            im.swap(k, p);
-            // 1/d for d = a + ib: (a − ib)/(a² + b²).
+            if p != k {
+                let (upper, lower) = re.split_at_mut(p);
+                upper[k][..n].swap_with_slice(&mut lower[0][..n]);
+                let (upper, lower) = im.split_at_mut(p);
+                upper[k][..n].swap_with_slice(&mut lower[0][..n]);
+            }
+            // 1/d for d = a + ib: (a − ib)/(a² + b²), kept for the back substitution.
             let (a, b) = (re[k][k], im[k][k]);
             let m2 = a * a + b * b;
             let (dr, di) = (a / m2, -b / m2);
+            self.inv[k] = (dr, di);
             for i in k + 1..n {
                 let (xr, xi) = (re[i][k], im[i][k]);
                 let (fr, fi) = (xr * dr - xi * di, xr * di + xi * dr);
@@ -177,10 +192,9 @@ impl<const N: usize> ComplexLu<N> {
             }
         }
         for j in (0..n).rev() {
-            let (a, b) = (self.re[j][j], self.im[j][j]);
-            let m2 = a * a + b * b;
+            let (dr, di) = self.inv[j];
             let (sr, si) = (br[j], bi[j]);
-            let (xr, xi) = ((sr * a + si * b) / m2, (si * a - sr * b) / m2);
+            let (xr, xi) = (sr * dr - si * di, sr * di + si * dr);
             br[j] = xr;
             bi[j] = xi;
             for i in 0..j {

@@ -50,6 +50,12 @@ pub trait OdeSystem<const N: usize> {
     }
     /// Values of the event functions at `(t, y)`, written to `g[..event_count()]`.
     fn events(&self, _t: f64, _y: &[f64; N], _g: &mut [f64]) {}
+    /// [`OdeSystem::rhs`] and [`OdeSystem::events`] at one point (after an accepted step);
+    /// a model whose events need its evaluation overrides it to evaluate once.
+    fn rhs_and_events(&self, t: f64, y: &[f64; N], dy: &mut [f64; N], g: &mut [f64]) {
+        self.rhs(t, y, dy);
+        self.events(t, y, g);
+    }
     /// Which crossings of event `i` count.
     fn event_direction(&self, _i: usize) -> Direction {
         Direction::Either
@@ -301,6 +307,43 @@ pub(crate) fn next_step(
         return Err(SolverError::StepSizeTooSmall { time_s: t, step_s: h, state: NamedState::new(y, names) });
     }
     Ok(Some(h))
+}
+
+/// A starting step size at `(t, y)` with `f = f(t, y)` for a method of order `order`
+/// (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4, `HINIT`): with d₁ = ‖f‖ and d₂ the
+/// change of f over an explicit Euler step h₀ = 0.01·‖y‖/d₁, `h = min(100·h₀,
+/// (0.01/max(d₁, d₂))^(1/(order+1)))`. One more evaluation of f.
+pub(crate) fn starting_step<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    w: &Weights<N>,
+    t: f64,
+    y: &[f64; N],
+    f: &[f64; N],
+    order: i32,
+    stats: &mut SolverStats,
+) -> f64 {
+    let d0 = w.norm(y, y, y);
+    let d1 = w.norm(f, y, y);
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+    let mut y1 = *y;
+    for i in 0..N {
+        y1[i] += h0 * f[i];
+    }
+    let mut f1 = [0.0; N];
+    sys.rhs(t + h0, &y1, &mut f1);
+    stats.rhs_evaluations += 1;
+    let mut df = [0.0; N];
+    for i in 0..N {
+        df[i] = f1[i] - f[i];
+    }
+    let d2 = w.norm(&df, y, y) / h0;
+    let dmax = d1.max(d2);
+    let h1 = if dmax.is_finite() && dmax > 1e-15 {
+        (0.01 / dmax).powf(1.0 / f64::from(order + 1))
+    } else {
+        (h0 * 1e-3).max(1e-6)
+    };
+    (100.0 * h0).min(h1)
 }
 
 /// `f = f(t, y)` for a (re)starting step, counted, refused if not finite.

@@ -344,6 +344,10 @@ impl<const N: usize> Radau5<N> {
                 if rate >= 1.0 {
                     break;
                 }
+                // Converged when the estimated distance to the solution, θ/(1−θ)·‖Δz‖, is under
+                // κ = 0.03 of the tolerance. (Accepting the first iteration on the last step's
+                // θ, as TR-BDF2 does and Hairer's RADAU5 with its tightened internal tolerance,
+                // made the valve step less exact per unit of work here: measured, kept out.)
                 if norm < 1e-3 || (it > 0 && rate / (1.0 - rate) * norm < 0.03) {
                     converged = Some(it + 1);
                     break;
@@ -374,8 +378,8 @@ impl<const N: usize> Radau5<N> {
             let fac = if err > 0.0 { newton_safety * err.powf(-0.25) } else { 8.0 };
             if err <= 1.0 && err.is_finite() {
                 self.stats.steps += 1;
-                let mut f_new = [0.0; N];
-                sys.rhs(t + h, &y_new, &mut f_new);
+                let (mut f_new, mut g1) = ([0.0; N], [0.0; MAX_EVENTS]);
+                sys.rhs_and_events(t + h, &y_new, &mut f_new, &mut g1[..ne]);
                 self.stats.rhs_evaluations += 1;
                 let step = RadauStep { t0: t, h, c, y0: y, z };
                 let t_new = t + h;
@@ -384,7 +388,7 @@ impl<const N: usize> Radau5<N> {
                 let h_next = if (1.0..1.2).contains(&ratio) { h } else { h * ratio };
                 self.h = if h < self.h { h_next.max(self.h) } else { h_next };
                 self.jac_valid = iterations <= JACOBIAN_REUSE_ITERATIONS;
-                if let Some((fired, te)) = step_events(sys, |tt| step.eval(tt), t, t_new, &y_new, &mut g0) {
+                if let Some((fired, te)) = step_events(sys, |tt| step.eval(tt), t, t_new, &g1, &mut g0) {
                     on_step(&step, te);
                     self.t = te;
                     self.y = step.eval(te);

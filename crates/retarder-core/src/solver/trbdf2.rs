@@ -19,7 +19,9 @@
 
 use super::events::step_events;
 use super::linalg::Lu;
-use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
+use super::{
+    derivative_at, next_step, starting_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS,
+};
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const GAMMA: f64 = 2.0 - SQRT2;
@@ -29,6 +31,9 @@ const BH1: f64 = (1.0 - W) / 3.0;
 const BH2: f64 = (3.0 * W + 1.0) / 3.0;
 const BH3: f64 = D / 3.0;
 const NEWTON_MAX: usize = 7;
+/// Newton stops when its estimated distance to the solution is under this fraction of the
+/// tolerance.
+const NEWTON_KAPPA: f64 = 0.03;
 /// Most Newton iterations per stage with which the Jacobian is kept for the next step.
 const JACOBIAN_REUSE_ITERATIONS: usize = 2;
 
@@ -78,6 +83,10 @@ pub struct TrBdf2<const N: usize> {
     /// the present Jacobian (0: to be factorised).
     lu: Lu<N>,
     lu_h: f64,
+    /// Newton's contraction, `θ/(1 − θ)` of the last measured rate θ (1 before any).
+    contraction: f64,
+    /// Whether the next advance starts after a restart.
+    restarted: bool,
     /// Work counters.
     pub stats: SolverStats,
 }
@@ -94,6 +103,8 @@ impl<const N: usize> TrBdf2<N> {
             opts,
             jac: [[0.0; N]; N],
             jac_valid: false,
+            contraction: 1.0,
+            restarted: false,
             lu: Lu::empty(),
             lu_h: 0.0,
             stats: SolverStats::default(),
@@ -117,14 +128,21 @@ impl<const N: usize> TrBdf2<N> {
         self.f_valid = false;
         self.jac_valid = false;
         self.lu_h = 0.0;
+        self.restarted = true;
         self.stats.restarts += 1;
     }
 
     /// Solves `z = base + h·d·f(t, z)` by simplified Newton from `z`; returns `(z, k)` with
     /// `k = f(t, z)` recovered from the relation, or `None` if it does not converge.
+    ///
+    /// Converged when the estimated distance to the solution, `θ/(1−θ)·‖Δz‖` with θ the
+    /// contraction rate, is under κ = 0.03 of the tolerance (Hairer & Wanner, *Solving ODEs
+    /// II*, §IV.8). The first iteration has no rate of its own: it uses the last one measured,
+    /// `contraction`, raised to 0.8 so that it drifts towards 1 and is measured again.
     #[allow(clippy::too_many_arguments)]
     fn newton<S: OdeSystem<N>>(
         stats: &mut SolverStats,
+        contraction: &mut f64,
         sys: &S,
         w: &Weights<N>,
         lu: &Lu<N>,
@@ -134,6 +152,7 @@ impl<const N: usize> TrBdf2<N> {
         hd: f64,
     ) -> Option<([f64; N], [f64; N], usize)> {
         let mut last = f64::INFINITY;
+        let first = contraction.max(f64::EPSILON).powf(0.8);
         for it in 0..NEWTON_MAX {
             let mut fz = [0.0; N];
             sys.rhs(t, &z, &mut fz);
@@ -151,11 +170,17 @@ impl<const N: usize> TrBdf2<N> {
                 return None;
             }
             let n = w.norm(&dz, &z, &z);
-            let rate = if it > 0 { n / last } else { 0.0 };
-            if rate >= 1.0 {
-                return None;
-            }
-            if n < 1e-3 || (it > 0 && rate / (1.0 - rate) * n < 0.03) {
+            let eta = if it == 0 {
+                first
+            } else {
+                let rate = n / last;
+                if rate >= 1.0 {
+                    return None;
+                }
+                *contraction = rate / (1.0 - rate);
+                *contraction
+            };
+            if n < 1e-3 || eta * n < NEWTON_KAPPA {
                 let mut k = [0.0; N];
                 for i in 0..N {
                     k[i] = (z[i] - base[i]) / hd;
@@ -182,7 +207,16 @@ impl<const N: usize> TrBdf2<N> {
         if self.h <= 0.0 {
             let d1 = w.norm(&self.f, &self.y, &self.y).max(1e-10);
             self.h = (0.01 / d1).min(t_stop - self.t).min(self.opts.max_step).max(1e-10);
+        } else if self.restarted {
+            // After a discrete change the step kept from before may be far too long for the
+            // transient the change starts (a controller's new current): start from the local
+            // estimate when it is shorter, instead of rejecting the long step twice. The
+            // estimate is cautious by design; four times it halved the rejections of the
+            // whole chain's samples and took the fewest steps (measured: 1×, 4×, 16×).
+            let h0 = starting_step(sys, &w, self.t, &self.y, &self.f, 2, &mut self.stats);
+            self.h = self.h.min((4.0 * h0).max(1e-10));
         }
+        self.restarted = false;
         let ne = sys.event_count();
         let mut g0 = [0.0; MAX_EVENTS];
         sys.events(self.t, &self.y, &mut g0[..ne]);
@@ -220,7 +254,8 @@ impl<const N: usize> TrBdf2<N> {
                 base2[i] += hd * k1[i];
                 guess2[i] += GAMMA * h * k1[i];
             }
-            let Some((_, k2, it2)) = Self::newton(&mut self.stats, sys, &w, lu, t + GAMMA * h, &base2, guess2, hd)
+            let Some((_, k2, it2)) =
+                Self::newton(&mut self.stats, &mut self.contraction, sys, &w, lu, t + GAMMA * h, &base2, guess2, hd)
             else {
                 self.stats.newton_failures += 1;
                 self.stats.rejected_steps += 1;
@@ -235,7 +270,9 @@ impl<const N: usize> TrBdf2<N> {
                 base3[i] += h * W * (k1[i] + k2[i]);
                 guess3[i] += h * (W * k1[i] + (W + D) * k2[i]);
             }
-            let Some((y_new, k3, it3)) = Self::newton(&mut self.stats, sys, &w, lu, t + h, &base3, guess3, hd) else {
+            let Some((y_new, k3, it3)) =
+                Self::newton(&mut self.stats, &mut self.contraction, sys, &w, lu, t + h, &base3, guess3, hd)
+            else {
                 self.stats.newton_failures += 1;
                 self.stats.rejected_steps += 1;
                 self.h = h * 0.25;
@@ -253,8 +290,8 @@ impl<const N: usize> TrBdf2<N> {
                 self.stats.steps += 1;
                 // The stage derivative k3 solves the implicit relation; re-evaluate f at
                 // y_new for the next step's explicit stage and the interpolant.
-                let mut f_new = [0.0; N];
-                sys.rhs(t + h, &y_new, &mut f_new);
+                let (mut f_new, mut g1) = ([0.0; N], [0.0; MAX_EVENTS]);
+                sys.rhs_and_events(t + h, &y_new, &mut f_new, &mut g1[..ne]);
                 self.stats.rhs_evaluations += 1;
                 let step = HermiteStep { t0: t, h, y0: y, y1: y_new, f0: k1, f1: f_new };
                 let t_new = t + h;
@@ -265,7 +302,7 @@ impl<const N: usize> TrBdf2<N> {
                 // Keep the Jacobian while Newton converges fast with it (at most two
                 // iterations a stage); a slower convergence asks for a fresh one.
                 self.jac_valid = it2.max(it3) <= JACOBIAN_REUSE_ITERATIONS;
-                if let Some((fired, te)) = step_events(sys, |tt| step.eval(tt), t, t_new, &y_new, &mut g0) {
+                if let Some((fired, te)) = step_events(sys, |tt| step.eval(tt), t, t_new, &g1, &mut g0) {
                     on_step(&step, te);
                     self.t = te;
                     self.y = step.eval(te);
@@ -305,6 +342,40 @@ mod tests {
         assert!((s.state()[0] - 10f64.cos()).abs() < 1e-5);
         assert!(worst < 1e-5, "{worst}");
         assert!(s.stats.steps < 2000, "{:?}", s.stats);
+    }
+
+    /// A first-order lag `y' = (u − y)/τ`, τ = 10 ms, whose input u is held and changed at
+    /// samples every 0.1 s (as a controller's current is).
+    struct SampledLag {
+        u: f64,
+    }
+
+    impl OdeSystem<1> for SampledLag {
+        fn rhs(&self, _t: f64, y: &[f64; 1], dy: &mut [f64; 1]) {
+            dy[0] = (self.u - y[0]) / 0.01;
+        }
+    }
+
+    /// After each sample the step kept from the quiet end of the last one would be ten times
+    /// too long for the new transient; the restart's local estimate starts short enough that
+    /// the samples cost few rejected steps, and the response stays exact:
+    /// `y(t_k + s) = u + (y_k − u)·e^(−s/τ)`.
+    #[test]
+    fn restarts_after_an_input_jump_start_short() {
+        let opts = SolverOptions { rtol: 1e-6, atol: 1e-8, ..SolverOptions::default() };
+        let mut sys = SampledLag { u: 0.0 };
+        let mut s = TrBdf2::new(0.0, [0.0], opts);
+        let (mut y_exact, samples) = (0.0f64, 50);
+        for k in 0..samples {
+            sys.u = if k % 2 == 0 { 1.0 } else { 0.2 };
+            s.restart(s.t, s.y);
+            s.advance(&sys, 0.1 * (k + 1) as f64, |_, _| {}).unwrap();
+            y_exact = sys.u + (y_exact - sys.u) * (-0.1f64 / 0.01).exp();
+            assert!((s.state()[0] - y_exact).abs() < 2e-5, "sample {k}: {} vs {y_exact}", s.state()[0]);
+        }
+        // With the kept step, two rejections a sample (98 here: its error ~10³ times the
+        // tolerance, then ~10²); with the restart's estimate about one (49).
+        assert!(s.stats.rejected_steps < samples + samples / 4, "{:?}", s.stats);
     }
 
     /// Order 2: measured against the number of steps N, the global error falls like N^−2.
