@@ -2,10 +2,11 @@
 
 The models are written out here again from docs/physics.md (§1 the vehicle, §4 the valve),
 independently of the Rust code; their parameters are read from the `scenario.json` that
-`retarder simulate` writes, so both solve the same problem. Times are in-process: scipy's
-`solve_ivp` call, and the run time `retarder` reports in `summary.json` (`wall_time_s`, the
-simulation and its summary, without process start-up or writing); the fastest of several
-runs. Usage: `bench/scipy/run.sh` (creates the virtual environment), or
+`retarder simulate` writes, so both solve the same problem. Times are in-process and warm,
+the fastest of several runs on both sides: scipy's `solve_ivp` call (REPEATS in one process),
+and the run time `retarder` reports in `summary.json` with `--repeat` (`wall_time_s`, the
+simulation and its summary, without process start-up or writing, the fastest of the runs in
+one process). `COLD` shows the fastest cold single run in a fresh process as well. Usage: `bench/scipy/run.sh` (creates the virtual environment), or
 `python compare.py path/to/retarder`.
 """
 
@@ -24,22 +25,28 @@ G = 9.80665
 REPEATS = 5
 
 
-def run_retarder(exe, toml_text, sets=()):
-    """Runs one scenario REPEATS times; returns (best in-process time [s], summary, scenario)."""
+IN_PROCESS_RUNS = 50
+
+
+def run_retarder(exe, toml_text, sets=(), repeat=IN_PROCESS_RUNS):
+    """Runs one scenario `repeat` times in one process; returns (fastest in-process time [s],
+    summary, scenario)."""
     with tempfile.TemporaryDirectory() as d:
         src = Path(d) / "case.toml"
         src.write_text(toml_text)
-        best, summary = math.inf, None
-        for k in range(REPEATS):
-            out = Path(d) / f"out{k}"
-            args = [exe, "simulate", str(src), "--out", str(out), "--no-plot", "--quiet"]
-            for s in sets:
-                args += ["--set", s]
-            subprocess.run(args, check=True)
-            summary = json.loads((out / "summary.json").read_text())
-            best = min(best, summary["wall_time_s"])
+        out = Path(d) / "out"
+        args = [exe, "simulate", str(src), "--out", str(out), "--no-plot", "--quiet", "--repeat", str(repeat)]
+        for s in sets:
+            args += ["--set", s]
+        subprocess.run(args, check=True)
+        summary = json.loads((out / "summary.json").read_text())
         scenario = json.loads((out / "scenario.json").read_text())
-    return best, summary, scenario
+    return summary["wall_time_s"], summary, scenario
+
+
+def run_retarder_cold(exe, toml_text, sets=()):
+    """The fastest of REPEATS cold single runs, each in a fresh process [s]."""
+    return min(run_retarder(exe, toml_text, sets, repeat=1)[0] for _ in range(REPEATS))
 
 
 def best_time(f):
@@ -106,11 +113,12 @@ def vehicle_cases(exe):
     rows = []
     for dt, label in [(1.0, "1 s output"), (3600.0, "no output rows")]:
         ours, summary, sc = run_retarder(exe, VEHICLE.format(dt=dt, tol=1e-6))
+        cold = run_retarder_cold(exe, VEHICLE.format(dt=dt, tol=1e-6))
         rhs = vehicle_rhs(sc)
         y0 = [0.0, sc["initial"]["speed_m_s"]]
         t_eval = np.arange(0.0, 3600.0 + 1e-9, dt) if dt < 3600 else None
         x_ref = summary["distance_m"]
-        line = [f"vehicle, filling 0.5, −3 %, 1 h, rtol 1e-6, {label}", f"{ours * 1e3:.3f} ms"]
+        line = [f"vehicle, filling 0.5, −3 %, 1 h, rtol 1e-6, {label}", f"{ours * 1e3:.3f} ms ({cold * 1e3:.3f} ms cold)"]
         for method in ["RK45", "LSODA"]:
             t, sol = best_time(lambda: solve_ivp(rhs, (0, 3600), y0, method=method, rtol=1e-6, atol=1e-6, t_eval=t_eval))
             dx = abs(sol.y[0][-1] - x_ref) / x_ref
@@ -204,13 +212,15 @@ def valve_cases(exe, target_pa=0.02):
     tight = valve_scipy(rhs, y0, "Radau", 1e-11)
     agree = abs(tight.y[2][-1] - p_atm - p_ref)
     rows = [[f"valve step 0 → 0.3 A, 10 s: reference {p_ref:.6f} Pa gauge; scipy Radau at 1e-11 differs by {agree:.1e} Pa", ""]]
-    tols = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10]
+    # A 1-2-5 series, the same for every integrator: the loosest that meets the target.
+    tols = [m * 10.0**-e for e in range(4, 11) for m in (5, 2, 1)][1:]
     best = {}
     for tol in tols:
-        t, s, _ = run_retarder(exe, VALVE.format(tol=tol))
-        err = abs(s["final_pressure_gauge_pa"] - p_ref)
-        if err <= target_pa and "retarder" not in best:
-            best["retarder"] = (t, tol, err)
+        if "retarder" not in best:
+            t, s, _ = run_retarder(exe, VALVE.format(tol=tol))
+            err = abs(s["final_pressure_gauge_pa"] - p_ref)
+            if err <= target_pa:
+                best["retarder"] = (t, tol, err)
         for method in ["Radau", "LSODA", "BDF"]:
             if method in best:
                 continue
@@ -219,7 +229,11 @@ def valve_cases(exe, target_pa=0.02):
             if e <= target_pa:
                 best[method] = (tt, tol, e)
     ours = best["retarder"]
-    line = [f"valve step, final-pressure error ≤ {target_pa} Pa", f"{ours[0] * 1e3:.3f} ms (rtol {ours[1]:.0e}, {ours[2]:.1e} Pa)"]
+    cold = run_retarder_cold(exe, VALVE.format(tol=ours[1]))
+    line = [
+        f"valve step, final-pressure error ≤ {target_pa} Pa",
+        f"{ours[0] * 1e3:.3f} ms ({cold * 1e3:.3f} ms cold; rtol {ours[1]:.0e}, {ours[2]:.1e} Pa)",
+    ]
     for method in ["Radau", "LSODA", "BDF"]:
         if method in best:
             t, tol, e = best[method]

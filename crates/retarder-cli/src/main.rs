@@ -75,6 +75,10 @@ enum Command {
         /// Print nothing but errors.
         #[arg(long, short)]
         quiet: bool,
+        /// Timing: run the simulation N times in this process (the first N−1 for their time
+        /// only); summary.json's wall_time_s is then the fastest run's.
+        #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100000))]
+        repeat: u32,
     },
     /// Validate a scenario without running it and print the resolved parameters.
     Check {
@@ -212,7 +216,9 @@ fn main() -> ExitCode {
     });
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate { file, out, sets, no_plot, quiet } => simulate::run(&file, out, &sets, !no_plot, quiet),
+        Command::Simulate { file, out, sets, no_plot, quiet, repeat } => {
+            simulate::run(&file, out, &sets, !no_plot, quiet, repeat)
+        }
         Command::Check { file, sets } => check::run(&file, &sets),
         Command::Study { name, list, all, out } => study::run(name.as_deref(), list, all, out),
         Command::Schema { name } => schema(&name),

@@ -3,7 +3,7 @@
 use crate::progress::Progress;
 use crate::{EXIT_INPUT, EXIT_RUN};
 use retarder_core::sim::sink::Tee;
-use retarder_core::sim::{run_level_into, Envelope, LevelResult};
+use retarder_core::sim::{run_level_into, Discard, Envelope, LevelResult};
 use retarder_io::output::Staging;
 use retarder_io::write::{write_json, write_scenario, CsvSink};
 use retarder_io::{load_scenario, Loaded};
@@ -45,7 +45,7 @@ fn fail(msg: impl std::fmt::Display) -> u8 {
 /// Runs a scenario file: the rows stream into `timeseries.csv` of a staging folder as they
 /// are computed (memory does not grow with the run; the figures draw a bounded envelope of
 /// the rows), and the folder takes the results' place whole at the end.
-pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet: bool) -> Result<(), u8> {
+pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet: bool, repeat: u32) -> Result<(), u8> {
     let loaded = load(file, sets)?;
     let sc = &loaded.scenario;
     let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
@@ -54,11 +54,19 @@ pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet
     let csv_path = stage.file("timeseries.csv");
     let mut csv = CsvSink::create(&csv_path).map_err(|e| fail(format!("cannot write {}: {e}", csv_path.display())))?;
     let mut envelope = Envelope::default();
+    // Timing runs (--repeat): the same simulation into a sink that keeps nothing.
+    let mut fastest = f64::INFINITY;
+    for _ in 1..repeat {
+        let t0 = Instant::now();
+        run_level_into(sc, &mut |_| {}, &mut Discard)
+            .map_err(|e| fail(format!("{}: simulation failed: {e}", file.display())))?;
+        fastest = fastest.min(t0.elapsed().as_secs_f64());
+    }
     let mut progress = Progress::new(quiet);
     let t0 = Instant::now();
     let result = run_level_into(sc, &mut |f| progress.update(f), &mut Tee { a: &mut csv, b: &mut envelope });
     progress.finish();
-    let wall = t0.elapsed().as_secs_f64();
+    let wall = t0.elapsed().as_secs_f64().min(fastest);
     let mut result = result.map_err(|e| fail(format!("{}: simulation failed: {e}", file.display())))?;
     csv.finish().map_err(|e| fail(format!("cannot write {}: {e}", csv_path.display())))?;
     result.set_series(envelope.series());

@@ -368,3 +368,27 @@ fn streamed_csv_is_the_in_memory_series_to_the_bit() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["output_rows"].as_u64(), Some(n as u64));
 }
+
+/// `--repeat N` runs the simulation N times for timing: the results are the same files; a
+/// repeat of 0 is refused as bad input, before anything is written.
+#[test]
+fn repeat_gives_the_same_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ex = examples().join("valve-step.toml");
+    for (dir, extra) in [("one", vec![]), ("many", vec!["--repeat", "5"])] {
+        let out = tmp.path().join(dir);
+        let mut args = vec!["simulate", ex.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plot", "-q"];
+        args.extend(extra);
+        let o = run(&args, tmp.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let a = std::fs::read(tmp.path().join("one/timeseries.csv")).unwrap();
+    let b = std::fs::read(tmp.path().join("many/timeseries.csv")).unwrap();
+    assert!(a == b, "the CSV differs with --repeat");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("many/summary.json")).unwrap()).unwrap();
+    assert!(s["wall_time_s"].as_f64().unwrap() > 0.0);
+    let o = run(&["simulate", ex.to_str().unwrap(), "--out", "x", "--repeat", "0"], tmp.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!tmp.path().join("x").exists());
+}

@@ -2,7 +2,8 @@
 //! simulation's thread.
 //!
 //! The run's thread only copies each row into a block (2 048 rows). Full blocks go round-robin
-//! to formatting threads, which turn them into text; one writer thread takes the texts back in
+//! to formatting threads (started at the first full block; a shorter run is formatted at the
+//! end on the caller's thread), which turn them into text; one writer thread takes the texts back in
 //! block order and writes them. Blocks and texts are recycled through bounded channels, so
 //! memory stays at a few blocks however long the run, and the file is byte for byte the one a
 //! single thread would write. Numbers are in their shortest round-trip form (the Żmij
@@ -23,6 +24,8 @@ const BLOCK_ROWS: usize = 2048;
 /// per row. [`CsvSink::finish`] waits for the last line and reports any write error.
 pub struct CsvSink {
     file: Option<fs::File>,
+    /// The header line, until the writer takes it.
+    header: String,
     width: usize,
     block: Vec<f64>,
     /// To each formatting thread: blocks of rows.
@@ -39,6 +42,7 @@ impl CsvSink {
     pub fn create(path: &Path) -> io::Result<Self> {
         Ok(Self {
             file: Some(fs::File::create(path)?),
+            header: String::new(),
             width: 0,
             block: Vec::new(),
             jobs: Vec::new(),
@@ -50,8 +54,16 @@ impl CsvSink {
     }
 
     /// Writes what is left and waits for the threads: the file is complete when this returns
-    /// `Ok`.
+    /// `Ok`. A run of less than one block never started them: it is written here.
     pub fn finish(mut self) -> io::Result<()> {
+        if let Some(file) = self.file.take() {
+            let mut w = BufWriter::with_capacity(1 << 16, file);
+            w.write_all(self.header.as_bytes())?;
+            let mut text = Vec::new();
+            RowText::new(self.width).format_block(&self.block, &mut text);
+            w.write_all(&text)?;
+            return w.flush();
+        }
         if !self.block.is_empty() {
             let block = std::mem::take(&mut self.block);
             if self.send(block).is_err() {
@@ -89,9 +101,41 @@ impl Drop for CsvSink {
 
 impl RowSink for CsvSink {
     fn begin(&mut self, columns: &[&'static str]) -> Result<(), OutputError> {
-        let file = self.file.take().ok_or_else(|| OutputError("a CSV sink takes one run".into()))?;
+        if self.file.is_none() || self.width > 0 {
+            return Err(OutputError("a CSV sink takes one run".into()));
+        }
         self.width = columns.len();
-        let header = format!("{}\n", columns.join(","));
+        self.header = format!("{}\n", columns.join(","));
+        self.block = Vec::with_capacity(BLOCK_ROWS * self.width);
+        Ok(())
+    }
+
+    fn push(&mut self, row: &[f64]) -> Result<(), OutputError> {
+        self.block.extend_from_slice(row);
+        if self.block.len() >= BLOCK_ROWS * self.width {
+            if self.jobs.is_empty() {
+                self.start_threads()?;
+            }
+            let next = self.spare.as_ref().and_then(|s| s.try_recv().ok());
+            let mut next = next.unwrap_or_else(|| Vec::with_capacity(BLOCK_ROWS * self.width));
+            next.clear();
+            let full = std::mem::replace(&mut self.block, next);
+            if self.send(full).is_err() {
+                // A thread stopped: the writer's error says why.
+                let why = self.stop().err().map_or("the CSV writer stopped".to_string(), |e| e.to_string());
+                return Err(OutputError(why));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl CsvSink {
+    /// Starts the formatting threads and the writer (at the first full block: a short run
+    /// does not pay for threads).
+    fn start_threads(&mut self) -> Result<(), OutputError> {
+        let file = self.file.take().ok_or_else(|| OutputError("the CSV file is gone".into()))?;
+        let header = std::mem::take(&mut self.header);
         let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, 4);
         let (spare_tx, spare_rx) = mpsc::channel();
         let mut texts = Vec::new();
@@ -130,23 +174,6 @@ impl RowSink for CsvSink {
             }
             w.flush()
         }));
-        self.block = Vec::with_capacity(BLOCK_ROWS * self.width);
-        Ok(())
-    }
-
-    fn push(&mut self, row: &[f64]) -> Result<(), OutputError> {
-        self.block.extend_from_slice(row);
-        if self.block.len() >= BLOCK_ROWS * self.width {
-            let next = self.spare.as_ref().and_then(|s| s.try_recv().ok());
-            let mut next = next.unwrap_or_else(|| Vec::with_capacity(BLOCK_ROWS * self.width));
-            next.clear();
-            let full = std::mem::replace(&mut self.block, next);
-            if self.send(full).is_err() {
-                // A thread stopped: the writer's error says why.
-                let why = self.stop().err().map_or("the CSV writer stopped".to_string(), |e| e.to_string());
-                return Err(OutputError(why));
-            }
-        }
         Ok(())
     }
 }
@@ -286,25 +313,27 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("retarder-csv-test-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("t.csv");
-        let n = 5 * super::BLOCK_ROWS + 17;
-        let rows: Vec<[f64; 4]> = (0..n)
-            .map(|i| [i as f64 * 0.1, 0.5, if i % 7 == 0 { -0.0 } else { 1e-7 * i as f64 }, (i / 1000) as f64])
-            .collect();
-        let mut csv = CsvSink::create(&path).unwrap();
-        csv.begin(&["time_s", "a", "b", "c"]).unwrap();
-        for r in &rows {
-            csv.push(r).unwrap();
+        // Less than a block (written at the end on this thread), and many blocks (threads).
+        for n in [10, 5 * super::BLOCK_ROWS + 17] {
+            let rows: Vec<[f64; 4]> = (0..n)
+                .map(|i| [i as f64 * 0.1, 0.5, if i % 7 == 0 { -0.0 } else { 1e-7 * i as f64 }, (i / 1000) as f64])
+                .collect();
+            let mut csv = CsvSink::create(&path).unwrap();
+            csv.begin(&["time_s", "a", "b", "c"]).unwrap();
+            for r in &rows {
+                csv.push(r).unwrap();
+            }
+            csv.finish().unwrap();
+            let text = std::fs::read_to_string(&path).unwrap();
+            let mut lines = text.lines();
+            assert_eq!(lines.next(), Some("time_s,a,b,c"));
+            for (line, r) in lines.zip(&rows) {
+                let back: Vec<u64> = line.split(',').map(|x| x.parse::<f64>().unwrap().to_bits()).collect();
+                assert_eq!(back, r.map(f64::to_bits).to_vec(), "{line}");
+            }
+            assert_eq!(text.lines().count(), rows.len() + 1);
         }
-        csv.finish().unwrap();
-        let text = std::fs::read_to_string(&path).unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
-        let mut lines = text.lines();
-        assert_eq!(lines.next(), Some("time_s,a,b,c"));
-        for (line, r) in lines.zip(&rows) {
-            let back: Vec<u64> = line.split(',').map(|x| x.parse::<f64>().unwrap().to_bits()).collect();
-            assert_eq!(back, r.map(f64::to_bits).to_vec(), "{line}");
-        }
-        assert_eq!(text.lines().count(), rows.len() + 1);
     }
 
     /// A file that cannot be written (a full device) is an error of the run, not a panic.

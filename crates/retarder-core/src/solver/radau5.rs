@@ -28,7 +28,9 @@
 
 use super::events::step_events;
 use super::linalg::{ComplexLu, Lu};
-use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
+use super::{
+    derivative_at, next_step, starting_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS,
+};
 
 const NEWTON_MAX: usize = 7;
 /// Most Newton iterations with which the Jacobian is kept for the next step.
@@ -186,6 +188,8 @@ pub struct Radau5<const N: usize> {
     lu_h: f64,
     /// The last accepted step (its polynomial predicts the next stages), if no restart since.
     last: Option<RadauStep<N>>,
+    /// Whether the next advance starts after a restart.
+    restarted: bool,
     /// Work counters.
     pub stats: SolverStats,
 }
@@ -207,6 +211,7 @@ impl<const N: usize> Radau5<N> {
             complex_lu: ComplexLu::empty(),
             lu_h: 0.0,
             last: None,
+            restarted: false,
             stats: SolverStats::default(),
         }
     }
@@ -219,6 +224,7 @@ impl<const N: usize> Radau5<N> {
         self.jac_valid = false;
         self.lu_h = 0.0;
         self.last = None;
+        self.restarted = true;
         self.stats.restarts += 1;
     }
 
@@ -250,7 +256,13 @@ impl<const N: usize> Radau5<N> {
         if self.h <= 0.0 {
             let d1 = w.norm(&self.f, &self.y, &self.y).max(1e-10);
             self.h = (0.1 * self.opts.rtol.powf(0.2) / d1).min(t_stop - self.t).min(self.opts.max_step).max(1e-10);
+        } else if self.restarted {
+            // As TR-BDF2: after a discrete change, no longer than four times the local
+            // estimate (the valve step's Newton failures after its events: 16 → 8).
+            let h0 = starting_step(sys, &w, self.t, &self.y, &self.f, 5, &mut self.stats);
+            self.h = self.h.min((4.0 * h0).max(1e-10));
         }
+        self.restarted = false;
         let na = N - sys.passive_tail().min(N);
         let (c, a) = (self.tab.c, self.tab.a);
         let ne = sys.event_count();
