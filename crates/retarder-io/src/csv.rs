@@ -247,9 +247,12 @@ impl Numbers {
     /// Writes `v` into `out` in the shortest form that reads back to the same `f64` and
     /// returns its length: integral values without a fraction (`3`, `0`, `-0`), others as
     /// `0.01`, `1.5e-7`, `2.5e+20` (Żmij, the shortest round-trip digits); infinities as
-    /// `inf`/`-inf` (outputs never hold NaN: the solver refuses non-finite states).
+    /// `inf`/`-inf`; NaN, which marks a value that does not apply (the set speed outside
+    /// constant-speed mode; the solver refuses non-finite states), as an empty field.
     fn text(&mut self, v: f64, out: &mut [u8; 24]) -> usize {
-        let s: &[u8] = if v.is_infinite() {
+        let s: &[u8] = if v.is_nan() {
+            b""
+        } else if v.is_infinite() {
             if v > 0.0 {
                 b"inf"
             } else {
@@ -371,6 +374,7 @@ mod tests {
             (f64::INFINITY, "inf"),
             (f64::NEG_INFINITY, "-inf"),
         ];
+        assert_eq!(text_of(&mut n, f64::NAN), "", "a value that does not apply");
         for (v, text) in cases {
             let s = text_of(&mut n, v);
             assert_eq!(s, text, "{v:e}");

@@ -2,6 +2,7 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{register_font, FontStyle};
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -39,7 +40,7 @@ pub enum PlotError {
 }
 
 /// One line.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Series {
     /// Legend label (empty: no legend entry).
     pub label: String,
@@ -47,33 +48,45 @@ pub struct Series {
     pub x: Vec<f64>,
     /// y values.
     pub y: Vec<f64>,
-    /// Draw dashed (limits, references).
+    /// Draw dashed (limits, references, linear models).
     pub dashed: bool,
+    /// Palette index of its colour (None: its position in the panel), so that a dashed model
+    /// can share the colour of the curve it models.
+    pub colour: Option<usize>,
 }
 
 impl Series {
     /// A solid line.
     pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
-        Self { label: label.into(), x, y, dashed: false }
+        Self { label: label.into(), x, y, dashed: false, colour: None }
     }
 
     /// A dashed line.
     pub fn dashed(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
-        Self { label: label.into(), x, y, dashed: true }
+        Self { label: label.into(), x, y, dashed: true, colour: None }
+    }
+
+    /// The same line in colour `k` of the palette.
+    pub fn coloured(mut self, k: usize) -> Self {
+        self.colour = Some(k);
+        self
     }
 }
 
 /// One panel: a y axis and its lines.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Panel {
     /// y-axis label with unit, e.g. "speed [km/h]".
     pub y_label: String,
     /// The lines.
     pub series: Vec<Series>,
+    /// The y range to show (None: from the data, padded). Parts of curves outside are
+    /// clipped; say so in the figure's note.
+    pub y_range: Option<(f64, f64)>,
 }
 
 /// A whole figure.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Figure {
     /// Title on top.
     pub title: String,
@@ -81,6 +94,12 @@ pub struct Figure {
     pub x_label: String,
     /// Panels, top to bottom.
     pub panels: Vec<Panel>,
+    /// The x range to show (None: the data's).
+    pub x_range: Option<(f64, f64)>,
+    /// A logarithmic x axis with decade ticks (frequencies).
+    pub x_log: bool,
+    /// A line under the title: what is clipped, what a dashed line is (empty: none).
+    pub note: String,
 }
 
 fn finite_range(vals: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
@@ -132,67 +151,170 @@ fn thin(n: usize, y: &[f64]) -> Vec<usize> {
     idx
 }
 
+/// The tick step plotters picks for `n` labels over a span: the smallest of 1, 2, 5 × 10^k
+/// that is at least span/n.
+fn tick_step(span: f64, n: usize) -> f64 {
+    let raw = (span / n.max(1) as f64).abs().max(1e-300);
+    let decade = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * decade).find(|s| *s >= raw * (1.0 - 1e-9)).unwrap_or(10.0 * decade)
+}
+
+/// A tick label with as many decimals as the step needs and no more: `50`, `0.5`, `0.02`;
+/// never `-0`.
+pub fn tick_label(v: f64, step: f64) -> String {
+    let decimals = (-(step.abs().max(1e-300)).log10().floor()).max(0.0) as usize;
+    let v = if v.abs() < 1e-9 * step.abs() { 0.0 } else { v };
+    format!("{v:.decimals$}")
+}
+
+/// A tick label of a logarithmic axis: 0.01, 0.1, 1, 10, 100, 2, 5, …
+pub fn log_tick_label(v: f64) -> String {
+    let s = format!("{:.4}", v);
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
+/// Width of the legend column right of the panels [px].
+const LEGEND_W: u32 = 240;
+
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     fig: &Figure,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
     let root = root.titled(&fig.title, ("sans-serif", 22))?;
+    let root = if fig.note.is_empty() {
+        root
+    } else {
+        let (w, _) = root.dim_in_pixel();
+        let style =
+            TextStyle::from(("sans-serif", 14)).color(&RGBColor(90, 90, 90)).pos(Pos::new(HPos::Center, VPos::Top));
+        root.draw_text(&fig.note, &style, (w as i32 / 2, 0))?;
+        root.margin(22, 0, 0, 0)
+    };
     let n = fig.panels.len().max(1);
     let areas = root.split_evenly((n, 1));
-    let x_range = finite_range(fig.panels.iter().flat_map(|p| p.series.iter().flat_map(|s| s.x.iter().copied())))
-        .unwrap_or((0.0, 1.0));
-    let (x0, x1) = if x_range.1 > x_range.0 { x_range } else { padded(x_range.0, x_range.1) };
+    let legend = fig.panels.iter().any(|p| p.series.iter().any(|s| !s.label.is_empty()));
+    let all_x = fig.panels.iter().flat_map(|p| p.series.iter().flat_map(|s| s.x.iter().copied()));
+    let data_x = if fig.x_log { finite_range(all_x.filter(|x| *x > 0.0)) } else { finite_range(all_x) };
+    let (x0, x1) = match fig.x_range.or(data_x) {
+        Some((a, b)) if b > a => (a, b),
+        Some((a, b)) => padded(a, b),
+        None => (0.0, 1.0),
+    };
     for (k, (panel, area)) in fig.panels.iter().zip(areas.iter()).enumerate() {
         let last = k + 1 == n;
-        let (y0, y1) = padded_opt(finite_range(panel.series.iter().flat_map(|s| s.y.iter().copied())));
-        let mut chart = ChartBuilder::on(area)
-            .margin_left(10)
-            .margin_right(20)
-            .margin_top(6)
-            .x_label_area_size(if last { 40 } else { 18 })
-            .y_label_area_size(78)
-            .build_cartesian_2d(x0..x1, y0..y1)?;
-        let mut mesh = chart.configure_mesh();
-        mesh.y_desc(panel.y_label.as_str())
-            .label_style(("sans-serif", 13))
-            .axis_desc_style(("sans-serif", 15))
-            .y_labels(5)
-            .x_labels(10)
-            .light_line_style(RGBColor(235, 235, 235));
-        if last {
-            mesh.x_desc(fig.x_label.as_str());
+        let (w, _) = area.dim_in_pixel();
+        let (plot, side) = if legend {
+            let (p, s) = area.split_horizontally(w.saturating_sub(LEGEND_W));
+            (p, Some(s))
+        } else {
+            (area.clone(), None)
+        };
+        // The y range of what is visible in the x range.
+        let visible = panel
+            .series
+            .iter()
+            .flat_map(|s| s.x.iter().zip(&s.y).filter(|(x, _)| **x >= x0 && **x <= x1).map(|(_, y)| *y));
+        let (y0, y1) = panel.y_range.unwrap_or_else(|| padded_opt(finite_range(visible)));
+        let fmt = PanelStyle { x_label: last.then_some(fig.x_label.as_str()), y_label: &panel.y_label };
+        if fig.x_log {
+            draw_panel(&plot, (x0..x1).log_scale(), (y0, y1), (x0, x1), panel, &fmt, true)?;
+        } else {
+            draw_panel(&plot, x0..x1, (y0, y1), (x0, x1), panel, &fmt, false)?;
         }
-        mesh.draw()?;
-        let mut legend = false;
-        for (i, s) in panel.series.iter().enumerate() {
-            let color = PALETTE[i % PALETTE.len()];
-            let idx = thin(s.x.len().min(s.y.len()), &s.y);
-            let pts: Vec<(f64, f64)> =
-                idx.iter().map(|&j| (s.x[j], s.y[j])).filter(|(a, b)| a.is_finite() && b.is_finite()).collect();
-            let style = ShapeStyle::from(&color).stroke_width(2);
-            let anno = if s.dashed {
-                chart.draw_series(DashedLineSeries::new(pts, 6, 4, style))?
-            } else {
-                chart.draw_series(LineSeries::new(pts, style))?
-            };
-            if !s.label.is_empty() {
-                legend = true;
-                anno.label(s.label.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
-            }
-        }
-        if legend {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(200, 200, 200))
-                .label_font(("sans-serif", 13))
-                .draw()?;
+        if let Some(side) = side {
+            draw_legend(&side, panel)?;
         }
     }
     root.present()
+}
+
+/// The labels of a panel.
+struct PanelStyle<'a> {
+    x_label: Option<&'a str>,
+    y_label: &'a str,
+}
+
+/// A series' colour: its own, or by its place in the panel.
+fn colour_of(s: &Series, i: usize) -> RGBColor {
+    PALETTE[s.colour.unwrap_or(i) % PALETTE.len()]
+}
+
+fn draw_panel<DB: DrawingBackend, X>(
+    area: &DrawingArea<DB, Shift>,
+    x_spec: X,
+    (y0, y1): (f64, f64),
+    (x0, x1): (f64, f64),
+    panel: &Panel,
+    style: &PanelStyle<'_>,
+    log: bool,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    X: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
+    X::CoordDescType: plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    let mut chart = ChartBuilder::on(area)
+        .margin_left(10)
+        .margin_right(16)
+        .margin_top(6)
+        .x_label_area_size(if style.x_label.is_some() { 40 } else { 18 })
+        .y_label_area_size(78)
+        .build_cartesian_2d(x_spec, y0..y1)?;
+    let (y_step, x_step) = (tick_step(y1 - y0, 5), tick_step(x1 - x0, 10));
+    let y_fmt = move |v: &f64| tick_label(*v, y_step);
+    let x_fmt = move |v: &f64| if log { log_tick_label(*v) } else { tick_label(*v, x_step) };
+    let mut mesh = chart.configure_mesh();
+    mesh.y_desc(style.y_label)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .y_labels(5)
+        .x_labels(10)
+        .y_label_formatter(&y_fmt)
+        .x_label_formatter(&x_fmt)
+        .light_line_style(RGBColor(235, 235, 235));
+    if let Some(x) = style.x_label {
+        mesh.x_desc(x);
+    }
+    mesh.draw()?;
+    for (i, s) in panel.series.iter().enumerate() {
+        let color = colour_of(s, i);
+        let idx = thin(s.x.len().min(s.y.len()), &s.y);
+        let pts: Vec<(f64, f64)> = idx
+            .iter()
+            .map(|&j| (s.x[j], s.y[j]))
+            .filter(|(a, b)| a.is_finite() && b.is_finite() && (!log || *a > 0.0))
+            .collect();
+        let line = ShapeStyle::from(&color).stroke_width(2);
+        if s.dashed {
+            chart.draw_series(DashedLineSeries::new(pts, 7, 5, line))?;
+        } else {
+            chart.draw_series(LineSeries::new(pts, line))?;
+        }
+    }
+    Ok(())
+}
+
+/// The panel's legend, in the column right of it: a line sample and the label per series.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let text = TextStyle::from(("sans-serif", 13)).color(&BLACK).pos(Pos::new(HPos::Left, VPos::Center));
+    let mut y = 16;
+    for (i, s) in panel.series.iter().enumerate().filter(|(_, s)| !s.label.is_empty()) {
+        let color = colour_of(s, i);
+        let line = ShapeStyle::from(&color).stroke_width(2);
+        if s.dashed {
+            area.draw(&PathElement::new(vec![(6, y), (14, y)], line))?;
+            area.draw(&PathElement::new(vec![(20, y), (28, y)], line))?;
+        } else {
+            area.draw(&PathElement::new(vec![(6, y), (28, y)], line))?;
+        }
+        area.draw_text(&s.label, &text, (36, y))?;
+        y += 20;
+    }
+    Ok(())
 }
 
 fn padded_opt(r: Option<(f64, f64)>) -> (f64, f64) {
@@ -231,6 +353,23 @@ mod tests {
         assert!(idx.windows(2).all(|w| w[0] < w[1]));
     }
 
+    /// Ticks carry the decimals their step needs: no `100.0`, no `-0`.
+    #[test]
+    fn tick_labels_have_no_needless_decimals() {
+        assert_eq!(tick_step(100.0, 5), 20.0);
+        assert_eq!(tick_label(100.0, 20.0), "100");
+        assert_eq!(tick_step(1.0, 5), 0.2);
+        assert_eq!(tick_label(0.4, 0.2), "0.4");
+        assert_eq!(tick_label(-1e-17, 0.2), "0.0");
+        assert_eq!(tick_step(0.03, 5), 0.01);
+        assert_eq!(tick_label(0.02, 0.01), "0.02");
+        assert_eq!(tick_step(3.6e5, 10), 5e4);
+        assert_eq!(tick_label(150000.0, 5e4), "150000");
+        assert_eq!(log_tick_label(0.01), "0.01");
+        assert_eq!(log_tick_label(100.0), "100");
+        assert_eq!(log_tick_label(2.0), "2");
+    }
+
     #[test]
     fn writes_png_and_svg() {
         let dir = tempfile::tempdir().unwrap();
@@ -240,7 +379,9 @@ mod tests {
             panels: vec![Panel {
                 y_label: "speed [km/h]".into(),
                 series: vec![Series::new("v", vec![0.0, 1.0, 2.0], vec![50.0, 51.0, 50.5])],
+                ..Default::default()
             }],
+            ..Default::default()
         };
         let files = save(&fig, &dir.path().join("f")).unwrap();
         let png = std::fs::read(&files[0]).unwrap();

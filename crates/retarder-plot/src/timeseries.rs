@@ -6,33 +6,66 @@ use retarder_core::sim::TimeSeries;
 
 fn panels(s: &TimeSeries, x: &[f64]) -> Vec<Panel> {
     let col = |n: &str| s.column(n);
+    let mut speed = vec![Series::new("speed", x.to_vec(), col("speed_km_h"))];
+    let set = col("set_speed_km_h");
+    if set.iter().any(|v| v.is_finite()) {
+        speed.push(Series::dashed("set speed", x.to_vec(), set));
+    }
+    let kn: Vec<f64> = col("service_brake_force_n").iter().map(|f| f * 1e-3).collect();
+    let service_label = if kn.iter().any(|f| *f > 0.0) { "service brakes" } else { "service brakes (not used)" };
     vec![
-        Panel { y_label: "speed [km/h]".into(), series: vec![Series::new("", x.to_vec(), col("speed_km_h"))] },
+        Panel { y_label: "speed [km/h]".into(), series: speed, ..Default::default() },
         Panel {
             y_label: "filling, demand [-]".into(),
             series: vec![
                 Series::new("filling", x.to_vec(), col("filling")),
                 Series::dashed("demand", x.to_vec(), col("brake_demand")),
             ],
+            ..Default::default()
         },
         Panel {
             y_label: "retarder torque [N m]".into(),
             series: vec![Series::new("", x.to_vec(), col("retarder_torque_nm"))],
+            ..Default::default()
         },
-        Panel { y_label: "grade [%]".into(), series: vec![Series::new("", x.to_vec(), col("grade_percent"))] },
-        Panel { y_label: "elevation [m]".into(), series: vec![Series::new("", x.to_vec(), col("elevation_m"))] },
+        Panel {
+            y_label: "service-brake force [kN]".into(),
+            series: vec![Series::new(service_label, x.to_vec(), kn)],
+            ..Default::default()
+        },
+        Panel {
+            y_label: "grade [%]".into(),
+            series: vec![Series::new("", x.to_vec(), col("grade_percent"))],
+            ..Default::default()
+        },
+        Panel {
+            y_label: "elevation [m]".into(),
+            series: vec![Series::new("", x.to_vec(), col("elevation_m"))],
+            ..Default::default()
+        },
     ]
 }
 
-/// Speed, filling, torque, grade and elevation over time.
+/// Speed (with the set speed), filling and demand, retarder torque, service-brake force,
+/// grade and elevation over time.
 pub fn time_figure(s: &TimeSeries, title: &str) -> Figure {
-    Figure { title: format!("{title}: over time"), x_label: "time [s]".into(), panels: panels(s, &s.column("time_s")) }
+    Figure {
+        title: format!("{title}: over time"),
+        x_label: "time [s]".into(),
+        panels: panels(s, &s.column("time_s")),
+        ..Default::default()
+    }
 }
 
 /// The same over distance [km].
 pub fn distance_figure(s: &TimeSeries, title: &str) -> Figure {
     let x: Vec<f64> = s.column("distance_m").iter().map(|d| d / 1000.0).collect();
-    Figure { title: format!("{title}: over distance"), x_label: "distance [km]".into(), panels: panels(s, &x) }
+    Figure {
+        title: format!("{title}: over distance"),
+        x_label: "distance [km]".into(),
+        panels: panels(s, &x),
+        ..Default::default()
+    }
 }
 
 /// The valve level's figure: current, spool position, port areas, air flows, chamber pressure
@@ -47,10 +80,12 @@ pub fn valve_figure(s: &TimeSeries, title: &str) -> Figure {
             Panel {
                 y_label: "coil current [A]".into(),
                 series: vec![Series::new("", t.clone(), s.column("coil_current_a"))],
+                ..Default::default()
             },
             Panel {
                 y_label: "spool x_s [mm]".into(),
                 series: vec![Series::new("", t.clone(), scaled("spool_position_m", 1e3))],
+                ..Default::default()
             },
             Panel {
                 y_label: "port area A_v [mm²]".into(),
@@ -58,6 +93,7 @@ pub fn valve_figure(s: &TimeSeries, title: &str) -> Figure {
                     Series::new("supply", t.clone(), scaled("supply_area_m2", 1e6)),
                     Series::new("exhaust", t.clone(), scaled("exhaust_area_m2", 1e6)),
                 ],
+                ..Default::default()
             },
             Panel {
                 y_label: "air flow ṁ_v [g/s]".into(),
@@ -65,15 +101,18 @@ pub fn valve_figure(s: &TimeSeries, title: &str) -> Figure {
                     Series::new("in", t.clone(), scaled("air_mass_flow_in_kg_s", 1e3)),
                     Series::new("out", t.clone(), scaled("air_mass_flow_out_kg_s", 1e3)),
                 ],
+                ..Default::default()
             },
             Panel {
                 y_label: "p_y [bar gauge]".into(),
                 series: vec![Series::new("", t.clone(), scaled("sump_pressure_gauge_pa", 1e-5))],
+                ..Default::default()
             },
         ]
         .into_iter()
         .chain(brake_panels(s, &t))
         .collect(),
+        ..Default::default()
     }
 }
 
@@ -84,11 +123,20 @@ fn brake_panels(s: &TimeSeries, t: &[f64]) -> Vec<Panel> {
     }
     let mm: Vec<f64> = s.column("oil_level_m").iter().map(|h| h * 1e3).collect();
     vec![
-        Panel { y_label: "oil level h [mm]".into(), series: vec![Series::new("", t.to_vec(), mm)] },
-        Panel { y_label: "filling p [-]".into(), series: vec![Series::new("", t.to_vec(), s.column("filling"))] },
+        Panel {
+            y_label: "oil level h [mm]".into(),
+            series: vec![Series::new("", t.to_vec(), mm)],
+            ..Default::default()
+        },
+        Panel {
+            y_label: "filling p [-]".into(),
+            series: vec![Series::new("", t.to_vec(), s.column("filling"))],
+            ..Default::default()
+        },
         Panel {
             y_label: "torque [N m]".into(),
             series: vec![Series::new("", t.to_vec(), s.column("retarder_torque_nm"))],
+            ..Default::default()
         },
     ]
 }
@@ -111,6 +159,7 @@ pub fn chain_figure(s: &TimeSeries, title: &str) -> Figure {
                     Series::new("speed", x.clone(), col("speed_km_h")),
                     Series::dashed("set speed", x.clone(), col("set_speed_km_h")),
                 ],
+                ..Default::default()
             },
             Panel {
                 y_label: "coil current [A]".into(),
@@ -118,6 +167,7 @@ pub fn chain_figure(s: &TimeSeries, title: &str) -> Figure {
                     Series::new("current", x.clone(), col("current_command_a")),
                     Series::dashed("ceiling (limit × derating)", x.clone(), ceiling),
                 ],
+                ..Default::default()
             },
             Panel {
                 y_label: "sump pressure [bar], filling [-]".into(),
@@ -125,6 +175,7 @@ pub fn chain_figure(s: &TimeSeries, title: &str) -> Figure {
                     Series::new("sump pressure", x.clone(), scaled("sump_pressure_gauge_pa", 1e-5)),
                     Series::dashed("filling", x.clone(), col("filling")),
                 ],
+                ..Default::default()
             },
             Panel {
                 y_label: "torque [kN m], force [kN]".into(),
@@ -132,6 +183,7 @@ pub fn chain_figure(s: &TimeSeries, title: &str) -> Figure {
                     Series::new("retarder torque", x.clone(), scaled("retarder_torque_nm", 1e-3)),
                     Series::dashed("service brakes", x.clone(), scaled("service_brake_force_n", 1e-3)),
                 ],
+                ..Default::default()
             },
             Panel {
                 y_label: "temperature [°C]".into(),
@@ -139,7 +191,9 @@ pub fn chain_figure(s: &TimeSeries, title: &str) -> Figure {
                     Series::new("coolant", x.clone(), col("coolant_temperature_c")),
                     Series::dashed("service brakes", x.clone(), col("service_brake_temperature_c")),
                 ],
+                ..Default::default()
             },
         ],
+        ..Default::default()
     }
 }

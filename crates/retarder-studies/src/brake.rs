@@ -91,8 +91,10 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
     FILLINGS.iter().for_each(|p| write!(csv, ",torque_filling_{p}_nm").unwrap());
     PRESSURES_BAR.iter().for_each(|p| write!(csv, ",torque_sump_{p}_bar_nm").unwrap());
     csv.push_str(",torque_limit_nm\n");
-    let mut by_filling = Panel { y_label: "torque at fixed filling [N m]".into(), series: vec![] };
-    let mut by_pressure = Panel { y_label: "torque at fixed sump pressure [N m]".into(), series: vec![] };
+    let mut by_filling =
+        Panel { y_label: "torque at fixed filling [N m]".into(), series: vec![], ..Default::default() };
+    let mut by_pressure =
+        Panel { y_label: "torque at fixed sump pressure [N m]".into(), series: vec![], ..Default::default() };
     let limit: Vec<f64> = speeds.iter().map(|&w| r.torque_limit(w)).collect();
     for &p in &FILLINGS {
         by_filling.series.push(Series::new(
@@ -123,6 +125,7 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
             title: format!("Fig 4.1: torque over rotor speed (D = {d} m)"),
             x_label: "rotor speed ω_p [rad/s]".into(),
             panels: vec![by_filling, by_pressure],
+            ..Default::default()
         },
         &stage.file("torque_over_speed"),
     )?;
@@ -150,13 +153,18 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
             title: format!("Fig 4.2–4.4: static pressures and velocities at ω_N = {w_n:.1} rad/s"),
             x_label: "filling p [-]".into(),
             panels: vec![
-                Panel { y_label: "sump p_y [bar gauge]".into(), series: vec![Series::new("", fills.clone(), py)] },
+                Panel {
+                    y_label: "sump p_y [bar gauge]".into(),
+                    series: vec![Series::new("", fills.clone(), py)],
+                    ..Default::default()
+                },
                 Panel {
                     y_label: "pressure [bar]".into(),
                     series: vec![
                         Series::new("dynamic p_din", fills.clone(), pdin),
                         Series::new("cooler p_dk", fills.clone(), pdk),
                     ],
+                    ..Default::default()
                 },
                 Panel {
                     y_label: "oil velocity [m/s]".into(),
@@ -164,8 +172,10 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
                         Series::new("entry Q/A_ul", fills.clone(), vin),
                         Series::new("exit Q/A_iz", fills.clone(), vout),
                     ],
+                    ..Default::default()
                 },
             ],
+            ..Default::default()
         },
         &stage.file("over_filling"),
     )?;
@@ -329,6 +339,7 @@ fn five_panels(title: &str, results: &[(String, LevelResult)]) -> Figure {
                     .iter()
                     .map(|(l, r)| Series::new(l.clone(), r.series().column("time_s"), net_area(r)))
                     .collect(),
+                ..Default::default()
             },
             Panel {
                 y_label: "ṁ_v [g/s] (in +, out −)".into(),
@@ -336,10 +347,12 @@ fn five_panels(title: &str, results: &[(String, LevelResult)]) -> Figure {
                     .iter()
                     .map(|(l, r)| Series::new(l.clone(), r.series().column("time_s"), net_flow(r)))
                     .collect(),
+                ..Default::default()
             },
             panel("sump_pressure_gauge_pa", "p_y [bar gauge]", 1e-5),
             panel("oil_level_m", "h [m]", 1.0),
         ],
+        ..Default::default()
     }
 }
 

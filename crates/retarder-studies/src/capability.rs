@@ -80,6 +80,7 @@ pub fn capability(base: &Scenario, max_km_h: f64, out_dir: &Path) -> Result<Capa
                 rows.iter().map(|r| descent(r.sustained_grade_percent)).collect(),
             ),
         ],
+        ..Default::default()
     };
     for g in 1..=gears {
         let pts: Vec<(f64, f64)> =
@@ -98,11 +99,13 @@ pub fn capability(base: &Scenario, max_km_h: f64, out_dir: &Path) -> Result<Capa
             Series::new("short term", x.clone(), rows.iter().map(|r| r.short_term_torque_nm).collect()),
             Series::new("sustained", x.clone(), rows.iter().map(|r| r.sustained_torque_nm).collect()),
         ],
+        ..Default::default()
     };
     let fig = Figure {
         title: format!("{}: retarding chart", base.name),
         x_label: "speed [km/h]".into(),
         panels: vec![grade, torque],
+        ..Default::default()
     };
     save(&fig, &stage.file("capability"))?;
     let sustained_kw = base.thermal.sustained_power_w() / 1000.0;

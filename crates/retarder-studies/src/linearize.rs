@@ -116,7 +116,8 @@ pub fn paper_set_to(out_dir: &Path, tolerance: f64) -> Result<PaperSetOutput> {
     // The nonlinear steady-state map ω_ss(p) at each θ_N with the tangent model over it.
     let mut panels = vec![];
     for d in [0.32, 0.25] {
-        let mut panel = Panel { y_label: format!("ω_p steady [rad/s], D = {d} m"), series: vec![] };
+        let mut panel =
+            Panel { y_label: format!("ω_p steady [rad/s], D = {d} m"), series: vec![], ..Default::default() };
         for md in models.iter().filter(|m| m.rotor_diameter_m == d) {
             let brake = retarder_core::retarder::RetarderParams {
                 rotor_diameter_m: d,
@@ -144,6 +145,7 @@ pub fn paper_set_to(out_dir: &Path, tolerance: f64) -> Result<PaperSetOutput> {
             title: format!("The eight linear models over the steady-state map (validity: {} %)", tolerance * 100.0),
             x_label: "filling p [-]".into(),
             panels,
+            ..Default::default()
         },
         &stage.file("paper_set"),
     )?;
@@ -349,6 +351,7 @@ pub fn linearize_at(sc: &Scenario, at: &[(String, f64)], tau_c: f64, out_dir: &P
                         .iter()
                         .map(|(n, c)| Series::new(*n, lx.clone(), c.iter().map(|b| b.magnitude_db).collect()))
                         .collect(),
+                    ..Default::default()
                 },
                 Panel {
                     y_label: "phase [deg]".into(),
@@ -356,13 +359,15 @@ pub fn linearize_at(sc: &Scenario, at: &[(String, f64)], tau_c: f64, out_dir: &P
                         .iter()
                         .map(|(n, c)| Series::new(*n, lx.clone(), c.iter().map(|b| b.phase_deg).collect()))
                         .collect(),
+                    ..Default::default()
                 },
             ],
+            ..Default::default()
         },
         &stage.file("bode"),
     )?;
     // Steps: linear against nonlinear, for small and large filling steps.
-    let mut step_panel = Panel { y_label: "ω_p − ω_N [rad/s]".into(), series: vec![] };
+    let mut step_panel = Panel { y_label: "ω_p − ω_N [rad/s]".into(), series: vec![], ..Default::default() };
     let mut steps = vec![];
     for dp in [0.01, 0.2] {
         let dp = if p + dp > 1.0 { -dp } else { dp };
@@ -380,6 +385,7 @@ pub fn linearize_at(sc: &Scenario, at: &[(String, f64)], tau_c: f64, out_dir: &P
             title: "Filling steps: linear model against the nonlinear plant".into(),
             x_label: "time [s]".into(),
             panels: vec![step_panel],
+            ..Default::default()
         },
         &stage.file("steps"),
     )?;

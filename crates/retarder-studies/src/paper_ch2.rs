@@ -46,6 +46,7 @@ fn panel(results: &[(String, RunResult)], col: &str, y_label: &str, scale: f64) 
                 )
             })
             .collect(),
+        ..Default::default()
     }
 }
 
@@ -87,6 +88,7 @@ fn fig26_figure(results: &[(String, RunResult)]) -> Figure {
             panel(results, "retarder_torque_nm", "retarder torque [N m]", 1.0),
             panel(results, "filling", "filling [-]", 1.0),
         ],
+        ..Default::default()
     }
 }
 
@@ -137,6 +139,7 @@ fn fig27_figure(results: &[(String, RunResult)]) -> Figure {
             panel(results, "retarder_torque_nm", "retarder torque [N m]", 1.0),
             panel(results, "grade_percent", "grade [%]", 1.0),
         ],
+        ..Default::default()
     }
 }
 
@@ -207,6 +210,7 @@ fn pid_figure(title: &str, results: &[(String, LevelResult)]) -> Figure {
             time_panel(results, "brake_demand", "PID output [-]", 1.0),
             time_panel(results, "grade_percent", "grade [%]", 1.0),
         ],
+        ..Default::default()
     }
 }
 

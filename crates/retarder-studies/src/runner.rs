@@ -84,5 +84,6 @@ pub fn time_panel(results: &[(String, LevelResult)], col: &str, label: &str, k: 
                 )
             })
             .collect(),
+        ..Default::default()
     }
 }

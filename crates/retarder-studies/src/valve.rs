@@ -100,7 +100,7 @@ pub fn valve_curve(base: &Scenario, out_dir: &Path) -> Result<ValveCurve> {
     }
     std::fs::write(stage.file("static_curve.csv"), &csv)?;
     let mut area_csv = String::from("geometry,spool_position_m,area_m2\n");
-    let mut area_panel = Panel { y_label: "port area [mm²]".into(), series: vec![] };
+    let mut area_panel = Panel { y_label: "port area [mm²]".into(), series: vec![], ..Default::default() };
     for (name, ports, _) in &curves {
         let (x0, x1) = (ports.opening_position() - 0.5e-3, ports.full_position() + 0.5e-3);
         let xs: Vec<f64> = (0..=400).map(|k| x0 + (x1 - x0) * k as f64 / 400.0).collect();
@@ -115,7 +115,7 @@ pub fn valve_curve(base: &Scenario, out_dir: &Path) -> Result<ValveCurve> {
         ));
     }
     std::fs::write(stage.file("port_area.csv"), &area_csv)?;
-    let mut curve_panel = Panel { y_label: "p_y [bar gauge]".into(), series: vec![] };
+    let mut curve_panel = Panel { y_label: "p_y [bar gauge]".into(), series: vec![], ..Default::default() };
     for (name, _, st) in &curves {
         let (up, down) = st.levels.split_at(n_up);
         curve_panel.series.push(Series::new(
@@ -134,6 +134,7 @@ pub fn valve_curve(base: &Scenario, out_dir: &Path) -> Result<ValveCurve> {
             title: "Valve static curve: chamber pressure over coil current".into(),
             x_label: "coil current [A]".into(),
             panels: vec![curve_panel],
+            ..Default::default()
         },
         &stage.file("static_curve"),
     )?;
@@ -142,6 +143,7 @@ pub fn valve_curve(base: &Scenario, out_dir: &Path) -> Result<ValveCurve> {
             title: "Port area over spool position".into(),
             x_label: "spool position x_s [mm]".into(),
             panels: vec![area_panel],
+            ..Default::default()
         },
         &stage.file("port_area"),
     )?;
@@ -199,6 +201,7 @@ fn port_figure(title: &str, results: &[(String, LevelResult)]) -> Figure {
             panel("exhaust_area_m2", "exhaust area [mm²]", 1e6),
             panel("spool_position_m", "spool x_s [mm]", 1e3),
         ],
+        ..Default::default()
     }
 }
 

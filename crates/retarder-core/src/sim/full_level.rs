@@ -29,7 +29,6 @@ use super::vehicle_level::{
     Mode, SampleClock, VehicleState,
 };
 use super::{EndReason, Progress, SimError};
-use crate::constants::KMH;
 use crate::control::unit::{breakpoints, ControlUnit};
 use crate::control::Driver;
 use crate::real::{c, Real};
@@ -354,7 +353,6 @@ impl FullSystem<'_> {
 
 /// Columns the full level adds to the vehicle level's.
 pub const EXTRA_COLUMNS: &[&str] = &[
-    "set_speed_km_h",
     "current_command_a",
     "full_current_a",
     "derate_factor",
@@ -407,7 +405,6 @@ impl Model<N> for FullSystem<'_> {
         let oil = e.actuator.oil.expect("the full level has the oil circuit");
         let coil = if sc.valve.coil_time_constant_s > 0.0 { a.coil_current_a } else { cmd.current_a };
         out.extend_from_slice(&[
-            cmd.set_speed_m_s.map_or(f64::NAN, |v| v / KMH),
             cmd.current_a,
             cmd.full_current_a,
             cmd.derate_factor,

@@ -485,6 +485,7 @@ vehicle_columns! {
     "grade_percent" => |sc, t, st, e, m| e.grade_percent,
     "speed_m_s" => |sc, t, st, e, m| st.speed_m_s,
     "speed_km_h" => |sc, t, st, e, m| st.speed_m_s / KMH,
+    "set_speed_km_h" => |sc, t, st, e, m| set_speed_in_force(sc, st.distance_m).map_or(f64::NAN, |v| v / KMH),
     "propshaft_speed_rad_s" => |sc, t, st, e, m| e.omega_p,
     "gear" => |sc, t, st, e, m| m.gear as f64,
     "engine_speed_rpm" => |sc, t, st, e, m| sc.vehicle.gearbox.engine_rpm(m.gear, e.omega_p),
@@ -507,6 +508,17 @@ vehicle_columns! {
     "energy_service_j" => |sc, t, st, e, m| st.energy.service_j,
     "energy_final_drive_j" => |sc, t, st, e, m| st.energy.final_drive_j,
     "kinetic_energy_j" => |sc, t, st, e, m| kinetic_energy(sc, st.speed_m_s),
+}
+
+/// The constant-speed function's set speed in force at distance `x`, lowered where
+/// `control.speed_limits` says [m/s]; None outside constant-speed mode (an empty CSV field).
+fn set_speed_in_force(sc: &Scenario, x: f64) -> Option<f64> {
+    match &sc.control.mode {
+        ControlMode::ConstantSpeed { set_speed_m_s, .. } => {
+            Some(crate::control::unit::set_speed_at(*set_speed_m_s, &sc.control.speed_limits, x))
+        }
+        _ => None,
+    }
 }
 
 /// Rear-axle adhesion use `μ = (F_driveline + F_service,rear)/F_ra` (docs/physics.md §1); the
