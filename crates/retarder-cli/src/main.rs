@@ -9,6 +9,7 @@ mod progress;
 mod simulate;
 mod static_cmd;
 mod study;
+mod table;
 mod valve_curve;
 
 use clap::{Parser, Subcommand};
@@ -147,7 +148,8 @@ enum Command {
         /// Tolerance of the validity intervals [-].
         #[arg(long, default_value_t = 0.05)]
         tolerance: f64,
-        /// Output folder.
+        /// Output folder [default: out/linearize-<scenario name>, or out/linearize-paper-set
+        /// with --paper-set].
         #[arg(long)]
         out: Option<PathBuf>,
     },

@@ -62,15 +62,23 @@ pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet
             .map_err(|e| fail(format!("{}: simulation failed: {e}", file.display())))?;
         fastest = fastest.min(t0.elapsed().as_secs_f64());
     }
-    let mut progress = Progress::new(quiet);
+    let mut progress = Progress::new(quiet, sc.simulation.duration_s);
     let t0 = Instant::now();
     let result = run_level_into(sc, &mut |f| progress.update(f), &mut Tee { a: &mut csv, b: &mut envelope });
-    progress.finish();
     let wall = t0.elapsed().as_secs_f64().min(fastest);
-    let mut result = result.map_err(|e| fail(format!("{}: simulation failed: {e}", file.display())))?;
+    let mut result = result.map_err(|e| {
+        progress.finish();
+        fail(format!("{}: simulation failed: {e}", file.display()))
+    })?;
+    progress.phase("writing timeseries.csv");
     csv.finish().map_err(|e| fail(format!("cannot write {}: {e}", csv_path.display())))?;
     result.set_series(envelope.series());
-    write_outputs(stage, &out_dir, &loaded, &result, wall, plot).map_err(fail)?;
+    if plot {
+        progress.phase("drawing the figures");
+    }
+    let written = write_outputs(stage, &out_dir, &loaded, &result, wall, plot);
+    progress.finish();
+    written.map_err(fail)?;
     if !quiet {
         print!("{}", result.report(wall));
         println!("  wrote {}", out_dir.display());

@@ -45,7 +45,9 @@ pub fn run(name: Option<&str>, list: bool, all: bool, out: Option<PathBuf>) -> R
         match retarder_studies::run(n, &dir) {
             Ok(o) => {
                 println!("{n}: wrote {}", o.dir.display());
-                println!("  {}", serde_json::to_string(&o.findings).unwrap_or_default());
+                for line in crate::table::findings_lines(&o.findings) {
+                    println!("{line}");
+                }
             }
             Err(e) => {
                 eprintln!("error: {e:#}");

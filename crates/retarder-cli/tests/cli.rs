@@ -392,3 +392,32 @@ fn repeat_gives_the_same_results() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(!tmp.path().join("x").exists());
 }
+
+/// With stderr not a terminal, progress comes as plain lines (simulated time, real-time
+/// factor, time left) and the writing phase is named; `--quiet` prints nothing.
+/// `RETARDER_PROGRESS_INTERVAL_S=0` asks for lines from the start (a run here is short).
+#[test]
+fn progress_is_plain_lines_when_piped_and_silent_when_quiet() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ex = examples().join("paper-bus-descent.toml");
+    let run_with = |quiet: bool| {
+        let mut cmd = common::bin();
+        cmd.args(["simulate", ex.to_str().unwrap(), "--out", "res", "--no-plot"]).current_dir(tmp.path());
+        if quiet {
+            cmd.arg("--quiet");
+        }
+        cmd.env("RETARDER_PROGRESS_INTERVAL_S", "0").output().unwrap()
+    };
+    let o = run_with(false);
+    assert!(o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.lines().any(|l| l.starts_with("retarder: ") && l.contains("s, ") && l.contains("× real time")),
+        "{err}"
+    );
+    assert!(err.contains("retarder: writing timeseries.csv"), "{err}");
+    let o = run_with(true);
+    assert!(o.status.success());
+    assert_eq!(stderr(&o), "", "--quiet prints nothing");
+    assert!(o.stdout.is_empty());
+}
