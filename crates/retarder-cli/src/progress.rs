@@ -55,7 +55,7 @@ impl Progress {
     /// is read at every 64th call only).
     pub fn update(&mut self, fraction: f64) {
         self.calls = self.calls.wrapping_add(1);
-        if self.quiet || self.calls % 64 != 0 {
+        if self.quiet || !self.calls.is_multiple_of(64) {
             return;
         }
         let elapsed = self.start.elapsed();
