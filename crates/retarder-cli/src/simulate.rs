@@ -76,7 +76,11 @@ pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet
     if plot {
         progress.phase("drawing the figures");
     }
-    let written = write_outputs(stage, &out_dir, &loaded, &result, wall, plot);
+    let mut command = format!("retarder simulate {}", file.display());
+    for set in sets {
+        command.push_str(&format!(" --set {set}"));
+    }
+    let written = write_outputs(stage, &out_dir, &loaded, &result, wall, plot, &command);
     progress.finish();
     written.map_err(fail)?;
     if !quiet {
@@ -93,6 +97,7 @@ fn write_outputs(
     r: &LevelResult,
     wall_s: f64,
     plot: bool,
+    command: &str,
 ) -> anyhow::Result<()> {
     use anyhow::Context;
     let summary = r.summary_file(wall_s, loaded.warnings.clone());
@@ -103,6 +108,23 @@ fn write_outputs(
             retarder_plot::save(&fig, &stage.file(file))?;
         }
     }
+    let verdict = summary.get("verdict").and_then(|v| v.as_str()).map(str::to_string);
+    let page = retarder_io::html::Page {
+        title: loaded.scenario.name.clone(),
+        command: command.to_string(),
+        verdict,
+        lines: r
+            .report(wall_s)
+            .lines()
+            .skip(1)
+            .filter(|l| !l.trim_start().starts_with("verdict:"))
+            .map(str::to_string)
+            .collect(),
+        warnings: loaded.warnings.clone(),
+        summary: Some(summary),
+        parameters: serde_json::to_value(retarder_core::params::to_value(&loaded.scenario)).ok(),
+    };
+    retarder_io::html::write_report(stage.dir(), &page).context("cannot write report.html")?;
     stage.commit().with_context(|| format!("cannot move results into {}", dir.display()))?;
     Ok(())
 }

@@ -421,3 +421,71 @@ fn progress_is_plain_lines_when_piped_and_silent_when_quiet() {
     assert_eq!(stderr(&o), "", "--quiet prints nothing");
     assert!(o.stdout.is_empty());
 }
+
+/// Headless Chromium, if this machine has it (`.ci/run` installs it; in CI its absence is
+/// an error, elsewhere the rendering check is skipped with a note).
+fn chromium() -> Option<std::path::PathBuf> {
+    let found = ["chromium", "chromium-browser", "google-chrome"]
+        .iter()
+        .map(|n| std::path::Path::new("/usr/bin").join(n))
+        .find(|p| p.exists());
+    if found.is_none() {
+        assert!(std::env::var_os("CI").is_none(), "CI needs Chromium for the report test (.ci/run installs it)");
+        eprintln!("note: no Chromium here; the report's rendering is not checked");
+    }
+    found
+}
+
+/// Every command's folder holds `report.html`: self-contained (no script, no link, no
+/// external asset), every figure of the folder inline, the summary table; and it renders in
+/// a real browser: headless Chromium loads it, its DOM after rendering has every figure, and a
+/// screenshot is written.
+#[test]
+fn report_page_is_self_contained_and_renders() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ex = examples().join("coach-full-pass.toml");
+    let cases: Vec<(&str, Vec<String>)> = vec![
+        ("sim", vec!["simulate".into(), ex.display().to_string(), "--set".into(), "simulation.duration_s=60".into()]),
+        ("static", vec!["static".into()]),
+        ("study", vec!["study".into(), "paper-fig-3.3".into()]),
+    ];
+    let browser = chromium();
+    for (dir, mut args) in cases {
+        args.extend(["--out".to_string(), dir.to_string()]);
+        let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = run(&argv, tmp.path());
+        assert!(o.status.success(), "{dir}: {}", stderr(&o));
+        let folder = tmp.path().join(dir);
+        let html = std::fs::read_to_string(folder.join("report.html")).expect("report.html");
+        let svgs = std::fs::read_dir(&folder)
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "svg"))
+            .count();
+        assert!(svgs > 0, "{dir}: no figures");
+        assert_eq!(html.matches("<svg").count(), svgs, "{dir}: every figure inline");
+        for external in ["<script", "<link", "src=\"http", "href=\"http", "url(http", "@import"] {
+            assert!(!html.contains(external), "{dir}: {external}");
+        }
+        assert!(html.contains("<table id=\"summary\">"), "{dir}: the summary table");
+        let Some(chrome) = &browser else { continue };
+        let page = format!("file://{}", folder.join("report.html").display());
+        let dom = std::process::Command::new(chrome)
+            .args(["--headless", "--no-sandbox", "--disable-gpu", "--dump-dom", &page])
+            .output()
+            .expect("run chromium");
+        assert!(dom.status.success(), "{dir}: chromium failed: {}", String::from_utf8_lossy(&dom.stderr));
+        let dom = String::from_utf8_lossy(&dom.stdout);
+        assert_eq!(dom.matches("<svg").count(), svgs, "{dir}: every figure in the rendered page");
+        assert!(dom.contains("<h1>"), "{dir}: rendered");
+        let shot = folder.join("screenshot.png");
+        let o = std::process::Command::new(chrome)
+            .args(["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=1200,1600"])
+            .arg(format!("--screenshot={}", shot.display()))
+            .arg(&page)
+            .output()
+            .expect("run chromium");
+        assert!(o.status.success(), "{dir}: screenshot");
+        let png = std::fs::read(&shot).expect("a screenshot");
+        assert!(png.len() > 10_000 && &png[1..4] == b"PNG", "{dir}: an empty screenshot");
+    }
+}

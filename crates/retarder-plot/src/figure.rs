@@ -108,8 +108,12 @@ fn finite_range(vals: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     (lo <= hi).then_some((lo, hi))
 }
 
-/// Pads a range by 5 % (and opens a degenerate one).
+/// Pads a range by 5 % (and opens a degenerate one: a curve that stays at zero is drawn at
+/// the bottom of [0, 1]).
 fn padded(lo: f64, hi: f64) -> (f64, f64) {
+    if lo == 0.0 && hi == 0.0 {
+        return (0.0, 1.0);
+    }
     if hi - lo <= 1e-12 * hi.abs().max(1.0) {
         let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
         (lo - d, hi + d)

@@ -237,6 +237,11 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
         "response_checks": checks,
     });
     write_json(&stage.file("summary.json"), &summary)?;
+    retarder_io::html::write_folder_report(
+        stage.dir(),
+        &format!("{}: static characteristics", base.name),
+        "retarder static",
+    )?;
     let dir = stage.commit()?;
     Ok(StaticOutput { dir, report, summary })
 }

@@ -138,6 +138,11 @@ pub fn capability(base: &Scenario, max_km_h: f64, out_dir: &Path) -> Result<Capa
             descent(r.sustained_grade_percent)
         );
     }
+    retarder_io::html::write_folder_report(
+        stage.dir(),
+        &format!("{}: retarding capability", base.name),
+        "retarder capability",
+    )?;
     let dir = stage.commit()?;
     Ok(CapabilityOutput { dir, report, rows })
 }

@@ -149,6 +149,11 @@ pub fn paper_set_to(out_dir: &Path, tolerance: f64) -> Result<PaperSetOutput> {
         },
         &stage.file("paper_set"),
     )?;
+    retarder_io::html::write_folder_report(
+        stage.dir(),
+        "the paper's eight linear models",
+        "retarder linearize --paper-set",
+    )?;
     let dir = stage.commit()?;
     Ok(PaperSetOutput { dir, models, table })
 }
@@ -261,6 +266,11 @@ fn pneumatic_at(sc: &Scenario, at: &[(String, f64)], out_dir: &Path) -> Result<P
             m.natural_frequency_rad_s
         );
     }
+    retarder_io::html::write_folder_report(
+        stage.dir(),
+        &format!("{}: linearised valve and brake at t = {t} s", sc.name),
+        "retarder linearize",
+    )?;
     let dir = stage.commit()?;
     Ok(PointOutput {
         dir,
@@ -439,6 +449,11 @@ pub fn linearize_at(sc: &Scenario, at: &[(String, f64)], tau_c: f64, out_dir: &P
         "SIMC (τ_c = {tau_c} s) at this speed: kp = {:.4}, ki = {:.4} (snippet in pid_snippet.toml)",
         tuned.kp, tuned.ki
     );
+    retarder_io::html::write_folder_report(
+        stage.dir(),
+        &format!("{}: linearised speed loop", sc.name),
+        "retarder linearize",
+    )?;
     let dir = stage.commit()?;
     Ok(PointOutput { dir, report, margins: mg })
 }

@@ -57,6 +57,7 @@ pub fn execute(study: &Study, out_dir: &Path) -> Result<StudyOutput> {
         "runs": results.iter().map(|(l, r)| json!({"label": l, "file": format!("{}.csv", slug(l)), "summary": summary_of(r)})).collect::<Vec<_>>(),
     });
     write_json(&stage.file("summary.json"), &summary)?;
+    retarder_io::html::write_folder_report(stage.dir(), study.name, &format!("retarder study {}", study.name))?;
     let dir = stage.commit()?;
     Ok(StudyOutput { dir, findings })
 }

@@ -156,6 +156,11 @@ pub fn valve_curve(base: &Scenario, out_dir: &Path) -> Result<ValveCurve> {
             "geometries": metrics.iter().map(|(n, m)| json!({"geometry": n, "static_gain_pa_per_a": m.static_gain, "offset_pa": m.offset, "linearity_percent": m.linearity_percent, "hysteresis_percent": m.hysteresis_percent, "levels": m.levels})).collect::<Vec<_>>(),
         }),
     )?;
+    retarder_io::html::write_folder_report(
+        stage.dir(),
+        &format!("{}: valve static curve", base.name),
+        "retarder valve-curve",
+    )?;
     let dir = stage.commit()?;
     Ok(ValveCurve { dir, metrics, table })
 }
