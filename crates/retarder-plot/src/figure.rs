@@ -178,8 +178,12 @@ pub fn log_tick_label(v: f64) -> String {
     s.to_string()
 }
 
-/// Width of the legend column right of the panels [px].
-const LEGEND_W: u32 = 240;
+/// Width of the legend column right of the panels [px]: room for the longest label (about
+/// 7.2 px a character at 13 px), between 150 and 420.
+fn legend_width(fig: &Figure) -> u32 {
+    let longest = fig.panels.iter().flat_map(|p| p.series.iter().map(|s| s.label.chars().count())).max().unwrap_or(0);
+    (44.0 + 7.2 * longest as f64).clamp(150.0, 420.0) as u32
+}
 
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
@@ -199,6 +203,7 @@ fn draw<DB: DrawingBackend>(
     let n = fig.panels.len().max(1);
     let areas = root.split_evenly((n, 1));
     let legend = fig.panels.iter().any(|p| p.series.iter().any(|s| !s.label.is_empty()));
+    let legend_w = legend_width(fig);
     let all_x = fig.panels.iter().flat_map(|p| p.series.iter().flat_map(|s| s.x.iter().copied()));
     let data_x = if fig.x_log { finite_range(all_x.filter(|x| *x > 0.0)) } else { finite_range(all_x) };
     let (x0, x1) = match fig.x_range.or(data_x) {
@@ -210,7 +215,7 @@ fn draw<DB: DrawingBackend>(
         let last = k + 1 == n;
         let (w, _) = area.dim_in_pixel();
         let (plot, side) = if legend {
-            let (p, s) = area.split_horizontally(w.saturating_sub(LEGEND_W));
+            let (p, s) = area.split_horizontally(w.saturating_sub(legend_w));
             (p, Some(s))
         } else {
             (area.clone(), None)
@@ -284,19 +289,40 @@ where
     for (i, s) in panel.series.iter().enumerate() {
         let color = colour_of(s, i);
         let idx = thin(s.x.len().min(s.y.len()), &s.y);
-        let pts: Vec<(f64, f64)> = idx
-            .iter()
-            .map(|&j| (s.x[j], s.y[j]))
-            .filter(|(a, b)| a.is_finite() && b.is_finite() && (!log || *a > 0.0))
-            .collect();
+        let pts = idx.iter().map(|&j| (s.x[j], s.y[j]));
         let line = ShapeStyle::from(&color).stroke_width(2);
-        if s.dashed {
-            chart.draw_series(DashedLineSeries::new(pts, 7, 5, line))?;
-        } else {
-            chart.draw_series(LineSeries::new(pts, line))?;
+        for run in visible_runs(pts, (x0, x1), (y0, y1), log) {
+            if s.dashed {
+                chart.draw_series(DashedLineSeries::new(run, 7, 5, line))?;
+            } else {
+                chart.draw_series(LineSeries::new(run, line))?;
+            }
         }
     }
     Ok(())
+}
+
+/// The runs of consecutive points inside the shown ranges: a curve that leaves the panel
+/// (a clipped range) stops at its edge and starts again where it comes back, instead of
+/// being flattened along the edge.
+fn visible_runs(
+    pts: impl Iterator<Item = (f64, f64)>,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+    log: bool,
+) -> Vec<Vec<(f64, f64)>> {
+    let mut runs = vec![Vec::new()];
+    for (x, y) in pts {
+        let inside =
+            x.is_finite() && y.is_finite() && (!log || x > 0.0) && (x0..=x1).contains(&x) && (y0..=y1).contains(&y);
+        match runs.last_mut() {
+            Some(run) if inside => run.push((x, y)),
+            Some(run) if !run.is_empty() => runs.push(Vec::new()),
+            _ => {}
+        }
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
 }
 
 /// The panel's legend, in the column right of it: a line sample and the label per series.
@@ -335,11 +361,12 @@ pub fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
         let _ = register_font("sans-serif", FontStyle::Normal, FONT);
     });
     let h = 150 + 190 * fig.panels.len() as u32;
+    let w = 860 + legend_width(fig);
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
     let err = |p: &Path, e: String| PlotError::Draw { path: p.display().to_string(), message: e };
-    draw(BitMapBackend::new(&png, (1100, h)).into_drawing_area(), fig).map_err(|e| err(&png, e.to_string()))?;
-    draw(SVGBackend::new(&svg, (1100, h)).into_drawing_area(), fig).map_err(|e| err(&svg, e.to_string()))?;
+    draw(BitMapBackend::new(&png, (w, h)).into_drawing_area(), fig).map_err(|e| err(&png, e.to_string()))?;
+    draw(SVGBackend::new(&svg, (w, h)).into_drawing_area(), fig).map_err(|e| err(&svg, e.to_string()))?;
     Ok(vec![png, svg])
 }
 
@@ -355,6 +382,14 @@ mod tests {
         assert!(idx.contains(&54_321));
         assert_eq!(*idx.last().unwrap(), 99_999);
         assert!(idx.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    /// A curve leaving the shown range is cut there and resumes where it comes back.
+    #[test]
+    fn curves_are_cut_at_the_edges_not_flattened() {
+        let pts = [(0.0, 1.0), (1.0, 5.0), (2.0, 9.0), (3.0, 4.0), (4.0, f64::NAN), (5.0, 2.0)];
+        let runs = visible_runs(pts.into_iter(), (0.0, 10.0), (0.0, 6.0), false);
+        assert_eq!(runs, vec![vec![(0.0, 1.0), (1.0, 5.0)], vec![(3.0, 4.0)], vec![(5.0, 2.0)]]);
     }
 
     /// Ticks carry the decimals their step needs: no `100.0`, no `-0`.

@@ -110,9 +110,19 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
             speeds.iter().map(|&w| torque_at_pressure(base, pb * 1e5, w).1).collect(),
         ));
     }
+    // Label what is drawn: the power limit only when it bites in the range shown.
+    let power_bites = r.max_power_w.is_finite() && r.max_power_w / w_max < r.max_torque_nm;
+    let limit_label = if power_bites {
+        format!("limit min(T_max, P_max/ω): {:.0} N m, {:.0} kW", r.max_torque_nm, r.max_power_w / 1e3)
+    } else {
+        format!("torque limit T_max = {:.0} N m", r.max_torque_nm)
+    };
     for panel in [&mut by_filling, &mut by_pressure] {
-        panel.series.push(Series::dashed("min(T_max, P_max/ω)", speeds.clone(), limit.clone()));
+        panel.series.push(Series::dashed(limit_label.clone(), speeds.clone(), limit.clone()));
     }
+    // The unlimited curves grow with ω²; show up to 1.5× the limit, where the brake works.
+    let top = 1.5 * r.max_torque_nm;
+    by_filling.y_range = Some((-0.03 * top, top));
     for (k, &w) in speeds.iter().enumerate() {
         write!(csv, "{w}").unwrap();
         FILLINGS.iter().for_each(|&p| write!(csv, ",{}", r.torque(p, w)).unwrap());
@@ -123,6 +133,10 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
     save(
         &Figure {
             title: format!("Fig 4.1: torque over rotor speed (D = {d} m)"),
+            note: format!(
+                "upper panel: the unlimited torque at fixed filling, clipped at {top:.0} N m (it reaches {:.0} N m at {w_max:.0} rad/s; the CSV has it all)",
+                r.torque(1.0, w_max)
+            ),
             x_label: "rotor speed ω_p [rad/s]".into(),
             panels: vec![by_filling, by_pressure],
             ..Default::default()
@@ -303,7 +317,7 @@ macro_rules! paper5 {
         )+
         /// The §5 studies.
         pub fn studies() -> Vec<Study> {
-            vec![$( Study { name: $name, description: $desc, scenarios: $fname, figure: |r| five_panels($name, r), findings: level_findings } ),+]
+            vec![$( Study { name: $name, description: $desc, scenarios: $fname, figures: |r| vec![("figure", five_panels($name, r))], findings: level_findings } ),+]
         }
     };
 }

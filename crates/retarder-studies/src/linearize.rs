@@ -349,28 +349,67 @@ pub fn linearize_at(sc: &Scenario, at: &[(String, f64)], tau_c: f64, out_dir: &P
         csv.push('\n');
     }
     std::fs::write(stage.file("bode.csv"), &csv)?;
-    let lx: Vec<f64> = om.iter().map(|w| w.log10()).collect();
+    // The figure: words for the curves (the CSV keeps the identifiers), a logarithmic axis
+    // up to the controller's Nyquist frequency π/T_s (the sampled loop is not continuous
+    // beyond it), the crossovers marked with their margins.
+    let nyquist = std::f64::consts::PI / pid.sample_time_s;
+    let shown: Vec<usize> = (0..om.len()).filter(|&i| om[i] <= nyquist).collect();
+    let words = [
+        ("filling → speed, open [dB re 1 m/s]", false, 0),
+        ("grade → speed, open [dB re 1 m/s per %]", true, 1),
+        ("loop L = −C·P·e^(−sT_s/2)", false, 2),
+        ("set speed → speed, closed", true, 3),
+        ("grade → speed, closed [dB re 1 m/s per %]", true, 4),
+    ];
+    let curve_series = |f: &dyn Fn(&retarder_core::linear::freq::BodePoint) -> f64| -> Vec<Series> {
+        curves
+            .iter()
+            .zip(words)
+            .map(|((_, c), (label, dashed, colour))| {
+                let (x, y) = shown.iter().map(|&i| (om[i], f(&c[i]))).unzip();
+                let s = if dashed { Series::dashed(label, x, y) } else { Series::new(label, x, y) };
+                s.coloured(colour)
+            })
+            .collect()
+    };
+    let mut magnitude = curve_series(&|b| b.magnitude_db);
+    let mut phase = curve_series(&|b| b.phase_deg);
+    let span = |panel: &[Series]| {
+        let ys = panel.iter().flat_map(|s| s.y.iter().copied());
+        ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)))
+    };
+    let (m_lo, m_hi) = span(&magnitude);
+    let (p_lo, p_hi) = span(&phase);
+    let (w_lo, w_hi) = (om[0], om[shown.last().copied().unwrap_or(0)]);
+    if let (Some(wc), Some(pm)) = (mg.gain_crossover_rad_s, mg.phase_margin_deg) {
+        let label = format!("gain crossover {} rad/s, phase margin {pm:.0}°", retarder_io::html::significant(wc, 3));
+        magnitude.push(Series::dashed(label.clone(), vec![wc, wc], vec![m_lo, m_hi]).coloured(7));
+        phase.push(Series::dashed(label, vec![wc, wc], vec![p_lo.min(-180.0), p_hi]).coloured(7));
+    }
+    if let (Some(w180), Some(gm)) = (mg.phase_crossover_rad_s, mg.gain_margin_db) {
+        let label =
+            format!("phase crossover {} rad/s, gain margin {gm:.1} dB", retarder_io::html::significant(w180, 3));
+        magnitude.push(Series::dashed(label.clone(), vec![w180, w180], vec![m_lo, m_hi]).coloured(5));
+        phase.push(Series::dashed(label, vec![w180, w180], vec![p_lo.min(-180.0), p_hi]).coloured(5));
+    }
+    magnitude.push(Series::dashed("0 dB", vec![w_lo, w_hi], vec![0.0, 0.0]).coloured(7));
+    phase.push(Series::dashed("−180°", vec![w_lo, w_hi], vec![-180.0, -180.0]).coloured(7));
     save(
         &Figure {
             title: format!("Bode: speed loop at {:.1} km/h, filling {:.3}, grade {:.2} %", v / KMH, p, g),
-            x_label: "log10 ω [rad/s]".into(),
+            note: format!(
+                "to the controller's Nyquist frequency π/T_s = {:.1} rad/s ({:.2} Hz); kp = {:.3}, ki = {:.3}, T_s = {} s",
+                nyquist,
+                nyquist / std::f64::consts::TAU,
+                pid.kp,
+                pid.ki,
+                pid.sample_time_s
+            ),
+            x_label: "ω [rad/s]".into(),
+            x_log: true,
             panels: vec![
-                Panel {
-                    y_label: "magnitude [dB]".into(),
-                    series: curves
-                        .iter()
-                        .map(|(n, c)| Series::new(*n, lx.clone(), c.iter().map(|b| b.magnitude_db).collect()))
-                        .collect(),
-                    ..Default::default()
-                },
-                Panel {
-                    y_label: "phase [deg]".into(),
-                    series: curves
-                        .iter()
-                        .map(|(n, c)| Series::new(*n, lx.clone(), c.iter().map(|b| b.phase_deg).collect()))
-                        .collect(),
-                    ..Default::default()
-                },
+                Panel { y_label: "magnitude [dB]".into(), series: magnitude, ..Default::default() },
+                Panel { y_label: "phase [°]".into(), series: phase, ..Default::default() },
             ],
             ..Default::default()
         },

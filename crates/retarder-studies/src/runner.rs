@@ -17,8 +17,8 @@ pub struct Study {
     pub description: &'static str,
     /// The runs: (label, scenario).
     pub scenarios: fn() -> Vec<(String, Scenario)>,
-    /// The figure from the runs.
-    pub figure: fn(&[(String, LevelResult)]) -> Figure,
+    /// The figures from the runs, with their file stems (the first is `figure`).
+    pub figures: fn(&[(String, LevelResult)]) -> Vec<(&'static str, Figure)>,
     /// Study-specific numbers (the finding).
     pub findings: fn(&[(String, LevelResult)]) -> Value,
 }
@@ -48,7 +48,9 @@ pub fn execute(study: &Study, out_dir: &Path) -> Result<StudyOutput> {
         let p = stage.file(&format!("{}.csv", slug(label)));
         write_csv(&p, r.series()).with_context(|| format!("cannot write {}", p.display()))?;
     }
-    save(&(study.figure)(&results), &stage.file("figure"))?;
+    for (stem, fig) in (study.figures)(&results) {
+        save(&fig, &stage.file(stem))?;
+    }
     let findings = (study.findings)(&results);
     let summary = json!({
         "study": study.name,

@@ -195,27 +195,41 @@ fn circ_scenarios() -> Vec<(String, Scenario)> {
     port_scenarios(PortShape::Circular)
 }
 
-fn port_figure(title: &str, results: &[(String, LevelResult)]) -> Figure {
+/// The step responses: `figure`, the 0.4 s around the step where the spool and the ports
+/// move; `figure_whole`, the whole 3 s, where the pressure's slow settling (the charged air
+/// cooling at the walls) sets t95.
+fn port_figures(title: &str, results: &[(String, LevelResult)]) -> Vec<(&'static str, Figure)> {
     let panel = |col: &str, label: &str, k: f64| time_panel(results, col, label, k);
-    Figure {
-        title: title.into(),
+    let whole = Figure {
+        title: format!("{title} (the whole run)"),
         x_label: "time [s]".into(),
         panels: vec![
-            panel("sump_pressure_gauge_pa", "p_d [bar gauge]", 1e-5),
+            panel("sump_pressure_gauge_pa", "p_y [bar gauge]", 1e-5),
             panel("supply_area_m2", "supply area A_v [mm²]", 1e6),
             panel("exhaust_area_m2", "exhaust area [mm²]", 1e6),
             panel("spool_position_m", "spool x_s [mm]", 1e3),
         ],
         ..Default::default()
-    }
+    };
+    let zoom = Figure {
+        title: title.into(),
+        note: format!(
+            "{:.2}–{:.2} s, around the step at {STEP_AT_S} s; the slow settling (the charged air cooling at the walls) is in figure_whole",
+            STEP_AT_S - 0.05,
+            STEP_AT_S + 0.4
+        ),
+        x_range: Some((STEP_AT_S - 0.05, STEP_AT_S + 0.4)),
+        ..whole.clone()
+    };
+    vec![("figure", zoom), ("figure_whole", whole)]
 }
 
-fn rect_figure(results: &[(String, LevelResult)]) -> Figure {
-    port_figure("Fig 3.3: rectangular ports, current steps 0 → 0.5 A and 0 → 1 A", results)
+fn rect_figures(results: &[(String, LevelResult)]) -> Vec<(&'static str, Figure)> {
+    port_figures("Fig 3.3: rectangular ports, current steps 0 → 0.5 A and 0 → 1 A", results)
 }
 
-fn circ_figure(results: &[(String, LevelResult)]) -> Figure {
-    port_figure("Fig 3.4: circular ports, current steps 0 → 0.5 A and 0 → 1 A", results)
+fn circ_figures(results: &[(String, LevelResult)]) -> Vec<(&'static str, Figure)> {
+    port_figures("Fig 3.4: circular ports, current steps 0 → 0.5 A and 0 → 1 A", results)
 }
 
 fn port_findings(results: &[(String, LevelResult)]) -> Value {
@@ -242,14 +256,14 @@ pub fn studies() -> Vec<Study> {
             name: "paper-fig-3.3",
             description: "Fig 3.3: rectangular ports, pressure and area step responses for 0.5 A and 1 A",
             scenarios: rect_scenarios,
-            figure: rect_figure,
+            figures: rect_figures,
             findings: port_findings,
         },
         Study {
             name: "paper-fig-3.4",
             description: "Fig 3.4: circular ports, pressure and area step responses for 0.5 A and 1 A",
             scenarios: circ_scenarios,
-            figure: circ_figure,
+            figures: circ_figures,
             findings: port_findings,
         },
     ]
