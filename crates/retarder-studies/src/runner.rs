@@ -18,10 +18,13 @@ pub struct Study {
     /// The runs: (label, scenario).
     pub scenarios: fn() -> Vec<(String, Scenario)>,
     /// The figures from the runs, with their file stems (the first is `figure`).
-    pub figures: fn(&[(String, LevelResult)]) -> Vec<(&'static str, Figure)>,
+    pub figures: fn(&[(String, LevelResult)]) -> Figures,
     /// Study-specific numbers (the finding).
     pub findings: fn(&[(String, LevelResult)]) -> Value,
 }
+
+/// A study's figures, with their file stems.
+pub type Figures = Vec<(&'static str, Figure)>;
 
 /// What a study wrote.
 pub struct StudyOutput {

@@ -198,7 +198,7 @@ fn circ_scenarios() -> Vec<(String, Scenario)> {
 /// The step responses: `figure`, the 0.4 s around the step where the spool and the ports
 /// move; `figure_whole`, the whole 3 s, where the pressure's slow settling (the charged air
 /// cooling at the walls) sets t95.
-fn port_figures(title: &str, results: &[(String, LevelResult)]) -> Vec<(&'static str, Figure)> {
+fn port_figures(title: &str, results: &[(String, LevelResult)]) -> crate::runner::Figures {
     let panel = |col: &str, label: &str, k: f64| time_panel(results, col, label, k);
     let whole = Figure {
         title: format!("{title} (the whole run)"),
@@ -224,11 +224,11 @@ fn port_figures(title: &str, results: &[(String, LevelResult)]) -> Vec<(&'static
     vec![("figure", zoom), ("figure_whole", whole)]
 }
 
-fn rect_figures(results: &[(String, LevelResult)]) -> Vec<(&'static str, Figure)> {
+fn rect_figures(results: &[(String, LevelResult)]) -> crate::runner::Figures {
     port_figures("Fig 3.3: rectangular ports, current steps 0 → 0.5 A and 0 → 1 A", results)
 }
 
-fn circ_figures(results: &[(String, LevelResult)]) -> Vec<(&'static str, Figure)> {
+fn circ_figures(results: &[(String, LevelResult)]) -> crate::runner::Figures {
     port_figures("Fig 3.4: circular ports, current steps 0 → 0.5 A and 0 → 1 A", results)
 }
 
