@@ -2,7 +2,7 @@
 //! inverse map the control unit needs, the 1 s response check, and the §5 studies
 //! (Fig 5.2–5.13).
 
-use crate::runner::{time_panel, Study};
+use crate::runner::Study;
 use anyhow::{Context, Result};
 use retarder_core::control::{ControlMode, Signal};
 use retarder_core::retarder::RetarderParams;
@@ -317,7 +317,7 @@ macro_rules! paper5 {
         )+
         /// The §5 studies.
         pub fn studies() -> Vec<Study> {
-            vec![$( Study { name: $name, description: $desc, scenarios: $fname, figures: |r| vec![("figure", five_panels($name, r))], findings: level_findings } ),+]
+            vec![$( Study { name: $name, description: $desc, scenarios: $fname, figures: |r| vec![("figure", five_panels($desc, r, &$fname()))], findings: level_findings } ),+]
         }
     };
 }
@@ -337,39 +337,69 @@ paper5! {
     fig5_13, "paper-fig-5.13", "Fig 5.13: smaller sump, current 0.05 + 0.05·sin(0.1t)", [("smaller sump, 0.05 + 0.05 sin 0.1t", 0.05, 0.05, 0.1, smaller_sump)];
 }
 
-/// The paper's five panels: x_s, A_v, ṁ_v, p_y, h.
-fn five_panels(title: &str, results: &[(String, LevelResult)]) -> Figure {
-    let panel = |col: &str, label: &str, k: f64| time_panel(results, col, label, k);
+/// The paper's five panels, x_s, A_v, ṁ_v, p_y, h, and the filling with the most the sump
+/// can give (`p_max`: where the sump runs dry). `title` is the study's description ("Fig 5.10:
+/// …"); one run needs no legend.
+fn five_panels(title: &str, results: &[(String, LevelResult)], scenarios: &[(String, Scenario)]) -> Figure {
+    let single = results.len() == 1;
+    let label = |l: &String| if single { String::new() } else { l.clone() };
+    let trace = |col: &str, k: f64| -> Vec<Series> {
+        results
+            .iter()
+            .map(|(l, r)| {
+                let y = r.series().column(col).iter().map(|v| v * k).collect();
+                Series::new(label(l), r.series().column("time_s"), y)
+            })
+            .collect()
+    };
     // Supply minus exhaust (areas) and in minus out (flows), scaled: one signed trace each.
     let difference = |r: &LevelResult, plus: &str, minus: &str, k: f64| -> Vec<f64> {
         let (a, b) = (r.series().column(plus), r.series().column(minus));
         a.iter().zip(&b).map(|(x, y)| (x - y) * k).collect()
     };
-    let net_area = |r: &LevelResult| difference(r, "supply_area_m2", "exhaust_area_m2", 1e6);
-    let net_flow = |r: &LevelResult| difference(r, "air_mass_flow_in_kg_s", "air_mass_flow_out_kg_s", 1e3);
+    let signed = |plus: &str, minus: &str, k: f64| -> Vec<Series> {
+        results
+            .iter()
+            .map(|(l, r)| Series::new(label(l), r.series().column("time_s"), difference(r, plus, minus, k)))
+            .collect()
+    };
+    let mut filling = trace("filling", 1.0);
+    let mut note = String::new();
+    if let (Some((_, sc)), Some((_, r))) = (scenarios.first(), results.first()) {
+        let p_max = sc.circuit.max_filling(&sc.sump);
+        let t = r.series().column("time_s");
+        let ends = vec![t.first().copied().unwrap_or(0.0), t.last().copied().unwrap_or(1.0)];
+        let reached = r.series().column("filling").iter().copied().fold(0.0, f64::max);
+        filling.push(Series::dashed(format!("p_max = {p_max:.2} (the sump runs dry)"), ends, vec![p_max; 2]));
+        if p_max < 1.0 {
+            note = format!(
+                "the oil in the sump fills the circuit to p_max = {p_max:.2} at most; the filling reaches {reached:.2}"
+            );
+        }
+    }
     Figure {
-        title: format!("{title}: {}", results.first().map_or("", |r| r.0.as_str())),
+        title: title.to_string(),
+        note,
         x_label: "time [s]".into(),
         panels: vec![
-            panel("spool_position_m", "x_s [mm]", 1e3),
+            Panel { y_label: "x_s [mm]".into(), series: trace("spool_position_m", 1e3), ..Default::default() },
             Panel {
                 y_label: "A_v [mm²] (supply +, exhaust −)".into(),
-                series: results
-                    .iter()
-                    .map(|(l, r)| Series::new(l.clone(), r.series().column("time_s"), net_area(r)))
-                    .collect(),
+                series: signed("supply_area_m2", "exhaust_area_m2", 1e6),
                 ..Default::default()
             },
             Panel {
                 y_label: "ṁ_v [g/s] (in +, out −)".into(),
-                series: results
-                    .iter()
-                    .map(|(l, r)| Series::new(l.clone(), r.series().column("time_s"), net_flow(r)))
-                    .collect(),
+                series: signed("air_mass_flow_in_kg_s", "air_mass_flow_out_kg_s", 1e3),
                 ..Default::default()
             },
-            panel("sump_pressure_gauge_pa", "p_y [bar gauge]", 1e-5),
-            panel("oil_level_m", "h [m]", 1.0),
+            Panel {
+                y_label: "p_y [bar gauge]".into(),
+                series: trace("sump_pressure_gauge_pa", 1e-5),
+                ..Default::default()
+            },
+            Panel { y_label: "oil level h [mm]".into(), series: trace("oil_level_m", 1e3), ..Default::default() },
+            Panel { y_label: "filling p [-]".into(), series: filling, ..Default::default() },
         ],
         ..Default::default()
     }

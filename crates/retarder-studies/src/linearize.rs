@@ -118,7 +118,7 @@ pub fn paper_set_to(out_dir: &Path, tolerance: f64) -> Result<PaperSetOutput> {
     for d in [0.32, 0.25] {
         let mut panel =
             Panel { y_label: format!("ω_p steady [rad/s], D = {d} m"), series: vec![], ..Default::default() };
-        for md in models.iter().filter(|m| m.rotor_diameter_m == d) {
+        for (k, md) in models.iter().filter(|m| m.rotor_diameter_m == d).enumerate() {
             let brake = retarder_core::retarder::RetarderParams {
                 rotor_diameter_m: d,
                 max_torque_nm: md.rated_torque_nm,
@@ -133,16 +133,20 @@ pub fn paper_set_to(out_dir: &Path, tolerance: f64) -> Result<PaperSetOutput> {
                     ys.push(w);
                 }
             }
-            panel.series.push(Series::new(format!("nonlinear, θ_N of p_N = {}", md.nominal_filling), xs, ys));
+            panel
+                .series
+                .push(Series::new(format!("nonlinear, θ_N of p_N = {}", md.nominal_filling), xs, ys).coloured(k));
             let [lo, hi] = md.validity_filling;
             let tan = |p: f64| md.nominal_speed_rad_s + md.dc_gain_filling_rad_s * (p - md.nominal_filling);
-            panel.series.push(Series::dashed("", vec![lo, hi], vec![tan(lo), tan(hi)]));
+            let label = format!("linear at p_N = {}, valid for p in [{lo:.2}, {hi:.2}]", md.nominal_filling);
+            panel.series.push(Series::dashed(label, vec![lo, hi], vec![tan(lo), tan(hi)]).coloured(k));
         }
         panels.push(panel);
     }
     save(
         &Figure {
             title: format!("The eight linear models over the steady-state map (validity: {} %)", tolerance * 100.0),
+            note: "solid: the nonlinear steady speed at each model's grade θ_N; dashed, in the same colour: its linear model over the fillings where it stays within the tolerance".into(),
             x_label: "filling p [-]".into(),
             panels,
             ..Default::default()

@@ -8,7 +8,7 @@
 //! bus at 50 km/h only down to about −1.4 % (−1.1 % with the 0.25 m brake). The slopes below
 //! are chosen in that range so that the studies show the behaviour the paper describes.
 
-use crate::runner::{time_panel, vehicle_results, Study};
+use crate::runner::{vehicle_results, Study};
 use retarder_core::constants::KMH;
 use retarder_core::control::pid::{DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S};
 use retarder_core::control::unit::chain_simc;
@@ -80,13 +80,18 @@ fn fig26_scenarios() -> Vec<(String, Scenario)> {
 }
 
 fn fig26_figure(results: &[(String, RunResult)]) -> Figure {
+    // The three runs share one filling input: one line, named so.
+    let filling = results
+        .first()
+        .map(|(_, r)| Series::new("filling input (all runs)", r.series.column("time_s"), r.series.column("filling")));
     Figure {
         title: "Fig 2.6: filling varies, slope constant (−2 %)".into(),
+        note: "the paper plots ω_p; here the vehicle speed (ω_p = i_fd·v/r_w, the same curve in km/h)".into(),
         x_label: "time [s]".into(),
         panels: vec![
-            panel(results, "propshaft_speed_rad_s", "ω_p [rad/s]", 1.0),
+            panel(results, "speed_km_h", "speed [km/h]", 1.0),
             panel(results, "retarder_torque_nm", "retarder torque [N m]", 1.0),
-            panel(results, "filling", "filling [-]", 1.0),
+            Panel { y_label: "filling [-]".into(), series: filling.into_iter().collect(), ..Default::default() },
         ],
         ..Default::default()
     }
@@ -135,7 +140,7 @@ fn fig27_figure(results: &[(String, RunResult)]) -> Figure {
         title: "Fig 2.7: filling constant (0.6), slope varies (−2 ± 1 %, wavelength 2 km)".into(),
         x_label: "time [s]".into(),
         panels: vec![
-            panel(results, "propshaft_speed_rad_s", "ω_p [rad/s]", 1.0),
+            panel(results, "speed_km_h", "speed [km/h]", 1.0),
             panel(results, "retarder_torque_nm", "retarder torque [N m]", 1.0),
             panel(results, "grade_percent", "grade [%]", 1.0),
         ],
@@ -200,15 +205,38 @@ fn fig210_scenarios() -> Vec<(String, Scenario)> {
 }
 
 fn pid_figure(title: &str, results: &[(String, LevelResult)]) -> Figure {
+    // A colour per brake; its whole-chain run dashed over its filling-input run, so that
+    // curves that coincide (a saturated brake at both levels) stay identifiable.
+    let panel = |col: &str, y_label: &str| Panel {
+        y_label: y_label.into(),
+        series: results
+            .iter()
+            .enumerate()
+            .map(|(k, (l, r))| {
+                let (t, y) = (r.series().column("time_s"), r.series().column(col));
+                let s = if l.contains("whole chain") {
+                    Series::dashed(l.clone(), t, y)
+                } else {
+                    Series::new(l.clone(), t, y)
+                };
+                s.coloured(k / 2)
+            })
+            .collect(),
+        ..Default::default()
+    };
+    let grade = results
+        .first()
+        .map(|(_, r)| Series::new("grade (all runs)", r.series().column("time_s"), r.series().column("grade_percent")));
     Figure {
         title: title.into(),
+        note: "solid: the paper's loop (the PID sets the filling); dashed: the whole chain (the PID's demand sets the coil current)".into(),
         x_label: "time [s]".into(),
         panels: vec![
-            time_panel(results, "speed_km_h", "speed [km/h]", 1.0),
-            time_panel(results, "retarder_torque_nm", "retarder torque [N m]", 1.0),
-            time_panel(results, "filling", "filling [-]", 1.0),
-            time_panel(results, "brake_demand", "PID output [-]", 1.0),
-            time_panel(results, "grade_percent", "grade [%]", 1.0),
+            panel("speed_km_h", "speed [km/h]"),
+            panel("retarder_torque_nm", "retarder torque [N m]"),
+            panel("filling", "filling [-]"),
+            panel("brake_demand", "PID output [-]"),
+            Panel { y_label: "grade [%]".into(), series: grade.into_iter().collect(), ..Default::default() },
         ],
         ..Default::default()
     }
