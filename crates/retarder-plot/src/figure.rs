@@ -163,12 +163,21 @@ fn tick_step(span: f64, n: usize) -> f64 {
     [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * decade).find(|s| *s >= raw * (1.0 - 1e-9)).unwrap_or(10.0 * decade)
 }
 
-/// A tick label with as many decimals as the step needs and no more: `50`, `0.5`, `0.02`;
-/// never `-0`.
+/// A tick label with the decimals the value needs and no more: `50`, `0.5`, `1`, `0.02`,
+/// never `-0` (`step` is about the ticks' spacing; plotters may choose one a notch finer).
 pub fn tick_label(v: f64, step: f64) -> String {
-    let decimals = (-(step.abs().max(1e-300)).log10().floor()).max(0.0) as usize;
-    let v = if v.abs() < 1e-9 * step.abs() { 0.0 } else { v };
-    format!("{v:.decimals$}")
+    let step = step.abs().max(1e-300);
+    if v.abs() < 1e-9 * step {
+        return "0".into();
+    }
+    let finest = ((-step.log10().floor()).max(0.0) as usize) + 2;
+    let d = (0..=finest)
+        .find(|&d| {
+            let k = 10f64.powi(d as i32);
+            ((v * k).round() / k - v).abs() <= 1e-6 * step
+        })
+        .unwrap_or(finest);
+    format!("{v:.d$}")
 }
 
 /// A tick label of a logarithmic axis: 0.01, 0.1, 1, 10, 100, 2, 5, …
@@ -392,14 +401,17 @@ mod tests {
         assert_eq!(runs, vec![vec![(0.0, 1.0), (1.0, 5.0)], vec![(3.0, 4.0)], vec![(5.0, 2.0)]]);
     }
 
-    /// Ticks carry the decimals their step needs: no `100.0`, no `-0`.
+    /// Ticks carry the decimals they need: no `100.0`, no `-0`.
     #[test]
     fn tick_labels_have_no_needless_decimals() {
         assert_eq!(tick_step(100.0, 5), 20.0);
         assert_eq!(tick_label(100.0, 20.0), "100");
         assert_eq!(tick_step(1.0, 5), 0.2);
         assert_eq!(tick_label(0.4, 0.2), "0.4");
-        assert_eq!(tick_label(-1e-17, 0.2), "0.0");
+        assert_eq!(tick_label(-1e-17, 0.2), "0");
+        // Plotters may put ticks at half the step estimated: they keep their digit.
+        assert_eq!(tick_label(1.5, 1.0), "1.5");
+        assert_eq!(tick_label(2.0, 1.0), "2");
         assert_eq!(tick_step(0.03, 5), 0.01);
         assert_eq!(tick_label(0.02, 0.01), "0.02");
         assert_eq!(tick_step(3.6e5, 10), 5e4);

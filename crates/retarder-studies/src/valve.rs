@@ -21,7 +21,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Levels of the staircase and how long each is held [s].
-pub const CURVE_STEPS: usize = 10;
+pub const CURVE_STEPS: usize = 20;
 /// Hold time of each staircase level [s].
 pub const CURVE_HOLD_S: f64 = 2.0;
 
@@ -116,18 +116,26 @@ pub fn valve_curve(base: &Scenario, out_dir: &Path) -> Result<ValveCurve> {
     }
     std::fs::write(stage.file("port_area.csv"), &area_csv)?;
     let mut curve_panel = Panel { y_label: "p_y [bar gauge]".into(), series: vec![], ..Default::default() };
-    for (name, _, st) in &curves {
+    for (k, (name, _, st)) in curves.iter().enumerate() {
         let (up, down) = st.levels.split_at(n_up);
-        curve_panel.series.push(Series::new(
-            format!("{name} rising"),
-            up.iter().map(|l| l.0).collect(),
-            up.iter().map(|l| l.1 / 1e5).collect(),
-        ));
-        curve_panel.series.push(Series::dashed(
-            format!("{name} falling"),
-            down.iter().map(|l| l.0).collect(),
-            down.iter().map(|l| l.1 / 1e5).collect(),
-        ));
+        curve_panel.series.push(
+            Series::new(
+                format!("{name} rising"),
+                up.iter().map(|l| l.0).collect(),
+                up.iter().map(|l| l.1 / 1e5).collect(),
+            )
+            .coloured(k),
+        );
+        // The falling branch starts where the rising one ends (the top level is held once).
+        let falling: Vec<&(f64, f64)> = up.last().into_iter().chain(down).collect();
+        curve_panel.series.push(
+            Series::dashed(
+                format!("{name} falling"),
+                falling.iter().map(|l| l.0).collect(),
+                falling.iter().map(|l| l.1 / 1e5).collect(),
+            )
+            .coloured(k),
+        );
     }
     save(
         &Figure {
