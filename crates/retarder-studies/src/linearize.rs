@@ -420,9 +420,10 @@ pub fn linearize_at(sc: &Scenario, at: &[(String, f64)], tau_c: f64, out_dir: &P
         &stage.file("bode"),
     )?;
     // Steps: linear against nonlinear, for small and large filling steps.
-    let mut step_panel = Panel { y_label: "ω_p − ω_N [rad/s]".into(), series: vec![], ..Default::default() };
+    let mut step_panel = Panel { y_label: "v − v_N [km/h]".into(), series: vec![], ..Default::default() };
     let mut steps = vec![];
-    for dp in [0.01, 0.2] {
+    let kmh = |dw: &Vec<f64>| dw.iter().map(|w| w * rv / KMH).collect::<Vec<f64>>();
+    for (k, dp) in [0.01, 0.2].into_iter().enumerate() {
         let dp = if p + dp > 1.0 { -dp } else { dp };
         let t: Vec<f64> = (0..=600).map(|i| i as f64 * (-8.0 / a) / 600.0).collect();
         let lin: Vec<f64> = t.iter().map(|&ti| -b / a * dp * (1.0 - (a * ti).exp())).collect();
@@ -430,8 +431,8 @@ pub fn linearize_at(sc: &Scenario, at: &[(String, f64)], tau_c: f64, out_dir: &P
         let change = lin[lin.len() - 1];
         let err = lin.iter().zip(&nl).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / change.abs();
         steps.push(json!({"filling_step": dp, "final_change_linear_rad_s": change, "final_change_nonlinear_rad_s": nl[nl.len() - 1], "max_difference_relative_to_change": err}));
-        step_panel.series.push(Series::new(format!("nonlinear Δp = {dp}"), t.clone(), nl));
-        step_panel.series.push(Series::dashed(format!("linear Δp = {dp}"), t, lin));
+        step_panel.series.push(Series::new(format!("nonlinear Δp = {dp}"), t.clone(), kmh(&nl)).coloured(k));
+        step_panel.series.push(Series::dashed(format!("linear Δp = {dp}"), t, kmh(&lin)).coloured(k));
     }
     save(
         &Figure {
