@@ -370,8 +370,9 @@ fn five_panels(title: &str, results: &[(String, LevelResult)], scenarios: &[(Str
         let t = r.series().column("time_s");
         let ends = vec![t.first().copied().unwrap_or(0.0), t.last().copied().unwrap_or(1.0)];
         let reached = r.series().column("filling").iter().copied().fold(0.0, f64::max);
-        filling.push(Series::dashed(format!("p_max = {p_max:.2} (the sump runs dry)"), ends, vec![p_max; 2]));
+        // Only a sump too small to fill the circuit has a limit worth drawing.
         if p_max < 1.0 {
+            filling.push(Series::dashed(format!("p_max = {p_max:.2} (the sump runs dry)"), ends, vec![p_max; 2]));
             note = format!(
                 "the oil in the sump fills the circuit to p_max = {p_max:.2} at most; the filling reaches {reached:.2}"
             );
