@@ -12,8 +12,9 @@
 use super::series::TimeSeries;
 use super::sink::{OutputError, RowSink};
 
-/// Buckets kept by default: 2 000–4 000 points a curve, a few pixels apart on any figure.
-pub const DEFAULT_MAX_BUCKETS: usize = 2048;
+/// Buckets kept by default: 4 000–8 000 points a curve, enough for a figure that zooms on a
+/// tenth of the run (about 4 MB for 28 columns).
+pub const DEFAULT_MAX_BUCKETS: usize = 4096;
 
 /// One column's extreme in a bucket: the value and the row it came from.
 #[derive(Debug, Clone, Copy)]
