@@ -9,6 +9,7 @@ mod progress;
 mod simulate;
 mod static_cmd;
 mod study;
+mod sweep;
 mod table;
 mod valve_curve;
 
@@ -159,6 +160,50 @@ enum Command {
         /// Which schema.
         name: String,
     },
+    /// Run a scenario over the product (or zip) of varied keys, on all cores, into one table
+    /// (sweep.csv: a row per run with the varied keys and the run's summary figures).
+    Sweep {
+        /// Scenario file (TOML or JSON).
+        file: PathBuf,
+        /// A varied key: key=start:stop:count (evenly spaced, both ends included) or
+        /// key=v1,v2,… (repeat for more keys).
+        #[arg(long = "vary", value_name = "KEY=RANGE|LIST", required = true)]
+        vary: Vec<String>,
+        /// Take the k-th value of every key together instead of every combination.
+        #[arg(long)]
+        zip: bool,
+        /// Override a scenario key in every run (as for simulate).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Output folder [default: out/sweep-<scenario stem>, or out/sweep-<stem>-K-of-N].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Threads [default: all cores]; the table does not depend on it.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Run only the K-th of N interleaved slices (a job array's task; `retarder merge`
+        /// joins the slices).
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// A summary figure to plot over the varied keys (repeat; default: the level's usual ones).
+        #[arg(long, value_name = "FIGURE")]
+        plot: Vec<String>,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Join the folders of one sweep's shards into one sweep folder.
+    Merge {
+        /// The shard folders (every shard 1…N once).
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Run the project's named studies (the paper's figures).
     Study {
         /// Study name (see --list).
@@ -222,6 +267,18 @@ fn main() -> ExitCode {
             simulate::run(&file, out, &sets, !no_plot, quiet, repeat)
         }
         Command::Check { file, sets } => check::run(&file, &sets),
+        Command::Sweep { file, vary, zip, sets, out, threads, shard, plot, quiet } => sweep::run(&sweep::Args {
+            file: &file,
+            vary: &vary,
+            zip,
+            sets: &sets,
+            out,
+            threads,
+            shard: shard.as_deref(),
+            plot: &plot,
+            quiet,
+        }),
+        Command::Merge { shards, out, quiet } => sweep::merge(&shards, &out, quiet),
         Command::Study { name, list, all, out } => study::run(name.as_deref(), list, all, out),
         Command::Schema { name } => schema(&name),
         Command::Capability { file, max_speed_km_h, out, sets } => {

@@ -9,8 +9,8 @@ use std::time::{Duration, Instant};
 /// A run's progress for a person.
 pub struct Progress {
     start: Instant,
-    /// Simulated time of the whole run [s].
-    total_s: f64,
+    /// What is counted: simulated seconds of one run, or runs of a sweep.
+    what: What,
     bar: Option<ProgressBar>,
     terminal: bool,
     quiet: bool,
@@ -23,6 +23,15 @@ pub struct Progress {
     calls: u32,
 }
 
+/// What a progress counts.
+#[derive(Debug, Clone, Copy)]
+enum What {
+    /// Simulated seconds, of this many.
+    Simulated(f64),
+    /// Runs of a sweep, of this many.
+    Runs(usize),
+}
+
 /// Nothing is shown for runs shorter than this.
 const DELAY: Duration = Duration::from_millis(400);
 /// A plain line this often when stderr is not a terminal.
@@ -32,6 +41,17 @@ const TICKS: u64 = 1000;
 impl Progress {
     /// A reporter for a run of `total_s` simulated seconds.
     pub fn new(quiet: bool, total_s: f64) -> Self {
+        Self::counting(quiet, What::Simulated(total_s))
+    }
+
+    /// A reporter for a sweep of `runs` runs (update with the fraction of runs done).
+    pub fn runs(quiet: bool, runs: usize) -> Self {
+        let mut p = Self::counting(quiet, What::Runs(runs));
+        p.delay = p.delay.min(Duration::from_millis(200));
+        p
+    }
+
+    fn counting(quiet: bool, what: What) -> Self {
         let now = Instant::now();
         let set = std::env::var("RETARDER_PROGRESS_INTERVAL_S").ok().and_then(|v| v.parse::<f64>().ok());
         let (delay, every) = match set {
@@ -40,7 +60,7 @@ impl Progress {
         };
         Self {
             start: now,
-            total_s,
+            what,
             bar: None,
             terminal: std::io::stderr().is_terminal(),
             quiet,
@@ -55,7 +75,9 @@ impl Progress {
     /// is read at every 64th call only).
     pub fn update(&mut self, fraction: f64) {
         self.calls = self.calls.wrapping_add(1);
-        if self.quiet || !self.calls.is_multiple_of(64) {
+        // A sweep reports once a run: read the clock every time.
+        let every = if matches!(self.what, What::Runs(_)) { 1 } else { 64 };
+        if self.quiet || !self.calls.is_multiple_of(every) {
             return;
         }
         let elapsed = self.start.elapsed();
@@ -63,7 +85,10 @@ impl Progress {
             return;
         }
         let f = fraction.clamp(0.0, 1.0);
-        let status = status(f, self.total_s, elapsed.as_secs_f64());
+        let status = match self.what {
+            What::Simulated(total_s) => status(f, total_s, elapsed.as_secs_f64()),
+            What::Runs(n) => run_status(f, n, elapsed.as_secs_f64()),
+        };
         if self.terminal {
             let bar = self.bar.get_or_insert_with(|| {
                 let b = ProgressBar::new(TICKS);
@@ -117,6 +142,14 @@ fn status(fraction: f64, total_s: f64, elapsed_s: f64) -> String {
         rtf,
         clock(elapsed_s)
     )
+}
+
+/// `run 12 of 100, 3.2 runs/s, 0:04 elapsed, about 0:30 left`.
+fn run_status(fraction: f64, runs: usize, elapsed_s: f64) -> String {
+    let done = (fraction * runs as f64).round();
+    let left = if fraction > 1e-9 { elapsed_s * (1.0 - fraction) / fraction } else { f64::NAN };
+    let left = if left.is_finite() { format!("about {} left", clock(left)) } else { "time left unknown".into() };
+    format!("run {done:.0} of {runs}, {:.1} runs/s, {} elapsed, {left}", done / elapsed_s.max(1e-9), clock(elapsed_s))
 }
 
 /// `m:ss` or `h:mm:ss`.

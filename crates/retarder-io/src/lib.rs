@@ -19,4 +19,4 @@ pub mod validate;
 pub mod write;
 
 pub use error::{ConfigError, ScenarioError};
-pub use validate::{load_scenario, load_scenario_str, Loaded};
+pub use validate::{load_scenario, load_scenario_str, load_scenario_text, read_scenario_text, Loaded};

@@ -35,20 +35,31 @@ pub struct Loaded {
 /// Loads and validates a scenario file (`.toml`, or `.json` such as a run's `scenario.json`)
 /// with `--set` overrides.
 pub fn load_scenario(path: &Path, sets: &[String]) -> Result<Loaded, ScenarioError> {
+    load_scenario_text(path, &read_scenario_text(path)?, sets)
+}
+
+/// A scenario file's text (UTF-8), for [`load_scenario_text`].
+pub fn read_scenario_text(path: &Path) -> Result<String, ScenarioError> {
     let label = path.display().to_string();
-    let text = crate::text::read(path).map_err(|e| match e {
+    crate::text::read(path).map_err(|e| match e {
         crate::text::TextError::Io(source) => ScenarioError::Io { path: label.clone(), source },
         crate::text::TextError::NotUtf8 { offset, line, col } => {
             ScenarioError::NotUtf8 { path: label.clone(), offset, line, col }
         }
-    })?;
+    })
+}
+
+/// Validates the text of the scenario file `path` (read once by [`read_scenario_text`]) with
+/// `--set` overrides: what a sweep does for each of its runs.
+pub fn load_scenario_text(path: &Path, text: &str, sets: &[String]) -> Result<Loaded, ScenarioError> {
+    let label = path.display().to_string();
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scenario".into());
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
     let mut loaded = if json {
-        load_json_str(&text, &label, &stem, &base, sets)?
+        load_json_str(text, &label, &stem, &base, sets)?
     } else {
-        load_scenario_str(&text, &label, &stem, &base, sets)?
+        load_scenario_str(text, &label, &stem, &base, sets)?
     };
     loaded.input_files.insert(0, path.to_path_buf());
     Ok(loaded)

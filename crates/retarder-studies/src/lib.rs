@@ -9,6 +9,7 @@ pub mod capability;
 pub mod linearize;
 mod paper_ch2;
 mod runner;
+pub mod sweep;
 pub mod valve;
 
 pub use runner::{Study, StudyOutput};
