@@ -192,6 +192,33 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Fit scenario parameters to a measured time series (least squares): values, standard
+    /// errors, correlations, and a warning for what the data cannot determine.
+    Identify {
+        /// Scenario file (TOML or JSON): the model and the starting values.
+        file: PathBuf,
+        /// The measurement: CSV with time_s and columns named as the model's outputs.
+        #[arg(long)]
+        data: PathBuf,
+        /// The keys to fit, comma-separated.
+        #[arg(long, value_name = "KEY,KEY,…")]
+        fit: String,
+        /// The measured columns to fit [default: every column of the data but time_s].
+        #[arg(long, value_name = "COLUMN,COLUMN,…")]
+        columns: Option<String>,
+        /// Narrower bounds for a fitted key (repeat): KEY=LO:HI.
+        #[arg(long, value_name = "KEY=LO:HI")]
+        bounds: Vec<String>,
+        /// Override a scenario key (as for simulate).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Output folder [default: out/identify-<scenario stem>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Join the folders of one sweep's shards into one sweep folder.
     Merge {
         /// The shard folders (every shard 1…N once).
@@ -279,6 +306,18 @@ fn main() -> ExitCode {
             quiet,
         }),
         Command::Merge { shards, out, quiet } => sweep::merge(&shards, &out, quiet),
+        Command::Identify { file, data, fit, columns, bounds, sets, out, quiet } => {
+            sweep::identify(&sweep::IdentifyArgs {
+                file: &file,
+                data: &data,
+                fit: &fit,
+                columns: columns.as_deref(),
+                bounds: &bounds,
+                sets: &sets,
+                out,
+                quiet,
+            })
+        }
         Command::Study { name, list, all, out } => study::run(name.as_deref(), list, all, out),
         Command::Schema { name } => schema(&name),
         Command::Capability { file, max_speed_km_h, out, sets } => {

@@ -6,6 +6,7 @@
 
 pub mod brake;
 pub mod capability;
+pub mod fit;
 pub mod linearize;
 mod paper_ch2;
 mod runner;

@@ -1,0 +1,62 @@
+//! `retarder identify` end to end on the bundled measurement (made by the model with
+//! C_f = 0.72, c_s = 3 N s/m and noise: docs/identify.md), and its refusals of bad input.
+
+mod common;
+use common::{examples, run, stderr};
+
+#[test]
+fn identify_recovers_the_bundled_measurements_parameters() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (ex, data) = (examples().join("valve-step.toml"), examples().join("valve-measured.csv"));
+    let o = run(
+        &[
+            "identify",
+            ex.to_str().unwrap(),
+            "--data",
+            data.to_str().unwrap(),
+            "--fit",
+            "valve.discharge_coefficient,valve.viscous_friction_n_s_m",
+            "--out",
+            "fit",
+            "-q",
+        ],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fit: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("fit/fit.json")).unwrap()).unwrap();
+    for (key, truth) in [("valve.discharge_coefficient", 0.72), ("valve.viscous_friction_n_s_m", 3.0)] {
+        let p = &fit["parameters"][key];
+        let (v, se) = (p["value"].as_f64().unwrap(), p["std_error"].as_f64().unwrap());
+        assert!((v - truth).abs() < 4.0 * se, "{key}: {v} ± {se}, truth {truth}");
+        assert!(se < 0.01 * truth, "{key}: a standard error of {se} tells little");
+    }
+    assert!(fit["residual_rms"].as_f64().unwrap() > 0.0);
+    for f in ["fit.csv", "fit.png", "residuals.png", "report.html"] {
+        assert!(tmp.path().join("fit").join(f).is_file(), "{f}");
+    }
+}
+
+#[test]
+fn bad_identify_input_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (ex, data) = (examples().join("valve-step.toml"), examples().join("valve-measured.csv"));
+    let (ex, data) = (ex.to_str().unwrap(), data.to_str().unwrap());
+    for (extra, says) in [
+        (vec!["--fit", "valve.discharge_coefficient", "--columns", "oil_level_m"], "no column oil_level_m"),
+        (vec!["--fit", "valve.discharge_coeff"], "unknown key `valve.discharge_coeff`"),
+        (
+            vec!["--fit", "valve.discharge_coefficient", "--bounds", "valve.discharge_coefficient=0.9:0.5"],
+            "lower bound is above the upper",
+        ),
+        (vec!["--fit", "valve.discharge_coefficient", "--bounds", "vehicle.mass_kg=1:2"], "not among --fit"),
+        (vec!["--fit", "valve.port_shape"], "not a number"),
+    ] {
+        let mut args = vec!["identify", ex, "--data", data, "--out", "x"];
+        args.extend(extra);
+        let o = run(&args, tmp.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+        assert!(!tmp.path().join("x").exists());
+    }
+}
