@@ -219,6 +219,39 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Find the best values of bounded parameters for a goal on the run's summary figures,
+    /// under constraints (derivative-free Nelder–Mead; whole-number parameters rounded).
+    Design {
+        /// Scenario file (TOML or JSON): the run each design is judged by.
+        file: PathBuf,
+        /// Make this summary figure as small as possible.
+        #[arg(long, value_name = "FIGURE")]
+        minimize: Option<String>,
+        /// Make it as large as possible.
+        #[arg(long, value_name = "FIGURE")]
+        maximize: Option<String>,
+        /// Bring it as close as possible to a value: FIGURE=VALUE.
+        #[arg(long, value_name = "FIGURE=VALUE")]
+        target: Option<String>,
+        /// A parameter and its bounds (repeat): KEY=LO:HI.
+        #[arg(long, value_name = "KEY=LO:HI", required = true)]
+        over: Vec<String>,
+        /// A constraint (repeat): FIGURE<=VALUE or FIGURE>=VALUE.
+        #[arg(long = "subject-to", value_name = "FIGURE<=VALUE")]
+        subject_to: Vec<String>,
+        /// Most runs to spend.
+        #[arg(long, default_value_t = 200)]
+        budget: usize,
+        /// Override a scenario key (as for simulate).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Output folder [default: out/design-<scenario stem>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Join the folders of one sweep's shards into one sweep folder.
     Merge {
         /// The shard folders (every shard 1…N once).
@@ -306,6 +339,20 @@ fn main() -> ExitCode {
             quiet,
         }),
         Command::Merge { shards, out, quiet } => sweep::merge(&shards, &out, quiet),
+        Command::Design { file, minimize, maximize, target, over, subject_to, budget, sets, out, quiet } => {
+            sweep::design(&sweep::DesignArgs {
+                file: &file,
+                minimize: minimize.as_deref(),
+                maximize: maximize.as_deref(),
+                target: target.as_deref(),
+                over: &over,
+                subject_to: &subject_to,
+                budget,
+                sets: &sets,
+                out,
+                quiet,
+            })
+        }
         Command::Identify { file, data, fit, columns, bounds, sets, out, quiet } => {
             sweep::identify(&sweep::IdentifyArgs {
                 file: &file,

@@ -153,3 +153,116 @@ pub fn identify(a: &IdentifyArgs<'_>) -> Result<(), u8> {
         }
     }
 }
+
+/// What `retarder design` was given.
+pub struct DesignArgs<'a> {
+    pub file: &'a Path,
+    pub minimize: Option<&'a str>,
+    pub maximize: Option<&'a str>,
+    pub target: Option<&'a str>,
+    pub over: &'a [String],
+    pub subject_to: &'a [String],
+    pub budget: usize,
+    pub sets: &'a [String],
+    pub out: Option<PathBuf>,
+    pub quiet: bool,
+}
+
+/// Optimises bounded parameters for a goal under constraints; exit code 2 on bad input.
+pub fn design(a: &DesignArgs<'_>) -> Result<(), u8> {
+    use retarder_studies::fit::{self, design::Constraint, design::Goal, design::Problem};
+    let goal = match (a.minimize, a.maximize, a.target) {
+        (Some(f), None, None) => Goal::Minimize(f.trim().to_string()),
+        (None, Some(f), None) => Goal::Maximize(f.trim().to_string()),
+        (None, None, Some(t)) => {
+            let (f, v) =
+                t.split_once('=').ok_or_else(|| input_error(format!("--target {t}: expected FIGURE=VALUE")))?;
+            let v: f64 =
+                v.trim().parse().map_err(|_| input_error(format!("--target {t}: `{}` is not a number", v.trim())))?;
+            Goal::Target(f.trim().to_string(), v)
+        }
+        _ => return Err(input_error("give one goal: --minimize FIGURE, --maximize FIGURE or --target FIGURE=VALUE")),
+    };
+    let loaded = crate::simulate::load(a.file, a.sets)?;
+    let sc = &loaded.scenario;
+    let mut keys = Vec::new();
+    let mut bounds = Vec::new();
+    for o in a.over {
+        let (k, lo, hi) =
+            fit::parse_bounds(o).map_err(|e| input_error(format!("{e:#}").replace("--bounds", "--over")))?;
+        keys.push(k.clone());
+        bounds.push((k, lo, hi));
+    }
+    if keys.is_empty() {
+        return Err(input_error("give the parameters to design: --over KEY=LO:HI (repeat)"));
+    }
+    let knobs: Vec<fit::Knob> = keys
+        .iter()
+        .zip(&bounds)
+        .map(|(k, (_, lo, hi))| fit::Knob::new(sc, k).and_then(|kn| kn.bounded(*lo, *hi)))
+        .collect::<anyhow::Result<_>>()
+        .map_err(|e| input_error(format!("--over: {e:#}").replace("--bounds", "--over")))?;
+    let constraints = a
+        .subject_to
+        .iter()
+        .map(|c| Constraint::parse(c))
+        .collect::<anyhow::Result<Vec<_>>>()
+        .map_err(|e| input_error(format!("{e:#}")))?;
+    if a.budget < knobs.len() + 2 {
+        return Err(input_error(format!(
+            "--budget {}: need at least {} runs for {} parameters",
+            a.budget,
+            knobs.len() + 2,
+            knobs.len()
+        )));
+    }
+    // The goal's and the constraints' figures must exist in the run's summary.
+    let probe = retarder_core::sim::run_level(sc, &mut |_| {}).map_err(|e| {
+        eprintln!("error: {}: the scenario does not run: {e}", a.file.display());
+        EXIT_RUN
+    })?;
+    let summary = probe.summary_json();
+    for f in std::iter::once(goal.figure()).chain(constraints.iter().map(|c| c.figure.as_str())) {
+        if summary.pointer(&format!("/{}", f.replace('.', "/"))).is_none() {
+            return Err(input_error(format!(
+                "no figure `{f}` in this level's summary.json (sweep.csv or `retarder schema` lists them)"
+            )));
+        }
+    }
+    let stem = a.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "design".into());
+    let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("design-{stem}")));
+    crate::check_out(&dir, &loaded.input_files)?;
+    let problem = Problem { base: sc, knobs: &knobs, goal, constraints };
+    match fit::design_to(&problem, a.budget, &dir) {
+        Ok(o) => {
+            if !a.quiet {
+                let d = &o.design;
+                for (k, v) in &d.best.values {
+                    println!("  {k} = {}", retarder_io::html::significant(*v, 6));
+                }
+                println!(
+                    "  {} = {} ({}); {} runs{}",
+                    problem.goal.figure(),
+                    d.best.objective.map_or("—".into(), |v| retarder_io::html::significant(v, 6)),
+                    if d.best.feasible { "constraints kept" } else { "NO feasible design found" },
+                    d.evaluations,
+                    if d.converged { "" } else { ", budget spent" }
+                );
+                for (name, e) in &o.references {
+                    println!(
+                        "  {name}: {} = {} ({})",
+                        problem.goal.figure(),
+                        e.objective.map_or("—".into(), |v| retarder_io::html::significant(v, 6)),
+                        if e.feasible { "constraints kept" } else { "constraints broken" }
+                    );
+                }
+                println!("  wrote {}", o.dir.display());
+            }
+            Ok(())
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            Err(EXIT_RUN)
+        }
+    }
+}

@@ -60,3 +60,66 @@ fn bad_identify_input_is_refused() {
         assert!(!tmp.path().join("x").exists());
     }
 }
+
+/// `retarder design` writes `design.json` with the best values under `best`, the paper's two
+/// port designs beside it, and refuses a goal-less call, an unknown figure and bounds with
+/// min > max.
+#[test]
+fn design_writes_the_best_and_refuses_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ex = examples().join("brake-step.toml");
+    let ex = ex.to_str().unwrap();
+    let o = run(
+        &[
+            "design",
+            ex,
+            "--minimize",
+            "brake.response_time_90_s",
+            "--over",
+            "valve.spring_rate_n_m=20:500",
+            "--over",
+            "valve.hole_count=2:8",
+            "--subject-to",
+            "brake.final_torque_nm>=3500",
+            "--budget",
+            "40",
+            "--out",
+            "d",
+            "-q",
+        ],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("d/design.json")).unwrap()).unwrap();
+    let best = &d["best"];
+    assert_eq!(best["feasible"], true);
+    let holes = best["values"]["valve.hole_count"].as_f64().unwrap();
+    assert_eq!(holes, holes.round(), "a whole number of holes");
+    assert!(best["constraints"]["brake.final_torque_nm"].as_f64().unwrap() >= 3500.0);
+    assert_eq!(d["references"].as_array().unwrap().len(), 2);
+    let t_best = best["objective"].as_f64().unwrap();
+    for r in d["references"].as_array().unwrap() {
+        if r["design"]["feasible"] == true {
+            assert!(t_best <= r["design"]["objective"].as_f64().unwrap(), "the paper's design beats the optimum: {r}");
+        }
+    }
+    for (extra, says) in [
+        (vec!["--over", "valve.spring_rate_n_m=20:500"], "give one goal"),
+        (
+            vec!["--minimize", "brake.no_such_figure", "--over", "valve.spring_rate_n_m=20:500"],
+            "no figure `brake.no_such_figure`",
+        ),
+        (
+            vec!["--minimize", "brake.response_time_90_s", "--over", "valve.spring_rate_n_m=500:20"],
+            "lower bound is above the upper",
+        ),
+    ] {
+        let mut args = vec!["design", ex, "--out", "x"];
+        args.extend(extra);
+        let o = run(&args, tmp.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+        assert!(!tmp.path().join("x").exists());
+    }
+}

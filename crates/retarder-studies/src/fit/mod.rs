@@ -2,6 +2,7 @@
 //! measured time series (docs/identify.md).
 
 pub mod dense;
+pub mod design;
 pub mod identify;
 pub mod knob;
 
@@ -146,4 +147,70 @@ pub fn identify_to(sc: &Scenario, knobs: &[Knob], data: &Measured, out_dir: &Pat
     retarder_io::html::write_report(stage.dir(), &page)?;
     let dir = stage.commit()?;
     Ok(IdentifyOutput { dir, fit })
+}
+
+/// What `design_to` wrote.
+pub struct DesignOutput {
+    /// The folder.
+    pub dir: PathBuf,
+    /// The result.
+    pub design: design::Design,
+    /// The paper's designs evaluated alike (valve and brake levels).
+    pub references: Vec<(String, design::Evaluated)>,
+}
+
+/// Designs and writes `design.json` (`best`, `start`, `references`, `evaluations`), the
+/// report into `out_dir`. At the valve and brake levels the paper's two port designs (circular
+/// holes, 4 mm rectangular slots; the other parameters as in the scenario) are evaluated
+/// alike for comparison.
+pub fn design_to(problem: &design::Problem<'_>, budget: usize, out_dir: &Path) -> Result<DesignOutput> {
+    use retarder_core::pneumatics::PortShape;
+    use retarder_core::scenario::ModelLevel;
+    let result = design::design(problem, budget)?;
+    let mut references = Vec::new();
+    if matches!(problem.base.level, ModelLevel::Valve | ModelLevel::Brake) {
+        for (name, shape) in [
+            ("the paper's circular holes", PortShape::Circular),
+            ("the paper's rectangular slots (4 mm)", PortShape::Rectangular { slot_width_m: 0.004 }),
+        ] {
+            let mut sc = problem.base.clone();
+            sc.valve.ports.shape = shape;
+            let values: Vec<f64> = problem.knobs.iter().map(|k| k.get(&sc)).collect();
+            references.push((name.to_string(), problem.evaluate_scenario(&sc, &values)));
+        }
+    }
+    let stage = Staging::new(out_dir)?;
+    let goal = match &problem.goal {
+        design::Goal::Minimize(f) => format!("minimize {f}"),
+        design::Goal::Maximize(f) => format!("maximize {f}"),
+        design::Goal::Target(f, v) => format!("{f} as close as possible to {v}"),
+    };
+    let json = serde_json::json!({
+        "goal": goal,
+        "subject_to": problem.constraints,
+        "best": result.best,
+        "start": result.start,
+        "evaluations": result.evaluations,
+        "converged": result.converged,
+        "references": references.iter().map(|(n, e)| serde_json::json!({"name": n, "design": e})).collect::<Vec<_>>(),
+    });
+    retarder_io::write::write_json(&stage.file("design.json"), &json)?;
+    let best: Vec<String> =
+        result.best.values.iter().map(|(k, v)| format!("{k} = {}", retarder_io::html::significant(*v, 5))).collect();
+    let page = retarder_io::html::Page {
+        title: format!("{}: design", problem.base.name),
+        command: "retarder design".into(),
+        verdict: Some(format!(
+            "{goal}: {} → {} ({}, {} runs)",
+            best.join(", "),
+            result.best.objective.map_or("—".into(), |v| retarder_io::html::significant(v, 5)),
+            if result.best.feasible { "every constraint kept" } else { "NO design found that keeps the constraints" },
+            result.evaluations
+        )),
+        summary: Some(json),
+        ..Default::default()
+    };
+    retarder_io::html::write_report(stage.dir(), &page)?;
+    let dir = stage.commit()?;
+    Ok(DesignOutput { dir, design: result, references })
 }
