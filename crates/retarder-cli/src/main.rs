@@ -224,6 +224,10 @@ enum Command {
     Design {
         /// Scenario file (TOML or JSON): the run each design is judged by.
         file: PathBuf,
+        /// A companion scenario judged with it (repeat): the parameters are set in it too,
+        /// and its figures are read as STEM.figure (its file's stem).
+        #[arg(long, value_name = "FILE")]
+        also: Vec<PathBuf>,
         /// Make this summary figure as small as possible.
         #[arg(long, value_name = "FIGURE")]
         minimize: Option<String>,
@@ -339,9 +343,10 @@ fn main() -> ExitCode {
             quiet,
         }),
         Command::Merge { shards, out, quiet } => sweep::merge(&shards, &out, quiet),
-        Command::Design { file, minimize, maximize, target, over, subject_to, budget, sets, out, quiet } => {
+        Command::Design { file, also, minimize, maximize, target, over, subject_to, budget, sets, out, quiet } => {
             sweep::design(&sweep::DesignArgs {
                 file: &file,
+                also: &also,
                 minimize: minimize.as_deref(),
                 maximize: maximize.as_deref(),
                 target: target.as_deref(),

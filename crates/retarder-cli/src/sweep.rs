@@ -157,6 +157,7 @@ pub fn identify(a: &IdentifyArgs<'_>) -> Result<(), u8> {
 /// What `retarder design` was given.
 pub struct DesignArgs<'a> {
     pub file: &'a Path,
+    pub also: &'a [PathBuf],
     pub minimize: Option<&'a str>,
     pub maximize: Option<&'a str>,
     pub target: Option<&'a str>,
@@ -216,12 +217,32 @@ pub fn design(a: &DesignArgs<'_>) -> Result<(), u8> {
             knobs.len()
         )));
     }
-    // The goal's and the constraints' figures must exist in the run's summary.
-    let probe = retarder_core::sim::run_level(sc, &mut |_| {}).map_err(|e| {
-        eprintln!("error: {}: the scenario does not run: {e}", a.file.display());
-        EXIT_RUN
-    })?;
-    let summary = probe.summary_json();
+    // Companion scenarios, named by their file stems.
+    let mut also = Vec::new();
+    let mut inputs = loaded.input_files.clone();
+    for f in a.also {
+        let l = crate::simulate::load(f, a.sets)?;
+        let name = f.file_stem().map(|s| s.to_string_lossy().replace('.', "_")).unwrap_or_default();
+        if also.iter().any(|(n, _): &(String, retarder_core::scenario::Scenario)| *n == name) {
+            return Err(input_error(format!("--also {}: two companions named {name}", f.display())));
+        }
+        inputs.extend(l.input_files);
+        also.push((name, l.scenario));
+    }
+    // The goal's and the constraints' figures must exist in the runs' summaries.
+    let run_one = |sc: &retarder_core::scenario::Scenario, file: &Path| {
+        retarder_core::sim::run_level(sc, &mut |_| {}).map(|r| r.summary_json()).map_err(|e| {
+            eprintln!("error: {}: the scenario does not run: {e}", file.display());
+            EXIT_RUN
+        })
+    };
+    let mut summary = run_one(sc, a.file)?;
+    for ((name, other), f) in also.iter().zip(a.also) {
+        let s = run_one(other, f)?;
+        if let Some(m) = summary.as_object_mut() {
+            m.insert(name.clone(), s);
+        }
+    }
     for f in std::iter::once(goal.figure()).chain(constraints.iter().map(|c| c.figure.as_str())) {
         if summary.pointer(&format!("/{}", f.replace('.', "/"))).is_none() {
             return Err(input_error(format!(
@@ -231,8 +252,8 @@ pub fn design(a: &DesignArgs<'_>) -> Result<(), u8> {
     }
     let stem = a.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "design".into());
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("out").join(format!("design-{stem}")));
-    crate::check_out(&dir, &loaded.input_files)?;
-    let problem = Problem { base: sc, knobs: &knobs, goal, constraints };
+    crate::check_out(&dir, &inputs)?;
+    let problem = Problem { base: sc, also, knobs: &knobs, goal, constraints };
     match fit::design_to(&problem, a.budget, &dir) {
         Ok(o) => {
             if !a.quiet {

@@ -123,3 +123,48 @@ fn design_writes_the_best_and_refuses_bad_input() {
         assert!(!tmp.path().join("x").exists());
     }
 }
+
+/// `--also` judges a design by several runs: the static curve's linearity under both response
+/// times, each companion's figures read under its file's stem.
+#[test]
+fn design_over_several_runs_keeps_every_runs_constraint() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ex = |f: &str| examples().join(f).display().to_string();
+    let (stair, apply, release) = (ex("valve-staircase.toml"), ex("valve-apply.toml"), ex("valve-release.toml"));
+    let o = run(
+        &[
+            "design",
+            &stair,
+            "--also",
+            &apply,
+            "--also",
+            &release,
+            "--minimize",
+            "staircase.linearity_percent",
+            "--subject-to",
+            "valve-apply.pressure_step.t95_s<=1",
+            "--subject-to",
+            "valve-release.pressure_step.t95_s<=1",
+            "--over",
+            "valve.spring_rate_n_m=20:500",
+            "--over",
+            "valve.hole_count=2:8",
+            "--budget",
+            "30",
+            "--out",
+            "d",
+            "-q",
+        ],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("d/design.json")).unwrap()).unwrap();
+    let best = &d["best"];
+    assert_eq!(best["feasible"], true, "{best}");
+    for c in ["valve-apply.pressure_step.t95_s", "valve-release.pressure_step.t95_s"] {
+        assert!(best["constraints"][c].as_f64().unwrap() <= 1.0, "{c}");
+    }
+    let start = d["start"]["objective"].as_f64().unwrap();
+    assert!(best["objective"].as_f64().unwrap() <= start, "no worse than where it started");
+}

@@ -23,6 +23,7 @@ fn finds_the_minimum_a_sweep_shows() {
     let target = 180_000.0;
     let problem = Problem {
         base: &sc,
+        also: vec![],
         knobs: &knobs,
         goal: Goal::Target("final_pressure_gauge_pa".into(), target),
         constraints: vec![],
@@ -55,6 +56,7 @@ fn keeps_its_constraint() {
     let knobs = [Knob::new(&sc, "valve.spring_rate_n_m").unwrap().bounded(50.0, 500.0).unwrap()];
     let problem = Problem {
         base: &sc,
+        also: vec![],
         knobs: &knobs,
         goal: Goal::Maximize("final_pressure_gauge_pa".into()),
         constraints: vec![Constraint::parse("final_pressure_gauge_pa<=185000").unwrap()],

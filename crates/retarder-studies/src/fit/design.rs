@@ -108,6 +108,10 @@ pub struct Evaluated {
 pub struct Problem<'a> {
     /// The scenario the designs change.
     pub base: &'a Scenario,
+    /// Companion scenarios judged with it, by name: each design sets the parameters in them
+    /// too, and their figures are read as `NAME.figure` (a staircase for the static curve
+    /// beside a step for the response, say).
+    pub also: Vec<(String, Scenario)>,
     /// The parameters.
     pub knobs: &'a [Knob],
     /// The goal.
@@ -117,14 +121,35 @@ pub struct Problem<'a> {
 }
 
 impl Problem<'_> {
-    /// Runs the design `values` (in the knobs' units) and reads its figures.
+    /// Runs the design `values` (in the knobs' units, already set in `sc`) and reads its
+    /// figures, with the companions' under their names.
     pub fn evaluate_scenario(&self, sc: &Scenario, values: &[f64]) -> Evaluated {
+        self.evaluate_with(sc, values, &|_| {})
+    }
+
+    /// As [`Problem::evaluate_scenario`], with `tweak` applied to each companion as well (a
+    /// reference design's port shape).
+    pub fn evaluate_with(&self, sc: &Scenario, values: &[f64], tweak: &dyn Fn(&mut Scenario)) -> Evaluated {
         let names = self.knobs.iter().map(|k| k.key.clone());
         let values_map = names.zip(values.iter().copied()).collect();
-        let outcome =
-            sc.check().map_err(|i| i.iter().map(|x| x.to_string()).collect::<Vec<_>>().join("; ")).and_then(|()| {
-                run_level_into(sc, &mut |_| {}, &mut Discard).map(|r| r.summary_json()).map_err(|e| e.to_string())
-            });
+        let run = |sc: &Scenario| -> Result<serde_json::Value, String> {
+            sc.check().map_err(|i| i.iter().map(|x| x.to_string()).collect::<Vec<_>>().join("; "))?;
+            run_level_into(sc, &mut |_| {}, &mut Discard).map(|r| r.summary_json()).map_err(|e| e.to_string())
+        };
+        let outcome = run(sc).and_then(|mut s| {
+            for (name, other) in &self.also {
+                let mut o = other.clone();
+                tweak(&mut o);
+                for (k, &v) in self.knobs.iter().zip(values) {
+                    k.set(&mut o, v);
+                }
+                let so = run(&o).map_err(|e| format!("{name}: {e}"))?;
+                if let Some(m) = s.as_object_mut() {
+                    m.insert(name.clone(), so);
+                }
+            }
+            Ok(s)
+        });
         match outcome {
             Ok(s) => {
                 let constraints: std::collections::BTreeMap<String, Option<f64>> =

@@ -174,9 +174,10 @@ pub fn design_to(problem: &design::Problem<'_>, budget: usize, out_dir: &Path) -
             ("the paper's rectangular slots (4 mm)", PortShape::Rectangular { slot_width_m: 0.004 }),
         ] {
             let mut sc = problem.base.clone();
-            sc.valve.ports.shape = shape;
+            sc.valve.ports.shape = shape.clone();
             let values: Vec<f64> = problem.knobs.iter().map(|k| k.get(&sc)).collect();
-            references.push((name.to_string(), problem.evaluate_scenario(&sc, &values)));
+            let tweak = move |o: &mut Scenario| o.valve.ports.shape = shape.clone();
+            references.push((name.to_string(), problem.evaluate_with(&sc, &values, &tweak)));
         }
     }
     let stage = Staging::new(out_dir)?;
