@@ -12,8 +12,10 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, "..", "..")
 BIN = os.path.join(ROOT, "target", "release", "retarder")
-SCENARIO = os.path.join(ROOT, "examples", "coach-full-pass.toml")
-MASSES = [17000 + 2000 * k / 15 for k in range(16)]
+SCENARIO = os.path.join(ROOT, "examples", "truck-40t-full.toml")
+RUNS = 32
+MASSES = [30000 + 10000 * k / (RUNS - 1) for k in range(RUNS)]
+SHORT = ["--set", "simulation.duration_s=200"]
 
 
 def timed(args):
@@ -27,26 +29,26 @@ def main():
         sys.exit("build first: cargo build --release")
     repeats = int(os.environ.get("REPEATS", "3"))
     with tempfile.TemporaryDirectory() as tmp:
-        vary = ["--vary", "vehicle.mass_kg=17000:19000:16", "--set", "simulation.output_interval_s=1500"]
+        vary = ["--vary", f"vehicle.mass_kg=30000:40000:{RUNS}", "--set", "simulation.output_interval_s=200", *SHORT]
         sweep = lambda threads: timed([BIN, "sweep", SCENARIO, *vary, "--threads", str(threads), "--out", os.path.join(tmp, f"s{threads}"), "-q"])
         # The fastest of the repetitions on both sides: this VM's timings are noisy.
         t1 = min(sweep(1) for _ in range(repeats))
         t2 = min(sweep(2) for _ in range(repeats))
-        # The same 16 runs as separate `simulate` processes, without output rows or figures:
+        # The same runs as separate `simulate` processes, without output rows or figures:
         # their in-process run time (summary.json's wall_time_s) and their whole-process time.
         inner, whole = [], []
         for m in MASSES:
             out = os.path.join(tmp, "one")
             best_inner, best_whole = float("inf"), float("inf")
             for _ in range(repeats):
-                args = [BIN, "simulate", SCENARIO, "--set", f"vehicle.mass_kg={m}", "--out", out, "-q", "--no-plot"]
-                best_whole = min(best_whole, timed(args + ["--set", "simulation.output_interval_s=1500"]))
+                args = [BIN, "simulate", SCENARIO, "--set", f"vehicle.mass_kg={m}", "--out", out, "-q", "--no-plot", *SHORT]
+                best_whole = min(best_whole, timed(args + ["--set", "simulation.output_interval_s=200"]))
                 best_inner = min(best_inner, json.load(open(os.path.join(out, "summary.json")))["wall_time_s"])
             inner.append(best_inner)
             whole.append(best_whole)
-        print(f"16 full-level runs of coach-full-pass: sweep 1 thread {t1:.2f} s, 2 threads {t2:.2f} s: speed-up {t1 / t2:.2f}x")
-        print(f"per run: sweep (1 thread) {t1 / 16 * 1e3:.1f} ms; simulate in-process {sum(inner) / 16 * 1e3:.1f} ms, "
-              f"as a process {sum(whole) / 16 * 1e3:.1f} ms: sweep overhead {100 * (t1 / sum(inner) - 1):+.1f} % of the runs")
+        print(f"{RUNS} full-level runs of truck-40t-full (200 s each): sweep 1 thread {t1:.2f} s, 2 threads {t2:.2f} s: speed-up {t1 / t2:.2f}x")
+        print(f"per run: sweep (1 thread) {t1 / RUNS * 1e3:.1f} ms; simulate in-process {sum(inner) / RUNS * 1e3:.1f} ms, "
+              f"as a process {sum(whole) / RUNS * 1e3:.1f} ms: sweep overhead {100 * (t1 / sum(inner) - 1):+.1f} % of the runs")
 
 
 if __name__ == "__main__":
