@@ -188,6 +188,9 @@ enum Command {
         /// A summary figure to plot over the varied keys (repeat; default: the level's usual ones).
         #[arg(long, value_name = "FIGURE")]
         plot: Vec<String>,
+        /// Keep each run's time series too (runs/run-NNNNNN.csv; by default only the table).
+        #[arg(long)]
+        keep_series: bool,
         /// Print nothing but errors.
         #[arg(long, short)]
         quiet: bool,
@@ -331,17 +334,20 @@ fn main() -> ExitCode {
             simulate::run(&file, out, &sets, !no_plot, quiet, repeat)
         }
         Command::Check { file, sets } => check::run(&file, &sets),
-        Command::Sweep { file, vary, zip, sets, out, threads, shard, plot, quiet } => sweep::run(&sweep::Args {
-            file: &file,
-            vary: &vary,
-            zip,
-            sets: &sets,
-            out,
-            threads,
-            shard: shard.as_deref(),
-            plot: &plot,
-            quiet,
-        }),
+        Command::Sweep { file, vary, zip, sets, out, threads, shard, plot, keep_series, quiet } => {
+            sweep::run(&sweep::Args {
+                file: &file,
+                vary: &vary,
+                zip,
+                sets: &sets,
+                out,
+                threads,
+                shard: shard.as_deref(),
+                plot: &plot,
+                keep_series,
+                quiet,
+            })
+        }
         Command::Merge { shards, out, quiet } => sweep::merge(&shards, &out, quiet),
         Command::Design { file, also, minimize, maximize, target, over, subject_to, budget, sets, out, quiet } => {
             sweep::design(&sweep::DesignArgs {

@@ -16,6 +16,7 @@ pub struct Args<'a> {
     pub threads: usize,
     pub shard: Option<&'a str>,
     pub plot: &'a [String],
+    pub keep_series: bool,
     pub quiet: bool,
 }
 
@@ -41,7 +42,15 @@ pub fn run(a: &Args<'_>) -> Result<(), u8> {
     };
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("out").join(default));
     crate::check_out(&dir, &loaded.input_files)?;
-    let spec = SweepSpec { file: a.file, sets: a.sets, plan, shard, threads: a.threads, figures: a.plot.to_vec() };
+    let spec = SweepSpec {
+        file: a.file,
+        sets: a.sets,
+        plan,
+        shard,
+        threads: a.threads,
+        figures: a.plot.to_vec(),
+        keep_series: a.keep_series,
+    };
     let runs = shard.runs(spec.plan.len()).count();
     let progress = Mutex::new(Progress::runs(a.quiet, runs));
     let tick = |done: usize, total: usize| {

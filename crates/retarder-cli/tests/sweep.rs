@@ -172,3 +172,31 @@ fn bad_sweep_input_is_refused() {
         assert!(!tmp.path().join("x").exists());
     }
 }
+
+/// `--keep-series` keeps each run's time series: the file `simulate` writes for that point.
+#[test]
+fn kept_series_are_the_simulate_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ex = examples().join("valve-step.toml");
+    let o = run(
+        &[
+            "sweep",
+            ex.to_str().unwrap(),
+            "--vary",
+            "valve.spring_rate_n_m=50,120",
+            "--keep-series",
+            "--out",
+            "sw",
+            "-q",
+        ],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(
+        &["simulate", ex.to_str().unwrap(), "--set", "valve.spring_rate_n_m=120", "--out", "one", "--no-plot", "-q"],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(read(tmp.path(), "sw/runs/run-000001.csv"), read(tmp.path(), "one/timeseries.csv"));
+    assert!(tmp.path().join("sw/runs/run-000000.csv").is_file());
+}

@@ -57,6 +57,8 @@ pub struct SweepSpec<'a> {
     pub threads: usize,
     /// Figures (dotted summary keys) to plot over the varied keys; empty: the level's usual ones.
     pub figures: Vec<String>,
+    /// Keep each run's time series too, as `runs/run-NNNNNN.csv` (streamed, as `simulate`).
+    pub keep_series: bool,
 }
 
 /// What a sweep wrote.
@@ -70,15 +72,28 @@ pub struct SweepOutput {
     pub errors: usize,
 }
 
-/// Runs one point: its summary figures, or why it failed.
-fn run_point(file: &Path, text: &str, sets: &[String], plan: &Plan, i: usize) -> Row {
+/// Runs one point: its summary figures, or why it failed; with `series`, its time series
+/// streamed into `series/run-NNNNNN.csv`.
+fn run_point(file: &Path, text: &str, sets: &[String], plan: &Plan, i: usize, series: Option<&Path>) -> Row {
     let mut all = sets.to_vec();
     all.extend(plan.sets(i));
     let point: Vec<String> = plan.point(i).iter().map(|s| s.to_string()).collect();
+    let run = |sc: &retarder_core::scenario::Scenario| -> Result<serde_json::Value, String> {
+        match series {
+            None => run_level_into(sc, &mut |_| {}, &mut Discard).map(|r| r.summary_json()).map_err(|e| e.to_string()),
+            Some(dir) => {
+                let path = dir.join(format!("run-{i:06}.csv"));
+                let mut csv =
+                    retarder_io::write::CsvSink::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+                let r = run_level_into(sc, &mut |_| {}, &mut csv).map_err(|e| e.to_string())?;
+                csv.finish().map_err(|e| format!("{}: {e}", path.display()))?;
+                Ok(r.summary_json())
+            }
+        }
+    };
     let outcome = retarder_io::load_scenario_text(file, text, &all)
         .map_err(|e| e.to_string().lines().collect::<Vec<_>>().join("; "))
-        .and_then(|l| run_level_into(&l.scenario, &mut |_| {}, &mut Discard).map_err(|e| e.to_string()))
-        .map(|r| r.summary_json());
+        .and_then(|l| run(&l.scenario));
     Row { run: i, point, outcome }
 }
 
@@ -93,6 +108,10 @@ pub fn sweep(spec: &SweepSpec<'_>, out_dir: &Path, progress: &(dyn Fn(usize, usi
         if spec.threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { spec.threads };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("cannot start the threads")?;
     let stage = Staging::new(out_dir)?;
+    let series_dir = spec.keep_series.then(|| stage.file("runs"));
+    if let Some(d) = &series_dir {
+        std::fs::create_dir(d).with_context(|| format!("cannot create {}", d.display()))?;
+    }
     let mut table = TableWriter::create(&stage.file("sweep.csv"), &spec.plan)?;
     let done = std::sync::atomic::AtomicUsize::new(0);
     let chunk = 32 * threads;
@@ -100,7 +119,7 @@ pub fn sweep(spec: &SweepSpec<'_>, out_dir: &Path, progress: &(dyn Fn(usize, usi
         let rows: Vec<Row> = pool.install(|| {
             part.par_iter()
                 .map(|&i| {
-                    let row = run_point(spec.file, &text, spec.sets, &spec.plan, i);
+                    let row = run_point(spec.file, &text, spec.sets, &spec.plan, i, series_dir.as_deref());
                     let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                     progress(n, runs.len());
                     row
