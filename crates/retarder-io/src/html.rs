@@ -68,6 +68,14 @@ pub fn unit_of(key: &str) -> &'static str {
     UNITS.iter().find(|(suffix, _)| last.ends_with(suffix)).map_or("", |(_, u)| u)
 }
 
+/// [`unit_of`] for an axis label: `-` where the name carries no unit.
+pub fn unit_or_dash(key: &str) -> &'static str {
+    match unit_of(key) {
+        "" => "-",
+        u => u,
+    }
+}
+
 /// `x` to `digits` significant digits, without an exponent between 1e-4 and 1e6.
 pub fn significant(x: f64, digits: usize) -> String {
     if x == 0.0 || !x.is_finite() {
@@ -86,18 +94,24 @@ pub fn significant(x: f64, digits: usize) -> String {
     }
 }
 
-/// A JSON value flattened to `(dotted.key, text)` rows; arrays of more than `max_items`
-/// entries are cut (the file has them all).
+/// A JSON value flattened to `(dotted.key, text)` rows, numbers to six significant digits;
+/// arrays of more than `max_items` entries are cut (the file has them all).
 pub fn flatten(v: &Value, max_items: usize) -> Vec<(String, String)> {
+    flatten_to(v, max_items, 6)
+}
+
+/// [`flatten`] with numbers to `digits` significant digits.
+pub fn flatten_to(v: &Value, max_items: usize, digits: usize) -> Vec<(String, String)> {
     let mut rows = Vec::new();
-    walk("", v, max_items, &mut rows);
+    walk("", v, max_items, digits, &mut rows);
     rows
 }
 
-fn walk(prefix: &str, v: &Value, max_items: usize, out: &mut Vec<(String, String)>) {
+fn walk(prefix: &str, v: &Value, max_items: usize, digits: usize, out: &mut Vec<(String, String)>) {
     let key = |k: &str| if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") };
+    let scalar = |x: &Value| scalar(x, digits);
     match v {
-        Value::Object(m) => m.iter().for_each(|(k, x)| walk(&key(k), x, max_items, out)),
+        Value::Object(m) => m.iter().for_each(|(k, x)| walk(&key(k), x, max_items, digits, out)),
         Value::Array(a) if a.iter().all(|x| !x.is_object() && !x.is_array()) => {
             let mut items: Vec<String> = a.iter().take(max_items).map(scalar).collect();
             if a.len() > max_items {
@@ -107,7 +121,7 @@ fn walk(prefix: &str, v: &Value, max_items: usize, out: &mut Vec<(String, String
         }
         Value::Array(a) => {
             for (i, x) in a.iter().take(max_items).enumerate() {
-                walk(&key(&i.to_string()), x, max_items, out);
+                walk(&key(&i.to_string()), x, max_items, digits, out);
             }
             if a.len() > max_items {
                 out.push((key("…"), format!("{} more", a.len() - max_items)));
@@ -117,11 +131,11 @@ fn walk(prefix: &str, v: &Value, max_items: usize, out: &mut Vec<(String, String
     }
 }
 
-/// A scalar for reading: numbers to six significant digits, strings as they are.
-fn scalar(v: &Value) -> String {
+/// A scalar for reading: numbers to `digits` significant digits, strings as they are.
+fn scalar(v: &Value, digits: usize) -> String {
     match v {
         Value::Number(n) if n.is_i64() || n.is_u64() => n.to_string(),
-        Value::Number(n) => n.as_f64().map_or(n.to_string(), |x| significant(x, 6)),
+        Value::Number(n) => n.as_f64().map_or(n.to_string(), |x| significant(x, digits)),
         Value::String(s) => s.clone(),
         Value::Null => "—".into(),
         x => x.to_string(),

@@ -313,7 +313,7 @@ pub(crate) fn next_step(
 /// (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4, `HINIT`): with d₁ = ‖f‖ and d₂ the
 /// change of f over an explicit Euler step h₀ = 0.01·‖y‖/d₁, `h = min(100·h₀,
 /// (0.01/max(d₁, d₂))^(1/(order+1)))`. One more evaluation of f.
-pub(crate) fn starting_step<const N: usize, S: OdeSystem<N>>(
+fn starting_step<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     w: &Weights<N>,
     t: f64,
@@ -344,6 +344,26 @@ pub(crate) fn starting_step<const N: usize, S: OdeSystem<N>>(
         (h0 * 1e-3).max(1e-6)
     };
     (100.0 * h0).min(h1)
+}
+
+/// The first step after a restart: the step kept from before (`h_kept`), unless four times
+/// the local [`starting_step`] estimate is shorter. After a discrete change (a controller's new
+/// current) the kept step may be far too long for the transient the change starts; starting
+/// from the estimate saves rejecting it twice. The estimate is cautious by design: four times
+/// it halved the full level's rejections with the fewest steps (measured 1×, 4×, 16×) and
+/// halved Radau IIA's Newton failures after the valve's events (16 → 8).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn restart_step<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    w: &Weights<N>,
+    t: f64,
+    y: &[f64; N],
+    f: &[f64; N],
+    order: i32,
+    h_kept: f64,
+    stats: &mut SolverStats,
+) -> f64 {
+    h_kept.min((4.0 * starting_step(sys, w, t, y, f, order, stats)).max(1e-10))
 }
 
 /// `f = f(t, y)` for a (re)starting step, counted, refused if not finite.

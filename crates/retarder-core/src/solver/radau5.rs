@@ -29,7 +29,7 @@
 use super::events::step_events;
 use super::linalg::{ComplexLu, Lu};
 use super::{
-    derivative_at, next_step, starting_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS,
+    derivative_at, next_step, restart_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS,
 };
 
 const NEWTON_MAX: usize = 7;
@@ -257,10 +257,7 @@ impl<const N: usize> Radau5<N> {
             let d1 = w.norm(&self.f, &self.y, &self.y).max(1e-10);
             self.h = (0.1 * self.opts.rtol.powf(0.2) / d1).min(t_stop - self.t).min(self.opts.max_step).max(1e-10);
         } else if self.restarted {
-            // As TR-BDF2: after a discrete change, no longer than four times the local
-            // estimate (the valve step's Newton failures after its events: 16 → 8).
-            let h0 = starting_step(sys, &w, self.t, &self.y, &self.f, 5, &mut self.stats);
-            self.h = self.h.min((4.0 * h0).max(1e-10));
+            self.h = restart_step(sys, &w, self.t, &self.y, &self.f, 5, self.h, &mut self.stats);
         }
         self.restarted = false;
         let na = N - sys.passive_tail().min(N);

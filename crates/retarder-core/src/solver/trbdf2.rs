@@ -20,7 +20,7 @@
 use super::events::step_events;
 use super::linalg::Lu;
 use super::{
-    derivative_at, next_step, starting_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS,
+    derivative_at, next_step, restart_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS,
 };
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
@@ -208,13 +208,7 @@ impl<const N: usize> TrBdf2<N> {
             let d1 = w.norm(&self.f, &self.y, &self.y).max(1e-10);
             self.h = (0.01 / d1).min(t_stop - self.t).min(self.opts.max_step).max(1e-10);
         } else if self.restarted {
-            // After a discrete change the step kept from before may be far too long for the
-            // transient the change starts (a controller's new current): start from the local
-            // estimate when it is shorter, instead of rejecting the long step twice. The
-            // estimate is cautious by design; four times it halved the rejections of the
-            // whole chain's samples and took the fewest steps (measured: 1×, 4×, 16×).
-            let h0 = starting_step(sys, &w, self.t, &self.y, &self.f, 2, &mut self.stats);
-            self.h = self.h.min((4.0 * h0).max(1e-10));
+            self.h = restart_step(sys, &w, self.t, &self.y, &self.f, 2, self.h, &mut self.stats);
         }
         self.restarted = false;
         let ne = sys.event_count();

@@ -74,10 +74,7 @@ pub fn identify_to(sc: &Scenario, knobs: &[Knob], data: &Measured, out_dir: &Pat
         csv.push('\n');
     }
     std::fs::write(stage.file("fit.csv"), csv)?;
-    let unit = |name: &str| match retarder_io::html::unit_of(name) {
-        "" => "-".to_string(),
-        u => u.to_string(),
-    };
+    let unit = retarder_io::html::unit_or_dash;
     let fit_panels = data
         .columns
         .iter()

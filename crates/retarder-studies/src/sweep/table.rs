@@ -5,6 +5,7 @@
 
 use super::plan::Plan;
 use anyhow::{bail, Context, Result};
+use retarder_io::html::unit_or_dash;
 use retarder_plot::{save, Figure, Panel, Series};
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -264,11 +265,4 @@ pub fn plot(csv_path: &Path, plan: &Plan, figures: &[String], dir: &Path) -> Res
     };
     save(&fig, &dir.join("sweep"))?;
     Ok(())
-}
-
-fn unit_or_dash(key: &str) -> &'static str {
-    match retarder_io::html::unit_of(key) {
-        "" => "-",
-        u => u,
-    }
 }
