@@ -4,6 +4,7 @@
 //! `retarder-io`, simulated by `retarder-core`, drawn by `retarder-plot`.
 
 mod check;
+mod fmu;
 mod linearize;
 mod progress;
 mod simulate;
@@ -153,6 +154,21 @@ enum Command {
         /// with --paper-set].
         #[arg(long)]
         out: Option<PathBuf>,
+    },
+    /// Pack a scenario (model.level = full, brake or valve) as an FMI 2.0 Co-Simulation FMU:
+    /// inputs, outputs and parameters from the scenario (docs/fmu.md).
+    Fmu {
+        /// Scenario file.
+        file: PathBuf,
+        /// The FMU file (default: <scenario name>.fmu).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scenario key (as for simulate).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Print nothing on success.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Print the JSON Schema of an output file: summary-vehicle, summary-valve (valve and
     /// brake levels).
@@ -378,6 +394,7 @@ fn main() -> ExitCode {
         }
         Command::Study { name, list, all, out } => study::run(name.as_deref(), list, all, out),
         Command::Schema { name } => schema(&name),
+        Command::Fmu { file, out, sets, quiet } => fmu::run(&file, out, &sets, quiet),
         Command::Capability { file, max_speed_km_h, out, sets } => {
             capability(file.as_deref(), max_speed_km_h, out, &sets)
         }

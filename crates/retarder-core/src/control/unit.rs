@@ -183,6 +183,10 @@ pub struct ControlUnit {
     pid: Option<Pid>,
     /// The last command.
     pub command: Command,
+    /// A brake demand in [0, 1] from outside (a co-simulation host's lever or stage switch)
+    /// that replaces the control mode's, through the same torque limit and derating; `None`
+    /// in a scenario's own run.
+    pub demand_override: Option<f64>,
 }
 
 impl ControlUnit {
@@ -192,7 +196,7 @@ impl ControlUnit {
             ControlMode::ConstantSpeed { pid, .. } => Some(Pid::new(*pid)),
             _ => None,
         };
-        Self { pid, command: Command { derate_factor: 1.0, ..Command::default() } }
+        Self { pid, command: Command { derate_factor: 1.0, ..Command::default() }, demand_override: None }
     }
 
     /// The sample time of its commands [s].
@@ -211,6 +215,11 @@ impl ControlUnit {
         let f = sc.thermal.derate_factor(t_cool_k);
         let ceiling = f * i_full;
         let (demand, wanted, set_speed, open_loop) = match &sc.control.mode {
+            // A demand from outside (a co-simulation host's brake lever or stage switch).
+            _ if self.demand_override.is_some() => {
+                let u = self.demand_override.unwrap_or_default().clamp(0.0, 1.0);
+                (u, u * i_max, None, false)
+            }
             ControlMode::Stage { stage, demands } => {
                 let k = sc.control.stage_schedule.as_ref().map_or(*stage, |s| s.stage(t, x));
                 let u = if k == 0 { 0.0 } else { demands[k - 1] };

@@ -209,6 +209,7 @@ impl<'a> FullSystem<'a> {
             piece: sc.route.piece_at(sc.initial.distance_m),
             gear: sc.vehicle.gearbox.initial_gear(omega0),
             held_demand: 0.0,
+            grade_override_percent: None,
             service_force_n: 0.0,
         };
         let mut unit = ControlUnit::new(sc);
@@ -250,6 +251,11 @@ impl<'a> FullSystem<'a> {
             events: vec![],
         };
         (sys, x0)
+    }
+
+    /// The scenario it simulates.
+    pub fn scenario(&self) -> &'a Scenario {
+        self.sc
     }
 
     /// Evaluates the chain at `(t, y)` for any number type (f64 or dual).

@@ -68,14 +68,18 @@ pub fn run<const N: usize, M: Model<N>>(
     progress: Progress<'_>,
     sink: &mut dyn RowSink,
 ) -> Result<Run<N>, SimError> {
-    let method = match sim.solver.method {
-        Method::Auto => default,
-        m => m,
-    };
-    match method {
+    match method_of(sim, default) {
         Method::TrBdf2 => drive::<N, M, TrBdf2<N>>(model, y0, sim, progress, sink),
         Method::Radau5 => drive::<N, M, Radau5<N>>(model, y0, sim, progress, sink),
         _ => drive::<N, M, Dopri5<N>>(model, y0, sim, progress, sink),
+    }
+}
+
+/// The integrator a run uses: `simulation.method`, or `default` for `auto`.
+pub fn method_of(sim: &SimulationParams, default: Method) -> Method {
+    match sim.solver.method {
+        Method::Auto => default,
+        m => m,
     }
 }
 
@@ -86,75 +90,240 @@ fn drive<const N: usize, M: Model<N>, I: Integrator<N>>(
     progress: Progress<'_>,
     sink: &mut dyn RowSink,
 ) -> Result<Run<N>, SimError> {
-    let t_end = sim.duration_s;
-    let dt_out = sim.output_interval_s;
-    let mut solver = I::start(0.0, y0, sim.solver);
-    let columns = model.columns();
-    sink.begin(&columns).map_err(SimError::Output)?;
-    let mut row: Vec<f64> = Vec::with_capacity(columns.len());
-    let mut rows: u64 = 0;
-    let mut last_row_t = f64::NEG_INFINITY;
-    // The sink's first error: rows stop there and the run ends with it after the step.
-    let mut failed: Option<OutputError> = None;
-    let mut next_out_k: u64 = 0;
-    let mut t = 0.0;
-    let end_reason = loop {
-        model.at_stop(t, solver.current());
-        let t_stop = t_end.min(model.next_stop(t));
-        let outcome = {
-            let m: &M = model;
-            solver.step_to(m, t_stop, |step, t_valid| {
-                while (next_out_k as f64) * dt_out <= t_valid + 1e-9 * dt_out {
-                    let to = (next_out_k as f64 * dt_out).min(t_valid);
-                    if failed.is_none() {
-                        row.clear();
-                        m.row(to, &step.eval(to), &mut row);
-                        failed = sink.push(&row).err();
-                        rows += 1;
-                        last_row_t = to;
-                    }
-                    next_out_k += 1;
-                }
-                progress((t_valid / t_end).min(1.0));
-            })?
-        };
-        if let Some(e) = failed {
-            return Err(SimError::Output(e));
+    let mut d = Driver::<N, I>::start(model, y0, sim, sink)?;
+    d.advance(model, f64::INFINITY, progress, sink)?;
+    d.finish(model, progress, sink)
+}
+
+/// Where the driver stands between two calls of [`Driver::advance`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Phase {
+    /// At a restart: the model's sampled updates are due, then a new segment.
+    AtStop,
+    /// Within a segment towards this time stop.
+    Stepping(f64),
+    /// The run has ended.
+    Ended(EndReason),
+}
+
+/// What the integrator met ahead of the caller's time.
+#[derive(Debug, Clone, Copy)]
+enum Pending {
+    /// Its time stop (a sample, a breakpoint, the end).
+    Reached,
+    /// Events located there.
+    Events(crate::solver::Fired),
+}
+
+/// The hybrid driver as a machine that can pause: [`run`] is `start`, `advance` to the end,
+/// `finish`; a co-simulation (the FMU) advances it from one communication point to the next,
+/// reads the state at each, and restarts it where its inputs change ([`Driver::restart_at`]).
+/// Pausing does not change the integration: a step that passes a communication point is
+/// kept, and the point's state is that step's interpolant, as for an output row. So a run
+/// advanced in pieces with unchanged inputs takes exactly the steps of one advanced at once.
+pub struct Driver<const N: usize, I: Integrator<N>> {
+    solver: I,
+    t_end: f64,
+    dt_out: f64,
+    row: Vec<f64>,
+    rows: u64,
+    last_row_t: f64,
+    next_out_k: u64,
+    phase: Phase,
+    /// What the integrator met at its time, past the caller's `until`, not yet acted on
+    /// (the caller may restart before it).
+    pending: Option<Pending>,
+    /// The last accepted step, for states between its ends.
+    last: Option<I::Step>,
+}
+
+impl<const N: usize, I: Integrator<N>> Driver<N, I> {
+    /// A driver at t = 0 with state `y0`; tells `sink` the columns.
+    pub fn start<M: Model<N>>(
+        model: &M,
+        y0: [f64; N],
+        sim: &SimulationParams,
+        sink: &mut dyn RowSink,
+    ) -> Result<Self, SimError> {
+        let columns = model.columns();
+        sink.begin(&columns).map_err(SimError::Output)?;
+        Ok(Self {
+            solver: I::start(0.0, y0, sim.solver),
+            t_end: sim.duration_s,
+            dt_out: sim.output_interval_s,
+            row: Vec::with_capacity(columns.len()),
+            rows: 0,
+            last_row_t: f64::NEG_INFINITY,
+            next_out_k: 0,
+            phase: Phase::AtStop,
+            pending: None,
+            last: None,
+        })
+    }
+
+    /// The integrator's time [s] (at or past the last `until`).
+    pub fn now(&self) -> f64 {
+        self.solver.now()
+    }
+
+    /// Why the run ended, once it has.
+    pub fn ended(&self) -> Option<EndReason> {
+        match self.phase {
+            Phase::Ended(r) => Some(r),
+            _ => None,
         }
-        t = solver.now();
-        match outcome {
-            Outcome::Reached if t >= t_end => break EndReason::Duration,
-            // A breakpoint or a sample: the inputs jump, the integrator restarts.
-            Outcome::Reached => solver.reset(t, *solver.current()),
-            Outcome::Events(fired) => {
-                let mut y = *solver.current();
-                let mut ended = None;
-                for (k, &index) in fired.indices().iter().enumerate() {
-                    // Events of one instant fire in order, each re-checked against the mode
-                    // the earlier ones left.
-                    if k > 0 && !still_holds(&*model, t, &y, index) {
-                        continue;
-                    }
-                    if let Some(reason) = model.fire(t, &mut y, index) {
-                        ended = Some(reason);
-                        break;
-                    }
+    }
+
+    /// The state at `t` within the last step (or at the integrator's time).
+    pub fn state_at(&self, t: f64) -> [f64; N] {
+        match &self.last {
+            Some(step) if t < self.solver.now() => step.eval(t),
+            _ => *self.solver.current(),
+        }
+    }
+
+    /// Restarts the integration at `t` (≤ the integrator's time, within the last step) from
+    /// the state there: the model's inputs changed at `t`. Events located after `t` are
+    /// forgotten (they are located again).
+    pub fn restart_at(&mut self, t: f64) {
+        if self.ended().is_some() {
+            return;
+        }
+        let y = self.state_at(t);
+        self.pending = None;
+        self.last = None;
+        self.solver.reset(t, y);
+        self.phase = Phase::AtStop;
+    }
+
+    /// Advances until the integrator reaches `until` (it may stand past it, within a step)
+    /// or the run ends; rows of the output grid go to `sink`. `Some(reason)` once ended.
+    pub fn advance<M: Model<N>>(
+        &mut self,
+        model: &mut M,
+        until: f64,
+        progress: Progress<'_>,
+        sink: &mut dyn RowSink,
+    ) -> Result<Option<EndReason>, SimError> {
+        loop {
+            if let Phase::Ended(r) = self.phase {
+                return Ok(Some(r));
+            }
+            // Past `until` (within a step, or at events located after it): the caller reads
+            // the state there first, and may restart before the events.
+            if self.solver.now() >= until {
+                return Ok(None);
+            }
+            match self.pending.take() {
+                Some(Pending::Events(fired)) => {
+                    self.fire(model, &fired);
+                    continue;
                 }
-                if let Some(reason) = ended {
-                    break reason;
+                Some(Pending::Reached) => {
+                    self.reached();
+                    continue;
                 }
-                solver.reset(t, y);
+                None => {}
+            }
+            let t_stop = match self.phase {
+                Phase::AtStop => {
+                    let t = self.solver.now();
+                    model.at_stop(t, self.solver.current());
+                    let t_stop = self.t_end.min(model.next_stop(t));
+                    self.phase = Phase::Stepping(t_stop);
+                    t_stop
+                }
+                Phase::Stepping(t_stop) => t_stop,
+                Phase::Ended(_) => unreachable!("handled above"),
+            };
+            let (t_end, dt_out) = (self.t_end, self.dt_out);
+            let (row, rows, last_row_t, next_out_k, last) =
+                (&mut self.row, &mut self.rows, &mut self.last_row_t, &mut self.next_out_k, &mut self.last);
+            // The sink's first error: rows stop there and the run ends with it after the step.
+            let mut failed: Option<OutputError> = None;
+            let outcome = {
+                let m: &M = model;
+                self.solver.step_to(m, t_stop, |step, t_valid| {
+                    while (*next_out_k as f64) * dt_out <= t_valid + 1e-9 * dt_out {
+                        let to = (*next_out_k as f64 * dt_out).min(t_valid);
+                        if failed.is_none() {
+                            row.clear();
+                            m.row(to, &step.eval(to), row);
+                            failed = sink.push(row).err();
+                            *rows += 1;
+                            *last_row_t = to;
+                        }
+                        *next_out_k += 1;
+                    }
+                    progress((t_valid / t_end).min(1.0));
+                    *last = Some(*step);
+                    t_valid >= until
+                })?
+            };
+            if let Some(e) = failed {
+                return Err(SimError::Output(e));
+            }
+            // What lies past `until` waits: the caller may change the inputs before it.
+            let ahead = self.solver.now() > until;
+            match outcome {
+                Outcome::Paused => {}
+                Outcome::Reached if ahead => self.pending = Some(Pending::Reached),
+                Outcome::Reached => self.reached(),
+                Outcome::Events(fired) if ahead => self.pending = Some(Pending::Events(fired)),
+                Outcome::Events(fired) => self.fire(model, &fired),
             }
         }
-    };
-    // The final instant, if it is not on the output grid.
-    let final_state = *solver.current();
-    if t > last_row_t + 1e-9 * dt_out {
-        row.clear();
-        model.row(t, &final_state, &mut row);
-        sink.push(&row).map_err(SimError::Output)?;
-        rows += 1;
     }
-    progress(1.0);
-    Ok(Run { rows, end_reason, end_time_s: t, final_state, stats: solver.work() })
+
+    /// At the segment's time stop: the end, or a restart (a breakpoint or a sample: the
+    /// inputs jump).
+    fn reached(&mut self) {
+        let t = self.solver.now();
+        if t >= self.t_end {
+            self.phase = Phase::Ended(EndReason::Duration);
+        } else {
+            self.last = None;
+            self.solver.reset(t, *self.solver.current());
+            self.phase = Phase::AtStop;
+        }
+    }
+
+    /// Fires located events at the integrator's time, in order, each re-checked against the
+    /// mode the earlier ones left; restarts, or ends the run.
+    fn fire<M: Model<N>>(&mut self, model: &mut M, fired: &crate::solver::Fired) {
+        let t = self.solver.now();
+        let mut y = *self.solver.current();
+        for (k, &index) in fired.indices().iter().enumerate() {
+            if k > 0 && !still_holds(&*model, t, &y, index) {
+                continue;
+            }
+            if let Some(reason) = model.fire(t, &mut y, index) {
+                self.phase = Phase::Ended(reason);
+                return;
+            }
+        }
+        self.last = None;
+        self.solver.reset(t, y);
+        self.phase = Phase::AtStop;
+    }
+
+    /// Ends the run: the final instant's row if it is not on the output grid.
+    pub fn finish<M: Model<N>>(
+        mut self,
+        model: &M,
+        progress: Progress<'_>,
+        sink: &mut dyn RowSink,
+    ) -> Result<Run<N>, SimError> {
+        let end_reason = self.ended().unwrap_or(EndReason::Duration);
+        let t = self.solver.now();
+        let final_state = *self.solver.current();
+        if t > self.last_row_t + 1e-9 * self.dt_out {
+            self.row.clear();
+            model.row(t, &final_state, &mut self.row);
+            sink.push(&self.row).map_err(SimError::Output)?;
+            self.rows += 1;
+        }
+        progress(1.0);
+        Ok(Run { rows: self.rows, end_reason, end_time_s: t, final_state, stats: self.solver.work() })
+    }
 }

@@ -184,6 +184,11 @@ pub struct ValveSystem<'a> {
     pub spool_switches: u64,
     /// Switches of the filling's clamp so far.
     pub oil_switches: u64,
+    /// A commanded coil current from outside (a co-simulation host's input) instead of the
+    /// scenario's signal [A]; `None` in a scenario's own run.
+    pub current_override_a: Option<f64>,
+    /// A rotor speed from outside instead of the scenario's signal [rad/s].
+    pub rotor_speed_override_rad_s: Option<f64>,
 }
 
 /// Event slots of [`ValveSystem`]: the spool's, then the clamp's.
@@ -221,12 +226,27 @@ impl<'a> ValveSystem<'a> {
             breakpoints,
             spool_switches: 0,
             oil_switches: 0,
+            current_override_a: None,
+            rotor_speed_override_rad_s: None,
         }
     }
 
     /// The system of a valve- or brake-level scenario (its control mode must be `current`).
     pub fn new(sc: &'a Scenario, current: &Signal) -> Self {
         Self::with_current(sc, current.clone(), sc.level == crate::scenario::ModelLevel::Brake)
+    }
+
+    /// The system of a valve- or brake-level scenario with its state at t = 0 (the spool
+    /// centred, its modes settled).
+    pub fn start(sc: &'a Scenario) -> Result<(Self, ValveState<f64>), SimError> {
+        let ControlMode::Current { current } = &sc.control.mode else {
+            return Err(SimError::NeedsCurrent);
+        };
+        let mut sys = ValveSystem::new(sc, current);
+        let x0 = sys.initial_state(current.value(0.0));
+        let e0 = sys.evaluate(0.0, &x0);
+        sys.settle_modes(&e0, &x0);
+        Ok((sys, x0))
     }
 
     /// Whether the oil circuit is simulated.
@@ -290,7 +310,9 @@ impl<'a> ValveSystem<'a> {
 
     /// Evaluates the model at `(t, y)` with the inputs from its signals.
     pub fn evaluate<D: Real>(&self, t: f64, st: &ValveState<D>) -> ValveEval<D> {
-        self.evaluate_with(self.current.value(t), c(self.sc.rotor_speed.value(t).max(0.0)), st)
+        let i = self.current_override_a.unwrap_or_else(|| self.current.value(t));
+        let omega = self.rotor_speed_override_rad_s.unwrap_or_else(|| self.sc.rotor_speed.value(t));
+        self.evaluate_with(i, c(omega.max(0.0)), st)
     }
 
     /// Evaluates the model for any number type (f64 or dual) with the commanded current
@@ -741,10 +763,7 @@ pub fn simulate_into(
         ControlMode::Current { current } => current,
         _ => return Err(SimError::NeedsCurrent),
     };
-    let mut sys = ValveSystem::new(sc, current);
-    let x0 = sys.initial_state(current.value(0.0));
-    let e0 = sys.evaluate(0.0, &x0);
-    sys.settle_modes(&e0, &x0);
+    let (mut sys, x0) = ValveSystem::start(sc)?;
     let mut figures = ValveFigures::default();
     let mut tee = Tee { a: &mut figures, b: sink };
     // Radau IIA by default: at equal accuracy of the final pressure 4–9× faster than TR-BDF2

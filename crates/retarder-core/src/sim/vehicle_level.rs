@@ -147,6 +147,9 @@ pub struct Mode {
     pub held_demand: f64,
     /// Service-brake force held by the driver [N].
     pub service_force_n: f64,
+    /// A grade set from outside (a co-simulation host's input) instead of the route's [%];
+    /// `None` in a scenario's own run.
+    pub grade_override_percent: Option<f64>,
 }
 
 /// A discrete change of the vehicle level, located by the solver.
@@ -259,6 +262,7 @@ impl<'a> VehicleSystem<'a> {
             piece: sc.route.piece_at(sc.initial.distance_m),
             gear: sc.vehicle.gearbox.initial_gear(omega0),
             held_demand: held,
+            grade_override_percent: None,
             service_force_n: 0.0,
         };
         let t_end = sc.simulation.duration_s;
@@ -335,7 +339,7 @@ pub struct Balance<D> {
 /// `v`, with the retarder's torque `t_ret` as its input (the brake's coupling).
 pub fn balance<D: Real>(sc: &Scenario, mode: &Mode, x: f64, v: D, t_ret: D) -> Balance<D> {
     let veh = &sc.vehicle;
-    let grade = sc.route.grade_in(mode.piece, x);
+    let grade = mode.grade_override_percent.unwrap_or_else(|| sc.route.grade_in(mode.piece, x));
     let (sin_t, cos_t) = crate::route::slope_sin_cos(grade);
     let omega = v * (veh.final_drive_ratio / veh.wheel_radius_m);
     let omega_reg = veh.propshaft_speed(veh.regularisation_speed_m_s);

@@ -90,6 +90,8 @@ pub enum Outcome {
     /// Events occurred (several when they coincide, earliest first); the integrator stands
     /// just after the earliest.
     Events(Fired),
+    /// `on_step` asked to pause after an accepted step short of `t_stop`.
+    Paused,
 }
 
 /// The integrator's state between calls.
@@ -162,13 +164,15 @@ impl<const N: usize> Dopri5<N> {
         (100.0 * h0).min(h1).min(self.opts.max_step)
     }
 
-    /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step
+    /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step; an
+    /// `on_step` that asks to pause ([`super::StepControl`]) ends the call after that step
+    /// ([`Outcome::Paused`]), and the next call goes on as if uninterrupted
     /// (`t_end` is where the step's valid part ends: the step's end or an event).
-    pub fn advance<S: OdeSystem<N>>(
+    pub fn advance<S: OdeSystem<N>, R: super::StepControl>(
         &mut self,
         sys: &S,
         t_stop: f64,
-        mut on_step: impl FnMut(&DenseStep<N>, f64),
+        mut on_step: impl FnMut(&DenseStep<N>, f64) -> R,
     ) -> Result<Outcome, SolverError> {
         if !self.f_valid {
             derivative_at(sys, self.t, &self.y, &mut self.f, &mut self.stats)?;
@@ -257,11 +261,14 @@ impl<const N: usize> Dopri5<N> {
                     self.stats.events += fired.indices().len() as u64;
                     return Ok(Outcome::Events(fired));
                 }
-                on_step(&dense, t_new);
+                let pause = on_step(&dense, t_new).pause();
                 self.t = if t_new >= t_stop { t_stop } else { t_new };
                 self.y = y_new;
                 self.f = k7;
                 rejected_last = false;
+                if pause && self.t < t_stop {
+                    return Ok(Outcome::Paused);
+                }
             } else {
                 self.stats.rejected_steps += 1;
                 self.h = h / (fac11 / SAFETY).min(1.0 / FAC_MIN);

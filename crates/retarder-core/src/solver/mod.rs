@@ -89,7 +89,7 @@ pub trait Interpolant<const N: usize> {
 /// and TR-BDF2 implement it; `simulation.method` chooses.
 pub trait Integrator<const N: usize>: Sized {
     /// The interpolant of one accepted step.
-    type Step: Interpolant<N>;
+    type Step: Interpolant<N> + Copy;
     /// An integrator at `(t0, y0)`.
     fn start(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self;
     /// Current time [s].
@@ -101,13 +101,33 @@ pub trait Integrator<const N: usize>: Sized {
     /// Work counters so far.
     fn work(&self) -> SolverStats;
     /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step
-    /// (`t_end`: where its valid part ends, the step's end or an event).
-    fn step_to<S: OdeSystem<N>, F: FnMut(&Self::Step, f64)>(
+    /// (`t_end`: where its valid part ends, the step's end or an event); an `on_step` that
+    /// returns `true` pauses the integration after that step ([`Outcome::Paused`]).
+    fn step_to<S: OdeSystem<N>, R: StepControl, F: FnMut(&Self::Step, f64) -> R>(
         &mut self,
         sys: &S,
         t_stop: f64,
         on_step: F,
     ) -> Result<Outcome, SolverError>;
+}
+
+/// What an integrator's `on_step` callback returns: `()` goes on, `true` pauses after the
+/// step (a co-simulation host's communication point lies within it).
+pub trait StepControl {
+    /// Whether to pause after this step.
+    fn pause(&self) -> bool;
+}
+
+impl StepControl for () {
+    fn pause(&self) -> bool {
+        false
+    }
+}
+
+impl StepControl for bool {
+    fn pause(&self) -> bool {
+        *self
+    }
 }
 
 /// Implements [`Interpolant`] for a step type with an inherent `eval`, and [`Integrator`] for an
@@ -138,7 +158,7 @@ macro_rules! one_step_integrator {
             fn work(&self) -> SolverStats {
                 self.stats
             }
-            fn step_to<S: OdeSystem<N>, F: FnMut(&Self::Step, f64)>(
+            fn step_to<S: OdeSystem<N>, R: $crate::solver::StepControl, F: FnMut(&Self::Step, f64) -> R>(
                 &mut self,
                 sys: &S,
                 t_stop: f64,

@@ -193,11 +193,11 @@ impl<const N: usize> TrBdf2<N> {
     }
 
     /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step.
-    pub fn advance<S: OdeSystem<N>>(
+    pub fn advance<S: OdeSystem<N>, R: super::StepControl>(
         &mut self,
         sys: &S,
         t_stop: f64,
-        mut on_step: impl FnMut(&HermiteStep<N>, f64),
+        mut on_step: impl FnMut(&HermiteStep<N>, f64) -> R,
     ) -> Result<super::Outcome, SolverError> {
         if !self.f_valid {
             derivative_at(sys, self.t, &self.y, &mut self.f, &mut self.stats)?;
@@ -304,10 +304,13 @@ impl<const N: usize> TrBdf2<N> {
                     self.stats.events += fired.indices().len() as u64;
                     return Ok(super::Outcome::Events(fired));
                 }
-                on_step(&step, t_new);
+                let pause = on_step(&step, t_new).pause();
                 self.t = if t_new >= t_stop { t_stop } else { t_new };
                 self.y = y_new;
                 self.f = f_new;
+                if pause && self.t < t_stop {
+                    return Ok(super::Outcome::Paused);
+                }
             } else {
                 self.stats.rejected_steps += 1;
                 self.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };
