@@ -211,3 +211,68 @@ def test_a_wrong_guid_is_refused(fmus, tmp_path):
     s = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=str(where), modelIdentifier="retarder_fmu", instanceName="g")
     with pytest.raises(Exception):
         s.instantiate()
+
+
+GRADE_TEST = """
+name = "{name}"
+[model]
+level = "full"
+[vehicle]
+mass_kg = 18000
+final_drive_ratio = 4.1
+[vehicle.gearbox]
+gear = 4
+[route]
+grade_percent = -6
+length_m = 20000
+[control]
+mode = "stage"
+stage = {stage}
+[driver]
+service_brakes = false
+[initial]
+speed_km_h = 60
+[simulation]
+duration_s = 60
+output_interval_s = 0.1
+"""
+
+
+def _drive_full(fmu, tmp_path, name, switches, inputs):
+    s, vr = _slave(fmu, tmp_path, name)
+    s.setupExperiment(startTime=0.0, stopTime=60.0)
+    s.enterInitializationMode()
+    for k in switches:
+        s.setBoolean([vr[k]], [True])
+    for k, v in inputs.items():
+        (s.setInteger if k == "stage_in" else s.setReal)([vr[k]], [v])
+    s.exitInitializationMode()
+    names = OUTPUTS["full"]
+    out = {"time": [], **{n: [] for n in names}}
+    t, h = 0.0, 0.1
+    for k in range(599):
+        s.doStep(t, h)
+        t = round((k + 1) * h, 10)
+        out["time"].append(t)
+        for n, v in zip(names, s.getReal([vr[n] for n in names])):
+            out[n].append(v)
+    s.terminate()
+    s.freeInstance()
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def test_host_grade_and_demand_reproduce_the_scenarios_route_and_stage(cli, tmp_path):
+    # The scenario: stage 3 of 5 (demand 0.6) down −6 %. The FMU of the same coach on a flat
+    # road at stage 0, given the grade and the demand by the host, must run the same.
+    (tmp_path / "own.toml").write_text(GRADE_TEST.format(name="own", stage=3))
+    (tmp_path / "flat.toml").write_text(GRADE_TEST.format(name="flat", stage=0).replace("grade_percent = -6", "grade_percent = 0"))
+    cli("simulate", tmp_path / "own.toml", "--out", tmp_path / "own", "--no-plot", "--quiet")
+    csv = pd.read_csv(tmp_path / "own" / "timeseries.csv")
+    cli("fmu", tmp_path / "flat.toml", "--out", tmp_path / "flat.fmu", "--quiet")
+    for switches, inputs in [
+        (["use_grade_in", "use_demand_in"], {"grade_in_percent": -6.0, "demand_in": 0.6}),
+        (["use_grade_in", "use_stage_in"], {"grade_in_percent": -6.0, "stage_in": 3}),
+    ]:
+        r = _drive_full(tmp_path / "flat.fmu", tmp_path, "_".join(switches), switches, inputs)
+        assert r["retarder_torque_nm"].max() > 500  # the brake works here
+        _compare(r, csv, OUTPUTS["full"])

@@ -41,7 +41,10 @@ fn main() {
         Case { name: "brake, current set every step", file: "brake-step.toml", duration_s: 10.0, drive: true },
         Case { name: "full chain (coach)", file: "coach-full-pass.toml", duration_s: 120.0, drive: false },
     ];
-    println!("{:<34} {:>6} {:>8} {:>10} {:>10} {:>10} {:>10}", "case", "step", "steps", "median", "p99", "p99.9", "max");
+    println!(
+        "{:<34} {:>6} {:>8} {:>10} {:>10} {:>10} {:>10}",
+        "case", "step", "steps", "median", "p99", "p99.9", "max"
+    );
     for case in &cases {
         for h in [1e-3, 1e-2] {
             let dir = tempfile::tempdir().expect("tmp");

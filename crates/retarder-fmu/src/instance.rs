@@ -145,7 +145,7 @@ impl Instance {
             sc.route = Route::constant(sc.route.grade_at(sc.initial.distance_m), None);
         }
         if used(Input::Stage) && !matches!(sc.control.mode, retarder_core::control::ControlMode::Stage { .. }) {
-            return Err("use_stage_in needs control.mode = \"stage\" (its control.demands give each stage's demand); use demand_in for a demand".into());
+            return Err("use_stage_in needs control.mode = \"stage\" (its control.stage_demands give each stage's demand); use demand_in for a demand".into());
         }
         sc.check().map_err(|v| v.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))?;
         Ok(sc)

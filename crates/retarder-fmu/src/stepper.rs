@@ -69,15 +69,21 @@ fn stage_demand(sc: &Scenario, k: f64) -> f64 {
 }
 
 impl Driven<{ full_level::N }> for FullSystem<'_> {
-    fn apply(&mut self, _t: f64, _y: &[f64; full_level::N], inputs: &Inputs) -> bool {
+    fn apply(&mut self, t: f64, y: &[f64; full_level::N], inputs: &Inputs) -> bool {
         // The lever and the stage switch act at the control unit's next sample, as in a
-        // vehicle; the demand input wins over the stage switch when both are used.
+        // vehicle (at t = 0 that is now: the first sample); the demand input wins over the
+        // stage switch when both are used.
         let stage = inputs.get(Input::Stage).map(|k| stage_demand(self.scenario(), k));
-        self.unit.demand_override = inputs.get(Input::Demand).or(stage);
+        let demand = inputs.get(Input::Demand).or(stage);
+        let resample = t == 0.0 && demand != self.unit.demand_override;
+        self.unit.demand_override = demand;
         let g = inputs.get(Input::Grade);
-        let changed = g != self.mode.grade_override_percent;
+        let regraded = g != self.mode.grade_override_percent;
         self.mode.grade_override_percent = g;
-        changed
+        if resample {
+            self.sample_unit(t, y);
+        }
+        resample || regraded
     }
 }
 

@@ -15,7 +15,7 @@ pub enum Input {
     Current,
     /// The rotor (propshaft) speed [rad/s] (brake), instead of `rotor_speed_rad_s`.
     RotorSpeed,
-    /// The stage switch (full, stage mode): 0 off, k the k-th of `control.demands`.
+    /// The stage switch (full, stage mode): 0 off, k the k-th of `control.stage_demands`.
     Stage,
     /// The brake demand in [0, 1] (full), instead of the control mode's.
     Demand,
@@ -40,7 +40,7 @@ impl Input {
         match self {
             Input::Current => "commanded coil current, used when use_current_in",
             Input::RotorSpeed => "rotor speed, used when use_rotor_speed_in",
-            Input::Stage => "stage switch (0 off, k: control.demands[k-1]), used when use_stage_in",
+            Input::Stage => "stage switch (0 off, k: control.stage_demands[k-1]), used when use_stage_in",
             Input::Demand => "brake demand 0..1 through torque limit and derating, used when use_demand_in",
             Input::Grade => "road grade (negative downhill), used when use_grade_in",
         }

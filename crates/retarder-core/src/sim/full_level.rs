@@ -253,6 +253,24 @@ impl<'a> FullSystem<'a> {
         (sys, x0)
     }
 
+    /// One sample of the control unit at `(t, y)`: its new command, the actuator's modes
+    /// after the current's jump, the driver's threshold from the set speed. The unit's clock
+    /// calls it; a co-simulation host's demand at t = 0 too (the first sample is at t = 0).
+    pub fn sample_unit(&mut self, t: f64, y: &[f64; N]) {
+        let sc = self.sc;
+        let st = FullState::unpack(y);
+        let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
+        let cmd = self.unit.sample(sc, t, st.distance_m, st.speed_m_s, omega, st.coolant_temperature_k);
+        // The coil current jumped: the actuator's modes follow.
+        let e = self.evaluate(&st);
+        self.actuator.resettle(&e.actuator, &st.actuator);
+        if let (Some(d), Some(vset)) = (self.driver.as_mut(), cmd.set_speed_m_s) {
+            if sc.driver.target_speed_m_s.is_none() {
+                d.threshold_m_s = vset + d.params.margin_m_s;
+            }
+        }
+    }
+
     /// The scenario it simulates.
     pub fn scenario(&self) -> &'a Scenario {
         self.sc
@@ -449,19 +467,9 @@ impl Model<N> for FullSystem<'_> {
 
     /// The control unit's and the driver's samples.
     fn at_stop(&mut self, t: f64, y: &[f64; N]) {
-        let sc = self.sc;
         let st = FullState::unpack(y);
-        let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
         if self.unit_clock.take_if_due(t) {
-            let cmd = self.unit.sample(sc, t, st.distance_m, st.speed_m_s, omega, st.coolant_temperature_k);
-            // The coil current jumped: the actuator's modes follow.
-            let e = self.evaluate(&st);
-            self.actuator.resettle(&e.actuator, &st.actuator);
-            if let (Some(d), Some(vset)) = (self.driver.as_mut(), cmd.set_speed_m_s) {
-                if sc.driver.target_speed_m_s.is_none() {
-                    d.threshold_m_s = vset + d.params.margin_m_s;
-                }
-            }
+            self.sample_unit(t, y);
         }
         if let Some(d) = self.driver.as_mut() {
             if self.driver_clock.take_if_due(t) {
