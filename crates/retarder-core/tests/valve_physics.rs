@@ -176,3 +176,47 @@ fn feedback_regulates_within_the_overlap_band() {
         assert!(m.t95_s.is_some() && m.rise_time_10_90_s.is_some());
     }
 }
+
+/// A staircase 0 → 1 → 0 A in 0.05 A steps held 2 s, rectangular ports (the run
+/// `retarder valve-curve` makes). Each step moves the spool a little: it slips, slides past a
+/// port edge or two, sticks — a handful of events per step. When the sliding spool's
+/// "turned round" test resolved 1e-12 m/s (below the integrator's tolerance of the velocity),
+/// one level's stick-slip decision repeated 593 000 times at one instant: the run took 60×
+/// longer with the same curve. The curve itself: rising with the current on the way up,
+/// falling on the way down, the falling branch above the rising one (friction and the
+/// ports' overlap hold the spool back: hysteresis), and at 1 A near the regulated
+/// K_fc·i/A_fb = 2.78·1/1.39e-5 = 2 bar (eq 26).
+#[test]
+fn a_staircase_with_rectangular_ports_does_not_chatter() {
+    use retarder_core::params::{resolve, NoFiles, Value};
+    let levels: Vec<f64> = (0..=20).chain((0..20).rev()).map(|k| 0.05 * f64::from(k)).collect();
+    let times: Vec<f64> = (0..levels.len()).map(|k| 2.0 * k as f64).collect();
+    let mut v = Value::table();
+    v.set_path("model.level", Value::Str("valve".into()));
+    v.set_path("valve.port_shape", Value::Str("rectangular".into()));
+    v.set_path("simulation.duration_s", Value::Num(2.0 * levels.len() as f64));
+    v.set_path("simulation.output_interval_s", Value::Num(0.005));
+    v.set_path("control.mode", Value::Str("current".into()));
+    let table = Value::from_pairs([
+        ("kind", Value::Str("table".into())),
+        ("time_s", Value::Array(times.iter().map(|&t| Value::Num(t)).collect())),
+        ("value", Value::Array(levels.iter().map(|&i| Value::Num(i)).collect())),
+        ("hold", Value::Bool(true)),
+    ]);
+    v.set_path("control.current_a", table);
+    let sc = resolve(&v, "staircase", &NoFiles).unwrap_or_else(|e| panic!("{e:?}")).scenario;
+    let r = run(&sc);
+    let s = &r.summary.solver;
+    assert!(s.events < 20 * levels.len() as u64, "{s:?}");
+    assert!(s.steps < 200 * levels.len() as u64, "{s:?}");
+    let stair = r.summary.staircase.as_ref().expect("a held table gives the static curve");
+    let (up, down) = stair.levels.split_at(21);
+    assert!(up.windows(2).all(|w| w[1].1 > w[0].1), "{up:?}");
+    assert!(down.windows(2).all(|w| w[1].1 < w[0].1), "{down:?}");
+    for (k, &(i, p_down)) in down.iter().enumerate() {
+        let p_up = up[19 - k].1;
+        assert!(p_down > p_up, "{i} A: falling {p_down} Pa, rising {p_up} Pa");
+    }
+    let regulated = sc.valve.coil_force_n_a * 1.0 / sc.valve.feedback_area_m2;
+    assert!((up[20].1 / regulated - 1.0).abs() < 0.03, "{} against {regulated}", up[20].1);
+}

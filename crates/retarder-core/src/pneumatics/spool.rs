@@ -77,8 +77,14 @@ impl SpoolMode {
         }
     }
 
-    /// Writes the event functions to `g[..EVENTS]` (−1 in unused slots).
-    pub fn events(self, valve: &ValveParams, edges: &[f64], x: f64, v: f64, drive: f64, g: &mut [f64]) {
+    /// Writes the event functions to `g[..EVENTS]` (−1 in unused slots). A sliding spool
+    /// turns round when its velocity passes `−s·v_band`: the integrator's absolute tolerance
+    /// of the velocity (at least 1e-12 m/s). A band below that resolves noise, not motion:
+    /// a spool set sliding at rest with a drive a hair above the friction (`at_rest`) could
+    /// otherwise "turn round" in its first step by an error of 1e-12 m/s, be set sliding the
+    /// same way again, and repeat at one instant (600 000 events of a valve staircase).
+    /// `(x, v)` is the spool's position and velocity.
+    pub fn events(self, valve: &ValveParams, edges: &[f64], (x, v): (f64, f64), drive: f64, v_band: f64, g: &mut [f64]) {
         let fc = valve.coulomb_friction_n;
         g[..EVENTS].iter_mut().for_each(|x| *x = -1.0);
         match self {
@@ -88,7 +94,7 @@ impl SpoolMode {
             }
             SpoolMode::AtStop(s) => g[slot::SLIP_UP] = -s * drive - fc - F_EPS,
             SpoolMode::Sliding(s) => {
-                g[slot::VELOCITY_ZERO] = s * v + V_EPS;
+                g[slot::VELOCITY_ZERO] = s * v + v_band.max(V_EPS);
                 g[slot::END_STOP] = s * x - valve.max_stroke_m;
                 for (k, edge) in edges.iter().enumerate() {
                     g[slot::EDGE0 + k] = x - edge;

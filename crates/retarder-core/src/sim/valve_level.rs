@@ -401,7 +401,8 @@ impl<'a> ValveSystem<'a> {
     /// The event functions of an evaluation `e` at state `st`, into `g[..EVENT_COUNT]`.
     pub fn events_of(&self, e: &ValveEval<f64>, st: &ValveState<f64>, g: &mut [f64]) {
         let x = (st.spool_position_m, st.spool_velocity_m_s);
-        self.spool.events(&self.sc.valve, &self.edges, x.0, x.1, e.drive_force_n, &mut g[..spool::EVENTS]);
+        let v_band = self.sc.simulation.solver.atol * ValveState::<f64>::ATOL_SCALE.spool_velocity_m_s;
+        self.spool.events(&self.sc.valve, &self.edges, x, e.drive_force_n, v_band, &mut g[..spool::EVENTS]);
         match (&e.oil, self.oil) {
             (Some(o), Some(clamp)) => {
                 let p_max = self.sc.circuit.max_filling(&self.sc.sump);
