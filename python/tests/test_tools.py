@@ -32,8 +32,12 @@ def test_linearize_gives_the_matrices_of_the_command_line(cli, examples, tmp_pat
 def test_linearize_the_valve_at_a_time(examples):
     lm = retarder.linearize(examples / "valve-step.toml", at={"time_s": 5})
     assert lm.A.shape[0] == len(lm.states) >= 3
-    # Settled at 5 s: every mode decays.
-    assert all(e["re"] < 0 for e in lm.eigenvalues)
+    # Settled at 5 s, the spool stuck: no mode grows. The stuck spool's states and the air
+    # mass counters do not move (eigenvalues zero to rounding); the chamber's mode decays.
+    fastest = max(abs(e["re"]) for e in lm.eigenvalues)
+    assert fastest > 0
+    assert all(e["re"] <= 1e-3 * fastest for e in lm.eigenvalues), lm.eigenvalues
+    assert min(e["re"] for e in lm.eigenvalues) == -fastest
 
 
 def test_static_and_capability_tables_equal_the_files(cli, tmp_path):

@@ -84,7 +84,15 @@ impl SpoolMode {
     /// otherwise "turn round" in its first step by an error of 1e-12 m/s, be set sliding the
     /// same way again, and repeat at one instant (600 000 events of a valve staircase).
     /// `(x, v)` is the spool's position and velocity.
-    pub fn events(self, valve: &ValveParams, edges: &[f64], (x, v): (f64, f64), drive: f64, v_band: f64, g: &mut [f64]) {
+    pub fn events(
+        self,
+        valve: &ValveParams,
+        edges: &[f64],
+        (x, v): (f64, f64),
+        drive: f64,
+        v_band: f64,
+        g: &mut [f64],
+    ) {
         let fc = valve.coulomb_friction_n;
         g[..EVENTS].iter_mut().for_each(|x| *x = -1.0);
         match self {
