@@ -455,9 +455,9 @@ def sweep(
     (a dict scenario carries everything but route files). A run that fails is a row with its
     error; bad keys or values raise :class:`ValueError` before anything runs.
     """
-    if isinstance(scenario, (str, os.PathLike)) and _source(scenario)[0] == "path":
-        scenario = os.path.abspath(os.fspath(scenario))
     kind, value = _source(scenario)
+    if kind == "path":
+        value = os.path.abspath(value)  # the workers may start elsewhere
     base = _sets(overrides, kw)
     _native.load(kind, value, base)  # the scenario itself must load: ScenarioError
     keys, point_sets, point_values = _native.sweep_plan([_vary_text(k, v) for k, v in vary.items()], zip)

@@ -65,7 +65,7 @@ pub fn simulate<'py>(
 fn one(src: &Source, sets: &[String], stop: &std::sync::atomic::AtomicBool) -> (Option<String>, Option<String>) {
     let loaded = match src.load(sets) {
         Ok(l) => l,
-        Err(e) => return (None, Some(e.to_string().lines().collect::<Vec<_>>().join("; "))),
+        Err(e) => return (None, Some(e.one_line())),
     };
     match run_level_into(&loaded.scenario, &mut |_| {}, &mut Watch(stop)) {
         Ok(r) => (Some(serde_json::to_string(&r.summary_json()).unwrap_or_default()), None),

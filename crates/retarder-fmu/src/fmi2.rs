@@ -37,14 +37,19 @@ struct Component {
     inner: Instance,
 }
 
+/// Hands a message to the host's logger, if it gave one.
+fn log_to(logger: Option<Logger>, env: *mut c_void, name: &CStr, status: fmi2Status, category: &str, message: &str) {
+    if let Some(logger) = logger {
+        let cat = CString::new(category).unwrap_or_default();
+        let msg = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        // SAFETY: the host's logger with a printf format "%s" and one C string.
+        unsafe { logger(env, name.as_ptr(), status, cat.as_ptr(), c"%s".as_ptr(), msg.as_ptr()) };
+    }
+}
+
 impl Component {
     fn log(&self, status: fmi2Status, category: &str, message: &str) {
-        if let Some(logger) = self.logger {
-            let cat = CString::new(category).unwrap_or_default();
-            let msg = CString::new(message.replace('\0', " ")).unwrap_or_default();
-            // SAFETY: the host's logger with a printf format "%s" and one C string.
-            unsafe { logger(self.env, self.name.as_ptr(), status, cat.as_ptr(), c"%s".as_ptr(), msg.as_ptr()) };
-        }
+        log_to(self.logger, self.env, &self.name, status, category, message);
     }
 
     /// An error's status, logged.
@@ -123,32 +128,23 @@ pub unsafe extern "C" fn fmi2Instantiate(
     logging_on: c_int,
 ) -> *mut c_void {
     let r = catch_unwind(AssertUnwindSafe(|| {
-        let name = text(instance_name);
+        let name = CString::new(text(instance_name)).unwrap_or_default();
         let (logger, env) = if functions.is_null() {
             (None, std::ptr::null_mut())
         } else {
             ((*functions).logger, (*functions).component_environment)
         };
-        let log = |msg: &str| {
-            if let Some(l) = logger {
-                let n = CString::new(name.clone()).unwrap_or_default();
-                let m = CString::new(msg.replace('\0', " ")).unwrap_or_default();
-                l(env, n.as_ptr(), ERROR, c"logStatusError".as_ptr(), c"%s".as_ptr(), m.as_ptr());
-            }
-        };
+        let log = |msg: &str| log_to(logger, env, &name, ERROR, "logStatusError", msg);
         if fmu_type != 1 {
             log("this FMU is for co-simulation only (fmi2CoSimulation)");
             return std::ptr::null_mut();
         }
         let resources = resource_path(&text(resource_location));
         match Instance::new(&text(guid), &resources) {
-            Ok(inner) => Box::into_raw(Box::new(Component {
-                name: CString::new(name.clone()).unwrap_or_default(),
-                logger,
-                env,
-                debug: logging_on != 0,
-                inner,
-            })) as *mut c_void,
+            Ok(inner) => {
+                Box::into_raw(Box::new(Component { name: name.clone(), logger, env, debug: logging_on != 0, inner }))
+                    as *mut c_void
+            }
             Err(e) => {
                 log(&e);
                 std::ptr::null_mut()

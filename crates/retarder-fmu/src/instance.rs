@@ -53,12 +53,14 @@ pub struct Instance {
     /// Whether the run ended (`fmi2Terminated` status).
     pub ended: bool,
     inputs_dirty: bool,
+    /// Whether a parameter or switch changed since the run was built.
+    stale: bool,
 }
 
 fn load(text: &str, dir: &Path, sets: &[String]) -> Result<Scenario, String> {
     retarder_io::validate::load_json_str(text, "scenario.json", "scenario", dir, sets)
         .map(|l| l.scenario)
-        .map_err(|e| e.to_string().lines().collect::<Vec<_>>().join("; "))
+        .map_err(|e| e.one_line())
 }
 
 impl Instance {
@@ -87,6 +89,7 @@ impl Instance {
             outputs: vec![],
             ended: false,
             inputs_dirty: true,
+            stale: true,
         })
     }
 
@@ -101,6 +104,7 @@ impl Instance {
         self.outputs.clear();
         self.ended = false;
         self.inputs_dirty = true;
+        self.stale = true;
     }
 
     fn var(&self, vr: u32) -> Result<&Variable, String> {
@@ -147,7 +151,7 @@ impl Instance {
         if used(Input::Stage) && !matches!(sc.control.mode, retarder_core::control::ControlMode::Stage { .. }) {
             return Err("use_stage_in needs control.mode = \"stage\" (its control.stage_demands give each stage's demand); use demand_in for a demand".into());
         }
-        sc.check().map_err(|v| v.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))?;
+        // `build` checks it (after the route's replacement).
         Ok(sc)
     }
 
@@ -188,6 +192,7 @@ impl Instance {
                     }
                 }
                 self.values[vr as usize] = value;
+                self.stale = true;
                 Ok(())
             }
         }
@@ -231,6 +236,7 @@ impl Instance {
         self.run = Some(run);
         self.time = 0.0;
         self.ended = false;
+        self.stale = false;
         Ok(())
     }
 
@@ -249,7 +255,11 @@ impl Instance {
         if self.phase != Phase::Initialization {
             return Err("fmi2ExitInitializationMode is only allowed in initialization mode".into());
         }
-        self.prepare()?;
+        // Built again only if a parameter, switch or input changed since
+        // fmi2EnterInitializationMode built it.
+        if self.stale || self.inputs_dirty {
+            self.prepare()?;
+        }
         self.phase = Phase::Stepping;
         Ok(())
     }

@@ -90,3 +90,10 @@ pub enum ScenarioError {
     #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
     Invalid(Vec<ConfigError>),
 }
+
+impl ScenarioError {
+    /// The error on one line, its problems joined by "; " (a sweep's table cell, a log line).
+    pub fn one_line(&self) -> String {
+        self.to_string().lines().collect::<Vec<_>>().join("; ")
+    }
+}

@@ -189,6 +189,9 @@ pub struct ValveSystem<'a> {
     pub current_override_a: Option<f64>,
     /// A rotor speed from outside instead of the scenario's signal [rad/s].
     pub rotor_speed_override_rad_s: Option<f64>,
+    /// The velocity past which a sliding spool has turned round: the integrator's absolute
+    /// tolerance of the velocity [m/s] (`SpoolMode::events`).
+    v_band: f64,
 }
 
 /// Event slots of [`ValveSystem`]: the spool's, then the clamp's.
@@ -228,6 +231,7 @@ impl<'a> ValveSystem<'a> {
             oil_switches: 0,
             current_override_a: None,
             rotor_speed_override_rad_s: None,
+            v_band: sc.simulation.solver.atol * ValveState::<f64>::ATOL_SCALE.spool_velocity_m_s,
         }
     }
 
@@ -401,8 +405,7 @@ impl<'a> ValveSystem<'a> {
     /// The event functions of an evaluation `e` at state `st`, into `g[..EVENT_COUNT]`.
     pub fn events_of(&self, e: &ValveEval<f64>, st: &ValveState<f64>, g: &mut [f64]) {
         let x = (st.spool_position_m, st.spool_velocity_m_s);
-        let v_band = self.sc.simulation.solver.atol * ValveState::<f64>::ATOL_SCALE.spool_velocity_m_s;
-        self.spool.events(&self.sc.valve, &self.edges, x, e.drive_force_n, v_band, &mut g[..spool::EVENTS]);
+        self.spool.events(&self.sc.valve, &self.edges, x, e.drive_force_n, self.v_band, &mut g[..spool::EVENTS]);
         match (&e.oil, self.oil) {
             (Some(o), Some(clamp)) => {
                 let p_max = self.sc.circuit.max_filling(&self.sc.sump);

@@ -91,9 +91,8 @@ fn run_point(file: &Path, text: &str, sets: &[String], plan: &Plan, i: usize, se
             }
         }
     };
-    let outcome = retarder_io::load_scenario_text(file, text, &all)
-        .map_err(|e| e.to_string().lines().collect::<Vec<_>>().join("; "))
-        .and_then(|l| run(&l.scenario));
+    let outcome =
+        retarder_io::load_scenario_text(file, text, &all).map_err(|e| e.one_line()).and_then(|l| run(&l.scenario));
     Row { run: i, point, outcome }
 }
 
