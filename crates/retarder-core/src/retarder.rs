@@ -183,6 +183,21 @@ impl RetarderParams {
         self.lambda.filling_for_lambda(lambda_max)
     }
 
+    /// The filling the control unit lets through for a demand `demand` ∈ [0, 1] at rotor speed
+    /// `omega`, and its torque: `p = min(demand, filling_limit(ω))`, `T_ret = torque(p, ω)`
+    /// (docs/physics.md §6). The limit is solved for only when the demand's own torque exceeds
+    /// `T_max` or `P_max/|ω|` (tested as `|T|·|ω| > P_max`, without a division); below both,
+    /// `p` is the demand.
+    pub fn limited(&self, demand: f64, omega: f64) -> (f64, f64) {
+        let t = self.torque(demand, omega);
+        let t_abs = t.abs();
+        if t_abs <= self.max_torque_nm && t_abs * omega.abs() <= self.max_power_w {
+            return (demand, t);
+        }
+        let p = demand.min(self.filling_limit(omega));
+        (p, self.torque(p, omega))
+    }
+
     /// Rotor speed [rad/s] at which the full brake reaches a torque `torque_nm` (the paper's ω_N
     /// solves `λ(p_N)·ρ·ω_N²·D⁵ = T_N`, docs/physics.md §3).
     pub fn speed_for_torque(&self, filling: f64, torque_nm: f64) -> f64 {
@@ -220,6 +235,22 @@ mod tests {
         }
         // At 40 rad/s the full brake gives 0.305·2.852·1600 = 1392 N m < 4000: no limit.
         assert_eq!(r.filling_limit(40.0), 1.0);
+    }
+
+    #[test]
+    fn limited_filling_is_the_demand_capped_by_the_filling_limit() {
+        // Both limits active in turn: T_max = 4000 N m at low speed, P_max = 200 kW above
+        // ω = 200e3/4000 = 50 rad/s; the full brake reaches 4000 N m at 67.8 rad/s.
+        let r = RetarderParams { max_power_w: 200e3, ..RetarderParams::default() };
+        for &w in &[0.0, 20.0, 40.0, 55.0, 67.0, 70.0, 90.0, 150.0, -80.0] {
+            for &d in &[0.0, 0.1, 0.35, 0.6, 0.9, 1.0] {
+                let (p, t) = r.limited(d, w);
+                let expected = d.min(r.filling_limit(w));
+                assert_relative_eq!(p, expected, max_relative = 1e-12);
+                assert_relative_eq!(t, r.torque(expected, w), max_relative = 1e-12);
+                assert!(t.abs() <= r.torque_limit(w) * (1.0 + 1e-12) || p == 0.0, "w={w} d={d}: {t}");
+            }
+        }
     }
 
     #[test]

@@ -9,7 +9,7 @@
 //!      └──── v, x ◀─────────────────────────────────────── vehicle on the route (eq V1)
 //!                                   service brakes ──F_s──▶ vehicle;  F_s·v ──▶ brake heat
 //! ```
-//! - [`vehicle_level::balance`]: the vehicle's force balance with `T_ret` as its input;
+//! - [`vehicle_level::VehicleBalance`]: the vehicle's force balance with `T_ret` as its input;
 //! - [`ValveSystem::evaluate_with`]: the actuator (valve, chamber, oil circuit) with the coil
 //!   current and the rotor speed ω_p as its inputs;
 //! - [`crate::thermal`]: the coolant (fed by P_ret, cooled by the radiator behind the
@@ -25,8 +25,8 @@ use super::hybrid::{self, Model};
 use super::sink::{RowSink, Tee};
 use super::valve_level::{self, ValveState, ValveSystem};
 use super::vehicle_level::{
-    self, balance, kinetic_energy, vehicle_direction, vehicle_events, vehicle_fire, Energies, Evaluation, EventRecord,
-    Mode, SampleClock, VehicleState,
+    self, kinetic_energy, vehicle_direction, vehicle_events, vehicle_fire, Energies, Evaluation, EventRecord, Mode,
+    SampleClock, VehicleBalance, VehicleState,
 };
 use super::{EndReason, Progress, SimError};
 use crate::control::unit::{breakpoints, ControlUnit};
@@ -177,6 +177,7 @@ pub struct FullEval<D> {
 /// The full level: the components, their modes and the sampled controllers.
 pub struct FullSystem<'a> {
     sc: &'a Scenario,
+    balance: VehicleBalance,
     /// The vehicle's mode (route piece, gear, service-brake force).
     pub mode: Mode,
     /// The actuator (its spool and clamp modes).
@@ -240,6 +241,7 @@ impl<'a> FullSystem<'a> {
         };
         let sys = Self {
             sc,
+            balance: VehicleBalance::new(sc),
             mode,
             actuator,
             unit,
@@ -280,11 +282,11 @@ impl<'a> FullSystem<'a> {
     pub fn evaluate<D: Real>(&self, st: &FullState<D>) -> FullEval<D> {
         let sc = self.sc;
         let v = st.speed_m_s;
-        let omega = v * (sc.vehicle.final_drive_ratio / sc.vehicle.wheel_radius_m);
+        let omega = self.balance.propshaft_speed(v);
         let rotor = if omega.re() < 0.0 { c(0.0) } else { omega };
         let act = self.actuator.evaluate_with(self.unit.command.current_a, rotor, &st.actuator);
         let t_ret = sc.retarder.torque_of(st.actuator.filling, omega);
-        let veh = balance(sc, &self.mode, st.distance_m.re(), v, t_ret);
+        let veh = self.balance.at(sc, &self.mode, st.distance_m.re(), v, t_ret);
         let f = &veh.forces;
         let p_ret = t_ret * omega;
         let th = &sc.thermal;
@@ -299,7 +301,7 @@ impl<'a> FullSystem<'a> {
             actuator: act.rate,
             coolant_temperature_k: dt_cool,
             brake_temperature_k: dt_brake,
-            energy: Energies::rates(sc, v, omega, t_ret, veh.drag_torque_nm, f),
+            energy: Energies::rates(self.balance.coefficients(), v, omega, t_ret, veh.drag_torque_nm, f),
             radiator_heat_j: radiator,
             engine_heat_j: c(th.engine_heat_w),
             brake_cooling_j: cooling,

@@ -73,9 +73,8 @@ pub struct RunResult {
 /// Progress callback: fraction of the run done, in [0, 1].
 pub type Progress<'a> = &'a mut dyn FnMut(f64);
 
-/// Runs a vehicle-level scenario.
+/// Runs a vehicle-level scenario (checked by [`vehicle_level::simulate`]).
 pub fn run(scenario: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimError> {
-    scenario.check().map_err(SimError::Invalid)?;
     match scenario.level {
         ModelLevel::Vehicle => vehicle_level::simulate(scenario, progress),
         other => Err(SimError::UnsupportedLevel(other.name())),
@@ -138,7 +137,7 @@ pub fn run_level_into(
     progress: Progress<'_>,
     sink: &mut dyn RowSink,
 ) -> Result<LevelResult, SimError> {
-    scenario.check().map_err(SimError::Invalid)?;
+    // Each level's simulate_into checks the scenario (once).
     match scenario.level {
         ModelLevel::Vehicle => vehicle_level::simulate_into(scenario, progress, sink).map(LevelResult::Vehicle),
         ModelLevel::Valve | ModelLevel::Brake => {

@@ -30,7 +30,7 @@ use crate::control::{ControlMode, Driver, Pid, Signal};
 use crate::real::Real;
 use crate::scenario::Scenario;
 use crate::solver::{Direction, Method, OdeSystem};
-use crate::vehicle::{longitudinal, Forces, LongitudinalInput, ShiftMode};
+use crate::vehicle::{Coefficients, Forces, LongitudinalInput, ShiftMode};
 use serde::Serialize;
 
 /// Number of continuous states.
@@ -79,9 +79,9 @@ impl<T: Copy> Energies<T> {
 }
 
 impl<D: Real> Energies<D> {
-    /// The rates of the energies: the power of each force [W] (docs/physics.md §1).
-    pub fn rates(sc: &Scenario, v: D, omega: D, t_ret: D, t_drag: D, f: &Forces<D>) -> Self {
-        let eta = sc.vehicle.final_drive_efficiency;
+    /// The rates of the energies: the power of each force [W] (docs/physics.md §1); `k` gives
+    /// the final drive's loss factor 1/η_fd − 1.
+    pub fn rates(k: &Coefficients, v: D, omega: D, t_ret: D, t_drag: D, f: &Forces<D>) -> Self {
         Self {
             gravity_j: f.grade_n * v,
             retarder_j: t_ret * omega,
@@ -89,7 +89,7 @@ impl<D: Real> Energies<D> {
             air_j: f.air_n * v,
             rolling_j: f.rolling_n * v,
             service_j: f.service_n * v,
-            final_drive_j: (t_ret + t_drag) * omega * (1.0 / eta - 1.0),
+            final_drive_j: (t_ret + t_drag) * omega * k.final_drive_loss,
         }
     }
 }
@@ -234,6 +234,7 @@ pub struct Evaluation {
 /// change the mode (the control unit's PID, the driver), as one [`Model`] of the hybrid driver.
 pub struct VehicleSystem<'a> {
     sc: &'a Scenario,
+    balance: VehicleBalance,
     /// The current mode.
     pub mode: Mode,
     demand_signal: Option<&'a Signal>,
@@ -282,6 +283,7 @@ impl<'a> VehicleSystem<'a> {
         let driver_clock = SampleClock::new(driver.as_ref().map(|d| d.params.sample_time_s));
         Self {
             sc,
+            balance: VehicleBalance::new(sc),
             mode,
             demand_signal,
             pid,
@@ -298,15 +300,14 @@ impl<'a> VehicleSystem<'a> {
     /// Evaluates the model at `(t, state)` in the current mode.
     pub fn evaluate(&self, t: f64, st: &VehicleState) -> Evaluation {
         let sc = self.sc;
-        let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
+        let omega = self.balance.propshaft_speed(st.speed_m_s);
         let demand = match self.demand_signal {
             Some(s) => s.value(t),
             None => self.mode.held_demand,
         }
         .clamp(0.0, 1.0);
-        let filling = demand.min(sc.retarder.filling_limit(omega));
-        let t_ret = sc.retarder.torque(filling, omega);
-        let b = balance(sc, &self.mode, st.distance_m, st.speed_m_s, t_ret);
+        let (filling, t_ret) = sc.retarder.limited(demand, omega);
+        let b = self.balance.at(sc, &self.mode, st.distance_m, st.speed_m_s, t_ret);
         Evaluation {
             grade_percent: b.grade_percent,
             cos_theta: b.cos_theta,
@@ -335,28 +336,83 @@ pub struct Balance<D> {
     pub forces: Forces<D>,
 }
 
-/// The vehicle component: the force balance (eq V1) in mode `mode` at distance `x` and speed
-/// `v`, with the retarder's torque `t_ret` as its input (the brake's coupling).
-pub fn balance<D: Real>(sc: &Scenario, mode: &Mode, x: f64, v: D, t_ret: D) -> Balance<D> {
-    let veh = &sc.vehicle;
-    let grade = mode.grade_override_percent.unwrap_or_else(|| sc.route.grade_in(mode.piece, x));
-    let (sin_t, cos_t) = crate::route::slope_sin_cos(grade);
-    let omega = v * (veh.final_drive_ratio / veh.wheel_radius_m);
-    let omega_reg = veh.propshaft_speed(veh.regularisation_speed_m_s);
-    let t_drag = veh.gearbox.drag_torque_of(mode.gear, omega, omega_reg);
-    let forces = longitudinal(
-        veh,
-        &sc.ambient,
-        &LongitudinalInput {
+/// The vehicle component: the force balance (eq V1) of one scenario, with the retarder's
+/// torque as its input (the brake's coupling). Its constant factors are formed once, in
+/// [`Self::new`]: the [`Coefficients`] of eq V1, 1/ω_reg of the engine drag's sign, and
+/// sin θ, cos θ of every route segment; an evaluation then divides by nothing and takes no
+/// square root on a segment route.
+#[derive(Debug, Clone)]
+pub struct VehicleBalance {
+    k: Coefficients,
+    /// 1/ω_reg [s/rad], ω_reg = i_fd·v_reg/r.
+    inv_omega_reg_s: f64,
+    /// (grade [%], sin θ, cos θ) of each route segment (none for a sine route).
+    slopes: Vec<(f64, f64, f64)>,
+}
+
+impl VehicleBalance {
+    /// The balance of `sc`'s vehicle on `sc`'s route.
+    pub fn new(sc: &Scenario) -> Self {
+        let veh = &sc.vehicle;
+        let slopes = match &sc.route.profile {
+            crate::route::RouteProfile::Segments { segments } => segments
+                .iter()
+                .map(|s| {
+                    let (sin_t, cos_t) = crate::route::slope_sin_cos(s.grade_percent);
+                    (s.grade_percent, sin_t, cos_t)
+                })
+                .collect(),
+            crate::route::RouteProfile::Sine { .. } => vec![],
+        };
+        Self {
+            k: Coefficients::new(veh, &sc.ambient),
+            inv_omega_reg_s: 1.0 / veh.propshaft_speed(veh.regularisation_speed_m_s),
+            slopes,
+        }
+    }
+
+    /// The constant factors of eq V1.
+    pub fn coefficients(&self) -> &Coefficients {
+        &self.k
+    }
+
+    /// Propeller-shaft speed ω_p = v·i_fd/r [rad/s] at speed `v` [m/s].
+    pub fn propshaft_speed<D: Real>(&self, v: D) -> D {
+        v * self.k.propshaft_rad_m
+    }
+
+    /// (grade [%], sin θ, cos θ) in mode `mode` at distance `x`.
+    fn slope(&self, sc: &Scenario, mode: &Mode, x: f64) -> (f64, f64, f64) {
+        if let Some(g) = mode.grade_override_percent {
+            let (sin_t, cos_t) = crate::route::slope_sin_cos(g);
+            return (g, sin_t, cos_t);
+        }
+        match self.slopes.get(mode.piece) {
+            Some(&s) => s,
+            None => {
+                let g = sc.route.grade_in(mode.piece, x);
+                let (sin_t, cos_t) = crate::route::slope_sin_cos(g);
+                (g, sin_t, cos_t)
+            }
+        }
+    }
+
+    /// The balance in mode `mode` at distance `x` and speed `v`, with the retarder's torque
+    /// `t_ret` (`sc` is the scenario this balance was formed for).
+    pub fn at<D: Real>(&self, sc: &Scenario, mode: &Mode, x: f64, v: D, t_ret: D) -> Balance<D> {
+        let (grade, sin_t, cos_t) = self.slope(sc, mode, x);
+        let omega = self.propshaft_speed(v);
+        let t_drag = sc.vehicle.gearbox.drag_torque_of(mode.gear, omega, self.inv_omega_reg_s);
+        let forces = self.k.longitudinal(&LongitudinalInput {
             speed_m_s: v,
             sin_theta: sin_t,
             cos_theta: cos_t,
             retarder_torque_nm: t_ret,
             drag_torque_nm: t_drag,
             service_force_n: mode.service_force_n,
-        },
-    );
-    Balance { grade_percent: grade, cos_theta: cos_t, omega_p: omega, drag_torque_nm: t_drag, forces }
+        });
+        Balance { grade_percent: grade, cos_theta: cos_t, omega_p: omega, drag_torque_nm: t_drag, forces }
+    }
 }
 
 fn upshift(sc: &Scenario, mode: &Mode) -> Option<(f64, usize)> {
@@ -452,7 +508,14 @@ impl OdeSystem<N> for VehicleSystem<'_> {
         let rate = VehicleState {
             distance_m: v * e.cos_theta,
             speed_m_s: e.forces.accel_m_s2,
-            energy: Energies::rates(self.sc, v, e.omega_p, e.retarder_torque_nm, e.drag_torque_nm, &e.forces),
+            energy: Energies::rates(
+                self.balance.coefficients(),
+                v,
+                e.omega_p,
+                e.retarder_torque_nm,
+                e.drag_torque_nm,
+                &e.forces,
+            ),
         };
         *dy = rate.pack();
     }

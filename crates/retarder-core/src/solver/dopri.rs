@@ -58,6 +58,10 @@ const BETA: f64 = 0.04;
 const EXPO1: f64 = 0.2 - BETA * 0.75;
 const FAC_MIN: f64 = 0.2; // h may grow at most 5×
 const FAC_MAX: f64 = 10.0; // and shrink at most 10× per step
+/// The PI controller's memory never falls below this error (Hairer's `FACOLD` floor).
+const ERR_OLD_MIN: f64 = 1e-4;
+/// ln [`ERR_OLD_MIN`].
+const ERR_OLD_MIN_LN: f64 = -9.210340371976182;
 
 /// One accepted step's interpolant on `[t0, t0 + h]`.
 #[derive(Debug, Clone, Copy)]
@@ -102,7 +106,8 @@ pub struct Dopri5<const N: usize> {
     f: [f64; N],
     f_valid: bool,
     h: f64,
-    err_old: f64,
+    /// ln of the previous accepted step's error (at least 1e-4): the PI controller's memory.
+    ln_err_old: f64,
     opts: SolverOptions,
     /// Work counters.
     pub stats: SolverStats,
@@ -122,7 +127,16 @@ fn axpy<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f6
 impl<const N: usize> Dopri5<N> {
     /// An integrator at `(t0, y0)`.
     pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
-        Self { t: t0, y: y0, f: [0.0; N], f_valid: false, h: 0.0, err_old: 1e-4, opts, stats: SolverStats::default() }
+        Self {
+            t: t0,
+            y: y0,
+            f: [0.0; N],
+            f_valid: false,
+            h: 0.0,
+            ln_err_old: ERR_OLD_MIN_LN,
+            opts,
+            stats: SolverStats::default(),
+        }
     }
 
     /// Current time [s].
@@ -226,14 +240,16 @@ impl<const N: usize> Dopri5<N> {
                 }
                 continue;
             }
-            let fac11 = err.powf(EXPO1);
+            // err^EXPO1 / err_old^BETA as one exponential of logarithms (ln err is kept for
+            // the next step): a step costs one ln and one exp, not two pow.
+            let ln_err = err.ln();
             if err <= 1.0 {
-                let fac = (fac11 / self.err_old.powf(BETA) / SAFETY).clamp(FAC_MIN, FAC_MAX);
+                let fac = ((EXPO1 * ln_err - BETA * self.ln_err_old).exp() / SAFETY).clamp(FAC_MIN, FAC_MAX);
                 let mut h_next = h / fac;
                 if rejected_last {
                     h_next = h_next.min(h);
                 }
-                self.err_old = err.max(1e-4);
+                self.ln_err_old = if err >= ERR_OLD_MIN { ln_err } else { ERR_OLD_MIN_LN };
                 self.stats.steps += 1;
                 let mut r = [[0.0; N]; 5];
                 for i in 0..N {
@@ -271,7 +287,7 @@ impl<const N: usize> Dopri5<N> {
                 }
             } else {
                 self.stats.rejected_steps += 1;
-                self.h = h / (fac11 / SAFETY).min(1.0 / FAC_MIN);
+                self.h = h / ((EXPO1 * ln_err).exp() / SAFETY).min(1.0 / FAC_MIN);
                 rejected_last = true;
             }
         }
@@ -314,6 +330,11 @@ mod tests {
 
     fn opts(rtol: f64) -> SolverOptions {
         SolverOptions { rtol, atol: rtol * 1e-3, ..SolverOptions::default() }
+    }
+
+    #[test]
+    fn controller_memory_floor_is_its_logarithm() {
+        assert_eq!(ERR_OLD_MIN_LN, ERR_OLD_MIN.ln());
     }
 
     #[test]

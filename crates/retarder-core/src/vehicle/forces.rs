@@ -69,46 +69,122 @@ pub struct Forces<D = f64> {
     pub accel_m_s2: D,
 }
 
-/// Solves eq V1 and the axle loads for one instant, for any number type.
-pub fn longitudinal<D: Real>(veh: &VehicleParams, amb: &Ambient, inp: &LongitudinalInput<D>) -> Forces<D> {
-    let m = veh.mass_kg;
-    let v = inp.speed_m_s;
-    let big_m = veh.equivalent_mass();
-    let weight_normal = m * G * inp.cos_theta;
-    let grade_n = -m * G * inp.sin_theta;
-    let v_rel = v - amb.wind_speed_m_s;
-    let v_abs = if v_rel.re() < 0.0 { -v_rel } else { v_rel };
-    let air_n = v_rel * v_abs * (0.5 * amb.air_density_kg_m3 * veh.drag_coefficient * veh.frontal_area_m2);
-    let driveline_n = (inp.drag_torque_nm + inp.retarder_torque_nm)
-        * (veh.final_drive_ratio / (veh.final_drive_efficiency * veh.wheel_radius_m));
-    // Rolling-resistance coefficient times its regularised sign: F_roll = c·F_N.
-    let c =
-        (v * v * veh.rolling_c2_s2_m2 + veh.rolling_c0) * crate::real::tanh(v * (1.0 / veh.regularisation_speed_m_s));
-    let l = veh.wheelbase_m;
-    let hg = veh.cog_height_m;
-    // Rear load without the inertial term, F_ra0 = [l_f·m·g·cosθ − h_g·F_grade + h_a·F_air]/L;
-    // the full load is F_ra = F_ra0 + h_g·m·a/L.
-    let rear0 = (air_n * veh.drag_height_m + (veh.cog_to_front_axle_m * weight_normal - hg * grade_n)) * (1.0 / l);
-    let others = -air_n - driveline_n + (grade_n - inp.service_force_n);
-    let accel = match veh.rolling_load {
-        RollingLoad::AllWheels => (others - c * weight_normal) * (1.0 / big_m),
-        RollingLoad::DrivenAxle => (others - c * rear0) / (c * (hg * m / l) + big_m),
-    };
-    let rear_axle_n = rear0 + accel * (hg * m / l);
-    let rolling_n = match veh.rolling_load {
-        RollingLoad::AllWheels => c * weight_normal,
-        RollingLoad::DrivenAxle => c * rear_axle_n,
-    };
-    Forces {
-        grade_n: D::from(grade_n),
-        rolling_n,
-        air_n,
-        driveline_n,
-        service_n: D::from(inp.service_force_n),
-        rear_axle_n,
-        front_axle_n: -rear_axle_n + weight_normal,
-        accel_m_s2: accel,
+/// The constant factors of eq V1 for one vehicle in one ambient, formed once per run: each is
+/// a product or quotient of parameters, so that an evaluation of the balance divides by
+/// nothing (a run evaluates it a few hundred to a few million times).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients {
+    /// Vehicle mass m [kg].
+    pub mass_kg: f64,
+    /// Weight m·g [N].
+    pub weight_n: f64,
+    /// Equivalent mass M = m + J_w/r² [kg].
+    pub equivalent_mass_kg: f64,
+    /// 1/M [1/kg].
+    pub inv_equivalent_mass_1_kg: f64,
+    /// ½·ρ_a·C_D·A [kg/m]: F_air per (v − v_wind)·|v − v_wind|.
+    pub air_kg_m: f64,
+    /// Wind speed v_wind [m/s], positive a tail wind.
+    pub wind_speed_m_s: f64,
+    /// i_fd/(η_fd·r) [1/m]: braking force at the wheels per propeller-shaft torque.
+    pub driveline_1_m: f64,
+    /// Rolling-resistance coefficient c_r0 [-].
+    pub rolling_c0: f64,
+    /// Rolling-resistance speed coefficient c_r2 [s²/m²].
+    pub rolling_c2_s2_m2: f64,
+    /// 1/v_reg [s/m]: the rolling resistance's sign is tanh(v/v_reg).
+    pub inv_regularisation_speed_s_m: f64,
+    /// Which wheels carry the rolling resistance.
+    pub rolling_load: RollingLoad,
+    /// 1/L [1/m].
+    pub inv_wheelbase_1_m: f64,
+    /// Height of the centre of gravity h_g [m].
+    pub cog_height_m: f64,
+    /// Height of the air-drag resultant h_a [m].
+    pub drag_height_m: f64,
+    /// Distance from the centre of gravity to the front axle l_f [m].
+    pub cog_to_front_axle_m: f64,
+    /// h_g·m/L [kg]: the rear load's increase per unit acceleration.
+    pub transfer_kg: f64,
+    /// i_fd/r [rad/m]: propeller-shaft speed per vehicle speed, ω_p = v·i_fd/r.
+    pub propshaft_rad_m: f64,
+    /// 1/η_fd − 1 [-]: the final drive's loss per unit of propeller-shaft power.
+    pub final_drive_loss: f64,
+}
+
+impl Coefficients {
+    /// The factors of `veh` in `amb`.
+    pub fn new(veh: &VehicleParams, amb: &Ambient) -> Self {
+        let m = veh.mass_kg;
+        let big_m = veh.equivalent_mass();
+        Self {
+            mass_kg: m,
+            weight_n: m * G,
+            equivalent_mass_kg: big_m,
+            inv_equivalent_mass_1_kg: 1.0 / big_m,
+            air_kg_m: 0.5 * amb.air_density_kg_m3 * veh.drag_coefficient * veh.frontal_area_m2,
+            wind_speed_m_s: amb.wind_speed_m_s,
+            driveline_1_m: veh.final_drive_ratio / (veh.final_drive_efficiency * veh.wheel_radius_m),
+            rolling_c0: veh.rolling_c0,
+            rolling_c2_s2_m2: veh.rolling_c2_s2_m2,
+            inv_regularisation_speed_s_m: 1.0 / veh.regularisation_speed_m_s,
+            rolling_load: veh.rolling_load,
+            inv_wheelbase_1_m: 1.0 / veh.wheelbase_m,
+            cog_height_m: veh.cog_height_m,
+            drag_height_m: veh.drag_height_m,
+            cog_to_front_axle_m: veh.cog_to_front_axle_m,
+            transfer_kg: veh.cog_height_m * m / veh.wheelbase_m,
+            propshaft_rad_m: veh.final_drive_ratio / veh.wheel_radius_m,
+            final_drive_loss: 1.0 / veh.final_drive_efficiency - 1.0,
+        }
     }
+
+    /// Solves eq V1 and the axle loads for one instant, for any number type.
+    pub fn longitudinal<D: Real>(&self, inp: &LongitudinalInput<D>) -> Forces<D> {
+        let v = inp.speed_m_s;
+        let weight_normal = self.weight_n * inp.cos_theta;
+        let grade_n = -self.weight_n * inp.sin_theta;
+        let v_rel = v - self.wind_speed_m_s;
+        let v_abs = if v_rel.re() < 0.0 { -v_rel } else { v_rel };
+        let air_n = v_rel * v_abs * self.air_kg_m;
+        let driveline_n = (inp.drag_torque_nm + inp.retarder_torque_nm) * self.driveline_1_m;
+        // Rolling-resistance coefficient times its regularised sign: F_roll = c·F_N.
+        let c = (v * v * self.rolling_c2_s2_m2 + self.rolling_c0)
+            * crate::real::tanh(v * self.inv_regularisation_speed_s_m);
+        let hg = self.cog_height_m;
+        // Rear load without the inertial term, F_ra0 = [l_f·m·g·cosθ − h_g·F_grade + h_a·F_air]/L;
+        // the full load is F_ra = F_ra0 + h_g·m·a/L.
+        let rear0 = (air_n * self.drag_height_m + (self.cog_to_front_axle_m * weight_normal - hg * grade_n))
+            * self.inv_wheelbase_1_m;
+        let others = -air_n - driveline_n + (grade_n - inp.service_force_n);
+        let (accel, rolling_n, rear_axle_n) = match self.rolling_load {
+            RollingLoad::AllWheels => {
+                let accel = (others - c * weight_normal) * self.inv_equivalent_mass_1_kg;
+                (accel, c * weight_normal, rear0 + accel * self.transfer_kg)
+            }
+            RollingLoad::DrivenAxle => {
+                let accel = (others - c * rear0) / (c * self.transfer_kg + self.equivalent_mass_kg);
+                let rear = rear0 + accel * self.transfer_kg;
+                (accel, c * rear, rear)
+            }
+        };
+        Forces {
+            grade_n: D::from(grade_n),
+            rolling_n,
+            air_n,
+            driveline_n,
+            service_n: D::from(inp.service_force_n),
+            rear_axle_n,
+            front_axle_n: -rear_axle_n + weight_normal,
+            accel_m_s2: accel,
+        }
+    }
+}
+
+/// Solves eq V1 and the axle loads for one instant, for any number type (forms the
+/// [`Coefficients`] each call: for a single evaluation; a run keeps its coefficients).
+pub fn longitudinal<D: Real>(veh: &VehicleParams, amb: &Ambient, inp: &LongitudinalInput<D>) -> Forces<D> {
+    Coefficients::new(veh, amb).longitudinal(inp)
 }
 
 #[cfg(test)]

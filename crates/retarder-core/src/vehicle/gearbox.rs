@@ -70,12 +70,13 @@ impl GearboxParams {
         }
     }
 
-    /// [`Self::drag_torque`] for any number type.
-    pub fn drag_torque_of<D: crate::real::Real>(&self, gear: usize, omega_p: D, omega_reg: f64) -> D {
+    /// [`Self::drag_torque`] for any number type, with the reciprocal `inv_omega_reg = 1/ω_reg`
+    /// [s/rad] formed once by the caller.
+    pub fn drag_torque_of<D: crate::real::Real>(&self, gear: usize, omega_p: D, inv_omega_reg: f64) -> D {
         match self.ratio(gear) {
             None => D::from(0.0),
             Some(g) => {
-                (crate::real::tanh(omega_p * (1.0 / omega_reg)) * self.drag_c0_nm + omega_p * self.drag_c1_nm_s_rad) * g
+                (crate::real::tanh(omega_p * inv_omega_reg) * self.drag_c0_nm + omega_p * self.drag_c1_nm_s_rad) * g
             }
         }
     }
