@@ -118,7 +118,7 @@ def vehicle_cases(exe):
         y0 = [0.0, sc["initial"]["speed_m_s"]]
         t_eval = np.arange(0.0, 3600.0 + 1e-9, dt) if dt < 3600 else None
         x_ref = summary["distance_m"]
-        line = [f"vehicle, filling 0.5, −3 %, 1 h, rtol 1e-6, {label}", f"{ours * 1e3:.3f} ms ({cold * 1e3:.3f} ms cold)"]
+        line = [f"vehicle, filling 0.5, −3 %, 1 h, rtol 1e-6, {label}", f"{ours * 1e3:.4f} ms ({cold * 1e3:.3f} ms cold)"]
         for method in ["RK45", "LSODA"]:
             t, sol = best_time(lambda: solve_ivp(rhs, (0, 3600), y0, method=method, rtol=1e-6, atol=1e-6, t_eval=t_eval))
             dx = abs(sol.y[0][-1] - x_ref) / x_ref

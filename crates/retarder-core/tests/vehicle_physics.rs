@@ -459,3 +459,69 @@ fn an_impossible_parameter_is_refused_before_the_run() {
     let e = run(&sc, &mut |_| {}).unwrap_err().to_string();
     assert!(e.contains("vehicle.mass_kg: expected a number in [100, 3e5], got 1e308"), "{e}");
 }
+
+/// The run's balance (its factors and each segment's sin θ, cos θ formed once) equals the
+/// force balance formed from the parameters at every call, on every piece of a segment route,
+/// on a sine route between its crests, under a host's grade, and with the rolling resistance
+/// on the driven axle (the implicit-in-a case).
+#[test]
+fn the_balance_of_a_run_equals_the_one_shot_force_balance() {
+    use retarder_core::sim::vehicle_level::{Mode, VehicleBalance};
+    use retarder_core::vehicle::{longitudinal, LongitudinalInput};
+    let segments = Route::from_segments(&[(800.0, -2.0), (500.0, -7.5), (1200.0, 1.0)], 0.0);
+    let sine = Route::sine(-4.0, 2.5, 900.0, 0.3, None);
+    for (route, load) in [
+        (segments.clone(), RollingLoad::AllWheels),
+        (segments, RollingLoad::DrivenAxle),
+        (sine, RollingLoad::AllWheels),
+    ] {
+        let mut sc = Scenario { route, ..Scenario::default() };
+        sc.vehicle.rolling_load = load;
+        sc.vehicle.final_drive_efficiency = 0.93;
+        let bal = VehicleBalance::new(&sc);
+        let veh = &sc.vehicle;
+        for &(x, v, t_ret) in &[(100.0, 12.0, 800.0), (1000.0, 21.0, 2500.0), (1900.0, 0.02, 0.0), (2300.0, 30.0, 4e3)]
+        {
+            for override_percent in [None, Some(-6.0)] {
+                let piece = sc.route.piece_at(x);
+                let mode = Mode {
+                    piece,
+                    gear: 4,
+                    held_demand: 0.0,
+                    grade_override_percent: override_percent,
+                    service_force_n: 1500.0,
+                };
+                let b = bal.at(&sc, &mode, x, v, t_ret);
+                let grade = override_percent.unwrap_or_else(|| sc.route.grade_in(piece, x));
+                let th = (grade / 100.0_f64).atan();
+                let omega = veh.propshaft_speed(v);
+                let omega_reg = veh.propshaft_speed(veh.regularisation_speed_m_s);
+                let t_drag = veh.gearbox.drag_torque(4, omega, omega_reg);
+                let f = longitudinal(
+                    veh,
+                    &sc.ambient,
+                    &LongitudinalInput {
+                        speed_m_s: v,
+                        sin_theta: th.sin(),
+                        cos_theta: th.cos(),
+                        retarder_torque_nm: t_ret,
+                        drag_torque_nm: t_drag,
+                        service_force_n: 1500.0,
+                    },
+                );
+                let ctx = format!("{load:?} x={x} v={v} override={override_percent:?}");
+                assert_eq!(b.grade_percent, grade, "{ctx}");
+                assert!((b.omega_p - omega).abs() <= 1e-13 * omega.max(1.0), "{ctx}");
+                assert!((b.drag_torque_nm - t_drag).abs() <= 1e-12 * t_drag.abs().max(1.0), "{ctx}");
+                for (a, e) in [
+                    (b.forces.accel_m_s2, f.accel_m_s2),
+                    (b.forces.rear_axle_n, f.rear_axle_n),
+                    (b.forces.rolling_n, f.rolling_n),
+                    (b.forces.grade_n, f.grade_n),
+                ] {
+                    assert!((a - e).abs() <= 1e-12 * e.abs().max(1.0), "{ctx}: {a} vs {e}");
+                }
+            }
+        }
+    }
+}
