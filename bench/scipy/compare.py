@@ -1,13 +1,14 @@
 """The same models in scipy's solve_ivp and in `retarder`, timed side by side.
 
-The models are written out here again from docs/physics.md (§1 the vehicle, §4 the valve),
+The models are written out here again from docs/physics.md (§1 the vehicle, §4 the valve,
+§4–§5 the brake: the valve into the sump, and the oil circuit),
 independently of the Rust code; their parameters are read from the `scenario.json` that
 `retarder simulate` writes, so both solve the same problem. Times are in-process and warm,
 the fastest of several runs on both sides: scipy's `solve_ivp` call (REPEATS in one process),
 and the run time `retarder` reports in `summary.json` with `--repeat` (`wall_time_s`, the
 simulation and its summary, without process start-up or writing, the fastest of the runs in
-one process). `COLD` shows the fastest cold single run in a fresh process as well. Usage: `bench/scipy/run.sh` (creates the virtual environment), or
-`python compare.py path/to/retarder`.
+one process); the fastest cold single run in a fresh process is shown as well. Usage:
+`bench/scipy/run.sh` (creates the virtual environment), or `python compare.py path/to/retarder`.
 """
 
 import json
@@ -130,56 +131,141 @@ def vehicle_cases(exe):
 # ── the valve (physics.md §4): a current step into a fixed air volume, no Coulomb friction ───
 
 
-def valve_rhs(sc, i_after, t_step):
-    v, pn, amb = sc["valve"], sc["pneumatic"], sc["ambient"]
-    assert v["port_shape"] == "circular" and v["coulomb_friction_n"] == 0.0 and v["coil_time_constant_s"] == 0.0
-    ms, ks, cs, kfc, afb = v["spool_mass_kg"], v["spring_rate_n_m"], v["viscous_friction_n_s_m"], v["coil_force_n_a"], v["feedback_area_m2"]
-    p_atm = amb["pressure_pa"]
-    p_s = p_atm + v["supply_pressure_gauge_pa"]
-    cf, n, rh, pw = v["discharge_coefficient"], v["hole_count"], v["hole_radius_m"], v["spool_land_width_m"] / 2
-    vol = v["chamber_volume_m3"]
-    r, k, t_s = pn["gas_constant_j_kg_k"], pn["heat_capacity_ratio"], pn["air_temperature_k"]
-    a_in, a_out = pn["alpha_in"], pn["alpha_out"]
-    ha, t_w, rl = pn["wall_heat_conductance_w_k"], pn["wall_temperature_k"], pn["laminar_ratio"]
-    c1 = math.sqrt(k / r * (2 / (k + 1)) ** ((k + 1) / (k - 1)))
-    c2 = math.sqrt(2 * k / (r * (k - 1)))
-    p_cr = (2 / (k + 1)) ** (k / (k - 1))
-    psi_l = c2 * rl ** (1 / k) * math.sqrt(1 - rl ** ((k - 1) / k))
-    m0 = p_atm * vol / (r * t_s)
+class Valve:
+    """The valve and its chamber (physics.md §4) with the parameters of a scenario.json."""
 
-    def area(x):
+    def __init__(self, sc):
+        v, pn, amb = sc["valve"], sc["pneumatic"], sc["ambient"]
+        assert v["port_shape"] == "circular" and v["coulomb_friction_n"] == 0.0 and v["coil_time_constant_s"] == 0.0
+        self.ms, self.ks, self.cs = v["spool_mass_kg"], v["spring_rate_n_m"], v["viscous_friction_n_s_m"]
+        self.kfc, self.afb = v["coil_force_n_a"], v["feedback_area_m2"]
+        self.p_atm = amb["pressure_pa"]
+        self.p_s = self.p_atm + v["supply_pressure_gauge_pa"]
+        self.x_max = v["max_stroke_m"]
+        self.cf, self.n, self.rh, self.pw = v["discharge_coefficient"], v["hole_count"], v["hole_radius_m"], v["spool_land_width_m"] / 2
+        self.r, k, self.t_s = pn["gas_constant_j_kg_k"], pn["heat_capacity_ratio"], pn["air_temperature_k"]
+        self.k = k
+        self.a_in, self.a_out, self.a_v = pn["alpha_in"], pn["alpha_out"], pn["alpha_volume"]
+        self.ha, self.t_w, self.rl = pn["wall_heat_conductance_w_k"], pn["wall_temperature_k"], pn["laminar_ratio"]
+        self.c1 = math.sqrt(k / self.r * (2 / (k + 1)) ** ((k + 1) / (k - 1)))
+        self.c2 = math.sqrt(2 * k / (self.r * (k - 1)))
+        self.p_cr = (2 / (k + 1)) ** (k / (k - 1))
+        self.psi_l = self.c2 * self.rl ** (1 / k) * math.sqrt(1 - self.rl ** ((k - 1) / k))
+
+    def area(self, x):
+        pw, rh = self.pw, self.rh
         if x <= pw - rh:
             return 0.0
         if x >= pw + rh:
-            return math.pi * n * rh * rh
+            return math.pi * self.n * rh * rh
         d = pw - x
-        return n * (rh * rh * math.acos(d / rh) - d * math.sqrt(rh * rh - d * d))
+        return self.n * (rh * rh * math.acos(d / rh) - d * math.sqrt(rh * rh - d * d))
 
-    def psi(q):
-        if q > rl:
-            return (1 - q) * psi_l / (1 - rl)
-        if q <= p_cr:
-            return c1
-        return c2 * q ** (1 / k) * math.sqrt(1 - q ** ((k - 1) / k))
+    def psi(self, q):
+        if q > self.rl:
+            return (1 - q) * self.psi_l / (1 - self.rl)
+        if q <= self.p_cr:
+            return self.c1
+        k = self.k
+        return self.c2 * q ** (1 / k) * math.sqrt(1 - q ** ((k - 1) / k))
 
-    def flow(cfa, p1, t1, p2, t2):
+    def flow(self, cfa, p1, t1, p2, t2):
         if p1 >= p2:
-            return cfa * p1 * psi(p2 / p1) / math.sqrt(t1) if p1 > 0 else 0.0
-        return -cfa * p2 * psi(p1 / p2) / math.sqrt(t2)
+            return cfa * p1 * self.psi(p2 / p1) / math.sqrt(t1) if p1 > 0 else 0.0
+        return -cfa * p2 * self.psi(p1 / p2) / math.sqrt(t2)
+
+    def rates(self, i, x, xd, p, m, vol, dvol):
+        """(dx/dt, dẋ/dt, dP/dt, ṁ_in, ṁ_out) at coil current i, chamber air mass m, volume vol
+        and its rate dvol."""
+        drive = self.kfc * i - 2 * self.ks * x - self.afb * (p - self.p_atm)
+        t_c = p * vol / (self.r * m)
+        f_in = self.flow(self.cf * self.area(x), self.p_s, self.t_s, p, t_c)
+        f_out = self.flow(self.cf * self.area(-x), p, t_c, self.p_atm, self.t_s)
+        t_in = self.t_s if f_in >= 0 else t_c
+        t_out = t_c if f_out >= 0 else self.t_s
+        dp = (
+            self.r / vol * (self.a_in * t_in * f_in - self.a_out * t_out * f_out)
+            - self.a_v * p / vol * dvol
+            + (self.k - 1) * self.ha * (self.t_w - t_c) / vol
+        )
+        return xd, (drive - self.cs * xd) / self.ms, dp, f_in, f_out
+
+
+def valve_rhs(sc, i_after, t_step):
+    """The valve into its fixed chamber volume; state (x, ẋ, P, ∫ṁ_in, ∫ṁ_out)."""
+    va = Valve(sc)
+    vol = sc["valve"]["chamber_volume_m3"]
+    m0 = va.p_atm * vol / (va.r * va.t_s)
 
     def rhs(t, y):
         x, xd, p, m_in, m_out = y
         i = i_after if t >= t_step else 0.0
-        drive = kfc * i - 2 * ks * x - afb * (p - p_atm)
-        t_c = p * vol / (r * (m0 + m_in - m_out))
-        f_in = flow(cf * area(x), p_s, t_s, p, t_c)
-        f_out = flow(cf * area(-x), p, t_c, p_atm, t_s)
-        t_in = t_s if f_in >= 0 else t_c
-        t_out = t_c if f_out >= 0 else t_s
-        dp = r / vol * (a_in * t_in * f_in - a_out * t_out * f_out) + (k - 1) * ha * (t_w - t_c) / vol
-        return [xd, (drive - cs * xd) / ms, dp, f_in, f_out]
+        return list(va.rates(i, x, xd, p, m0 + m_in - m_out, vol, 0.0))
 
-    return rhs, [0.0, 0.0, p_atm, 0.0, 0.0], p_atm
+    rhs.x_max = va.x_max
+    return rhs, [0.0, 0.0, va.p_atm, 0.0, 0.0], va.p_atm
+
+
+def brake_rhs(sc, i_after, t_step):
+    """The valve into the sump above the oil, and the oil circuit (physics.md §5) at a constant
+    rotor speed; state (x, ẋ, P, ∫ṁ_in, ∫ṁ_out, filling p). The oil level follows from the
+    conserved volume, l·b·h + p·V_wc = V_oil. The empty circuit's clamp (it returns nothing
+    while the net flow would empty it) is a mode: returns the free and the clamped right-hand
+    sides and the event where the net flow turns positive (the clamp's release). The run
+    starts empty and clamped."""
+    va = Valve(sc)
+    sump, ret = sc["sump"], sc["retarder"]
+    lb = sump["length_m"] * sump["width_m"]
+    v_wc, v_oil = ret["circuit_volume_m3"], sump["oil_volume_m3"]
+    rho, g = ret["oil_density_kg_m3"], G
+    h1, h_ret = sump["rotor_inlet_height_m"], sump["return_height_m"]
+    w = sc["brake"]["rotor_speed_rad_s"]
+    dyn = ret["dynamic_pressure_coefficient"] * rho * (w * ret["rotor_diameter_m"] / 2) ** 2
+    cin = ret["entry_discharge_coefficient"] * ret["entry_area_m2"]
+    cout = ret["exit_discharge_coefficient"] * ret["exit_area_m2"]
+    dp_lam = ret["oil_laminar_pressure_pa"]
+
+    def q(dp):
+        if dp <= 0:
+            return 0.0
+        if dp < dp_lam:
+            return math.sqrt(2 * dp_lam / rho) * dp / dp_lam
+        return math.sqrt(2 * dp / rho)
+
+    def volume(fill):
+        h = (v_oil - fill * v_wc) / lb
+        return sump["dead_volume_m3"] + lb * (sump["top_height_m"] - h), h
+
+    vol0, _ = volume(sc["initial"]["filling"])
+    p0 = va.p_atm + sc["initial"]["chamber_pressure_gauge_pa"]
+    m0 = p0 * vol0 / (va.r * va.t_s)
+
+    def net_flow(y):
+        x, xd, p, m_in, m_out, fill = y
+        vol, h = volume(fill)
+        p_y = p - va.p_atm
+        q_in = cin * q(p_y + rho * g * (h - h1)) if h > 0 else 0.0
+        q_out = cout * q(dyn * fill + rho * g * (h1 - h_ret) - p_y)
+        return q_in - q_out, vol
+
+    def make(clamped):
+        def rhs(t, y):
+            x, xd, p, m_in, m_out, fill = y
+            i = i_after if t >= t_step else 0.0
+            net, vol = net_flow(y)
+            if clamped:
+                net = 0.0
+            return list(va.rates(i, x, xd, p, m0 + m_in - m_out, vol, net)) + [net / v_wc]
+
+        return rhs
+
+    def release(_t, y):
+        return net_flow(y)[0]
+
+    release.terminal = True
+    release.direction = 1
+    assert sc["initial"]["filling"] == 0.0
+    return make(False), make(True), release, [0.0, 0.0, p0, 0.0, 0.0, 0.0], va.x_max
 
 
 VALVE = """name = "scipy-valve"
@@ -198,48 +284,140 @@ current_a = {{ kind = "step", time_s = 0.5, before = 0.0, after = 0.3 }}
 """
 
 
+BRAKE = """name = "scipy-brake"
+[model]
+level = "brake"
+[valve]
+coulomb_friction_n = 0
+[brake]
+rotor_speed_rad_s = 67.8
+[simulation]
+duration_s = 10
+output_interval_s = 10
+rtol = {tol}
+atol = {tol}
+[control]
+mode = "current"
+current_a = {{ kind = "step", time_s = 0.5, before = 0.0, after = 0.3 }}
+"""
+
+
 def valve_scipy(rhs, y0, method, tol):
-    # In two pieces at the step (as `retarder` stops there): the rate jumps.
+    """The valve run in two pieces at the current step (as `retarder` stops there: the rate
+    jumps); the final state."""
     first = solve_ivp(rhs, (0, 0.5), y0, method=method, rtol=tol, atol=tol)
-    return solve_ivp(rhs, (0.5, 10.0), first.y[:, -1], method=method, rtol=tol, atol=tol)
+    second = solve_ivp(rhs, (0.5, 10.0), first.y[:, -1], method=method, rtol=tol, atol=tol)
+    assert abs(second.y[0]).max() < rhs.x_max, "the case must keep the spool off its end stops"
+    return second.y[:, -1]
 
 
-def valve_cases(exe, target_pa=0.02):
-    _, ref_summary, sc = run_retarder(exe, VALVE.format(tol=1e-12))
-    p_ref = ref_summary["final_pressure_gauge_pa"]
-    rhs, y0, p_atm = valve_rhs(sc, 0.3, 0.5)
-    # The models agree: scipy's Radau at a tight tolerance against ours.
-    tight = valve_scipy(rhs, y0, "Radau", 1e-11)
-    agree = abs(tight.y[2][-1] - p_atm - p_ref)
-    rows = [[f"valve step 0 → 0.3 A, 10 s: reference {p_ref:.6f} Pa gauge; scipy Radau at 1e-11 differs by {agree:.1e} Pa", ""]]
-    # A 1-2-5 series, the same for every integrator: the loosest that meets the target.
+def brake_scipy(parts, method, tol):
+    """The brake run: clamped empty until the step, clamped after it until the net oil flow
+    turns positive (an event, as in `retarder`), then free to the end; the final state."""
+    free, clamped, release, y0, x_max = parts
+    first = solve_ivp(clamped, (0, 0.5), y0, method=method, rtol=tol, atol=tol)
+    second = solve_ivp(clamped, (0.5, 10.0), first.y[:, -1], method=method, rtol=tol, atol=tol, events=release)
+    assert second.status == 1, "the clamp must release"
+    t1 = second.t_events[0][0]
+    third = solve_ivp(free, (t1, 10.0), second.y_events[0][0], method=method, rtol=tol, atol=tol)
+    assert third.y[5].min() > -tol, "the case must not empty the circuit again"
+    assert third.y[5].max() < 1.0, "the case must not fill the circuit"
+    assert abs(np.concatenate([second.y[0], third.y[0]])).max() < x_max, "the spool must stay off its end stops"
+    return third.y[:, -1]
+
+
+def equal_accuracy(exe, label, toml, make_solve, ours_of, scipy_of, targets, names):
+    """For `retarder` and each scipy integrator, the loosest tolerance of a 1-2-5 series whose
+    final figures (ours_of(summary), scipy_of(final state): tuples) are all within `targets`
+    of the reference (`retarder` at 1e-12, checked against scipy's Radau at 1e-11);
+    make_solve(scenario) gives solve(method, tol) → the final state."""
+    _, ref_summary, sc = run_retarder(exe, toml.format(tol=1e-12))
+    ref = ours_of(ref_summary)
+    solve = make_solve(sc)
+    tight = scipy_of(solve("Radau", 1e-11))
+    shown = ", ".join(f"{n} {r:.6f}" for n, r in zip(names, ref))
+    agree = ", ".join(f"{abs(a - r):.1e}" for a, r in zip(tight, ref))
+    rows = [[f"{label}: reference {shown}; scipy Radau at 1e-11 differs by {agree}", ""]]
+
+    def error(figures):
+        return [abs(f - r) for f, r in zip(figures, ref)]
+
+    def meets(errors):
+        return all(e <= t for e, t in zip(errors, targets))
+
     tols = [m * 10.0**-e for e in range(4, 11) for m in (5, 2, 1)][1:]
     best = {}
     for tol in tols:
         if "retarder" not in best:
-            t, s, _ = run_retarder(exe, VALVE.format(tol=tol))
-            err = abs(s["final_pressure_gauge_pa"] - p_ref)
-            if err <= target_pa:
+            t, s, _ = run_retarder(exe, toml.format(tol=tol))
+            err = error(ours_of(s))
+            if meets(err):
                 best["retarder"] = (t, tol, err)
         for method in ["Radau", "LSODA", "BDF"]:
             if method in best:
                 continue
-            tt, sol = best_time(lambda: valve_scipy(rhs, y0, method, tol))
-            e = abs(sol.y[2][-1] - p_atm - p_ref)
-            if e <= target_pa:
+            tt, y = best_time(lambda: solve(method, tol))
+            e = error(scipy_of(y))
+            if meets(e):
                 best[method] = (tt, tol, e)
+
+    def errs(e):
+        return ", ".join(f"{x:.1e}" for x in e)
+
     ours = best["retarder"]
-    cold = run_retarder_cold(exe, VALVE.format(tol=ours[1]))
-    line = [
-        f"valve step, final-pressure error ≤ {target_pa} Pa",
-        f"{ours[0] * 1e3:.3f} ms ({cold * 1e3:.3f} ms cold; rtol {ours[1]:.0e}, {ours[2]:.1e} Pa)",
-    ]
+    cold = run_retarder_cold(exe, toml.format(tol=ours[1]))
+    goal = " and ".join(f"{n} error ≤ {t:g}" for n, t in zip(names, targets))
+    line = [f"{label}, final {goal}", f"{ours[0] * 1e3:.3f} ms ({cold * 1e3:.3f} ms cold; rtol {ours[1]:.0e}, {errs(ours[2])})"]
     for method in ["Radau", "LSODA", "BDF"]:
         if method in best:
             t, tol, e = best[method]
-            line.append(f"{method} {t * 1e3:.2f} ms ({t / ours[0]:.0f}×; rtol {tol:.0e}, {e:.1e} Pa)")
+            line.append(f"{method} {t * 1e3:.2f} ms ({t / ours[0]:.0f}×; rtol {tol:.0e}, {errs(e)})")
+        else:
+            line.append(f"{method}: no tolerance down to 1e-10 meets it")
     rows.append(line)
     return rows
+
+
+def valve_cases(exe):
+    def make(sc):
+        assert sc["ambient"]["pressure_pa"] == 101325.0
+        rhs, y0, _ = valve_rhs(sc, 0.3, 0.5)
+        return lambda method, tol: valve_scipy(rhs, y0, method, tol)
+
+    def scipy_of(y):
+        return (y[2] - 101325.0,)
+
+    return equal_accuracy(
+        exe,
+        "valve step 0 → 0.3 A, 10 s",
+        VALVE,
+        make,
+        lambda s: (s["final_pressure_gauge_pa"],),
+        scipy_of,
+        (0.02,),
+        ("pressure [Pa gauge]",),
+    )
+
+
+def brake_cases(exe):
+    def make(sc):
+        assert sc["ambient"]["pressure_pa"] == 101325.0
+        parts = brake_rhs(sc, 0.3, 0.5)
+        return lambda method, tol: brake_scipy(parts, method, tol)
+
+    def scipy_of(y):
+        return (y[2] - 101325.0, y[5])
+
+    return equal_accuracy(
+        exe,
+        "brake step 0 → 0.3 A at 67.8 rad/s, 10 s",
+        BRAKE,
+        make,
+        lambda s: (s["final_pressure_gauge_pa"], s["brake"]["final_filling"]),
+        scipy_of,
+        (0.02, 1e-7),
+        ("sump pressure [Pa gauge]", "filling"),
+    )
 
 
 def main():
@@ -250,7 +428,7 @@ def main():
 
     print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'}; python {platform.python_version()}, scipy {scipy.__version__}")
     print("case | retarder (in-process) | scipy (in-process; ratio to retarder)")
-    for row in vehicle_cases(exe) + valve_cases(exe):
+    for row in vehicle_cases(exe) + valve_cases(exe) + brake_cases(exe):
         print(" | ".join(row))
 
 
