@@ -17,6 +17,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -326,38 +327,58 @@ def brake_scipy(parts, method, tol):
     return third.y[:, -1]
 
 
-def equal_accuracy(exe, label, toml, make_solve, ours_of, scipy_of, targets, names):
+@dataclass
+class Case:
+    """A stiff case: its TOML (with a {tol} field), make_solve(scenario) → solve(method, tol) →
+    the final state, the figures compared (ours_of(summary), scipy_of(final state)) with
+    their bounds and names."""
+
+    label: str
+    toml: str
+    make_solve: object
+    ours_of: object
+    scipy_of: object
+    targets: tuple
+    names: tuple
+
+    def reference(self, exe):
+        """(reference figures of `retarder` at 1e-12, scipy's Radau at 1e-11, solve)."""
+        _, ref_summary, sc = run_retarder(exe, self.toml.format(tol=1e-12))
+        solve = self.make_solve(sc)
+        return self.ours_of(ref_summary), self.scipy_of(solve("Radau", 1e-11)), solve
+
+
+SCIPY_STIFF = ["Radau", "LSODA", "BDF"]
+TOLS = [m * 10.0**-e for e in range(4, 11) for m in (5, 2, 1)][1:]
+
+
+def equal_accuracy(exe, case):
     """For `retarder` and each scipy integrator, the loosest tolerance of a 1-2-5 series whose
-    final figures (ours_of(summary), scipy_of(final state): tuples) are all within `targets`
-    of the reference (`retarder` at 1e-12, checked against scipy's Radau at 1e-11);
-    make_solve(scenario) gives solve(method, tol) → the final state."""
-    _, ref_summary, sc = run_retarder(exe, toml.format(tol=1e-12))
-    ref = ours_of(ref_summary)
-    solve = make_solve(sc)
-    tight = scipy_of(solve("Radau", 1e-11))
-    shown = ", ".join(f"{n} {r:.6f}" for n, r in zip(names, ref))
+    final figures are all within the case's bounds of the reference (`retarder` at 1e-12,
+    checked against scipy's Radau at 1e-11)."""
+    ref, tight, solve = case.reference(exe)
+    shown = ", ".join(f"{n} {r:.6f}" for n, r in zip(case.names, ref))
     agree = ", ".join(f"{abs(a - r):.1e}" for a, r in zip(tight, ref))
-    rows = [[f"{label}: reference {shown}; scipy Radau at 1e-11 differs by {agree}", ""]]
+    rows = [[f"{case.label}: reference {shown}; scipy Radau at 1e-11 differs by {agree}", ""]]
 
     def error(figures):
         return [abs(f - r) for f, r in zip(figures, ref)]
 
     def meets(errors):
-        return all(e <= t for e, t in zip(errors, targets))
+        return all(e <= t for e, t in zip(errors, case.targets))
 
-    tols = [m * 10.0**-e for e in range(4, 11) for m in (5, 2, 1)][1:]
     best = {}
-    for tol in tols:
+    for tol in TOLS:
         if "retarder" not in best:
-            t, s, _ = run_retarder(exe, toml.format(tol=tol))
-            err = error(ours_of(s))
+            t, s, _ = run_retarder(exe, case.toml.format(tol=tol))
+            err = error(case.ours_of(s))
             if meets(err):
                 best["retarder"] = (t, tol, err)
-        for method in ["Radau", "LSODA", "BDF"]:
+        for method in SCIPY_STIFF:
             if method in best:
                 continue
             tt, y = best_time(lambda: solve(method, tol))
-            e = error(scipy_of(y))
+            e = error(case.scipy_of(y))
             if meets(e):
                 best[method] = (tt, tol, e)
 
@@ -365,10 +386,10 @@ def equal_accuracy(exe, label, toml, make_solve, ours_of, scipy_of, targets, nam
         return ", ".join(f"{x:.1e}" for x in e)
 
     ours = best["retarder"]
-    cold = run_retarder_cold(exe, toml.format(tol=ours[1]))
-    goal = " and ".join(f"{n} error ≤ {t:g}" for n, t in zip(names, targets))
-    line = [f"{label}, final {goal}", f"{ours[0] * 1e3:.3f} ms ({cold * 1e3:.3f} ms cold; rtol {ours[1]:.0e}, {errs(ours[2])})"]
-    for method in ["Radau", "LSODA", "BDF"]:
+    cold = run_retarder_cold(exe, case.toml.format(tol=ours[1]))
+    goal = " and ".join(f"{n} error ≤ {t:g}" for n, t in zip(case.names, case.targets))
+    line = [f"{case.label}, final {goal}", f"{ours[0] * 1e3:.3f} ms ({cold * 1e3:.3f} ms cold; rtol {ours[1]:.0e}, {errs(ours[2])})"]
+    for method in SCIPY_STIFF:
         if method in best:
             t, tol, e = best[method]
             line.append(f"{method} {t * 1e3:.2f} ms ({t / ours[0]:.0f}×; rtol {tol:.0e}, {errs(e)})")
@@ -378,58 +399,103 @@ def equal_accuracy(exe, label, toml, make_solve, ours_of, scipy_of, targets, nam
     return rows
 
 
-def valve_cases(exe):
+def valve_case():
     def make(sc):
         assert sc["ambient"]["pressure_pa"] == 101325.0
         rhs, y0, _ = valve_rhs(sc, 0.3, 0.5)
         return lambda method, tol: valve_scipy(rhs, y0, method, tol)
 
-    def scipy_of(y):
-        return (y[2] - 101325.0,)
-
-    return equal_accuracy(
-        exe,
+    return Case(
         "valve step 0 → 0.3 A, 10 s",
         VALVE,
         make,
         lambda s: (s["final_pressure_gauge_pa"],),
-        scipy_of,
+        lambda y: (y[2] - 101325.0,),
         (0.02,),
         ("pressure [Pa gauge]",),
     )
 
 
-def brake_cases(exe):
+def brake_case():
     def make(sc):
         assert sc["ambient"]["pressure_pa"] == 101325.0
         parts = brake_rhs(sc, 0.3, 0.5)
         return lambda method, tol: brake_scipy(parts, method, tol)
 
-    def scipy_of(y):
-        return (y[2] - 101325.0, y[5])
-
-    return equal_accuracy(
-        exe,
+    return Case(
         "brake step 0 → 0.3 A at 67.8 rad/s, 10 s",
         BRAKE,
         make,
         lambda s: (s["final_pressure_gauge_pa"], s["brake"]["final_filling"]),
-        scipy_of,
+        lambda y: (y[2] - 101325.0, y[5]),
         (0.02, 1e-7),
         ("sump pressure [Pa gauge]", "filling"),
     )
 
 
+def work_precision(exe, path):
+    """The work-precision diagram of the valve and brake cases: the final (sump) pressure's
+    error against the time of a run, rtol = atol 1e-4 … 1e-10, for `retarder`'s two stiff
+    integrators and scipy's three; written to `path` (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tols = [10.0**-e for e in range(4, 11)]
+    styles = {
+        "retarder Radau IIA": ("radau5", "o-", "#1f5fa8"),
+        "retarder TR-BDF2": ("trbdf2", "s-", "#5aa0e0"),
+        "scipy Radau": ("Radau", "^--", "#c0392b"),
+        "scipy LSODA": ("LSODA", "v--", "#e67e22"),
+        "scipy BDF": ("BDF", "d--", "#8e44ad"),
+    }
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), constrained_layout=True)
+    for ax, case in zip(axes, [valve_case(), brake_case()]):
+        ref, _, solve = case.reference(exe)
+        for label, (method, style, colour) in styles.items():
+            times, errors = [], []
+            for tol in tols:
+                if label.startswith("retarder"):
+                    t, s, _ = run_retarder(exe, case.toml.format(tol=tol), sets=[f"simulation.method={method}"])
+                    err = abs(case.ours_of(s)[0] - ref[0])
+                else:
+                    t, y = best_time(lambda: solve(method, tol))
+                    err = abs(case.scipy_of(y)[0] - ref[0])
+                times.append(t * 1e3)
+                errors.append(max(err, 1e-9))
+            ax.loglog(times, errors, style, color=colour, label=label, markersize=5)
+            print(f"  {case.label}, {label}: " + ", ".join(f"{tol:.0e}: {e:.1e} Pa {t:.3f} ms" for tol, e, t in zip(tols, errors, times)))
+        ax.axhline(case.targets[0], color="#777777", linewidth=0.8, linestyle=":")
+        ax.set_title(case.label)
+        ax.set_xlabel("time per run [ms] (in-process, fastest of several)")
+        ax.set_ylabel("error of the final pressure [Pa]")
+        ax.grid(True, which="major", linewidth=0.4)
+        ax.grid(True, which="minor", linewidth=0.2, alpha=0.35)
+    axes[0].legend(loc="lower left", fontsize=8)
+    fig.suptitle("Work against precision: rtol = atol 1e-4 … 1e-10 (dotted: the 0.02 Pa bound of the comparison)")
+    fig.savefig(path, dpi=110)
+    print(f"wrote {path}")
+
+
 def main():
-    exe = sys.argv[1] if len(sys.argv) > 1 else "target/release/retarder"
+    args = sys.argv[1:]
+    diagram = None
+    if "--diagram" in args:
+        i = args.index("--diagram")
+        diagram = args[i + 1]
+        del args[i : i + 2]
+    exe = args[0] if args else "target/release/retarder"
     import platform
 
     import scipy
 
     print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'}; python {platform.python_version()}, scipy {scipy.__version__}")
     print("case | retarder (in-process) | scipy (in-process; ratio to retarder)")
-    for row in vehicle_cases(exe) + valve_cases(exe) + brake_cases(exe):
+    for row in vehicle_cases(exe) + equal_accuracy(exe, valve_case()) + equal_accuracy(exe, brake_case()):
         print(" | ".join(row))
+    if diagram:
+        work_precision(exe, diagram)
 
 
 if __name__ == "__main__":
