@@ -2,8 +2,9 @@
 """Streaming output, measured as whole processes (bench/streaming/README.md).
 
 - Writing: the median wall time of `simulate rows.toml` (360 000 rows) minus the same run
-  with 2 rows, per row.
-- Memory: the peak resident set of `simulate long.toml` for 1 h and for 100 h.
+  with 2 rows, per row; for `timeseries.csv` (the default), `timeseries.arrow` and both.
+- Memory: the peak resident set of `simulate long.toml` for 1 h and for 100 h (CSV; and the
+  Arrow file).
 
 Run from the repository root after `cargo build --release`.
 """
@@ -43,16 +44,17 @@ def main():
     repeats = int(os.environ.get("REPEATS", "11"))
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "res")
-        many = statistics.median(run("rows.toml", out, ["--no-plot"]) for _ in range(repeats))
-        two = statistics.median(
-            run("rows.toml", out, ["--no-plot", "--set", "simulation.output_interval_s=1800"]) for _ in range(repeats)
-        )
-        print(f"writing: 360 000 rows {many * 1e3:.0f} ms, 2 rows {two * 1e3:.1f} ms: "
-              f"{(many - two) / 360000 * 1e6:.2f} us a row")
-        for plots in (["--no-plot"], []):
-            one = peak_rss_kib("long.toml", out, plots)
-            hundred = peak_rss_kib("long.toml", out, plots + ["--set", "simulation.duration_s=360000"])
-            what = "without figures" if plots else "with figures"
+        for fmt in ("csv", "arrow", "csv,arrow"):
+            flags = ["--no-plot", "--format", fmt]
+            many = statistics.median(run("rows.toml", out, flags) for _ in range(repeats))
+            two = statistics.median(
+                run("rows.toml", out, flags + ["--set", "simulation.output_interval_s=1800"]) for _ in range(repeats)
+            )
+            print(f"writing {fmt}: 360 000 rows {many * 1e3:.0f} ms, 2 rows {two * 1e3:.1f} ms: "
+                  f"{(many - two) / 360000 * 1e6:.2f} us a row")
+        for what, flags in (("without figures", ["--no-plot"]), ("with figures", []), ("arrow, without figures", ["--no-plot", "--format", "arrow"])):
+            one = peak_rss_kib("long.toml", out, flags)
+            hundred = peak_rss_kib("long.toml", out, flags + ["--set", "simulation.duration_s=360000"])
             print(f"peak memory {what}: 1 h {one / 1024:.1f} MiB, 100 h {hundred / 1024:.1f} MiB "
                   f"({100 * (hundred - one) / one:+.1f} %)")
 

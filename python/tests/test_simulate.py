@@ -114,3 +114,24 @@ def test_check_lists_every_parameter_with_its_unit(examples):
     assert keys["vehicle.mass_kg"].unit == "kg"
     assert "name" in c.explicit_keys
     assert not keys["vehicle.mass_kg"].explicit or "vehicle.mass_kg" in c.explicit_keys
+
+
+@pytest.mark.parametrize("name", ["coach-full-pass.toml", "brake-step.toml"])
+def test_arrow_file_reads_back_in_pandas_and_pyarrow(name, cli, examples, tmp_path):
+    """`simulate --format csv,arrow`: pandas.read_feather and pyarrow read timeseries.arrow;
+    it holds the CSV's columns and values bit for bit, each column's unit in its field's
+    metadata and the scenario in the file's."""
+    import pyarrow.feather
+
+    out = tmp_path / "res"
+    cli("simulate", examples / name, "--out", out, "--no-plot", "--quiet", "--format", "csv,arrow")
+    csv = pd.read_csv(out / "timeseries.csv")
+    arrow = pd.read_feather(out / "timeseries.arrow")
+    assert list(arrow.columns) == list(csv.columns)
+    assert len(arrow) == len(csv) > 1
+    for c in csv.columns:
+        assert np.array_equal(arrow[c].to_numpy(), csv[c].to_numpy(dtype=float), equal_nan=True), c
+    table = pyarrow.feather.read_table(out / "timeseries.arrow")
+    assert table.schema.metadata[b"scenario"] == name.removesuffix(".toml").encode()
+    assert table.schema.field("time_s").metadata[b"unit"] == b"s"
+    assert all(str(t) == "double" for t in table.schema.types)

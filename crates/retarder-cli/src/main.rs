@@ -82,6 +82,10 @@ enum Command {
         /// only); summary.json's wall_time_s is then the fastest run's.
         #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100000))]
         repeat: u32,
+        /// The time series' file formats, comma-separated: csv (timeseries.csv), arrow
+        /// (timeseries.arrow, an Arrow IPC/Feather file of float64 columns).
+        #[arg(long, value_name = "FORMATS", value_delimiter = ',', default_value = "csv")]
+        format: Vec<simulate::Format>,
     },
     /// Validate a scenario without running it and print the resolved parameters.
     Check {
@@ -346,8 +350,8 @@ fn main() -> ExitCode {
     });
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate { file, out, sets, no_plot, quiet, repeat } => {
-            simulate::run(&file, out, &sets, !no_plot, quiet, repeat)
+        Command::Simulate { file, out, sets, no_plot, quiet, repeat, format } => {
+            simulate::run(&file, out, &sets, !no_plot, quiet, repeat, &format)
         }
         Command::Check { file, sets } => check::run(&file, &sets),
         Command::Sweep { file, vary, zip, sets, out, threads, shard, plot, keep_series, quiet } => {

@@ -2,8 +2,9 @@
 
 use crate::progress::Progress;
 use crate::{EXIT_INPUT, EXIT_RUN};
-use retarder_core::sim::sink::Tee;
+use retarder_core::sim::sink::{OutputError, RowSink, Tee};
 use retarder_core::sim::{run_level_into, Discard, Envelope, LevelResult};
+use retarder_io::arrow::ArrowSink;
 use retarder_io::output::Staging;
 use retarder_io::write::{write_json, write_scenario, CsvSink};
 use retarder_io::{load_scenario, Loaded};
@@ -42,17 +43,112 @@ fn fail(msg: impl std::fmt::Display) -> u8 {
     EXIT_RUN
 }
 
-/// Runs a scenario file: the rows stream into `timeseries.csv` of a staging folder as they
-/// are computed (memory does not grow with the run; the figures draw a bounded envelope of
-/// the rows), and the folder takes the results' place whole at the end.
-pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet: bool, repeat: u32) -> Result<(), u8> {
+/// A file format of the time series.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// `timeseries.csv`.
+    Csv,
+    /// `timeseries.arrow` (Arrow IPC file, Feather v2).
+    Arrow,
+}
+
+/// The time-series files of one run, each fed every row as it comes.
+struct SeriesFiles {
+    csv: Option<CsvSink>,
+    arrow: Option<ArrowSink>,
+}
+
+impl SeriesFiles {
+    fn create(stage: &Staging, formats: &[Format], metadata: &[(&str, &str)]) -> Result<Self, u8> {
+        let cannot = |p: &Path, e: std::io::Error| fail(format!("cannot write {}: {e}", p.display()));
+        let csv_path = stage.file("timeseries.csv");
+        let arrow_path = stage.file("timeseries.arrow");
+        Ok(Self {
+            csv: match formats.contains(&Format::Csv) {
+                true => Some(CsvSink::create(&csv_path).map_err(|e| cannot(&csv_path, e))?),
+                false => None,
+            },
+            arrow: match formats.contains(&Format::Arrow) {
+                true => Some(ArrowSink::create(&arrow_path, metadata).map_err(|e| cannot(&arrow_path, e))?),
+                false => None,
+            },
+        })
+    }
+
+    /// "writing timeseries.csv" and the like, for the progress line.
+    fn writing(&self) -> String {
+        let names: Vec<&str> = [(self.csv.is_some(), "timeseries.csv"), (self.arrow.is_some(), "timeseries.arrow")]
+            .iter()
+            .filter(|(on, _)| *on)
+            .map(|(_, n)| *n)
+            .collect();
+        format!("writing {}", names.join(" and "))
+    }
+
+    /// Completes every file (the CSV's last blocks, the Arrow file's last batch and footer).
+    fn finish(self, stage: &Staging) -> Result<(), u8> {
+        if let Some(csv) = self.csv {
+            let p = stage.file("timeseries.csv");
+            csv.finish().map_err(|e| fail(format!("cannot write {}: {e}", p.display())))?;
+        }
+        if let Some(arrow) = self.arrow {
+            let p = stage.file("timeseries.arrow");
+            arrow.finish().map_err(|e| fail(format!("cannot write {}: {e}", p.display())))?;
+        }
+        Ok(())
+    }
+}
+
+impl RowSink for SeriesFiles {
+    fn begin(&mut self, columns: &[&'static str]) -> Result<(), OutputError> {
+        if let Some(c) = self.csv.as_mut() {
+            c.begin(columns)?;
+        }
+        if let Some(a) = self.arrow.as_mut() {
+            a.begin(columns)?;
+        }
+        Ok(())
+    }
+
+    fn push(&mut self, row: &[f64]) -> Result<(), OutputError> {
+        if let Some(c) = self.csv.as_mut() {
+            c.push(row)?;
+        }
+        if let Some(a) = self.arrow.as_mut() {
+            a.push(row)?;
+        }
+        Ok(())
+    }
+}
+
+/// Runs a scenario file: the rows stream into `timeseries.csv` (and/or `timeseries.arrow`) of
+/// a staging folder as they are computed (memory does not grow with the run; the figures draw
+/// a bounded envelope of the rows), and the folder takes the results' place whole at the end.
+pub fn run(
+    file: &Path,
+    out: Option<PathBuf>,
+    sets: &[String],
+    plot: bool,
+    quiet: bool,
+    repeat: u32,
+    formats: &[Format],
+) -> Result<(), u8> {
     let loaded = load(file, sets)?;
     let sc = &loaded.scenario;
     let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
     crate::check_out(&out_dir, &loaded.input_files)?;
     let stage = Staging::with_inputs(&out_dir, &loaded.input_files).map_err(fail)?;
-    let csv_path = stage.file("timeseries.csv");
-    let mut csv = CsvSink::create(&csv_path).map_err(|e| fail(format!("cannot write {}: {e}", csv_path.display())))?;
+    let mut command = format!("retarder simulate {}", file.display());
+    for set in sets {
+        command.push_str(&format!(" --set {set}"));
+    }
+    let metadata = [
+        ("written_by", "retarder"),
+        ("version", env!("CARGO_PKG_VERSION")),
+        ("scenario", sc.name.as_str()),
+        ("command", command.as_str()),
+    ];
+    let mut files = SeriesFiles::create(&stage, formats, &metadata)?;
     let mut envelope = Envelope::default();
     // Timing runs (--repeat): the same simulation into a sink that keeps nothing.
     let mut fastest = f64::INFINITY;
@@ -64,21 +160,17 @@ pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], plot: bool, quiet
     }
     let mut progress = Progress::new(quiet, sc.simulation.duration_s);
     let t0 = Instant::now();
-    let result = run_level_into(sc, &mut |f| progress.update(f), &mut Tee { a: &mut csv, b: &mut envelope });
+    let result = run_level_into(sc, &mut |f| progress.update(f), &mut Tee { a: &mut files, b: &mut envelope });
     let wall = t0.elapsed().as_secs_f64().min(fastest);
     let mut result = result.map_err(|e| {
         progress.finish();
         fail(format!("{}: simulation failed: {e}", file.display()))
     })?;
-    progress.phase("writing timeseries.csv");
-    csv.finish().map_err(|e| fail(format!("cannot write {}: {e}", csv_path.display())))?;
+    progress.phase(&files.writing());
+    files.finish(&stage)?;
     result.set_series(envelope.series());
     if plot {
         progress.phase("drawing the figures");
-    }
-    let mut command = format!("retarder simulate {}", file.display());
-    for set in sets {
-        command.push_str(&format!(" --set {set}"));
     }
     let written = write_outputs(stage, &out_dir, &loaded, &result, wall, plot, &command);
     progress.finish();

@@ -489,3 +489,64 @@ fn report_page_is_self_contained_and_renders() {
         assert!(png.len() > 10_000 && &png[1..4] == b"PNG", "{dir}: an empty screenshot");
     }
 }
+
+/// `--format csv,arrow` writes `timeseries.arrow` beside the CSV: an Arrow IPC file of float64
+/// columns with the CSV's names, in several record batches, holding the CSV's rows to the bit,
+/// each field's unit and the scenario in its metadata. `--format arrow` writes no CSV; an
+/// unknown format is refused before anything is written.
+#[test]
+fn arrow_file_holds_the_csv_rows_to_the_bit() {
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::Float64Type;
+    let tmp = tempfile::tempdir().unwrap();
+    let ex = examples().join("paper-bus-descent.toml");
+    let out = tmp.path().join("both");
+    let dense = "simulation.output_interval_s=0.05";
+    let args = ["simulate", ex.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plot", "-q", "--set", dense];
+    let o = run(&[&args[..], &["--format", "csv,arrow"]].concat(), tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let reader =
+        arrow_ipc::reader::FileReader::try_new(std::fs::File::open(out.join("timeseries.arrow")).unwrap(), None)
+            .unwrap();
+    let schema = reader.schema();
+    assert_eq!(schema.metadata().get("scenario").map(String::as_str), Some("paper-bus-descent"));
+    let speed = schema.field_with_name("speed_km_h").unwrap();
+    assert_eq!(speed.metadata().get("unit").map(String::as_str), Some("km/h"));
+    let names: Vec<String> = schema.fields().iter().map(|f| f.name().clone()).collect();
+    let mut columns: Vec<Vec<u64>> = vec![vec![]; names.len()];
+    let mut batches = 0;
+    for batch in reader {
+        let batch = batch.unwrap();
+        batches += 1;
+        for (c, col) in columns.iter_mut().enumerate() {
+            col.extend(batch.column(c).as_primitive::<Float64Type>().values().iter().map(|v| v.to_bits()));
+        }
+    }
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next().unwrap(), names.join(","));
+    let mut n = 0;
+    for (i, line) in lines.enumerate() {
+        for (c, x) in line.split(',').enumerate() {
+            assert_eq!(x.parse::<f64>().unwrap().to_bits(), columns[c][i], "row {i}, {}", names[c]);
+        }
+        n += 1;
+    }
+    assert!(batches >= 2, "{n} rows in {batches} batch(es)");
+    assert_eq!(columns[0].len(), n);
+
+    let only = tmp.path().join("arrow");
+    let o = run(
+        &["simulate", ex.to_str().unwrap(), "--out", only.to_str().unwrap(), "--no-plot", "-q", "--format", "arrow"],
+        tmp.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(only.join("timeseries.arrow").is_file() && !only.join("timeseries.csv").exists());
+    let marker = std::fs::read_to_string(only.join(".retarder-results.json")).unwrap();
+    assert!(marker.contains("timeseries.arrow"), "{marker}");
+
+    let o = run(&["simulate", ex.to_str().unwrap(), "--out", "x", "--format", "xlsx"], tmp.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("xlsx"), "{}", stderr(&o));
+    assert!(!tmp.path().join("x").exists());
+}

@@ -6,6 +6,7 @@
 //! written as CSV and JSON. Every error names the key path and, where there is one, the file,
 //! line and column.
 
+pub mod arrow;
 pub mod csv;
 pub mod error;
 pub mod html;
