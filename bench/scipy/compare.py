@@ -193,7 +193,8 @@ class Valve:
 
 
 def valve_rhs(sc, i_after, t_step):
-    """The valve into its fixed chamber volume; state (x, ẋ, P, ∫ṁ_in, ∫ṁ_out)."""
+    """The valve into its fixed chamber volume; state (x, ẋ, P, ∫ṁ_in, ∫ṁ_out). Returns the
+    right-hand side, the initial state and the spool's stroke."""
     va = Valve(sc)
     vol = sc["valve"]["chamber_volume_m3"]
     m0 = va.p_atm * vol / (va.r * va.t_s)
@@ -203,8 +204,7 @@ def valve_rhs(sc, i_after, t_step):
         i = i_after if t >= t_step else 0.0
         return list(va.rates(i, x, xd, p, m0 + m_in - m_out, vol, 0.0))
 
-    rhs.x_max = va.x_max
-    return rhs, [0.0, 0.0, va.p_atm, 0.0, 0.0], va.p_atm
+    return rhs, [0.0, 0.0, va.p_atm, 0.0, 0.0], va.x_max
 
 
 def brake_rhs(sc, i_after, t_step):
@@ -269,46 +269,36 @@ def brake_rhs(sc, i_after, t_step):
     return make(False), make(True), release, [0.0, 0.0, p0, 0.0, 0.0, 0.0], va.x_max
 
 
-VALVE = """name = "scipy-valve"
+def step_toml(level, extra=""):
+    """A 10 s current step 0 → 0.3 A at 0.5 s at `level`, no Coulomb friction, two rows; the
+    tolerance a {tol} field."""
+    return f"""name = "scipy-{level}"
 [model]
-level = "valve"
+level = "{level}"
 [valve]
 coulomb_friction_n = 0
-[simulation]
+{extra}[simulation]
 duration_s = 10
 output_interval_s = 10
-rtol = {tol}
-atol = {tol}
+rtol = {{tol}}
+atol = {{tol}}
 [control]
 mode = "current"
-current_a = {{ kind = "step", time_s = 0.5, before = 0.0, after = 0.3 }}
+current_a = {{{{ kind = "step", time_s = 0.5, before = 0.0, after = 0.3 }}}}
 """
 
 
-BRAKE = """name = "scipy-brake"
-[model]
-level = "brake"
-[valve]
-coulomb_friction_n = 0
-[brake]
-rotor_speed_rad_s = 67.8
-[simulation]
-duration_s = 10
-output_interval_s = 10
-rtol = {tol}
-atol = {tol}
-[control]
-mode = "current"
-current_a = {{ kind = "step", time_s = 0.5, before = 0.0, after = 0.3 }}
-"""
+VALVE = step_toml("valve")
+BRAKE = step_toml("brake", "[brake]\nrotor_speed_rad_s = 67.8\n")
 
 
-def valve_scipy(rhs, y0, method, tol):
+def valve_scipy(parts, method, tol):
     """The valve run in two pieces at the current step (as `retarder` stops there: the rate
     jumps); the final state."""
+    rhs, y0, x_max = parts
     first = solve_ivp(rhs, (0, 0.5), y0, method=method, rtol=tol, atol=tol)
     second = solve_ivp(rhs, (0.5, 10.0), first.y[:, -1], method=method, rtol=tol, atol=tol)
-    assert abs(second.y[0]).max() < rhs.x_max, "the case must keep the spool off its end stops"
+    assert abs(second.y[0]).max() < x_max, "the case must keep the spool off its end stops"
     return second.y[:, -1]
 
 
@@ -402,8 +392,8 @@ def equal_accuracy(exe, case):
 def valve_case():
     def make(sc):
         assert sc["ambient"]["pressure_pa"] == 101325.0
-        rhs, y0, _ = valve_rhs(sc, 0.3, 0.5)
-        return lambda method, tol: valve_scipy(rhs, y0, method, tol)
+        parts = valve_rhs(sc, 0.3, 0.5)
+        return lambda method, tol: valve_scipy(parts, method, tol)
 
     return Case(
         "valve step 0 → 0.3 A, 10 s",

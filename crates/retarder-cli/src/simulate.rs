@@ -43,6 +43,10 @@ fn fail(msg: impl std::fmt::Display) -> u8 {
     EXIT_RUN
 }
 
+fn cannot_write(stage: &Staging, name: &str, e: std::io::Error) -> u8 {
+    fail(format!("cannot write {}: {e}", stage.file(name).display()))
+}
+
 /// A file format of the time series.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
@@ -59,25 +63,27 @@ struct SeriesFiles {
 }
 
 impl SeriesFiles {
+    const CSV: &'static str = "timeseries.csv";
+    const ARROW: &'static str = "timeseries.arrow";
+
     fn create(stage: &Staging, formats: &[Format], metadata: &[(&str, &str)]) -> Result<Self, u8> {
-        let cannot = |p: &Path, e: std::io::Error| fail(format!("cannot write {}: {e}", p.display()));
-        let csv_path = stage.file("timeseries.csv");
-        let arrow_path = stage.file("timeseries.arrow");
-        Ok(Self {
-            csv: match formats.contains(&Format::Csv) {
-                true => Some(CsvSink::create(&csv_path).map_err(|e| cannot(&csv_path, e))?),
-                false => None,
-            },
-            arrow: match formats.contains(&Format::Arrow) {
-                true => Some(ArrowSink::create(&arrow_path, metadata).map_err(|e| cannot(&arrow_path, e))?),
-                false => None,
-            },
-        })
+        let csv = match formats.contains(&Format::Csv) {
+            true => Some(CsvSink::create(&stage.file(Self::CSV)).map_err(|e| cannot_write(stage, Self::CSV, e))?),
+            false => None,
+        };
+        let arrow = match formats.contains(&Format::Arrow) {
+            true => Some(
+                ArrowSink::create(&stage.file(Self::ARROW), metadata)
+                    .map_err(|e| cannot_write(stage, Self::ARROW, e))?,
+            ),
+            false => None,
+        };
+        Ok(Self { csv, arrow })
     }
 
     /// "writing timeseries.csv" and the like, for the progress line.
     fn writing(&self) -> String {
-        let names: Vec<&str> = [(self.csv.is_some(), "timeseries.csv"), (self.arrow.is_some(), "timeseries.arrow")]
+        let names: Vec<&str> = [(self.csv.is_some(), Self::CSV), (self.arrow.is_some(), Self::ARROW)]
             .iter()
             .filter(|(on, _)| *on)
             .map(|(_, n)| *n)
@@ -88,12 +94,10 @@ impl SeriesFiles {
     /// Completes every file (the CSV's last blocks, the Arrow file's last batch and footer).
     fn finish(self, stage: &Staging) -> Result<(), u8> {
         if let Some(csv) = self.csv {
-            let p = stage.file("timeseries.csv");
-            csv.finish().map_err(|e| fail(format!("cannot write {}: {e}", p.display())))?;
+            csv.finish().map_err(|e| cannot_write(stage, Self::CSV, e))?;
         }
         if let Some(arrow) = self.arrow {
-            let p = stage.file("timeseries.arrow");
-            arrow.finish().map_err(|e| fail(format!("cannot write {}: {e}", p.display())))?;
+            arrow.finish().map_err(|e| cannot_write(stage, Self::ARROW, e))?;
         }
         Ok(())
     }

@@ -545,8 +545,10 @@ fn arrow_file_holds_the_csv_rows_to_the_bit() {
     let marker = std::fs::read_to_string(only.join(".retarder-results.json")).unwrap();
     assert!(marker.contains("timeseries.arrow"), "{marker}");
 
-    let o = run(&["simulate", ex.to_str().unwrap(), "--out", "x", "--format", "xlsx"], tmp.path());
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("xlsx"), "{}", stderr(&o));
-    assert!(!tmp.path().join("x").exists());
+    common::assert_refused(
+        &["simulate", ex.to_str().unwrap(), "--out", "x", "--format", "xlsx"],
+        tmp.path(),
+        "xlsx",
+        "x",
+    );
 }

@@ -2,7 +2,7 @@
 //! C_f = 0.72, c_s = 3 N s/m and noise: docs/identify.md), and its refusals of bad input.
 
 mod common;
-use common::{examples, run, stderr};
+use common::{assert_refused, examples, run, stderr};
 
 #[test]
 fn identify_recovers_the_bundled_measurements_parameters() {
@@ -54,10 +54,7 @@ fn bad_identify_input_is_refused() {
     ] {
         let mut args = vec!["identify", ex, "--data", data, "--out", "x"];
         args.extend(extra);
-        let o = run(&args, tmp.path());
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
-        assert!(!tmp.path().join("x").exists());
+        assert_refused(&args, tmp.path(), says, "x");
     }
 }
 
@@ -117,10 +114,7 @@ fn design_writes_the_best_and_refuses_bad_input() {
     ] {
         let mut args = vec!["design", ex, "--out", "x"];
         args.extend(extra);
-        let o = run(&args, tmp.path());
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
-        assert!(!tmp.path().join("x").exists());
+        assert_refused(&args, tmp.path(), says, "x");
     }
 }
 

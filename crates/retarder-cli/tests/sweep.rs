@@ -5,7 +5,7 @@
 use std::path::Path;
 
 mod common;
-use common::{examples, run, stderr};
+use common::{assert_refused, examples, run, stderr};
 
 fn sweep(dir: &Path, out: &str, extra: &[&str]) -> std::process::Output {
     let ex = examples().join("brake-step.toml");
@@ -106,10 +106,7 @@ fn threads_and_shards_do_not_change_the_table() {
         let mut args = vec!["merge"];
         args.extend(shards);
         args.extend(["--out", "bad"]);
-        let o = run(&args, tmp.path());
-        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-        assert!(stderr(&o).contains(says), "{}", stderr(&o));
-        assert!(!tmp.path().join("bad").exists());
+        assert_refused(&args, tmp.path(), says, "bad");
     }
 }
 
@@ -166,10 +163,7 @@ fn bad_sweep_input_is_refused() {
     ] {
         let mut all = vec!["sweep", ex.to_str().unwrap(), "--out", "x"];
         all.extend(args);
-        let o = run(&all, tmp.path());
-        assert_eq!(o.status.code(), Some(2), "{all:?}: {}", stderr(&o));
-        assert!(stderr(&o).contains(says), "{all:?}: {}", stderr(&o));
-        assert!(!tmp.path().join("x").exists());
+        assert_refused(&all, tmp.path(), says, "x");
     }
 }
 

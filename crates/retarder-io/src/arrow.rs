@@ -27,7 +27,6 @@ pub struct ArrowSink {
     file: Option<File>,
     metadata: HashMap<String, String>,
     writer: Option<FileWriter<BufWriter<File>>>,
-    schema: Option<Arc<Schema>>,
     /// The batch being gathered: one vector per column.
     columns: Vec<Vec<f64>>,
 }
@@ -43,13 +42,12 @@ impl ArrowSink {
             file: Some(File::create(path)?),
             metadata: metadata.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect(),
             writer: None,
-            schema: None,
             columns: vec![],
         })
     }
 
     fn write_batch(&mut self) -> io::Result<()> {
-        let (Some(writer), Some(schema)) = (self.writer.as_mut(), self.schema.as_ref()) else {
+        let Some(writer) = self.writer.as_mut() else {
             return Ok(());
         };
         if self.columns.first().is_none_or(Vec::is_empty) {
@@ -60,7 +58,7 @@ impl ArrowSink {
             .iter_mut()
             .map(|c| Arc::new(Float64Array::from(std::mem::replace(c, Vec::with_capacity(BATCH_ROWS)))) as ArrayRef)
             .collect();
-        let batch = RecordBatch::try_new(schema.clone(), arrays).map_err(arrow_error)?;
+        let batch = RecordBatch::try_new(writer.schema().clone(), arrays).map_err(arrow_error)?;
         writer.write(&batch).map_err(arrow_error)
     }
 
@@ -93,7 +91,6 @@ impl ArrowSink {
         let schema = Arc::new(Schema::new_with_metadata(fields, std::mem::take(&mut self.metadata)));
         let writer = FileWriter::try_new(BufWriter::with_capacity(1 << 16, file), &schema).map_err(arrow_error)?;
         self.columns = (0..columns.len()).map(|_| Vec::with_capacity(BATCH_ROWS)).collect();
-        self.schema = Some(schema);
         self.writer = Some(writer);
         Ok(())
     }

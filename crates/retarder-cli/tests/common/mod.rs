@@ -23,3 +23,12 @@ pub fn run(args: &[&str], dir: &Path) -> Output {
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// Runs `args` in `dir` and checks that they are refused as bad input: exit code 2, `says` in
+/// the error, and the folder `out` (below `dir`) not written.
+pub fn assert_refused(args: &[&str], dir: &Path, says: &str, out: &str) {
+    let o = run(args, dir);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+    assert!(!dir.join(out).exists(), "{args:?} wrote {out}");
+}
