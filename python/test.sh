@@ -1,13 +1,16 @@
 #!/bin/sh
-# Builds the Python package into a virtual environment under target/ and runs its tests
-# (pytest python/tests). `cargo test --workspace` runs this (crates/retarder-cli/tests/python.rs)
-# with RETARDER_BIN set to the command line it compares with. First run: the environment is
-# created from python/requirements-test.txt (PyPI); later runs reuse it.
+# Runs the Python package's tests (pytest python/tests) against an extension module built by
+# cargo. `cargo test --workspace` runs this (crates/retarder-cli/tests/python.rs) with
+# RETARDER_PY_EXTENSION set to the extension its own build made (lib_native.so, the test
+# profile's, sharing every compiled dependency with the tests) and RETARDER_BIN to the
+# command line it compares with. Run by hand, it builds the extension with
+# `cargo build -p retarder-python` first. First run: the environment target/pyenv is created
+# from python/requirements-test.txt (PyPI); later runs reuse it.
 set -eu
 cd "$(dirname "$0")/.."
 VENV=target/pyenv
 mkdir -p target
-# One builder at a time (the FMU tests use the same environment).
+# One builder of the environment at a time (the FMU tests use it too).
 exec 9>target/pyenv.lock
 flock 9
 if ! cmp -s python/requirements-test.txt "$VENV/.requirements" 2>/dev/null; then
@@ -16,11 +19,20 @@ if ! cmp -s python/requirements-test.txt "$VENV/.requirements" 2>/dev/null; then
     "$VENV/bin/pip" install --quiet --disable-pip-version-check -r python/requirements-test.txt
     cp python/requirements-test.txt "$VENV/.requirements"
 fi
-# The extension in release mode, in its own target folder (the outer cargo holds target/'s lock).
-VIRTUAL_ENV="$PWD/$VENV" PATH="$PWD/$VENV/bin:$PATH" CARGO_TARGET_DIR=target/python \
-    "$VENV/bin/maturin" develop --release --quiet -m python/Cargo.toml >/dev/null
 flock -u 9
 if [ "${1:-}" = "--setup-only" ]; then
     exit 0
 fi
-exec "$VENV/bin/python" -m pytest -q -p no:cacheprovider python/tests "$@"
+EXT="${RETARDER_PY_EXTENSION:-}"
+if [ -z "$EXT" ]; then
+    cargo build -q -p retarder-python
+    EXT=target/debug/lib_native.so
+fi
+# The package as it would be installed: its Python sources and the extension beside them,
+# in a folder of this run's own (concurrent runs do not share it).
+PKG=$(mktemp -d "$PWD/target/pytest-package.XXXXXX")
+trap 'rm -rf "$PKG"' EXIT
+mkdir "$PKG/retarder"
+cp python/retarder/*.py python/retarder/*.pyi python/retarder/py.typed "$PKG/retarder/"
+cp "$EXT" "$PKG/retarder/_native.so"
+PYTHONPATH="$PKG" "$VENV/bin/python" -m pytest -q -p no:cacheprovider python/tests "$@"

@@ -1,6 +1,7 @@
 //! The binary end to end: outputs on success; on bad input exit code 2, one line per
 //! problem naming the key, nothing written, no panic.
 
+use polars_arrow_format::ipc::{self, planus::ReadAsRoot};
 use std::path::Path;
 
 mod common;
@@ -496,8 +497,6 @@ fn report_page_is_self_contained_and_renders() {
 /// unknown format is refused before anything is written.
 #[test]
 fn arrow_file_holds_the_csv_rows_to_the_bit() {
-    use arrow_array::cast::AsArray;
-    use arrow_array::types::Float64Type;
     let tmp = tempfile::tempdir().unwrap();
     let ex = examples().join("paper-bus-descent.toml");
     let out = tmp.path().join("both");
@@ -505,23 +504,19 @@ fn arrow_file_holds_the_csv_rows_to_the_bit() {
     let args = ["simulate", ex.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plot", "-q", "--set", dense];
     let o = run(&[&args[..], &["--format", "csv,arrow"]].concat(), tmp.path());
     assert!(o.status.success(), "{}", stderr(&o));
-    let reader =
-        arrow_ipc::reader::FileReader::try_new(std::fs::File::open(out.join("timeseries.arrow")).unwrap(), None)
-            .unwrap();
-    let schema = reader.schema();
-    assert_eq!(schema.metadata().get("scenario").map(String::as_str), Some("paper-bus-descent"));
-    let speed = schema.field_with_name("speed_km_h").unwrap();
-    assert_eq!(speed.metadata().get("unit").map(String::as_str), Some("km/h"));
-    let names: Vec<String> = schema.fields().iter().map(|f| f.name().clone()).collect();
-    let mut columns: Vec<Vec<u64>> = vec![vec![]; names.len()];
-    let mut batches = 0;
-    for batch in reader {
-        let batch = batch.unwrap();
-        batches += 1;
-        for (c, col) in columns.iter_mut().enumerate() {
-            col.extend(batch.column(c).as_primitive::<Float64Type>().values().iter().map(|v| v.to_bits()));
-        }
-    }
+    let file = read_arrow_file(&std::fs::read(out.join("timeseries.arrow")).unwrap());
+    let meta = |kv: &Option<Vec<ipc::KeyValue>>, k: &str| {
+        kv.iter().flatten().find(|x| x.key.as_deref() == Some(k)).and_then(|x| x.value.clone())
+    };
+    assert_eq!(meta(&file.schema.custom_metadata, "scenario").as_deref(), Some("paper-bus-descent"));
+    let fields = file.schema.fields.clone().unwrap();
+    let speed = fields.iter().find(|f| f.name.as_deref() == Some("speed_km_h")).unwrap();
+    assert_eq!(meta(&speed.custom_metadata, "unit").as_deref(), Some("km/h"));
+    let names: Vec<String> = fields.iter().map(|f| f.name.clone().unwrap()).collect();
+    let columns: Vec<Vec<u64>> = (0..names.len())
+        .map(|c| file.batches.iter().flat_map(|b| b[c].iter().map(|v| v.to_bits())).collect())
+        .collect();
+    let batches = file.batches.len();
     let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next().unwrap(), names.join(","));
@@ -551,4 +546,57 @@ fn arrow_file_holds_the_csv_rows_to_the_bit() {
         "xlsx",
         "x",
     );
+}
+
+/// An Arrow IPC file read by the format's definitions: its schema and, per record batch, each
+/// column's float64 values.
+struct ArrowFile {
+    schema: ipc::Schema,
+    batches: Vec<Vec<Vec<f64>>>,
+}
+
+/// Reads an Arrow IPC file of non-null float64 columns the way the format prescribes: the magic
+/// at both ends, the footer before its length, each block's message (continuation marker,
+/// metadata length, flatbuffer) and the body's buffers at their offsets, checking every
+/// alignment the format requires.
+fn read_arrow_file(bytes: &[u8]) -> ArrowFile {
+    assert_eq!(&bytes[..6], b"ARROW1");
+    assert_eq!(&bytes[bytes.len() - 6..], b"ARROW1");
+    let i32_at = |at: usize| i32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+    let footer_len = i32_at(bytes.len() - 10) as usize;
+    let footer_at = bytes.len() - 10 - footer_len;
+    let footer =
+        ipc::Footer::try_from(ipc::FooterRef::read_as_root(&bytes[footer_at..footer_at + footer_len]).unwrap())
+            .unwrap();
+    assert_eq!(footer.version, ipc::MetadataVersion::V5);
+    let schema = *footer.schema.unwrap();
+    let mut batches = vec![];
+    for block in footer.record_batches.unwrap() {
+        let at = block.offset as usize;
+        assert_eq!(at % 8, 0, "a message starts on an 8-byte boundary");
+        assert_eq!(&bytes[at..at + 4], &[0xFF; 4], "continuation marker");
+        let len = i32_at(at + 4) as usize;
+        assert_eq!(8 + len, block.meta_data_length as usize);
+        assert_eq!(block.meta_data_length % 8, 0);
+        let message =
+            ipc::Message::try_from(ipc::MessageRef::read_as_root(&bytes[at + 8..at + 8 + len]).unwrap()).unwrap();
+        let Some(ipc::MessageHeader::RecordBatch(rb)) = message.header else { panic!("a record batch") };
+        assert_eq!(message.body_length, block.body_length);
+        let body = &bytes[at + 8 + len..at + 8 + len + block.body_length as usize];
+        let (nodes, buffers) = (rb.nodes.unwrap(), rb.buffers.unwrap());
+        assert_eq!(buffers.len(), 2 * nodes.len(), "validity and values per column");
+        let columns = nodes
+            .iter()
+            .zip(buffers.chunks(2))
+            .map(|(node, b)| {
+                assert_eq!((node.null_count, b[0].length), (0, 0), "no nulls, no validity buffer");
+                assert_eq!(node.length, rb.length);
+                let (o, l) = (b[1].offset as usize, b[1].length as usize);
+                assert_eq!((o % 8, l), (0, 8 * rb.length as usize));
+                body[o..o + l].chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect()
+            })
+            .collect();
+        batches.push(columns);
+    }
+    ArrowFile { schema, batches }
 }

@@ -363,6 +363,19 @@ fn padded_opt(r: Option<(f64, f64)>) -> (f64, f64) {
     }
 }
 
+/// Writes an 8-bit RGB image as a PNG file.
+fn write_png(path: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<(), png::EncodingError> {
+    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut enc = png::Encoder::new(file, w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    enc.set_compression(png::Compression::Best);
+    let mut writer = enc.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()
+}
+
 /// Writes `stem.png` and `stem.svg`; returns the paths.
 pub fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
     REGISTER.call_once(|| {
@@ -374,7 +387,12 @@ pub fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
     let err = |p: &Path, e: String| PlotError::Draw { path: p.display().to_string(), message: e };
-    draw(BitMapBackend::new(&png, (w, h)).into_drawing_area(), fig).map_err(|e| err(&png, e.to_string()))?;
+    // Drawn into an RGB buffer and encoded here (the png crate): plotters' own encoder would
+    // bring the whole `image` crate into the build for this one format.
+    let mut rgb = vec![0u8; 3 * w as usize * h as usize];
+    draw(BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(), fig)
+        .map_err(|e| err(&png, e.to_string()))?;
+    write_png(&png, w, h, &rgb).map_err(|e| err(&png, e.to_string()))?;
     draw(SVGBackend::new(&svg, (w, h)).into_drawing_area(), fig).map_err(|e| err(&svg, e.to_string()))?;
     Ok(vec![png, svg])
 }
