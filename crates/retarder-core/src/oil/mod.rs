@@ -3,9 +3,11 @@
 //!
 //! - [`sump`]: the sump's geometry and its air space
 //! - [`circuit`]: oil flows in and out of the brake, the dynamic pressure, the static balance
+//! - [`rating`]: the static map at full current, whether it reaches the rating, the derived c_din
 
 pub mod circuit;
 pub mod clamp;
+pub mod rating;
 pub mod sump;
 
 pub use circuit::CircuitParams;

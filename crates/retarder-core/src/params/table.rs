@@ -31,6 +31,8 @@ pub const GRADE: Range = closed(-50.0, 50.0);
 /// Speeds in m/s and km/h.
 const SPEED_M_S: Range = open_closed(0.0, 85.0);
 const SPEED_KM_H: Range = open_closed(0.0, 300.0);
+/// `> 0` (finite).
+const POSITIVE: Range = Range { lo: Bound::Excl(0.0), hi: Bound::None, inf: false };
 /// Polytropic coefficients, `[1, k]`.
 const ALPHA: Range = Range { lo: Bound::Incl(1.0), hi: Bound::InclOf(|s| s.air.heat_capacity_ratio, "k"), inf: false };
 /// Coil currents, `[0, valve.max_current_a]`.
@@ -237,8 +239,6 @@ fn declare() -> Vec<Param> {
             "discharge coefficient of the entry openings C_d,in"),
         num("retarder.exit_discharge_coefficient", "-", V(0.6), open_closed(0.0, 1.0), |s| Some(s.circuit.exit_discharge_coefficient), |s, v| s.circuit.exit_discharge_coefficient = v,
             "discharge coefficient of the exit openings C_d,out"),
-        num("retarder.dynamic_pressure_coefficient", "-", V(15.0), open_closed(0.0, 100.0), |s| Some(s.circuit.dynamic_pressure_coefficient), |s, v| s.circuit.dynamic_pressure_coefficient = v,
-            "c_din in p_din = c_din·ρ·(ω·D/2)²·p"),
         num("retarder.oil_laminar_pressure_pa", "Pa", V(10.0), open_closed(0.0, 1e4), |s| Some(s.circuit.laminar_pressure_pa), |s, v| s.circuit.laminar_pressure_pa = v,
             "Δp_lam: below it the oil orifices' flow is linear in the pressure difference"),
 
@@ -410,6 +410,11 @@ fn declare() -> Vec<Param> {
         num("control.max_current_a", "A", Computed(|s| s.valve.max_current_a.min(1.0), "1 (at most valve.max_current_a)"), Range { lo: Bound::Excl(0.0), ..CURRENT },
             |s| Some(s.control.max_current_a), |s, v| s.control.max_current_a = v,
             "coil current at full demand, i_c = u·i_max (valve and brake levels)"),
+        // Declared after the valve, the sump and the control unit's current: its default is derived
+        // from all of them and the rating (docs/physics.md §5a).
+        num(crate::oil::rating::KEY, "-", Computed(crate::oil::rating::derived_dynamic_pressure_coefficient, "the paper's 15, scaled so that full current fills the circuit where the full brake reaches its rating (docs/physics.md §5a)"),
+            POSITIVE, |s| Some(s.circuit.dynamic_pressure_coefficient), |s, v| s.circuit.dynamic_pressure_coefficient = v,
+            "c_din in p_din = c_din·ρ·(ω·D/2)²·p"),
         param("control.mode", "-", Kind::Choice(Choice {
             options: &["filling", "stage", "constant_speed", "current"], default: "filling",
             get: |s| match s.control.mode { ControlMode::Filling { .. } => "filling", ControlMode::Stage { .. } => "stage", ControlMode::ConstantSpeed { .. } => "constant_speed", ControlMode::Current { .. } => "current" },
@@ -573,6 +578,10 @@ pub fn rules() -> &'static [Rule] {
 /// Remarks that do not stop a run.
 pub fn warning_rules() -> &'static [Rule] {
     &[Rule {
+        key: crate::oil::rating::KEY,
+        doc: "at full current the brake reaches its torque limit min(T_max, P_max/ω) (within 3 %) at every speed of the run where a full circuit would: from 0 to 10 km/h above the highest of the initial, set and driver's target speeds (the brake level: the rotor speed signal's highest)",
+        test: crate::oil::rating::shortfall_warning,
+    }, Rule {
         key: "retarder.circuit_volume_m3",
         doc: "a circuit larger than the oil cannot be filled",
         test: |s| {
