@@ -5,7 +5,7 @@
 //! name, as in the report) in the field's metadata under `unit`; the file's metadata holds
 //! what the caller gives (the program, its version, the scenario). Rows are gathered column by
 //! column into record batches of [`BATCH_ROWS`] rows, each written to the file when full, so
-//! the sink holds at most one batch (29 columns: 1.9 MB) whatever the run's duration. The
+//! the sink holds at most one batch (30 columns: 2.0 MB) whatever the run's duration. The
 //! values are the solver's doubles, bit for bit (the CSV's shortest round-trip text parses back
 //! to the same numbers). pandas (`read_feather`), pyarrow and polars read it directly.
 //!

@@ -73,12 +73,15 @@ pub struct Pid {
     pub integral: f64,
     /// Previous error e_{k−1} [m/s] (None before the first sample).
     pub last_error: Option<f64>,
+    /// Whether the last sample asked for more than a limit below full demand (`raw > u_max`,
+    /// `u_max < 1`): the torque limit or the derating cut the demand.
+    pub limited: bool,
 }
 
 impl Pid {
     /// A PID with zero integral.
     pub fn new(params: PidParams) -> Self {
-        Self { params, integral: 0.0, last_error: None }
+        Self { params, integral: 0.0, last_error: None, limited: false }
     }
 
     /// One sample: error `e` [m/s], output limit `u_max` → demand in [0, u_max].
@@ -88,6 +91,7 @@ impl Pid {
         self.last_error = Some(error);
         let raw = p.kp * error + self.integral + p.kd * de;
         let u = raw.clamp(0.0, u_max);
+        self.limited = raw > u_max && u_max < 1.0;
         let saturated_high = raw >= u_max && error > 0.0;
         let saturated_low = raw <= 0.0 && error < 0.0;
         if !(saturated_high || saturated_low) {

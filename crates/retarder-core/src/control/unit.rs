@@ -239,12 +239,15 @@ impl ControlUnit {
         };
         let cap = if open_loop { f * i_max } else { ceiling };
         let current = wanted.min(cap).max(0.0);
+        // The PID's output is clamped to the ceiling before it becomes a current: it is limited
+        // when it asked for more.
+        let pid_limited = self.demand_override.is_none() && self.pid.as_ref().is_some_and(|p| p.limited);
         self.command = Command {
             current_a: current,
             demand,
             full_current_a: i_full,
             derate_factor: f,
-            limited: wanted > cap + 1e-12,
+            limited: wanted > cap + 1e-12 || pid_limited,
             set_speed_m_s: set_speed,
         };
         self.command

@@ -382,7 +382,6 @@ pub const EXTRA_COLUMNS: &[&str] = &[
     "current_command_a",
     "full_current_a",
     "derate_factor",
-    "torque_limited",
     "coil_current_a",
     "spool_position_m",
     "spool_mode",
@@ -422,6 +421,7 @@ impl Model<N> for FullSystem<'_> {
             omega_p: e.vehicle.omega_p,
             demand: cmd.demand,
             filling: st.actuator.filling,
+            torque_limited: cmd.limited,
             retarder_torque_nm: e.retarder_torque_nm,
             drag_torque_nm: e.vehicle.drag_torque_nm,
             forces: e.vehicle.forces,
@@ -434,7 +434,6 @@ impl Model<N> for FullSystem<'_> {
             cmd.current_a,
             cmd.full_current_a,
             cmd.derate_factor,
-            if cmd.limited { 1.0 } else { 0.0 },
             coil,
             a.spool_position_m,
             self.actuator.spool.code(),
@@ -454,12 +453,6 @@ impl Model<N> for FullSystem<'_> {
             st.engine_heat_j,
             st.brake_cooling_j,
         ]);
-        // The set speed is absent outside constant-speed mode: written as the speed held,
-        // never NaN (0 when nothing is held).
-        let j = out.len() - EXTRA_COLUMNS.len();
-        if out[j].is_nan() {
-            out[j] = 0.0;
-        }
     }
 
     fn next_stop(&self, t: f64) -> f64 {

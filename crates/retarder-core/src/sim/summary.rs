@@ -110,7 +110,8 @@ pub struct RunSummary {
     pub mean_retarder_power_w: f64,
     /// Highest filling [-].
     pub max_filling: f64,
-    /// Fraction of output rows in which the control unit's torque limit cut the demand [-].
+    /// Fraction of output rows in which the control unit's torque limit (or the derating) cut
+    /// the demand: the mean of the `torque_limited` column [-].
     pub torque_limited_fraction: f64,
     /// Number of gear shifts [-].
     pub gear_shifts: u32,
@@ -255,7 +256,7 @@ struct Cols {
     v: usize,
     torque: usize,
     power: usize,
-    demand: usize,
+    limited: usize,
     filling: usize,
     mu: usize,
     service: usize,
@@ -325,7 +326,7 @@ impl RowSink for VehicleFigures<'_> {
             v: i("speed_km_h"),
             torque: i("retarder_torque_nm"),
             power: i("retarder_power_w"),
-            demand: i("brake_demand"),
+            limited: i("torque_limited"),
             filling: i("filling"),
             mu: i("adhesion_used"),
             service: i("service_brake_force_n"),
@@ -349,7 +350,7 @@ impl RowSink for VehicleFigures<'_> {
         self.service_max = self.service_max.max(r[c.service]);
         let mu = r[c.mu];
         self.mu_max = self.mu_max.max(mu);
-        self.limited += usize::from(r[c.demand] > r[c.filling] + 1e-12);
+        self.limited += usize::from(r[c.limited] > 0.5);
         // Service-brake time: the intervals that start with the brakes applied.
         if let Some((t0, f0)) = self.prev {
             if f0 > 0.0 {

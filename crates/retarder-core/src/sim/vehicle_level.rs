@@ -222,6 +222,9 @@ pub struct Evaluation {
     pub demand: f64,
     /// Filling p after the control unit's torque limit [-].
     pub filling: f64,
+    /// Whether the control unit's torque limit (or, at the full level, the derating) cut the
+    /// demand: a filling below the demand, or a PID that asked for more than the limit.
+    pub torque_limited: bool,
     /// Retarder torque [N m].
     pub retarder_torque_nm: f64,
     /// Engine drag torque [N m].
@@ -314,6 +317,7 @@ impl<'a> VehicleSystem<'a> {
             omega_p: b.omega_p,
             demand,
             filling,
+            torque_limited: demand > filling + 1e-12 || self.pid.as_ref().is_some_and(|p| p.limited),
             retarder_torque_nm: t_ret,
             drag_torque_nm: b.drag_torque_nm,
             forces: b.forces,
@@ -558,6 +562,7 @@ vehicle_columns! {
     "engine_speed_rpm" => |sc, t, st, e, m| sc.vehicle.gearbox.engine_rpm(m.gear, e.omega_p),
     "brake_demand" => |sc, t, st, e, m| e.demand,
     "filling" => |sc, t, st, e, m| e.filling,
+    "torque_limited" => |sc, t, st, e, m| if e.torque_limited { 1.0 } else { 0.0 },
     "retarder_torque_nm" => |sc, t, st, e, m| e.retarder_torque_nm,
     "retarder_power_w" => |sc, t, st, e, m| e.retarder_torque_nm * e.omega_p,
     "drag_torque_nm" => |sc, t, st, e, m| e.drag_torque_nm,
