@@ -56,7 +56,9 @@ pub fn simulate<'py>(
     out.set_item("arrays", arrays)?;
     out.set_item("summary", serde_json::to_string(&summary).unwrap_or_default())?;
     out.set_item("scenario", scenario_json(sc))?;
-    out.set_item("warnings", loaded.warnings.clone())?;
+    let mut warnings = loaded.warnings.clone();
+    warnings.extend(result.alerts().iter().cloned());
+    out.set_item("warnings", warnings)?;
     out.set_item("report", result.report(wall))?;
     Ok(out)
 }

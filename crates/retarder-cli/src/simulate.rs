@@ -179,6 +179,9 @@ pub fn run(
     let written = write_outputs(stage, &out_dir, &loaded, &result, wall, plot, &command);
     progress.finish();
     written.map_err(fail)?;
+    for a in result.alerts() {
+        eprintln!("warning: {a}");
+    }
     if !quiet {
         print!("{}", result.report(wall));
         println!("  wrote {}", out_dir.display());
@@ -205,10 +208,12 @@ fn write_outputs(
         }
     }
     let verdict = summary.get("verdict").and_then(|v| v.as_str()).map(str::to_string);
+    let verdict_class = summary.get("verdict_class").and_then(|v| v.as_str()).map(str::to_string);
     let page = retarder_io::html::Page {
         title: loaded.scenario.name.clone(),
         command: command.to_string(),
         verdict,
+        verdict_class,
         lines: r
             .report(wall_s)
             .lines()
@@ -216,7 +221,11 @@ fn write_outputs(
             .filter(|l| !l.trim_start().starts_with("verdict:"))
             .map(str::to_string)
             .collect(),
-        warnings: loaded.warnings.clone(),
+        warnings: summary
+            .get("warnings")
+            .and_then(|w| w.as_array())
+            .map(|w| w.iter().filter_map(|x| x.as_str().map(str::to_string)).collect())
+            .unwrap_or_default(),
         summary: Some(summary),
         parameters: serde_json::to_value(retarder_core::params::to_value(&loaded.scenario)).ok(),
     };

@@ -600,3 +600,24 @@ fn read_arrow_file(bytes: &[u8]) -> ArrowFile {
     }
     ArrowFile { schema, batches }
 }
+
+/// The README's "scenario format in short" is a sensible run: it holds its set speed on the
+/// retarder alone, with a pass and no warning.
+#[test]
+fn the_readmes_scenario_is_a_sensible_run() {
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md")).unwrap();
+    let start = readme.find("```toml\nname = \"my-descent\"").expect("the README's scenario") + "```toml\n".len();
+    let toml = &readme[start..start + readme[start..].find("```").unwrap()];
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("my-descent.toml");
+    std::fs::write(&file, toml).unwrap();
+    let out = tmp.path().join("out");
+    let o = run(&["simulate", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plot", "-q"], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["verdict_class"], "pass", "{}", s["verdict"]);
+    assert!(s["verdict"].as_str().unwrap().starts_with("holds 60 km/h"), "{}", s["verdict"]);
+    assert!(s["speed_hold"]["settling_time_s"].is_number(), "{}", s["speed_hold"]);
+    assert_eq!(s["warnings"], serde_json::json!([]), "{}", stderr(&o));
+}

@@ -171,6 +171,7 @@ impl Scenario {
                 final_drive_ratio: 0.0,
                 final_drive_efficiency: 0.0,
                 regularisation_speed_m_s: 0.0,
+                max_speed_m_s: 0.0,
                 gearbox: GearboxParams {
                     ratios: vec![],
                     shift: ShiftMode::Fixed { gear: 0 },
@@ -283,6 +284,7 @@ impl Scenario {
                 derate_start_c: 0.0,
                 derate_band_k: 0.0,
                 min_derate_factor: 0.0,
+                coolant_boiling_c: 0.0,
             },
             service_brakes: crate::thermal::BrakeHeatParams {
                 heat_capacity_j_k: 0.0,

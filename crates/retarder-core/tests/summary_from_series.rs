@@ -118,6 +118,7 @@ fn vehicle_figures(sc: &Scenario, s: &TimeSeries, e: &mut Expected) {
     e.num("/torque_limited_fraction", c("torque_limited").iter().sum::<f64>() / n as f64);
     let gear = c("gear");
     e.num("/gear_shifts", (1..n).filter(|&i| gear[i] != gear[i - 1]).count() as f64);
+    e.num("/max_engine_speed_rpm", max(&c("engine_speed_rpm")).max(0.0));
     let fs = c("service_brake_force_n");
     e.num("/max_service_brake_force_n", max(&fs).max(0.0));
     e.num("/service_brake_time_s", (1..n).filter(|&i| fs[i - 1] > 0.0).map(|i| t[i] - t[i - 1]).sum());

@@ -17,6 +17,9 @@ pub struct Page {
     pub command: String,
     /// The one-line verdict, if the run has one.
     pub verdict: Option<String>,
+    /// The verdict's class, which colours its box: "pass" (green), "warning" (amber), "fail"
+    /// (red); none: neutral.
+    pub verdict_class: Option<String>,
     /// The key figures, one line each (the run's report for a person).
     pub lines: Vec<String>,
     /// The loader's and the run's warnings.
@@ -151,7 +154,10 @@ const STYLE: &str = "
 body { font-family: system-ui, -apple-system, 'Segoe UI', Roboto, 'DejaVu Sans', sans-serif; margin: 0 auto; max-width: 1180px; padding: 24px; color: #1b1b1b; background: #fff; }
 h1 { font-size: 1.7em; margin: 0 0 4px; } h2 { font-size: 1.25em; margin: 28px 0 8px; border-bottom: 1px solid #ddd; padding-bottom: 4px; }
 .command { color: #555; font-family: ui-monospace, 'DejaVu Sans Mono', monospace; font-size: 0.9em; }
-.verdict { font-size: 1.15em; background: #eef5ee; border-left: 5px solid #2c7a2c; padding: 10px 14px; margin: 16px 0; }
+.verdict { font-size: 1.15em; background: #f2f2f2; border-left: 5px solid #777; padding: 10px 14px; margin: 16px 0; }
+.verdict.pass { background: #eef5ee; border-left-color: #2c7a2c; }
+.verdict.warning { background: #fff6e0; border-left-color: #c98a00; }
+.verdict.fail { background: #fdecea; border-left-color: #b3261e; }
 .warnings { background: #fff6e0; border-left: 5px solid #c98a00; padding: 8px 14px; }
 ul.lines { line-height: 1.55; padding-left: 20px; }
 figure { margin: 18px 0; } figure svg { max-width: 100%; height: auto; border: 1px solid #eee; }
@@ -183,7 +189,11 @@ pub fn render(dir: &Path, page: &Page) -> io::Result<String> {
         escape(&page.command)
     );
     if let Some(v) = &page.verdict {
-        let _ = writeln!(h, "<div class=\"verdict\" id=\"verdict\">{}</div>", escape(v));
+        let class = match page.verdict_class.as_deref() {
+            Some(c @ ("pass" | "warning" | "fail")) => format!("verdict {c}"),
+            _ => "verdict".to_string(),
+        };
+        let _ = writeln!(h, "<div class=\"{class}\" id=\"verdict\">{}</div>", escape(v));
     }
     if !page.lines.is_empty() {
         let _ = writeln!(h, "<h2>Key figures</h2>\n<ul class=\"lines\">");
@@ -269,10 +279,13 @@ pub fn write_folder_report(dir: &Path, title: &str, command: &str) -> io::Result
         .and_then(|s| s.get("verdict").or_else(|| s.get("description")))
         .and_then(|v| v.as_str())
         .map(str::to_string);
+    let verdict_class =
+        summary.as_ref().and_then(|s| s.get("verdict_class")).and_then(|v| v.as_str()).map(str::to_string);
     let page = Page {
         title: title.to_string(),
         command: command.to_string(),
         verdict,
+        verdict_class,
         summary,
         parameters: read("scenario.json"),
         ..Default::default()

@@ -171,6 +171,8 @@ fn declare() -> Vec<Param> {
             "axle efficiency η_fd; the braking force is i_fd·T/(η_fd·r)"),
         num("vehicle.regularisation_speed_m_s", "m/s", V(0.01), open_closed(0.0, 1.0), |s| Some(s.vehicle.regularisation_speed_m_s), |s, v| s.vehicle.regularisation_speed_m_s = v,
             "v_reg of tanh(v/v_reg), the regularised sign of rolling resistance and engine drag"),
+        num("vehicle.max_speed_km_h", "km/h", V(130.0), open_closed(0.0, 500.0), |s| Some(s.vehicle.max_speed_m_s / KMH), |s, v| s.vehicle.max_speed_m_s = v * KMH,
+            "the highest speed the vehicle is built for: a run above it is flagged as a runaway (heavy vehicles are limited to 90–100 km/h; none is built for much more than 120)"),
         param("vehicle.gearbox.ratios", "-", Kind::List(List {
             default: || vec![3.51, 1.9, 1.43, 1.0, 0.74, 0.64], len: None, item: open_closed(0.0, 20.0), order: Order::StrictlyDecreasing,
             get: |s| s.vehicle.gearbox.ratios.clone(), set: |s, v| s.vehicle.gearbox.ratios = v,
@@ -382,6 +384,8 @@ fn declare() -> Vec<Param> {
             "band over which the ceiling falls linearly to min_derate_factor (the paper: about 10 °C)").at_level(full, FULL),
         num("thermal.min_derate_factor", "-", V(0.0), closed(0.0, 1.0), |s| Some(s.thermal.min_derate_factor), |s, v| s.thermal.min_derate_factor = v,
             "the ceiling's smallest fraction, f_min").at_level(full, FULL),
+        num("thermal.coolant_boiling_c", "°C", V(120.0), closed(50.0, 200.0), |s| Some(s.thermal.coolant_boiling_c), |s, v| s.thermal.coolant_boiling_c = v,
+            "boiling point of the coolant under the radiator cap's pressure (a water–glycol mix under a 1 bar cap: about 120 °C): a run above it is flagged").at_level(full, FULL),
         num("service_brakes.heat_capacity_j_k", "J/K", V(240e3), closed(1e3, 1e7), |s| Some(s.service_brakes.heat_capacity_j_k), |s, v| s.service_brakes.heat_capacity_j_k = v,
             "heat capacity of all drums or discs, C_b").at_level(full, FULL),
         num("service_brakes.cooling_w_k", "W/K", V(40.0), closed(0.0, 1e5), |s| Some(s.service_brakes.cooling_w_k), |s, v| s.service_brakes.cooling_w_k = v,
@@ -581,6 +585,12 @@ pub fn warning_rules() -> &'static [Rule] {
         key: crate::oil::rating::KEY,
         doc: "at full current the brake reaches its torque limit min(T_max, P_max/ω) (within 3 %) at every speed of the run where a full circuit would: from 0 to 10 km/h above the highest of the initial, set and driver's target speeds (the brake level: the rotor speed signal's highest)",
         test: crate::oil::rating::shortfall_warning,
+    }, Rule {
+        key: "initial.coolant_temperature_c",
+        doc: "at most thermal.coolant_boiling_c at the full level",
+        test: |s| (s.level == ModelLevel::Full && s.initial.coolant_temperature_c > s.thermal.coolant_boiling_c).then(|| format!(
+            "the coolant starts at {} °C, above its boiling point under pressure thermal.coolant_boiling_c = {} °C",
+            s.initial.coolant_temperature_c, s.thermal.coolant_boiling_c)),
     }, Rule {
         key: "retarder.circuit_volume_m3",
         doc: "a circuit larger than the oil cannot be filled",

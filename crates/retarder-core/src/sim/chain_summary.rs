@@ -88,8 +88,12 @@ pub struct FullSummary {
     #[serde(flatten)]
     pub vehicle: RunSummary,
     /// One line: does the retarder hold the speed, where the service brakes are needed, fade,
-    /// derating.
+    /// derating, a runaway.
     pub verdict: String,
+    /// The verdict's class: "pass", "warning" (the service brakes are needed, or the set speed
+    /// is never reached) or "fail" (fade, the speed not held, a runaway, an engine over-speed,
+    /// a boiling coolant).
+    pub verdict_class: VerdictClass,
     /// The coolant and the derating.
     pub thermal: ThermalFigures,
     /// The service brakes' heat.
@@ -104,6 +108,18 @@ pub struct FullSummary {
     pub time_above_limit_s: f64,
 }
 
+/// How a verdict reads at a glance (the colour of the report's verdict box).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum VerdictClass {
+    /// The endurance brakes do what was asked.
+    Pass,
+    /// The run needs the service brakes (without fade), or never reaches its set speed.
+    Warning,
+    /// Fade, a speed not held, a runaway, an engine over-speed or a boiling coolant.
+    Fail,
+}
+
 /// Column indices the chain's figures read.
 #[derive(Debug, Clone, Copy, Default)]
 struct Cols {
@@ -115,6 +131,7 @@ struct Cols {
     brake_t: usize,
     service: usize,
     vset: usize,
+    demand: usize,
 }
 
 /// The full level's figures, accumulated row by row (a [`RowSink`]), the vehicle's with them.
@@ -137,6 +154,8 @@ pub struct ChainFigures<'a> {
     /// Time, and whether the speed was above the set speed plus the margin, of the last row.
     prev_above: Option<(f64, bool)>,
     time_above: f64,
+    /// The brake demand of the last row.
+    last_demand: f64,
 }
 
 impl<'a> ChainFigures<'a> {
@@ -157,6 +176,7 @@ impl<'a> ChainFigures<'a> {
             v_max: (f64::NEG_INFINITY, 0.0),
             prev_above: None,
             time_above: 0.0,
+            last_demand: 0.0,
         }
     }
 }
@@ -181,6 +201,7 @@ impl RowSink for ChainFigures<'_> {
             brake_t: i("service_brake_temperature_c"),
             service: i("service_brake_force_n"),
             vset: i("set_speed_km_h"),
+            demand: i("brake_demand"),
         };
         Ok(())
     }
@@ -210,6 +231,7 @@ impl RowSink for ChainFigures<'_> {
         if let Some((t0, true)) = self.prev_above {
             self.time_above += t - t0;
         }
+        self.last_demand = r[c.demand];
         let margin = self.sc.driver.margin_m_s / KMH;
         self.prev_above = Some((t, self.constant_speed && v > r[c.vset] + margin));
         Ok(())
@@ -273,8 +295,23 @@ pub fn summarize(
         final_drive: e.final_drive_j / total,
     };
     let brake_response = brake_response(sc);
+    let mut vehicle = vehicle;
+    if f.coolant_max > th.coolant_boiling_c {
+        vehicle.alerts.push(format!(
+            "the coolant reaches {:.0} °C, above its boiling point under pressure thermal.coolant_boiling_c = {:.0} °C: the \
+             cooling system would boil over long before{}",
+            f.coolant_max,
+            th.coolant_boiling_c,
+            if th.min_derate_factor > 0.0 {
+                format!(" (thermal.min_derate_factor = {} keeps the retarder braking however hot the coolant)", th.min_derate_factor)
+            } else {
+                String::new()
+            }
+        ));
+    }
     let mut out = FullSummary {
         verdict: String::new(),
+        verdict_class: VerdictClass::Pass,
         thermal,
         service_brakes,
         brake_response,
@@ -283,12 +320,34 @@ pub fn summarize(
         time_above_limit_s: f.time_above,
         vehicle,
     };
-    out.verdict = verdict(sc, &out);
+    out.verdict = verdict(sc, &out, f.last_demand);
+    out.verdict_class = verdict_class(&out, never_reaches(sc, &out));
     out
 }
 
-/// The one-line verdict.
-pub fn verdict(sc: &Scenario, s: &FullSummary) -> String {
+/// In constant-speed mode: the speed never settles into the band and ends below it.
+fn never_reaches(sc: &Scenario, s: &FullSummary) -> bool {
+    let band = super::summary::SPEED_BAND_M_S / KMH;
+    matches!(&s.vehicle.speed_hold, Some(h) if h.settling_time_s.is_none() && s.vehicle.final_speed_km_h < h.set_speed_km_h - band)
+        && set_speed(sc).is_some()
+}
+
+/// The verdict's class (docs/chain.md).
+fn verdict_class(s: &FullSummary, never_reaches: bool) -> VerdictClass {
+    // The alerts: an engine over-speed, a runaway, a boiling coolant.
+    let alerted = !s.vehicle.alerts.is_empty();
+    let not_held = s.time_above_limit_s > 0.0 && s.service_brakes.first_use_distance_m.is_none();
+    if s.service_brakes.fade_warning || not_held || alerted {
+        VerdictClass::Fail
+    } else if s.service_brakes.first_use_distance_m.is_some() || never_reaches {
+        VerdictClass::Warning
+    } else {
+        VerdictClass::Pass
+    }
+}
+
+/// The one-line verdict; `last_demand` is the brake demand at the end of the run.
+pub fn verdict(sc: &Scenario, s: &FullSummary, last_demand: f64) -> String {
     let km = |x: f64| format!("km {:.1}", x / 1000.0);
     let whole = match s.vehicle.end_reason {
         super::EndReason::RouteEnd => "for the whole route".to_string(),
@@ -314,6 +373,17 @@ pub fn verdict(sc: &Scenario, s: &FullSummary) -> String {
                 )
             } else if hold.settling_time_s.is_some() {
                 format!("holds {set:.0} km/h on the retarder alone {whole}")
+            } else if never_reaches(sc, s) {
+                let why = if last_demand <= 0.0 {
+                    "with the retarder released, the drag of the empty brake (λ_0) and of the engine, the air and the \
+                     rolling resistance brake harder than the slope drives"
+                } else {
+                    "the retarder brakes too hard"
+                };
+                format!(
+                    "never reaches its set speed of {set:.0} km/h: the speed falls to {:.1} km/h ({why})",
+                    s.vehicle.min_speed_km_h
+                )
             } else {
                 format!("stays below {:.0} km/h on the retarder alone {whole}", set + sc.driver.margin_m_s / KMH)
             }
@@ -343,6 +413,18 @@ pub fn verdict(sc: &Scenario, s: &FullSummary) -> String {
     };
     if s.service_brakes.fade_warning {
         line.push_str(": fade risk");
+    }
+    if s.vehicle.max_speed_km_h > sc.vehicle.max_speed_m_s / KMH {
+        line = format!("a runaway (above the {:.0} km/h it is built for): {line}", sc.vehicle.max_speed_m_s / KMH);
+    }
+    if s.vehicle.max_engine_speed_rpm > sc.vehicle.gearbox.max_engine_rpm {
+        line.push_str(&format!(
+            "; the engine over-revs ({:.0} rpm, its limit {:.0})",
+            s.vehicle.max_engine_speed_rpm, sc.vehicle.gearbox.max_engine_rpm
+        ));
+    }
+    if s.thermal.peak_coolant_temperature_c > sc.thermal.coolant_boiling_c {
+        line.push_str(&format!("; the coolant boils ({:.0} °C)", s.thermal.peak_coolant_temperature_c));
     }
     if let Some(x) = s.thermal.derating_start_distance_m {
         line.push_str(&format!(

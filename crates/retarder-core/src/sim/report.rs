@@ -17,7 +17,9 @@ pub struct SummaryFile<T> {
     pub wall_time_s: f64,
     /// Simulated time per wall-clock time [-].
     pub real_time_factor: f64,
-    /// What the loader remarked (keys the chosen modes do not use, …), one line each.
+    /// What the loader remarked (keys the chosen modes do not use, a brake that cannot reach
+    /// its rating, …) and what the run showed that the user probably did not mean (an engine
+    /// over-speed, a runaway, a boiling coolant), one line each.
     pub warnings: Vec<String>,
 }
 
@@ -44,8 +46,20 @@ impl LevelResult {
         v.unwrap_or(serde_json::Value::Null)
     }
 
-    /// `summary.json`: the figures with the run's bookkeeping.
-    pub fn summary_file(&self, wall_time_s: f64, warnings: Vec<String>) -> serde_json::Value {
+    /// What the run showed that the user probably did not mean, one line each (an engine
+    /// over-speed, a runaway, a boiling coolant).
+    pub fn alerts(&self) -> &[String] {
+        match self {
+            LevelResult::Vehicle(r) => &r.summary.alerts,
+            LevelResult::Full(r) => &r.summary.vehicle.alerts,
+            LevelResult::Valve(_) => &[],
+        }
+    }
+
+    /// `summary.json`: the figures with the run's bookkeeping; `warnings` are the loader's, the
+    /// run's alerts follow them.
+    pub fn summary_file(&self, wall_time_s: f64, mut warnings: Vec<String>) -> serde_json::Value {
+        warnings.extend(self.alerts().iter().cloned());
         let real_time_factor = self.end_time_s() / wall_time_s.max(1e-9);
         let v = match self {
             LevelResult::Vehicle(r) => {

@@ -115,6 +115,8 @@ pub struct RunSummary {
     pub torque_limited_fraction: f64,
     /// Number of gear shifts [-].
     pub gear_shifts: u32,
+    /// Highest engine speed on the output grid, in gear [rpm] (0 in neutral).
+    pub max_engine_speed_rpm: f64,
     /// Highest service-brake force [N].
     pub max_service_brake_force_n: f64,
     /// Time with the service brakes applied (on the output grid) [s].
@@ -133,6 +135,11 @@ pub struct RunSummary {
     pub solver: SolverStats,
     /// Number of rows in timeseries.csv [-].
     pub output_rows: usize,
+    /// What the answer rests on that the user probably did not mean (an engine over-speed, a
+    /// runaway, a boiling coolant), one line each: summary.json lists them under `warnings`
+    /// with the loader's.
+    #[serde(skip)]
+    pub alerts: Vec<String>,
 }
 
 /// What [`summarize`] needs besides the rows.
@@ -260,6 +267,7 @@ struct Cols {
     filling: usize,
     mu: usize,
     service: usize,
+    engine: usize,
 }
 
 /// The vehicle's figures of merit, accumulated row by row (a [`RowSink`]): memory does not
@@ -280,6 +288,10 @@ pub struct VehicleFigures<'a> {
     filling_max: f64,
     service_max: f64,
     mu_max: f64,
+    /// The highest engine speed [rpm] and the speed [km/h] and distance [m] where it was.
+    engine_max: (f64, f64, f64),
+    /// The distance where the highest speed was reached [m].
+    v_max_at: f64,
     limited: usize,
     /// Time and service-brake force of the previous row.
     prev: Option<(f64, f64)>,
@@ -307,6 +319,8 @@ impl<'a> VehicleFigures<'a> {
             filling_max: f64::NEG_INFINITY,
             service_max: f64::NEG_INFINITY,
             mu_max: f64::NEG_INFINITY,
+            engine_max: (0.0, 0.0, 0.0),
+            v_max_at: 0.0,
             limited: 0,
             prev: None,
             service_time: 0.0,
@@ -330,6 +344,7 @@ impl RowSink for VehicleFigures<'_> {
             filling: i("filling"),
             mu: i("adhesion_used"),
             service: i("service_brake_force_n"),
+            engine: i("engine_speed_rpm"),
         };
         Ok(())
     }
@@ -341,7 +356,12 @@ impl RowSink for VehicleFigures<'_> {
         self.x_last = Some(x);
         self.v_last = v;
         self.v_min = self.v_min.min(v);
-        self.v_max = self.v_max.max(v);
+        if v > self.v_max {
+            (self.v_max, self.v_max_at) = (v, x);
+        }
+        if r[c.engine] > self.engine_max.0 {
+            self.engine_max = (r[c.engine], v, x);
+        }
         self.v_mean.push(t, v);
         self.torque_max = self.torque_max.max(r[c.torque]);
         self.power_max = self.power_max.max(r[c.power]);
@@ -406,6 +426,7 @@ pub fn summarize(inp: &SummaryInput<'_>, f: &VehicleFigures<'_>) -> RunSummary {
         max_filling: f.filling_max,
         torque_limited_fraction: if f.rows == 0 { 0.0 } else { f.limited as f64 / f.rows as f64 },
         gear_shifts: inp.gear_shifts,
+        max_engine_speed_rpm: f.engine_max.0,
         max_service_brake_force_n: f.service_max.max(0.0),
         service_brake_time_s: f.service_time,
         max_adhesion_used: f.mu_max,
@@ -415,5 +436,38 @@ pub fn summarize(inp: &SummaryInput<'_>, f: &VehicleFigures<'_>) -> RunSummary {
         energy: energy_balance(&inp.final_energy, inp.final_kinetic_j - inp.initial_kinetic_j),
         solver: inp.stats,
         output_rows: f.rows,
+        alerts: alerts(sc, f),
     }
+}
+
+/// The vehicle's alerts: an engine over its highest speed, a speed above what the vehicle is
+/// built for (docs/outputs.md, "warnings").
+fn alerts(sc: &Scenario, f: &VehicleFigures<'_>) -> Vec<String> {
+    let mut out = vec![];
+    let km = |x: f64| x / 1000.0;
+    let gb = &sc.vehicle.gearbox;
+    let (rpm, v, x) = f.engine_max;
+    if rpm > gb.max_engine_rpm {
+        out.push(format!(
+            "the engine reaches {rpm:.0} rpm at {v:.0} km/h (km {:.2}), above vehicle.gearbox.max_engine_rpm = {:.0}: \
+             no engine is allowed to be driven so fast; a gearbox would shift up, or the brakes must hold the vehicle slower",
+            km(x),
+            gb.max_engine_rpm
+        ));
+    }
+    let v_top = sc.vehicle.max_speed_m_s / KMH;
+    if f.v_max > v_top {
+        let alone = if sc.driver.service_brakes {
+            ""
+        } else {
+            " (driver.service_brakes = false: the retarder and the engine alone)"
+        };
+        out.push(format!(
+            "a runaway: the vehicle reaches {:.0} km/h (km {:.2}), above vehicle.max_speed_km_h = {v_top:.0}: its brakes \
+             cannot hold it on this route{alone}",
+            f.v_max,
+            km(f.v_max_at)
+        ));
+    }
+    out
 }

@@ -28,6 +28,9 @@ pub struct ThermalParams {
     pub derate_band_k: f64,
     /// Smallest derate factor f_min [-] (`thermal.min_derate_factor`).
     pub min_derate_factor: f64,
+    /// Boiling point of the coolant under the radiator cap's pressure [°C]
+    /// (`thermal.coolant_boiling_c`): a run above it is flagged.
+    pub coolant_boiling_c: f64,
 }
 
 impl ThermalParams {

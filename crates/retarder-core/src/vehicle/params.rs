@@ -48,6 +48,9 @@ pub struct VehicleParams {
     /// Speed below which sign functions are replaced by `tanh(v/v_reg)` [m/s]
     /// (`vehicle.regularisation_speed_m_s`, docs/physics.md §1: 0.01 m/s).
     pub regularisation_speed_m_s: f64,
+    /// The highest speed the vehicle is built for [m/s] (`vehicle.max_speed_km_h`): a run
+    /// above it is flagged as a runaway.
+    pub max_speed_m_s: f64,
     /// The gearbox and the engine's drag (`vehicle.gearbox.*`).
     pub gearbox: GearboxParams,
 }
