@@ -204,3 +204,59 @@ fn a_scenario_edited_in_code_is_checked_like_a_file() {
     let e = sc.check().unwrap_err();
     assert!(e.iter().any(|i| i.key == "control.current_a" && i.message.contains("[0, 2]")), "{e:?}");
 }
+
+/// A derived default is checked against physics, never refused for a fixed range: with any one
+/// number at either end of its range (at the vehicle, full and brake levels), every default
+/// derived from it resolves. (The rules between keys may still refuse a combination; a default
+/// that was refused says "(the default: …)".) A 250 t vehicle among them.
+#[test]
+fn no_derived_default_is_refused_at_the_ends_of_the_ranges() {
+    use retarder_core::params::spec::{Bound, Kind};
+    let bases = [
+        ("vehicle", vec![]),
+        (
+            "full",
+            vec![
+                ("model.level", s("full")),
+                ("control.mode", s("constant_speed")),
+                ("control.set_speed_km_h", n(60.0)),
+            ],
+        ),
+        ("brake", vec![("model.level", s("brake")), ("control.mode", s("current")), ("control.current_a", n(0.5))]),
+    ];
+    let mut tried = 0;
+    for (level, base) in &bases {
+        for p in params() {
+            let Kind::Num(num) = &p.kind else { continue };
+            let ends = [
+                match num.range.lo {
+                    Bound::Incl(x) => Some(x),
+                    Bound::Excl(x) => Some(x + 1e-9 * x.abs().max(1e-3)),
+                    _ => None,
+                },
+                match num.range.hi {
+                    Bound::Incl(x) => Some(x),
+                    Bound::Excl(x) => Some(x - 1e-9 * x.abs().max(1e-3)),
+                    _ => None,
+                },
+            ];
+            for x in ends.into_iter().flatten() {
+                let mut pairs = base.clone();
+                pairs.push((p.key, n(x)));
+                tried += 1;
+                if let Err(issues) = resolve(&input(&pairs), "case", &NoFiles) {
+                    let refused: Vec<_> = issues.iter().filter(|i| i.message.contains("(the default:")).collect();
+                    assert!(refused.is_empty(), "{level}, {} = {x}: {refused:?}", p.key);
+                }
+            }
+        }
+    }
+    assert!(tried > 200, "{tried} cases");
+    // The issue's case: a 250 t vehicle (driver.max_force_n = 0.6·m·g = 1.47 MN) at every level.
+    for (_, base) in &bases {
+        let mut pairs = base.clone();
+        pairs.push(("vehicle.mass_kg", n(250e3)));
+        let sc = resolved(&input(&pairs));
+        assert!((sc.driver.max_force_n - 0.6 * 250e3 * 9.80665).abs() < 1e-6);
+    }
+}

@@ -305,7 +305,11 @@ pub fn resolve(input: &Value, stem: &str, loader: &dyn Loader) -> Result<Resolve
         // Rules between parameters first (a broken rule often explains an out-of-range
         // computed default), then those defaults, then the full check of the result.
         r.issues.extend(sc.rule_issues());
-        r.issues.append(&mut r.deferred);
+        // A computed default out of its range where a rule is broken is the rule's consequence:
+        // the rule's message says what to change.
+        if r.issues.is_empty() {
+            r.issues.append(&mut r.deferred);
+        }
         if r.issues.is_empty() {
             if let Err(issues) = sc.check() {
                 r.issues.extend(issues);
@@ -341,7 +345,9 @@ fn read(p: &Param, v: Option<&Value>, r: &mut Resolver<'_>, sc: &mut Scenario) {
                 Dflt::Value(x) => Some(x),
                 Dflt::Computed(f, text) => {
                     let x = f(sc);
-                    if !n.range.allows(sc, x) {
+                    // An alias given in its place (set_speed_km_h for set_speed_m_s) replaces
+                    // the default: its range does not matter.
+                    if !n.range.allows(sc, x) && !alternative_given(r.input, key) {
                         r.deferred.push(Issue::new(
                             key,
                             format!(

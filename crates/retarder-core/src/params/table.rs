@@ -31,8 +31,11 @@ pub const GRADE: Range = closed(-50.0, 50.0);
 /// Speeds in m/s and km/h.
 const SPEED_M_S: Range = open_closed(0.0, 85.0);
 const SPEED_KM_H: Range = open_closed(0.0, 300.0);
-/// `> 0` (finite).
+/// `> 0` (finite): the range of a quantity with a derived default that physics bounds only by
+/// its sign (a derived default is never refused for a fixed upper bound).
 const POSITIVE: Range = Range { lo: Bound::Excl(0.0), hi: Bound::None, inf: false };
+/// `≥ 0` (finite).
+const NON_NEGATIVE: Range = Range { lo: Bound::Incl(0.0), hi: Bound::None, inf: false };
 /// Polytropic coefficients, `[1, k]`.
 const ALPHA: Range = Range { lo: Bound::Incl(1.0), hi: Bound::InclOf(|s| s.air.heat_capacity_ratio, "k"), inf: false };
 /// Coil currents, `[0, valve.max_current_a]`.
@@ -320,13 +323,13 @@ fn declare() -> Vec<Param> {
             "table ports: { position_m = […], area_m2 = […] }").when(|s| matches!(s.valve.ports.shape, PortShape::Table { .. }), "valve.port_shape = \"table\""),
         num("valve.feedback_area_m2", "m²", V(1.39e-5), closed(0.0, 0.01), |s| Some(s.valve.feedback_area_m2), |s, v| s.valve.feedback_area_m2 = v,
             "pressure-feedback area A_fb (P − p_atm ≈ K_fc·i/A_fb); 0 = the paper's balanced spool, a flow valve"),
-        num("valve.max_stroke_m", "m", Computed(|s| s.valve.ports.full_position().max(1e-6), "p_w + R_h (ports fully open)"), closed(1e-6, 0.1),
+        num("valve.max_stroke_m", "m", Computed(|s| s.valve.ports.full_position().max(1e-6), "p_w + R_h (ports fully open)"), POSITIVE,
             |s| Some(s.valve.max_stroke_m), |s, v| s.valve.max_stroke_m = v, "end stops at ±x_max"),
         num("valve.discharge_coefficient", "-", V(0.8), open_closed(0.0, 1.0), |s| Some(s.valve.discharge_coefficient), |s, v| s.valve.discharge_coefficient = v,
             "discharge coefficient C_f of the ports"),
         num("valve.supply_pressure_gauge_pa", "Pa", V(8e5), open_closed(0.0, 5e6), |s| Some(s.valve.supply_pressure_gauge_pa), |s, v| s.valve.supply_pressure_gauge_pa = v,
             "reservoir pressure P_s, gauge").hint("the supply must be above atmospheric: a gauge pressure > 0"),
-        num("valve.chamber_volume_m3", "m³", Computed(|s| s.sump.air_volume(s.sump.full_level()), "the sump's air space with the circuit empty"), closed(1e-6, 1.0),
+        num("valve.chamber_volume_m3", "m³", Computed(|s| s.sump.air_volume(s.sump.full_level()), "the sump's air space with the circuit empty"), POSITIVE,
             |s| Some(s.chamber_volume_m3), |s, v| s.chamber_volume_m3 = v, "fixed chamber volume at the valve level"),
 
         // ── route (physics §8) ──────────────────────────────────────────────────────────────
@@ -407,7 +410,7 @@ fn declare() -> Vec<Param> {
             "brake and full levels: filling of the working circuit at t = 0 (the sump holds the rest)"),
         num("initial.coolant_temperature_c", "°C", V(85.0), closed(-40.0, 150.0), |s| Some(s.initial.coolant_temperature_c), |s, v| s.initial.coolant_temperature_c = v,
             "coolant temperature at t = 0 (a warm engine)").at_level(full, FULL),
-        num("initial.service_brake_temperature_c", "°C", Computed(|s| s.thermal.ambient_temperature_c, "thermal.ambient_temperature_c"), closed(-40.0, 800.0),
+        num("initial.service_brake_temperature_c", "°C", Computed(|s| s.thermal.ambient_temperature_c, "thermal.ambient_temperature_c"), closed(-60.0, 800.0),
             |s| Some(s.initial.service_brake_temperature_c), |s, v| s.initial.service_brake_temperature_c = v, "service-brake temperature at t = 0").at_level(full, FULL),
 
         // ── control unit (physics §6) ───────────────────────────────────────────────────────
@@ -454,10 +457,10 @@ fn declare() -> Vec<Param> {
         num("control.pid.closed_loop_time_constant_s", "s", Computed(|s| if full(s) { crate::control::unit::CHAIN_DELAY_S } else { crate::control::pid::DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S }, "3 (the full level: 0.5, the chain's delay: SIMC's tight control τ_c = θ)"), open_closed(0.0, 1e3),
             |s| pid(s).map(|p| p.closed_loop_time_constant_s), |s, v| if let Some(p) = pid_mut(s) { p.closed_loop_time_constant_s = v },
             "τ_c of the SIMC rule that gives the default gains (docs/control.md)").when(cs, "control.mode = \"constant_speed\""),
-        num("control.pid.kp", "1/(m/s)", Computed(|s| simc(s).kp, "SIMC at the set speed (the full level: with the chain's static gain and 0.5 s delay)"), closed(0.0, 1e4),
+        num("control.pid.kp", "1/(m/s)", Computed(|s| simc(s).kp, "SIMC at the set speed (the full level: with the chain's static gain and 0.5 s delay)"), NON_NEGATIVE,
             |s| pid(s).map(|p| p.kp), |s, v| if let Some(p) = pid_mut(s) { p.kp = v },
             "proportional gain K_p").when(cs, "control.mode = \"constant_speed\""),
-        num("control.pid.ki", "1/m", Computed(|s| simc(s).ki, "SIMC: K_p/(4·τ_c)"), closed(0.0, 1e4),
+        num("control.pid.ki", "1/m", Computed(|s| simc(s).ki, "SIMC: K_p/(4·τ_c)"), NON_NEGATIVE,
             |s| pid(s).map(|p| p.ki), |s, v| if let Some(p) = pid_mut(s) { p.ki = v },
             "integral gain K_i").when(cs, "control.mode = \"constant_speed\""),
         num("control.pid.kd", "s/m", V(0.0), closed(0.0, 1e4),
@@ -490,7 +493,7 @@ fn declare() -> Vec<Param> {
             "proportional gain: 0.5 m/s² per m/s of excess (M = m + J_w/r²)"),
         num("driver.ki_n_m", "N/m", Computed(|s| 0.05 * s.vehicle.equivalent_mass(), "0.05·M"), closed(0.0, 1e7), |s| Some(s.driver.ki_n_m), |s, v| s.driver.ki_n_m = v,
             "integral gain (integral time 10 s)"),
-        num("driver.max_force_n", "N", Computed(|s| 0.6 * s.vehicle.mass_kg * G, "0.6·m·g"), open_closed(0.0, 1e6), |s| Some(s.driver.max_force_n), |s, v| s.driver.max_force_n = v,
+        num("driver.max_force_n", "N", Computed(|s| 0.6 * s.vehicle.mass_kg * G, "0.6·m·g"), POSITIVE, |s| Some(s.driver.max_force_n), |s, v| s.driver.max_force_n = v,
             "largest service-brake force"),
         num("driver.sample_time_s", "s", Computed(|s| s.simulation.duration_s.min(0.1), "0.1 (at most the duration)"), SAMPLE_TIME,
             |s| Some(s.driver.sample_time_s), |s, v| s.driver.sample_time_s = v, "the driver's sample time"),
@@ -558,6 +561,9 @@ pub fn rules() -> &'static [Rule] {
                 }
                 ShiftMode::Fixed { .. } => None,
             }
+        }},
+        Rule { key: "control.set_speed_m_s", doc: "constant speed from a standstill needs a set speed (the default is the initial speed)", test: |s| {
+            (set_speed(s).is_some_and(|v| v <= 0.0)).then(|| "the vehicle starts at rest, so the constant-speed function has no speed to memorise: give control.set_speed_km_h (or control.set_speed_m_s)".into())
         }},
         Rule { key: "sump.oil_volume_m3", doc: "the oil fits below sump.top_height_m", test: |s| {
             (s.sump.full_level() > s.sump.top_height_m).then(|| format!("the oil stands {:.3} m high in the sump (V_oil/(l·b)), above sump.top_height_m = {} m", s.sump.full_level(), s.sump.top_height_m))
