@@ -112,6 +112,11 @@ pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], quiet: bool) -> R
         eprintln!("error: --out {}: an FMU's file name ends in .fmu", out.display());
         return Err(EXIT_INPUT);
     }
+    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !parent.is_dir() {
+        eprintln!("error: --out {} cannot be written: {} is not a folder", out.display(), parent.display());
+        return Err(EXIT_INPUT);
+    }
     if out.exists() && !ours(&out) {
         eprintln!("error: --out {} exists and is not an FMU written by retarder; choose another name", out.display());
         return Err(EXIT_INPUT);

@@ -28,14 +28,18 @@ pub const EXIT_INTERRUPTED: u8 = 130;
 
 /// Refuses an output folder that may not receive results (exit code 2), before any run.
 pub fn check_out(dir: &std::path::Path, inputs: &[PathBuf]) -> Result<(), u8> {
-    retarder_io::output::check_target(dir, inputs).map_err(|e| {
-        eprintln!("error: {e}");
-        if e.is_refusal() {
-            EXIT_INPUT
-        } else {
-            EXIT_RUN
-        }
-    })
+    retarder_io::output::check_writable(dir, inputs).map_err(out_error)
+}
+
+/// Prints an output-folder error; its exit code: 2 for a folder that may not or cannot be
+/// written, 1 for a failure on the way.
+pub fn out_error(e: retarder_io::output::OutputError) -> u8 {
+    eprintln!("error: {e}");
+    if e.is_refusal() {
+        EXIT_INPUT
+    } else {
+        EXIT_RUN
+    }
 }
 
 /// Prints a tool command's report and where it wrote, or its error with exit code `code`.

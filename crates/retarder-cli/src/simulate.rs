@@ -141,7 +141,7 @@ pub fn run(
     let sc = &loaded.scenario;
     let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
     crate::check_out(&out_dir, &loaded.input_files)?;
-    let stage = Staging::with_inputs(&out_dir, &loaded.input_files).map_err(fail)?;
+    let stage = Staging::with_inputs(&out_dir, &loaded.input_files).map_err(crate::out_error)?;
     let mut command = format!("retarder simulate {}", file.display());
     for set in sets {
         command.push_str(&format!(" --set {set}"));

@@ -87,6 +87,44 @@ fn the_current_folder_and_a_folder_holding_the_scenario_are_refused() {
     }
 }
 
+/// A folder that cannot be made (a file stands where its parent would be; as root, permissions
+/// would not stop it) is bad input: exit code 2, the user's folder named (not a staging path),
+/// nothing run or written; so for the tool commands. Without write permission on the parent
+/// (only testable as a user other than root) likewise.
+#[test]
+fn an_output_folder_that_cannot_be_written_is_refused_with_its_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    fs::write(tmp.path().join("notes"), "mine").unwrap();
+    let ex = examples().join("paper-bus-descent.toml");
+    let mut cases = vec![
+        vec!["simulate".to_string(), ex.display().to_string(), "--out".into(), "notes/res".into(), "-q".into()],
+        vec!["static".into(), "--out".into(), "notes/st".into()],
+        vec!["study".into(), "paper-fig-2.6".into(), "--out".into(), "notes/fig".into()],
+    ];
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        fs::create_dir(tmp.path().join("ro")).unwrap();
+        fs::set_permissions(tmp.path().join("ro"), fs::Permissions::from_mode(0o555)).unwrap();
+        // Root writes anyway: the case only says something for other users.
+        if fs::create_dir(tmp.path().join("ro/probe")).is_err() {
+            cases.push(vec!["simulate".into(), ex.display().to_string(), "--out".into(), "ro/res".into(), "-q".into()]);
+        }
+    }
+    for args in &cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = run(&args, tmp.path());
+        let err = stderr(&o);
+        let dir = args[args.iter().position(|a| *a == "--out").unwrap() + 1];
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(&format!("--out {dir} cannot be written")), "{args:?}: {err}");
+        assert!(!err.contains(".partial-") && !err.contains(".probe-"), "{args:?}: {err}");
+    }
+    assert_eq!(fs::read_to_string(tmp.path().join("notes")).unwrap(), "mine");
+    let left: Vec<_> = fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.len() <= 2, "{left:?}");
+}
+
 /// A scenario that runs long enough in a debug build to be interrupted while writing.
 fn long_scenario(dir: &Path) -> PathBuf {
     let p = dir.join("long.toml");
@@ -241,9 +279,17 @@ fn exit_codes_are_the_documented_ones() {
     };
     let code = |args: Vec<String>| bin().args(&args).current_dir(tmp.path()).output().unwrap().status.code();
     assert_eq!(code(with(&["--out", "ok"])), Some(0));
-    // The results cannot be written: the folder's parent is a file.
+    // An output folder that cannot be made (its parent is a file) is refused like bad input.
     fs::write(tmp.path().join("plain"), "x").unwrap();
-    assert_eq!(code(with(&["--out", "plain/res"])), Some(1));
+    assert_eq!(code(with(&["--out", "plain/res"])), Some(2));
+    // The results cannot be made: the FMU's library is missing.
+    let fmu = bin()
+        .args(["fmu", &examples().join("brake-step.toml").display().to_string(), "--out", "b.fmu"])
+        .env("RETARDER_FMU_LIBRARY", tmp.path().join("no-such-library.so"))
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert_eq!(fmu.status.code(), Some(1), "{}", String::from_utf8_lossy(&fmu.stderr));
     assert_eq!(code(with(&["--out", "bad", "--set", "vehicle.mass_kg=1e308"])), Some(2));
     assert_eq!(code(vec!["simulate".into(), "--no-such-flag".into()]), Some(2));
     assert!(!tmp.path().join("bad").exists());

@@ -75,6 +75,15 @@ pub enum OutputError {
         /// "a file", "a symbolic link".
         what: &'static str,
     },
+    /// The folder cannot be made or written here (permissions, a read-only file system, a
+    /// file in the way).
+    #[error("--out {dir} cannot be written: {reason}; choose a folder you can write to")]
+    Unwritable {
+        /// The folder.
+        dir: String,
+        /// What failed.
+        reason: String,
+    },
     /// A file-system operation failed.
     #[error("{path}: {source}")]
     Io {
@@ -99,6 +108,33 @@ fn listing(files: &[String]) -> String {
         s.push_str(&format!(", … {} more", files.len() - SHOW));
     }
     s
+}
+
+/// The folder a target is made in, and the target's name.
+fn parent_and_name(target: &Path) -> (PathBuf, String) {
+    let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+    let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+    (parent, name)
+}
+
+/// A failure to make a folder in `parent` for `target`, named by the user's folder.
+fn unwritable<'a>(target: &'a Path, parent: &'a Path) -> impl FnOnce(io::Error) -> OutputError + 'a {
+    move |e| OutputError::Unwritable {
+        dir: target.display().to_string(),
+        reason: format!("cannot make a folder in {}: {e}", parent.display()),
+    }
+}
+
+/// Whether a result folder can be made at `target`: [`check_target`], then its parent made
+/// (as the run would) and a folder made and removed in it, so that a folder that cannot be
+/// written is refused before anything runs.
+pub fn check_writable(target: &Path, inputs: &[PathBuf]) -> Result<(), OutputError> {
+    check_target(target, inputs)?;
+    let (parent, name) = parent_and_name(target);
+    fs::create_dir_all(&parent).map_err(unwritable(target, &parent))?;
+    let probe = parent.join(format!(".{name}.probe-{}", std::process::id()));
+    fs::create_dir(&probe).map_err(unwritable(target, &parent))?;
+    fs::remove_dir(&probe).map_err(io_err(&probe))
 }
 
 fn io_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
@@ -140,7 +176,8 @@ pub fn check_target(target: &Path, inputs: &[PathBuf]) -> Result<(), OutputError
     let shown = target.display().to_string();
     let meta = match fs::symlink_metadata(target) {
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
-        Err(e) => return Err(io_err(target)(e)),
+        // A file in the way of its path, a folder that may not be read: not a folder to use.
+        Err(e) => return Err(OutputError::Unwritable { dir: shown, reason: e.to_string() }),
         Ok(m) => m,
     };
     if meta.file_type().is_symlink() {
@@ -304,14 +341,13 @@ impl Staging {
     /// As [`Staging::new`], refusing a target that holds any of `inputs`.
     pub fn with_inputs(target: &Path, inputs: &[PathBuf]) -> Result<Self, OutputError> {
         check_target(target, inputs)?;
-        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
-        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
-        fs::create_dir_all(&parent).map_err(io_err(&parent))?;
+        let (parent, name) = parent_and_name(target);
+        fs::create_dir_all(&parent).map_err(unwritable(target, &parent))?;
         clean_stale(&parent, &name, target)?;
         let k = COUNTER.fetch_add(1, Ordering::Relaxed);
         let tmp = parent.join(format!(".{name}.partial-{}-{k}", std::process::id()));
         let mut list = lock_partials();
-        fs::create_dir(&tmp).map_err(io_err(&tmp))?;
+        fs::create_dir(&tmp).map_err(unwritable(target, &parent))?;
         list.push(tmp.clone());
         drop(list);
         Ok(Self { tmp, target: target.to_path_buf(), parent, name, inputs: inputs.to_vec() })
