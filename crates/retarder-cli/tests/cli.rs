@@ -196,7 +196,9 @@ fn static_characteristics_and_the_response_check() {
     let o = run(&["static", "--out", out.to_str().unwrap()], tmp.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let s = String::from_utf8_lossy(&o.stdout);
-    assert!(s.contains("Current [A] for a torque") && s.contains("D=0.32 m, 4000 N m at ω_N"), "{s}");
+    assert!(s.contains("Current [A] for a torque"), "{s}");
+    assert!(s.contains("the paper's brake (D = 0.32 m, 4000 N m) at ω_N = 67.8 rad/s: apply"), "{s}");
+    assert!(s.contains("the paper's second brake (D = 0.25 m, 2000 N m)"), "{s}");
     for f in [
         "torque_over_speed.csv",
         "torque_over_speed.png",
@@ -210,9 +212,18 @@ fn static_characteristics_and_the_response_check() {
     let sum: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     for c in sum["response_checks"].as_array().unwrap() {
-        let t = c["response_time_90_s"].as_f64().unwrap();
-        assert_eq!(c["meets_1_s_requirement"].as_bool().unwrap(), t <= 1.0);
+        let (a, r) = (c["apply_time_s"].as_f64().unwrap(), c["release_time_s"].as_f64().unwrap());
+        assert_eq!(c["meets_1_s_requirement"].as_bool().unwrap(), a <= 1.0 && r <= 1.0);
     }
+    // A scenario's own brake is the one checked, at its own nominal speed: the truck's 3500 N m
+    // with λ(1) = 0.1015 reaches it at √(3500/(0.1015·850·0.32⁵)) = 110.0 rad/s.
+    let out2 = tmp.path().join("st2");
+    let truck = examples().join("truck-40t-full.toml");
+    let o = run(&["static", truck.to_str().unwrap(), "--out", out2.to_str().unwrap()], tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("this scenario's brake (D = 0.32 m, 3500 N m, λ(p_max) = 0.1015) at ω_N = 110.0 rad/s"), "{s}");
+    assert!(!s.contains("the paper's"), "{s}");
     // Full filling at the nominal speed needs about 2 bar (docs/physics.md §5).
     let p = sum["sump_pressure_for_full_filling_at_nominal_pa"].as_f64().unwrap();
     assert!((p - 2e5).abs() < 0.1e5, "{p}");

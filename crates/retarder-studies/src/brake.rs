@@ -3,11 +3,10 @@
 //! (Fig 5.2–5.13).
 
 use crate::runner::Study;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use retarder_core::control::{ControlMode, Signal};
 use retarder_core::retarder::RetarderParams;
 use retarder_core::scenario::{ModelLevel, Scenario};
-use retarder_core::sim::valve_level::simulate;
 use retarder_core::sim::LevelResult;
 use retarder_io::output::Staging;
 use retarder_io::write::write_json;
@@ -65,14 +64,6 @@ pub fn current_for_torque(sc: &Scenario, torque: f64, omega: f64) -> Option<f64>
     let p = r.lambda.filling_for_lambda(lambda);
     let p_y = sc.circuit.static_sump_pressure(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p, omega);
     Some(current_for_pressure(sc, p_y.max(0.0)))
-}
-
-/// Response of the torque to a current step 0 → i_max at `omega`: time to 90 % [s].
-pub fn response_time(base: &Scenario, omega: f64) -> Result<Option<f64>> {
-    let sc =
-        brake_scenario(base, Signal::Step { time_s: 0.2, before: 0.0, after: base.control.max_current_a }, omega, 6.0);
-    let r = simulate(&sc, &mut |_| {})?;
-    Ok(r.summary.brake.and_then(|b| b.response_time_90_s))
 }
 
 /// Writes the static characteristics of `base`'s brake into `out_dir`.
@@ -215,32 +206,49 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
     }
     std::fs::write(stage.file("inverse_map.csv"), &inv)?;
 
-    // The paper's requirement: response times of at most 1 s, at both brakes' nominal speeds.
+    // The paper's requirement: response times of at most 1 s at the brake's nominal speed, for
+    // the scenario's own brake (and, for the paper's default brake, the paper's second one too),
+    // by the same apply and release steps as the full level's brake_response.
     let mut checks = vec![];
     writeln!(
         report,
-        "\nTorque response to a 0 → {} A step (90 % of the change; the paper: at most 1 s):",
+        "\nTorque response to a 0 → {} A step and back (90 % of the change; the paper: at most 1 s):",
         base.control.max_current_a
     )
     .unwrap();
-    for (label, brake) in
-        [("D=0.32 m, 4000 N m", RetarderParams::default()), ("D=0.25 m, 2000 N m", RetarderParams::paper_small())]
-    {
+    let own = format!(
+        "this scenario's brake (D = {} m, {:.0} N m, λ(p_max) = {:.4})",
+        r.rotor_diameter_m,
+        r.max_torque_nm,
+        r.lambda.lambda(p_max)
+    );
+    let mut brakes = vec![(own, r.clone())];
+    if *r == RetarderParams::default() {
+        brakes[0].0 = "the paper's brake (D = 0.32 m, 4000 N m)".into();
+        brakes.push(("the paper's second brake (D = 0.25 m, 2000 N m)".into(), RetarderParams::paper_small()));
+    }
+    for (label, brake) in brakes {
         let mut sc = base.clone();
-        sc.retarder = brake.clone();
-        let w = brake.speed_for_torque(1.0, brake.max_torque_nm);
-        let t90 = response_time(&sc, w).context("response check")?;
-        let ok = t90.is_some_and(|t| t <= 1.0);
+        sc.retarder = brake;
+        let resp = retarder_core::sim::chain_summary::brake_response(&sc);
+        let ok = resp.meets_1_s_requirement == Some(true);
+        let t = |x: Option<f64>| x.map_or("—".to_string(), |t| format!("{t:.3} s"));
         writeln!(
             report,
-            "  {label} at ω_N = {w:.1} rad/s: {} → {}",
-            t90.map_or("—".into(), |t| format!("{t:.3} s")),
+            "  {label} at ω_N = {:.1} rad/s: apply {}, release {} → {}",
+            resp.rotor_speed_rad_s,
+            t(resp.apply_time_s),
+            t(resp.release_time_s),
             if ok { "meets" } else { "FAILS" }
         )
         .unwrap();
-        checks.push(
-            json!({"brake": label, "nominal_speed_rad_s": w, "response_time_90_s": t90, "meets_1_s_requirement": ok}),
-        );
+        checks.push(json!({
+            "brake": label,
+            "nominal_speed_rad_s": resp.rotor_speed_rad_s,
+            "apply_time_s": resp.apply_time_s,
+            "release_time_s": resp.release_time_s,
+            "meets_1_s_requirement": ok,
+        }));
     }
     let summary = json!({
         "rotor_diameter_m": d,
