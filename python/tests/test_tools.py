@@ -40,7 +40,7 @@ def test_linearize_the_valve_at_a_time(examples):
     assert min(e["re"] for e in lm.eigenvalues) == -fastest
 
 
-def test_static_and_capability_tables_equal_the_files(cli, tmp_path):
+def test_static_and_capability_tables_equal_the_files(cli, tmp_path, examples):
     st = retarder.static(out=tmp_path / "py-static")
     cli("static", "--out", tmp_path / "cli-static")
     for name, table in st.tables.items():
@@ -51,9 +51,13 @@ def test_static_and_capability_tables_equal_the_files(cli, tmp_path):
     assert cap.dir is None  # read from a temporary folder, removed
     speeds = cap.tables["capability"]["speed_km_h"]
     assert speeds.iloc[0] == 2.5 and speeds.iloc[-1] == 60
-    # Sustained holds less than the short-term brake (the coolant limits it), never more.
-    c = cap.tables["capability"]
-    assert (c["sustained_grade_percent"] <= c["short_term_grade_percent"] + 1e-12).all()
+    # Sustained holds no steeper a descent than the short-term brake (the coolant limits it),
+    # and on the coach above ~50 km/h a less steep one (its 500 kW retarder against the
+    # coolant's 294 kW); the paper's bus at i_fd = 1 is below both limits everywhere.
+    for c in (cap.tables["capability"], retarder.capability(str(examples / "coach-full-pass.toml")).tables["capability"]):
+        assert (c["sustained_descent_percent"] <= c["short_term_descent_percent"] + 1e-12).all()
+        assert (c["short_term_descent_percent"] > 0).all()
+    assert (c["sustained_descent_percent"] < c["short_term_descent_percent"] - 0.5).any()
 
 
 def test_a_study_gives_its_findings(cli, tmp_path):

@@ -11,8 +11,9 @@ use thiserror::Error;
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-/// Line colours, in order (Tableau 10, readable on white).
-const PALETTE: [RGBColor; 8] = [
+/// Line colours, in order (Tableau 10, readable on white, then the lighter half of Tableau 20):
+/// twenty before a colour repeats.
+const PALETTE: [RGBColor; 20] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -21,7 +22,24 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
     RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+    RGBColor(174, 199, 232),
+    RGBColor(255, 152, 150),
+    RGBColor(152, 223, 138),
+    RGBColor(255, 187, 120),
+    RGBColor(197, 176, 213),
+    RGBColor(196, 156, 148),
+    RGBColor(247, 182, 210),
+    RGBColor(199, 199, 199),
+    RGBColor(219, 219, 141),
+    RGBColor(158, 218, 229),
 ];
+
+/// A sequential scale for ordered families (gears): dark blue → teal → green → olive (viridis'
+/// darker 85 %, every step distinguishable on white).
+const SEQUENCE: [RGBColor; 5] =
+    [RGBColor(68, 1, 84), RGBColor(59, 82, 139), RGBColor(33, 145, 140), RGBColor(94, 201, 98), RGBColor(170, 200, 40)];
 
 /// Most points drawn per series; longer series are thinned evenly (extremes of each bin kept).
 const MAX_POINTS: usize = 4000;
@@ -53,22 +71,31 @@ pub struct Series {
     /// Palette index of its colour (None: its position in the panel), so that a dashed model
     /// can share the colour of the curve it models.
     pub colour: Option<usize>,
+    /// Its place `(k, n)` in an ordered family of n lines (gears 1…n): coloured along a
+    /// sequential scale instead of the palette.
+    pub family: Option<(usize, usize)>,
 }
 
 impl Series {
     /// A solid line.
     pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
-        Self { label: label.into(), x, y, dashed: false, colour: None }
+        Self { label: label.into(), x, y, dashed: false, colour: None, family: None }
     }
 
     /// A dashed line.
     pub fn dashed(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
-        Self { label: label.into(), x, y, dashed: true, colour: None }
+        Self { label: label.into(), x, y, dashed: true, colour: None, family: None }
     }
 
     /// The same line in colour `k` of the palette.
     pub fn coloured(mut self, k: usize) -> Self {
         self.colour = Some(k);
+        self
+    }
+
+    /// The `k`-th (0-based) of an ordered family of `n` lines, coloured along a sequential scale.
+    pub fn in_family(mut self, k: usize, n: usize) -> Self {
+        self.family = Some((k, n));
         self
     }
 }
@@ -210,7 +237,18 @@ fn draw<DB: DrawingBackend>(
         root.margin(22, 0, 0, 0)
     };
     let n = fig.panels.len().max(1);
-    let areas = root.split_evenly((n, 1));
+    // Each panel as high as its legend needs (the heights of `save`), shared out in proportion.
+    let heights: Vec<u32> = fig.panels.iter().map(panel_height).collect();
+    let total: u32 = heights.iter().sum::<u32>().max(1);
+    let (_, h_px) = root.dim_in_pixel();
+    let mut breaks = vec![];
+    let mut acc = 0;
+    for h in heights.iter().take(heights.len().saturating_sub(1)) {
+        acc += h;
+        breaks.push((acc as u64 * h_px as u64 / total as u64) as i32);
+    }
+    let areas =
+        if fig.panels.is_empty() { vec![root.clone()] } else { root.split_by_breakpoints(&[] as &[i32], &breaks) };
     let legend = fig.panels.iter().any(|p| p.series.iter().any(|s| !s.label.is_empty()));
     let legend_w = legend_width(fig);
     let all_x = fig.panels.iter().flat_map(|p| p.series.iter().flat_map(|s| s.x.iter().copied()));
@@ -220,6 +258,19 @@ fn draw<DB: DrawingBackend>(
         Some((a, b)) => padded(a, b),
         None => (0.0, 1.0),
     };
+    // Each panel's y range of what is visible in the x range.
+    let y_ranges: Vec<(f64, f64)> = fig
+        .panels
+        .iter()
+        .map(|panel| {
+            let visible = panel
+                .series
+                .iter()
+                .flat_map(|s| s.x.iter().zip(&s.y).filter(|(x, _)| **x >= x0 && **x <= x1).map(|(_, y)| *y));
+            panel.y_range.unwrap_or_else(|| padded_opt(finite_range(visible)))
+        })
+        .collect();
+    let y_area = y_ranges.iter().map(|&r| y_area_width(r)).max().unwrap_or(78);
     for (k, (panel, area)) in fig.panels.iter().zip(areas.iter()).enumerate() {
         let last = k + 1 == n;
         let (w, _) = area.dim_in_pixel();
@@ -229,13 +280,8 @@ fn draw<DB: DrawingBackend>(
         } else {
             (area.clone(), None)
         };
-        // The y range of what is visible in the x range.
-        let visible = panel
-            .series
-            .iter()
-            .flat_map(|s| s.x.iter().zip(&s.y).filter(|(x, _)| **x >= x0 && **x <= x1).map(|(_, y)| *y));
-        let (y0, y1) = panel.y_range.unwrap_or_else(|| padded_opt(finite_range(visible)));
-        let fmt = PanelStyle { x_label: last.then_some(fig.x_label.as_str()), y_label: &panel.y_label };
+        let (y0, y1) = y_ranges[k];
+        let fmt = PanelStyle { x_label: last.then_some(fig.x_label.as_str()), y_label: &panel.y_label, y_area };
         if fig.x_log {
             draw_panel(&plot, (x0..x1).log_scale(), (y0, y1), (x0, x1), panel, &fmt, true)?;
         } else {
@@ -252,11 +298,44 @@ fn draw<DB: DrawingBackend>(
 struct PanelStyle<'a> {
     x_label: Option<&'a str>,
     y_label: &'a str,
+    /// Width of the y-axis label area [px], the same for every panel (the x axes line up).
+    y_area: u32,
+}
+
+/// Width of the y-axis label area [px] for tick labels over `(y0, y1)`: the rotated axis label
+/// (about 30 px) and the longest tick label (7.5 px a character at 13 px), so the two never
+/// overlap.
+fn y_area_width((y0, y1): (f64, f64)) -> u32 {
+    let step = tick_step(y1 - y0, 5);
+    let longest = if step > 0.0 && step.is_finite() {
+        let first = (y0 / step).ceil() as i64;
+        (0..=((y1 - y0) / step).floor() as i64 + 1)
+            .map(|k| tick_label((first + k) as f64 * step, step).chars().count())
+            .max()
+            .unwrap_or(1)
+    } else {
+        1
+    };
+    (36.0 + 7.5 * longest as f64).max(70.0) as u32
 }
 
 /// A series' colour: its own, or by its place in the panel.
 fn colour_of(s: &Series, i: usize) -> RGBColor {
+    if let Some((k, n)) = s.family {
+        let u = if n > 1 { k as f64 / (n - 1) as f64 } else { 0.0 } * (SEQUENCE.len() - 1) as f64;
+        let j = (u.floor() as usize).min(SEQUENCE.len() - 2);
+        let w = u - j as f64;
+        let (a, b) = (SEQUENCE[j], SEQUENCE[j + 1]);
+        let mix = |x: u8, y: u8| (x as f64 + w * (y as f64 - x as f64)).round() as u8;
+        return RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2));
+    }
     PALETTE[s.colour.unwrap_or(i) % PALETTE.len()]
+}
+
+/// Height of a panel [px]: 190, or what its legend needs (20 px a line).
+fn panel_height(p: &Panel) -> u32 {
+    let entries = p.series.iter().filter(|s| !s.label.is_empty()).count() as u32;
+    190.max(20 * entries + 40)
 }
 
 fn draw_panel<DB: DrawingBackend, X>(
@@ -277,7 +356,7 @@ where
         .margin_right(16)
         .margin_top(6)
         .x_label_area_size(if style.x_label.is_some() { 40 } else { 18 })
-        .y_label_area_size(78)
+        .y_label_area_size(style.y_area)
         .build_cartesian_2d(x_spec, y0..y1)?;
     let (y_step, x_step) = (tick_step(y1 - y0, 5), tick_step(x1 - x0, 10));
     let y_fmt = move |v: &f64| tick_label(*v, y_step);
@@ -382,7 +461,7 @@ pub fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
         // The font is compiled in; it always parses.
         let _ = register_font("sans-serif", FontStyle::Normal, FONT);
     });
-    let h = 150 + 190 * fig.panels.len() as u32;
+    let h = 150 + fig.panels.iter().map(panel_height).sum::<u32>().max(190);
     let w = 860 + legend_width(fig);
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
@@ -400,6 +479,28 @@ pub fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Fourteen lines (a 12-speed chart): every colour differs, the family's in order of
+    /// darkness, and the panel is tall enough for its legend (20 px a line).
+    #[test]
+    fn many_series_get_distinct_colours_and_room_for_their_legend() {
+        let mut series = vec![Series::new("a", vec![], vec![]), Series::new("b", vec![], vec![])];
+        series.extend((0..12).map(|g| Series::dashed(format!("gear {}", g + 1), vec![], vec![]).in_family(g, 12)));
+        let colours: Vec<RGBColor> = series.iter().enumerate().map(|(i, s)| colour_of(s, i)).collect();
+        for i in 0..colours.len() {
+            for j in 0..i {
+                assert_ne!(colours[i], colours[j], "series {i} and {j}");
+            }
+        }
+        let lum = |c: &RGBColor| 0.2126 * c.0 as f64 + 0.7152 * c.1 as f64 + 0.0722 * c.2 as f64;
+        assert!(colours[2..].windows(2).all(|w| lum(&w[0]) < lum(&w[1])), "{colours:?}");
+        let plain: Vec<RGBColor> = (0..20).map(|i| colour_of(&Series::new("x", vec![], vec![]), i)).collect();
+        assert!((0..20).all(|i| (0..i).all(|j| plain[i] != plain[j])), "the palette repeats within 20");
+        let panel = Panel { series, ..Default::default() };
+        assert!(panel_height(&panel) >= 20 * 14 + 16, "{}", panel_height(&panel));
+        // Tick labels as long as "59.9785" get a label area wider than the default.
+        assert!(y_area_width((59.9771, 59.9787)) > y_area_width((0.0, 100.0)));
+    }
 
     #[test]
     fn thinning_keeps_extremes_and_ends() {

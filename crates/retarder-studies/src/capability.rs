@@ -36,11 +36,12 @@ pub fn capability(base: &Scenario, max_km_h: f64, out_dir: &Path) -> Result<Capa
     let gears = base.vehicle.gearbox.ratios.len();
     let stage = Staging::new(out_dir)?;
     // Table: one row per speed; an empty cell where a gear is outside its engine-speed range.
+    // Descents, positive downhill, as the chart and the terminal's table show them.
     let mut csv = String::from(
-        "speed_km_h,propshaft_speed_rad_s,short_term_torque_nm,sustained_torque_nm,short_term_grade_percent,sustained_grade_percent",
+        "speed_km_h,propshaft_speed_rad_s,short_term_torque_nm,sustained_torque_nm,short_term_descent_percent,sustained_descent_percent",
     );
     for g in 1..=gears {
-        write!(csv, ",short_term_grade_gear{g}_percent,sustained_grade_gear{g}_percent").unwrap();
+        write!(csv, ",short_term_descent_gear{g}_percent,sustained_descent_gear{g}_percent").unwrap();
     }
     csv.push('\n');
     for r in &rows {
@@ -51,13 +52,13 @@ pub fn capability(base: &Scenario, max_km_h: f64, out_dir: &Path) -> Result<Capa
             r.propshaft_speed_rad_s,
             r.short_term_torque_nm,
             r.sustained_torque_nm,
-            r.short_term_grade_percent,
-            r.sustained_grade_percent
+            descent(r.short_term_grade_percent),
+            descent(r.sustained_grade_percent)
         )
         .unwrap();
         for g in &r.gears {
             match g {
-                Some((a, b)) => write!(csv, ",{a},{b}").unwrap(),
+                Some((a, b)) => write!(csv, ",{},{}", descent(*a), descent(*b)).unwrap(),
                 None => csv.push_str(",,"),
             }
         }
@@ -86,11 +87,14 @@ pub fn capability(base: &Scenario, max_km_h: f64, out_dir: &Path) -> Result<Capa
         let pts: Vec<(f64, f64)> =
             rows.iter().filter_map(|r| r.gears[g - 1].map(|(_, sust)| (r.speed_km_h, descent(sust)))).collect();
         if pts.len() >= 2 {
-            grade.series.push(Series::dashed(
-                format!("sustained + engine drag, gear {g}"),
-                pts.iter().map(|p| p.0).collect(),
-                pts.iter().map(|p| p.1).collect(),
-            ));
+            grade.series.push(
+                Series::dashed(
+                    format!("sustained + engine drag, gear {g}"),
+                    pts.iter().map(|p| p.0).collect(),
+                    pts.iter().map(|p| p.1).collect(),
+                )
+                .in_family(g - 1, gears),
+            );
         }
     }
     let torque = Panel {
