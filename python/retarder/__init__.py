@@ -41,6 +41,7 @@ __all__ = [
     "Result",
     "Checked",
     "Parameter",
+    "Toml",
     "ToolResult",
     "LinearModel",
     "ScenarioError",
@@ -49,6 +50,13 @@ __all__ = [
 ]
 
 __version__: str = _native.__version__
+
+class Toml(str):
+    """TOML text, unmistakably: ``retarder.simulate(retarder.Toml('vehicle.mass_kg = 18000'))``.
+
+    A plain str is a file's path if it names an existing file, TOML text if it holds a newline,
+    and otherwise a path (a missing file is then reported as such)."""
+
 
 #: What a scenario may be: a path, TOML text, or a dict in the schema of the files.
 ScenarioLike = Union[str, "os.PathLike[str]", Mapping[str, Any], None]
@@ -67,8 +75,9 @@ except ImportError:  # pragma: no cover - exercised where pandas is absent
 def _source(scenario: ScenarioLike) -> Tuple[str, str]:
     """(kind, value) of a scenario for the native layer.
 
-    A str with a newline or an ``=`` is TOML text; any other str, and any path object, is a
-    file; a mapping is a scenario dict; None is the paper's defaults.
+    A :class:`Toml` is TOML text; a str that names an existing file is that file (sweeps name
+    their files ``m=18000.toml``); another str with a newline is TOML text; any other str, and
+    any path object, is a file; a mapping is a scenario dict; None is the paper's defaults.
     """
     if scenario is None:
         return ("defaults", "")
@@ -76,10 +85,12 @@ def _source(scenario: ScenarioLike) -> Tuple[str, str]:
         return ("json", json.dumps(scenario, allow_nan=True))
     if isinstance(scenario, os.PathLike):
         return ("path", os.fspath(scenario))
+    if isinstance(scenario, Toml):
+        return ("toml", str(scenario))
     if isinstance(scenario, str):
-        if "\n" in scenario or "=" in scenario:
-            return ("toml", scenario)
-        return ("path", scenario)
+        if os.path.isfile(scenario) or "\n" not in scenario:
+            return ("path", scenario)
+        return ("toml", scenario)
     raise TypeError(f"scenario: expected a path, TOML text or a dict, got {type(scenario).__name__}")
 
 

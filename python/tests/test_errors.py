@@ -75,3 +75,17 @@ def test_a_folder_of_someone_elses_files_is_refused(tmp_path):
     with pytest.raises(ValueError, match="not written by retarder"):
         retarder.static(out=tmp_path)
     assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
+
+
+def test_a_str_naming_a_file_is_a_path_even_with_an_equals_sign(tmp_path, monkeypatch):
+    # Sweeps name their files so: runs/m=18000.toml. Once read as TOML text it was refused.
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "runs").mkdir()
+    (tmp_path / "runs" / "m=18000.toml").write_text('name = "m18"\n[vehicle]\nmass_kg = 18000\n[simulation]\nduration_s = 2\n')
+    r = retarder.check("runs/m=18000.toml")
+    assert r.scenario["vehicle"]["mass_kg"] == 18000
+    # One line of TOML is unmistakable only when wrapped; unwrapped it is a path, and a missing one.
+    assert retarder.check(retarder.Toml("vehicle.mass_kg = 17000")).scenario["vehicle"]["mass_kg"] == 17000
+    with pytest.raises(retarder.ScenarioError) as e:
+        retarder.check("vehicle.mass_kg = 17000")
+    assert "cannot read" in str(e.value)

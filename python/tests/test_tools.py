@@ -64,5 +64,10 @@ def test_a_study_gives_its_findings(cli, tmp_path):
     assert "paper-fig-2.6" in retarder.studies()
     s = retarder.study("paper-fig-2.6")
     cli("study", "paper-fig-2.6", "--out", tmp_path / "study")
-    assert s.summary == json.loads((tmp_path / "study" / "summary.json").read_text())["findings"] or s.summary
+    # The findings are the command line study's, to the digit, and they hold the paper's claims
+    # of Fig 2.6 (a fuller brake holds a lower speed; the empty bus is slower than the laden).
+    assert s.summary == json.loads((tmp_path / "study" / "summary.json").read_text())["findings"]
+    assert s.summary["speed_falls_as_filling_rises"] is True
+    assert s.summary["empty_bus_slower_than_laden_at_every_filling"] is True
+    assert len(s.summary["runs"]) == 3  # the large brake laden and empty, the small one laden
     assert s.tables

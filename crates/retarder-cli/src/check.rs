@@ -14,10 +14,20 @@ pub fn run(file: &Path, sets: &[String]) -> Result<(), u8> {
         file.display(),
         if n == 1 { "" } else { "s" }
     );
+    // The route's resolved form comes from a file when one is given, not from a default.
+    let from_file = loaded.explicit_keys.contains("route.file");
     for (k, v, unit) in rows {
         let unit = if unit == "-" { String::new() } else { format!(" [{unit}]") };
-        let set = loaded.explicit_keys.contains(k);
-        println!("  {k:<w$} = {v}{unit}{}", if set { "" } else { "   (default)" });
+        let origin = if loaded.explicit_keys.contains(k) {
+            ""
+        } else if from_file
+            && matches!(k, "route.profile" | "route.source" | "route.length_m" | "route.start_elevation_m")
+        {
+            "   (from route.file)"
+        } else {
+            "   (default)"
+        };
+        println!("  {k:<w$} = {v}{unit}{origin}");
     }
     Ok(())
 }

@@ -27,6 +27,23 @@ fn input_error(msg: impl std::fmt::Display) -> u8 {
     EXIT_INPUT
 }
 
+/// A sweep over the set speed starts every run at the base's initial speed (the set speed is
+/// the speed to hold, not where the vehicle starts): said, with the way to start each run at
+/// its set speed.
+fn set_speed_note(plan: &Plan, loaded: &retarder_io::Loaded) -> Option<String> {
+    let keys: Vec<&str> = plan.varies.iter().map(|v| v.key.as_str()).collect();
+    let set = *keys.iter().find(|k| k.starts_with("control.set_speed_"))?;
+    if keys.iter().any(|k| k.starts_with("initial.speed_")) {
+        return None;
+    }
+    let v0 = loaded.scenario.initial.speed_m_s / retarder_core::constants::KMH;
+    Some(format!(
+        "--vary {set}: every run starts at the base's initial speed, {v0:.0} km/h, and the constant-speed \
+         function brings it to its set speed; to start each run at its set speed, vary initial.speed_km_h \
+         with the same values and --zip"
+    ))
+}
+
 /// Runs a sweep; exit code 2 on bad input, before anything runs or is written.
 pub fn run(a: &Args<'_>) -> Result<(), u8> {
     let varies = a.vary.iter().map(|v| parse_vary(v)).collect::<Result<Vec<_>, _>>().map_err(input_error)?;
@@ -34,6 +51,9 @@ pub fn run(a: &Args<'_>) -> Result<(), u8> {
     let shard = a.shard.map(Shard::parse).transpose().map_err(input_error)?.unwrap_or_else(Shard::whole);
     // The scenario must load as it is (with the common overrides).
     let loaded = crate::simulate::load(a.file, a.sets)?;
+    if let Some(w) = set_speed_note(&plan, &loaded) {
+        eprintln!("warning: {w}");
+    }
     let stem = a.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into());
     let default = if shard.count > 1 {
         format!("sweep-{stem}-{}-of-{}", shard.index, shard.count)

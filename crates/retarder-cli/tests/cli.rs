@@ -109,6 +109,15 @@ fn check_prints_resolved_parameters_with_units() {
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(s.contains("vehicle.mass_kg") && s.contains("18000 [kg]"), "{s}");
     assert!(s.contains("vehicle.wheel_radius_m") && s.contains("0.54 [m]") && s.contains("(default)"), "{s}");
+    // Derived values without float noise: p_w + R_h = 0.0025 + 0.002, 0.6·m·g = 0.6·18000·9.80665.
+    assert!(s.contains("= 0.0045 [m]") && s.contains("= 1.0591182e5 [N]"), "{s}");
+    assert!(!s.contains("00000000") && !s.contains("99999999"), "{s}");
+    // A route from a file is not a default.
+    let ex = examples().join("coach-pass-constant-speed.toml");
+    let o = run(&["check", ex.to_str().unwrap()], Path::new("."));
+    let s = String::from_utf8_lossy(&o.stdout);
+    let line = s.lines().find(|l| l.trim_start().starts_with("route.profile")).expect("route.profile");
+    assert!(line.ends_with("(from route.file)"), "{line}");
 }
 
 #[test]

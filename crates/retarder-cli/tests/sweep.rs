@@ -194,3 +194,40 @@ fn kept_series_are_the_simulate_files() {
     assert_eq!(read(tmp.path(), "sw/runs/run-000001.csv"), read(tmp.path(), "one/timeseries.csv"));
     assert!(tmp.path().join("sw/runs/run-000000.csv").is_file());
 }
+
+/// A sweep over the set speed says that every run starts at the base's initial speed (and how
+/// to start each at its set speed); varying the initial speed with it silences that. An unknown
+/// key suggests the nearest.
+#[test]
+fn a_set_speed_sweep_says_where_its_runs_start() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ex = examples().join("paper-bus-descent.toml");
+    let ex = ex.to_str().unwrap();
+    let short = ["--set", "simulation.duration_s=5", "-q"];
+    let o =
+        run(&[&["sweep", ex, "--vary", "control.set_speed_km_h=40,60", "--out", "a"][..], &short].concat(), tmp.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("every run starts at the base's initial speed, 50 km/h"), "{}", stderr(&o));
+    let o = run(
+        &[
+            &[
+                "sweep",
+                ex,
+                "--vary",
+                "control.set_speed_km_h=40,60",
+                "--vary",
+                "initial.speed_km_h=40,60",
+                "--zip",
+                "--out",
+                "b",
+            ][..],
+            &short,
+        ]
+        .concat(),
+        tmp.path(),
+    );
+    assert!(o.status.success() && !stderr(&o).contains("starts at"), "{}", stderr(&o));
+    let o = run(&["sweep", ex, "--vary", "vehicle.mas_kg=1,2", "--out", "c"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("did you mean `vehicle.mass_kg`?"), "{}", stderr(&o));
+}

@@ -132,6 +132,9 @@ pub fn parse_csv(text: &str) -> Result<FileProfile, FileError> {
     let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes());
     let header = rdr.headers().map_err(|e| FileError::whole(format!("header: {e}")))?.clone();
     let find = |name: &str| header.iter().position(|h| h.eq_ignore_ascii_case(name));
+    // Both distance columns may be given if they agree (to 1 m, a kilometre column's last digit);
+    // a row where they do not is refused.
+    let km_too = find("distance_m").and(find("distance_km"));
     let (dist_col, dist_scale) = match (find("distance_m"), find("distance_km")) {
         (Some(i), _) => (i, 1.0),
         (None, Some(i)) => (i, 1000.0),
@@ -169,6 +172,18 @@ pub fn parse_csv(text: &str) -> Result<FileProfile, FileError> {
             Ok(v)
         };
         let d = num(dist_col, &header[dist_col])? * dist_scale;
+        if let Some(k) = km_too {
+            let km = num(k, &header[k])?;
+            if (km * 1000.0 - d).abs() > 1.0 {
+                return Err(FileError::at(
+                    line,
+                    format!(
+                        "distance_m {d} and distance_km {km} disagree ({} m apart); give one distance column",
+                        (km * 1000.0 - d).abs()
+                    ),
+                ));
+            }
+        }
         let v = num(val_col, &header[val_col])?;
         if is_grade && v.abs() > MAX_GRADE_PERCENT {
             return Err(FileError::at(
@@ -280,6 +295,11 @@ mod tests {
     #[test]
     fn csv_needs_named_columns() {
         assert!(parse_csv("a,b\n0,1\n1,2\n").unwrap_err().message.contains("distance"));
+        // Both distance columns: agreeing to 1 m is fine, a row that disagrees is refused.
+        assert!(parse_csv("distance_m,distance_km,elevation_m\n0,0,100\n1234.6,1.235,90\n").is_ok());
+        let e = parse_csv("distance_m,distance_km,elevation_m\n0,0,100\n1500,1.6,90\n").unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert!(e.message.contains("disagree") && e.message.contains("100 m apart"), "{}", e.message);
         let e = parse_csv("distance_m,elevation_m\n0,100\n0,90\n").unwrap_err();
         assert!(e.message.contains("increase") && e.line == Some(3), "{e}");
         let p = parse_csv("distance_km,grade_percent\n0,-5\n# a comment\n1.5,-7\n3,0\n").unwrap();

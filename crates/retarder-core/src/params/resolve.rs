@@ -650,7 +650,7 @@ fn compact(v: &Value) -> String {
     match v {
         Value::Bool(b) => b.to_string(),
         Value::Int(i) => i.to_string(),
-        Value::Num(x) => short(*x),
+        Value::Num(x) => super::spec::readable(*x),
         Value::Str(s) if s == "inf" => "unlimited".into(),
         Value::Str(s) => s.clone(),
         Value::Array(a) if a.len() > 8 => format!("[{} values]", a.len()),

@@ -156,6 +156,17 @@ pub fn short(x: f64) -> String {
     }
 }
 
+/// A number for reading (`retarder check`'s listing): as [`short`], to 12 significant digits, so
+/// that a derived value shows without the last bits' noise (`0.0045`, not
+/// `0.0045000000000000005`; `1.0591182e5`). Error messages keep [`short`]'s every digit.
+pub fn readable(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return short(x);
+    }
+    let rounded: f64 = format!("{x:.11e}").parse().unwrap_or(x);
+    short(rounded)
+}
+
 /// Where an absent parameter's value comes from.
 #[derive(Clone, Copy)]
 pub enum Dflt<T: 'static> {
@@ -439,4 +450,20 @@ pub const fn num(
 /// Declares a parameter of another kind.
 pub const fn param(key: &'static str, unit: &'static str, kind: Kind, doc: &'static str) -> Param {
     Param { key, unit, doc, when: None, alias_of: None, kind, hint: None }
+}
+
+#[cfg(test)]
+mod readable_tests {
+    use super::readable;
+
+    #[test]
+    fn derived_numbers_read_without_float_noise() {
+        // 0.0025 + 0.002 (p_w + R_h) is 0.0045000000000000005 in binary; 0.6·18 000·9.80665.
+        assert_eq!(readable(0.0025 + 0.002), "0.0045");
+        assert_eq!(readable(0.6 * 18000.0 * 9.80665), "1.0591182e5");
+        assert_eq!(readable(15.0), "15");
+        assert_eq!(readable(6.915983606557379), "6.91598360656");
+        assert_eq!(readable(f64::INFINITY), "inf");
+        assert_eq!(readable(1e-7), "1e-7");
+    }
 }

@@ -27,8 +27,15 @@ pub fn parse_vary(arg: &str) -> Result<Vary, PlanError> {
     if key.is_empty() {
         return Err(err("the key is empty".into()));
     }
-    if !retarder_core::params::params().iter().any(|p| p.key == key) {
-        return Err(err(format!("unknown key `{key}`; `retarder check FILE` lists every key with its unit")));
+    let keys = retarder_core::params::params();
+    if !keys.iter().any(|p| p.key == key) {
+        let near = keys
+            .iter()
+            .map(|p| (retarder_core::params::resolve::edit_distance(key, p.key), p.key))
+            .min()
+            .filter(|(d, _)| *d <= 3)
+            .map_or(String::new(), |(_, k)| format!(" (did you mean `{k}`?)"));
+        return Err(err(format!("unknown key `{key}`{near}; `retarder check FILE` lists every key with its unit")));
     }
     let parts: Vec<&str> = rhs.split(':').collect();
     let values = if parts.len() == 3 && parts.iter().all(|p| p.trim().parse::<f64>().is_ok()) {
@@ -186,7 +193,7 @@ mod tests {
         assert_eq!(v.values, ["circular", "rectangular"]);
         assert_eq!(parse_vary("vehicle.mass_kg=5:9:1").unwrap().values, ["5.0"]);
         for (bad, says) in [
-            ("vehicle.mas_kg=1:2:3", "unknown key `vehicle.mas_kg`"),
+            ("vehicle.mas_kg=1:2:3", "unknown key `vehicle.mas_kg` (did you mean `vehicle.mass_kg`?)"),
             ("vehicle.mass_kg=1:2:0", "the count must be at least 1"),
             ("vehicle.mass_kg=1:2:2.5", "not a whole number"),
             ("vehicle.mass_kg", "expected key="),
