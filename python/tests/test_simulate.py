@@ -113,7 +113,11 @@ def test_check_lists_every_parameter_with_its_unit(examples):
     keys = {p.key: p for p in c.parameters}
     assert keys["vehicle.mass_kg"].unit == "kg"
     assert "name" in c.explicit_keys
-    assert not keys["vehicle.mass_kg"].explicit or "vehicle.mass_kg" in c.explicit_keys
+    # A parameter is explicit exactly when the file (or an override) sets it.
+    assert {k for k, p in keys.items() if p.explicit} == set(c.explicit_keys) & set(keys)
+    heavy = retarder.check(examples / "paper-bus-descent.toml", vehicle__mass_kg=30000)
+    assert {p.key: p for p in heavy.parameters}["vehicle.mass_kg"].explicit
+    assert not keys["vehicle.wheel_radius_m"].explicit and "vehicle.wheel_radius_m" not in c.explicit_keys
 
 
 @pytest.mark.parametrize("name", ["coach-full-pass.toml", "brake-step.toml"])

@@ -217,9 +217,30 @@ fn default_pid_holds_50_kmh_on_minus_1_2_percent() {
     let settle = h.settling_time_s.expect("settles");
     assert!(settle < 120.0, "settling {settle}");
     assert!(h.max_error_after_settling_km_h.unwrap() < 0.5);
-    // At steady state the filling equals the force balance's: p ≈ 0.53 (docs/control.md).
+    // At steady state the filling is the force balance's (eq V1 with dv/dt = 0, written out
+    // here): the retarder takes what gravity gives less the air, the rolling resistance and the
+    // engine's drag in gear, T_ret = (F_grade − F_air − F_roll)·η_fd·r/i_fd − T_drag, and
+    // p = (T_ret/(ρ·D⁵·ω²) − λ_0)/λ_1.
+    let (veh, ret) = (&sc.vehicle, &sc.retarder);
+    let v = 50.0 * KMH;
+    let theta = (-0.012f64).atan();
+    let f_grade = veh.mass_kg * 9.80665 * (-theta.sin());
+    let f_air = 0.5 * sc.ambient.air_density_kg_m3 * veh.drag_coefficient * veh.frontal_area_m2 * v * v;
+    let f_roll = veh.rolling_c0 * veh.mass_kg * 9.80665 * theta.cos();
+    let omega = veh.final_drive_ratio * v / veh.wheel_radius_m;
+    let gb = &veh.gearbox;
+    let g = match gb.shift {
+        retarder_core::vehicle::ShiftMode::Fixed { gear } => gb.ratios[gear - 1],
+        _ => unreachable!("the default gearbox is in a fixed gear"),
+    };
+    let t_drag = g * (gb.drag_c0_nm + gb.drag_c1_nm_s_rad * omega);
+    let t_ret =
+        (f_grade - f_air - f_roll) * veh.final_drive_efficiency * veh.wheel_radius_m / veh.final_drive_ratio - t_drag;
+    let LambdaLaw::Linear { lambda0, lambda1 } = ret.lambda else { unreachable!("the default λ law is linear") };
+    let expected = (t_ret / (ret.torque_scale() * omega * omega) - lambda0) / lambda1;
+    assert!((0.3..0.8).contains(&expected), "a filling in the brake's working range: {expected}");
     let p = r.series.last("filling").unwrap();
-    assert!((p - 0.53).abs() < 0.02, "filling {p}");
+    assert!((p - expected).abs() < 0.01, "filling {p}, the force balance's {expected}");
     let mean = h.mean_error_after_settling_km_h.expect("settles");
     assert!(mean.abs() < 0.05, "{mean}");
     // The summary accumulates row by row as the rows stream past; the same figures from the

@@ -109,16 +109,26 @@ fn fig26_findings(results: &[(String, RunResult)]) -> Value {
                 .collect()
         })
         .collect();
-    let falls = speeds.iter().all(|v| v.windows(2).all(|w| w[1] < w[0]));
+    let falls = speeds.iter().all(|v| strictly_falling(v));
     // Runs: 0 large brake laden, 1 small brake laden, 2 large brake empty.
-    let small_faster = speeds[1].iter().zip(&speeds[0]).all(|(s, l)| s > l);
-    let empty_slower = speeds[2].iter().zip(&speeds[0]).all(|(e, l)| e < l);
+    let small_faster = above_everywhere(&speeds[1], &speeds[0]);
+    let empty_slower = above_everywhere(&speeds[0], &speeds[2]);
     json!({
         "speed_falls_as_filling_rises": falls,
         "small_brake_holds_higher_speed_at_every_filling": small_faster,
         "empty_bus_slower_than_laden_at_every_filling": empty_slower,
         "runs": results.iter().zip(&speeds).map(|((l, _), v)| json!({"run": l, "filling": FIG26_FILLINGS, "speed_end_of_hold_km_h": v})).collect::<Vec<_>>(),
     })
+}
+
+/// Whether `v` falls from each value to the next (a claim of Fig 2.6: more filling, less speed).
+pub fn strictly_falling(v: &[f64]) -> bool {
+    v.len() >= 2 && v.windows(2).all(|w| w[1] < w[0])
+}
+
+/// Whether `a` is above `b` at every index (equally long, not empty).
+pub fn above_everywhere(a: &[f64], b: &[f64]) -> bool {
+    !a.is_empty() && a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x > y)
 }
 
 fn fig27_scenarios() -> Vec<(String, Scenario)> {
@@ -296,4 +306,21 @@ pub fn studies() -> Vec<Study> {
             findings: pid_findings,
         },
     ]
+}
+
+#[cfg(test)]
+mod claim_tests {
+    use super::*;
+
+    #[test]
+    fn the_claims_are_true_and_false_where_they_should_be() {
+        assert!(strictly_falling(&[93.6, 83.7, 75.9, 69.9]));
+        assert!(!strictly_falling(&[93.6, 83.7, 83.7, 69.9]), "a flat step is not a fall");
+        assert!(!strictly_falling(&[69.9, 75.9]));
+        assert!(!strictly_falling(&[50.0]), "one value says nothing");
+        assert!(above_everywhere(&[2.0, 3.0], &[1.0, 2.9]));
+        assert!(!above_everywhere(&[2.0, 3.0], &[1.0, 3.0]), "equal is not above");
+        assert!(!above_everywhere(&[2.0], &[1.0, 0.0]), "unequal lengths");
+        assert!(!above_everywhere(&[], &[]));
+    }
 }

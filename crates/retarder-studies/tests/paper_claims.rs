@@ -10,9 +10,25 @@ fn findings(name: &str) -> Value {
 #[test]
 fn fig_2_6_speed_follows_filling_brake_and_mass() {
     let f = findings("paper-fig-2.6");
+    // The claims, recomputed from the speeds the study reports (runs: the large brake laden, the
+    // small brake laden, the large brake empty; fillings 0.25, 0.5, 0.75, 1).
+    let speeds: Vec<Vec<f64>> = f["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["speed_end_of_hold_km_h"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
+        .collect();
+    // More filling, less speed: by more than 3 km/h a step (the torque grows with λ(p) by
+    // λ_1·0.25/λ(p) = 0.07/0.095…0.305, so the steady speed by a good part of that).
+    for v in &speeds {
+        assert!(v.windows(2).all(|w| w[0] - w[1] > 3.0), "{v:?}");
+    }
     assert_eq!(f["speed_falls_as_filling_rises"], true);
+    // The small brake (D⁵ = 0.31 of the large one's) holds a higher speed at every filling.
+    assert!(speeds[1].iter().zip(&speeds[0]).all(|(s, l)| s > l), "{speeds:?}");
     assert_eq!(f["small_brake_holds_higher_speed_at_every_filling"], true);
     // Paper §2.1: "the lighter the vehicle, the bigger the velocity loss".
+    assert!(speeds[2].iter().zip(&speeds[0]).all(|(e, l)| e < l), "{speeds:?}");
     assert_eq!(f["empty_bus_slower_than_laden_at_every_filling"], true);
 }
 
