@@ -179,7 +179,7 @@ enum Command {
         quiet: bool,
     },
     /// Print the JSON Schema of an output file: summary-vehicle, summary-valve (valve and
-    /// brake levels).
+    /// brake levels), summary-full (the whole chain).
     Schema {
         /// Which schema.
         name: String,

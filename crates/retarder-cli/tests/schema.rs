@@ -124,7 +124,15 @@ fn undocumented(root: &Value, s: &Value, path: &str, out: &mut Vec<String>) {
 
 #[test]
 fn the_checked_in_schemas_are_the_generated_ones_and_document_every_key() {
+    let help = String::from_utf8_lossy(
+        &Command::new(env!("CARGO_BIN_EXE_retarder")).args(["schema", "--help"]).output().unwrap().stdout,
+    )
+    .to_string();
+    let outputs = std::fs::read_to_string(root().join("docs/outputs.md")).unwrap();
     for name in ["summary-vehicle", "summary-valve", "summary-full"] {
+        // Each is named where a user looks for it: `schema --help` and docs/outputs.md.
+        assert!(help.contains(name), "schema --help omits {name}: {help}");
+        assert!(outputs.contains(&format!("docs/schema/{name}.schema.json")), "docs/outputs.md omits {name}");
         let s = schema(name);
         let mut missing = vec![];
         undocumented(&s, &s, name, &mut missing);
