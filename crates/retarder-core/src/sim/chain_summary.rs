@@ -149,8 +149,6 @@ pub struct ChainFigures<'a> {
     brake_t_max: f64,
     fade_start_x: Option<f64>,
     first_use_x: Option<f64>,
-    /// The highest speed and where (the first row with it).
-    v_max: (f64, f64),
     /// Time, and whether the speed was above the set speed plus the margin, of the last row.
     prev_above: Option<(f64, bool)>,
     time_above: f64,
@@ -173,7 +171,6 @@ impl<'a> ChainFigures<'a> {
             brake_t_max: f64::NEG_INFINITY,
             fade_start_x: None,
             first_use_x: None,
-            v_max: (f64::NEG_INFINITY, 0.0),
             prev_above: None,
             time_above: 0.0,
             last_demand: 0.0,
@@ -223,9 +220,6 @@ impl RowSink for ChainFigures<'_> {
         }
         if r[c.service] > 0.0 && self.first_use_x.is_none() {
             self.first_use_x = Some(x);
-        }
-        if v > self.v_max.0 {
-            self.v_max = (v, x);
         }
         // Time above the limit: the intervals that start above it.
         if let Some((t0, true)) = self.prev_above {
@@ -298,8 +292,8 @@ pub fn summarize(
     let mut vehicle = vehicle;
     if f.coolant_max > th.coolant_boiling_c {
         vehicle.alerts.push(format!(
-            "the coolant reaches {:.0} °C, above its boiling point under pressure thermal.coolant_boiling_c = {:.0} °C: the \
-             cooling system would boil over long before{}",
+            "the coolant reaches {:.0} °C, above its boiling point under pressure thermal.coolant_boiling_c = {:.0} °C: a \
+             real cooling system boils over there, and the run's coolant lump no longer describes it{}",
             f.coolant_max,
             th.coolant_boiling_c,
             if th.min_derate_factor > 0.0 {
@@ -316,30 +310,30 @@ pub fn summarize(
         service_brakes,
         brake_response,
         energy_shares,
-        max_speed_distance_m: if f.v_max.0.is_finite() { f.v_max.1 } else { 0.0 },
+        max_speed_distance_m: f.vehicle.max_speed_distance_m(),
         time_above_limit_s: f.time_above,
         vehicle,
     };
     out.verdict = verdict(sc, &out, f.last_demand);
-    out.verdict_class = verdict_class(&out, never_reaches(sc, &out));
+    out.verdict_class = verdict_class(&out);
     out
 }
 
-/// In constant-speed mode: the speed never settles into the band and ends below it.
-fn never_reaches(sc: &Scenario, s: &FullSummary) -> bool {
+/// In constant-speed mode (the only one with a speed hold): the speed never settles into the
+/// band and ends below it.
+fn never_reaches(s: &FullSummary) -> bool {
     let band = super::summary::SPEED_BAND_M_S / KMH;
     matches!(&s.vehicle.speed_hold, Some(h) if h.settling_time_s.is_none() && s.vehicle.final_speed_km_h < h.set_speed_km_h - band)
-        && set_speed(sc).is_some()
 }
 
 /// The verdict's class (docs/chain.md).
-fn verdict_class(s: &FullSummary, never_reaches: bool) -> VerdictClass {
+fn verdict_class(s: &FullSummary) -> VerdictClass {
     // The alerts: an engine over-speed, a runaway, a boiling coolant.
     let alerted = !s.vehicle.alerts.is_empty();
     let not_held = s.time_above_limit_s > 0.0 && s.service_brakes.first_use_distance_m.is_none();
     if s.service_brakes.fade_warning || not_held || alerted {
         VerdictClass::Fail
-    } else if s.service_brakes.first_use_distance_m.is_some() || never_reaches {
+    } else if s.service_brakes.first_use_distance_m.is_some() || never_reaches(s) {
         VerdictClass::Warning
     } else {
         VerdictClass::Pass
@@ -373,7 +367,7 @@ pub fn verdict(sc: &Scenario, s: &FullSummary, last_demand: f64) -> String {
                 )
             } else if hold.settling_time_s.is_some() {
                 format!("holds {set:.0} km/h on the retarder alone {whole}")
-            } else if never_reaches(sc, s) {
+            } else if never_reaches(s) {
                 let why = if last_demand <= 0.0 {
                     "with the retarder released, the drag of the empty brake (λ_0) and of the engine, the air and the \
                      rolling resistance brake harder than the slope drives"

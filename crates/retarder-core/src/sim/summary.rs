@@ -398,6 +398,13 @@ impl RowSink for VehicleFigures<'_> {
     }
 }
 
+impl VehicleFigures<'_> {
+    /// Where the highest speed was first reached [m] (0 before any row).
+    pub fn max_speed_distance_m(&self) -> f64 {
+        self.v_max_at
+    }
+}
+
 /// Builds the summary of a vehicle-level run from its accumulated figures.
 pub fn summarize(inp: &SummaryInput<'_>, f: &VehicleFigures<'_>) -> RunSummary {
     let sc = inp.scenario;
