@@ -131,3 +131,22 @@ fn the_vehicle_level_does_not_check_the_valve() {
     ]);
     assert!(warnings.iter().all(|w| !w.contains("cannot reach")), "{warnings:?}");
 }
+
+/// A rating given that the route's speeds never reach: the truck with λ_1 = 0.04 (λ(1) =
+/// 0.0405, ρ·D⁵ = 2.8521) would reach 3200 N m at √(3200/(0.0405·2.8521)) = 166.4 rad/s, where
+/// 3200·166.4 = 533 kW is above its 450 kW, so the power binds first: ω_N = ∛(450e3/(0.0405·
+/// 2.8521)) = 157.35 rad/s = 157.35·0.485/3.08·3.6 = 89.2 km/h, the limit there 450e3/157.35 =
+/// 2860 N m; the run goes to 60 + 10 km/h = 123.48 rad/s, where the full brake gives
+/// 0.0405·2.8521·123.48² = 1761 N m. Without a rating in the file (the paper's default) no warning.
+#[test]
+fn a_rating_above_every_speed_of_the_run_is_said() {
+    let (_, warnings) = truck(&[("retarder.lambda1", Value::Num(0.04))]);
+    let w = warnings.iter().find(|w| w.contains("reaches its limit")).expect("a warning");
+    assert!(w.starts_with("retarder.max_torque_nm: "), "{w}");
+    for part in ["λ(p_max) = 0.0405", "2860 N m", "from 89 km/h (propshaft 157 rad/s)", "at most 70 km/h", "1761 N m"]
+    {
+        assert!(w.contains(part), "{part:?} not in {w}");
+    }
+    let (_, warnings) = scenario(&[("vehicle.final_drive_ratio", Value::Num(1.0))]);
+    assert!(warnings.iter().all(|w| !w.contains("reaches its limit")), "{warnings:?}");
+}

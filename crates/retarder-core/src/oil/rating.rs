@@ -187,13 +187,13 @@ pub fn derived_dynamic_pressure_coefficient(sc: &Scenario) -> f64 {
     }
 }
 
-/// The highest rotor speed a run of `sc` may ask the brake at [rad/s]: at the full level the
-/// propshaft at 10 km/h above the highest of the initial, set and driver's target speeds, at
-/// the brake level the rotor speed signal's highest; None at the levels without the valve.
+/// The highest rotor speed a run of `sc` may ask the brake at [rad/s]: at the full and vehicle
+/// levels the propshaft at 10 km/h above the highest of the initial, set and driver's target
+/// speeds, at the brake level the rotor speed signal's highest; None at the valve level.
 pub fn top_rotor_speed(sc: &Scenario) -> Option<f64> {
     match sc.level {
         ModelLevel::Brake => Some(sc.rotor_speed.range().1),
-        ModelLevel::Full => {
+        ModelLevel::Full | ModelLevel::Vehicle => {
             let set = match &sc.control.mode {
                 ControlMode::ConstantSpeed { set_speed_m_s, .. } => *set_speed_m_s,
                 _ => 0.0,
@@ -201,13 +201,46 @@ pub fn top_rotor_speed(sc: &Scenario) -> Option<f64> {
             let v = sc.initial.speed_m_s.max(set).max(sc.driver.target_speed_m_s.unwrap_or(0.0));
             Some(sc.vehicle.propshaft_speed(v + 10.0 * KMH))
         }
-        ModelLevel::Vehicle | ModelLevel::Valve => None,
+        ModelLevel::Valve => None,
     }
+}
+
+/// A rating the user gave that the full brake reaches only above every speed the run needs
+/// (λ(p_max)·ρ·D⁵·ω² stays below it): the warning names the speed where it is reached and what
+/// the brake gives at the run's top speed. Below ω_N every retarder is weaker than its rating
+/// (the torque grows with ω²); a rating never reached on the route usually means a λ law meant
+/// for another speed.
+pub fn unreachable_rating_warning(sc: &Scenario) -> Option<String> {
+    let map = FullCurrentMap::of(sc);
+    let (w_n, w_top) = (map.rated_speed()?, top_rotor_speed(sc)?);
+    if w_top >= w_n {
+        return None;
+    }
+    let r = &sc.retarder;
+    let p_max = sc.circuit.max_filling(&sc.sump);
+    let speed = |w: f64| match sc.level {
+        ModelLevel::Brake => format!("{w:.0} rad/s"),
+        _ => format!("{:.0} km/h (propshaft {w:.0} rad/s)", sc.vehicle.speed_from_propshaft(w) / KMH),
+    };
+    Some(format!(
+        "the full brake (λ(p_max) = {:.4}) reaches its limit of {:.0} N m only from {}, above every speed of this run \
+         (at most {}: {:.0} N m there); if the data sheet rates it at a lower speed, λ(1) = T_max/(ρ·D⁵·ω²) at that \
+         speed (retarder.lambda1, retarder.lambda0, retarder.rotor_diameter_m)",
+        r.lambda.lambda(p_max),
+        r.torque_limit(w_n),
+        speed(w_n),
+        speed(w_top),
+        r.torque(p_max, w_top),
+    ))
 }
 
 /// The warning of `check` and of every run when full current leaves the brake below its limit
 /// (docs/scenario.md, rules between keys): at which speeds, what it reaches, which keys set it.
 pub fn shortfall_warning(sc: &Scenario) -> Option<String> {
+    // The vehicle level takes the filling itself: no valve to fall short.
+    if sc.level == ModelLevel::Vehicle {
+        return None;
+    }
     let map = FullCurrentMap::of(sc);
     let s = map.shortfall(top_rotor_speed(sc)?)?;
     let speeds = |w0: f64, w1: f64| {

@@ -321,6 +321,13 @@ pub fn resolve(input: &Value, stem: &str, loader: &dyn Loader) -> Result<Resolve
             r.warn(rule.key, m);
         }
     }
+    // A rating given (not the paper's default) that the run's speeds never reach.
+    let rated = ["retarder.max_torque_nm", "retarder.max_power_w"].into_iter().find(|k| explicit.contains(*k));
+    if let (Some(key), true) = (rated, r.issues.is_empty()) {
+        if let Some(m) = crate::oil::rating::unreachable_rating_warning(&sc) {
+            r.warn(key, m);
+        }
+    }
     if r.issues.is_empty() {
         Ok(Resolved { scenario: sc, warnings: r.warnings, explicit })
     } else {
