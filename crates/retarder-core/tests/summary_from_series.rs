@@ -335,13 +335,20 @@ fn valve_figures(sc: &Scenario, s: &TimeSeries, e: &mut Expected, volume: &dyn F
     };
     e.num("/regulated_pressure_gauge_pa", reg);
     e.flag("/regulated_pressure_limited_by_supply", capped);
-    // Isothermal air mass m = P·V/(R·T_s) against ∫(ṁ_in − ṁ_out) dt (trapezoids on the rows).
+    // Isothermal air mass m = P·V/(R·T_s) (the air_mass_kg column, checked here) against the air
+    // that came in and went out (the cumulative columns).
     let rt = sc.air.gas_constant_j_kg_k * sc.air.temperature_k;
     let m = |k: usize| (p[k] + sc.ambient.pressure_pa) * volume(k) / rt;
-    let (fin, fout) = (c("air_mass_flow_in_kg_s"), c("air_mass_flow_out_kg_s"));
-    let moved: f64 = (1..n).map(|k| 0.5 * (fin[k] + fin[k - 1] - fout[k] - fout[k - 1]) * (t[k] - t[k - 1])).sum();
+    let mass = c("air_mass_kg");
+    assert!((0..n).all(|k| (mass[k] - m(k)).abs() <= 1e-9 * m(k)), "air_mass_kg is P·V/(R·T_s)");
+    let (a_in, a_out) = (c("air_in_kg"), c("air_out_kg"));
+    let moved = (last(&a_in) - a_in[0]) - (last(&a_out) - a_out[0]);
     let m1 = m(n - 1);
-    e.near("/air_mass_balance_relative", ((m1 - m(0)) - moved).abs() / m1, 0.02);
+    e.near("/air_mass_balance_relative", ((m1 - m(0)) - moved).abs() / m1, 1e-6);
+    // The mass flow columns integrate to the cumulative ones (trapezoids, to the rows' spacing).
+    let (fin, fout) = (c("air_mass_flow_in_kg_s"), c("air_mass_flow_out_kg_s"));
+    let traps: f64 = (1..n).map(|k| 0.5 * (fin[k] + fin[k - 1] - fout[k] - fout[k - 1]) * (t[k] - t[k - 1])).sum();
+    assert!((traps - moved).abs() <= 0.05 * (last(&a_in) - a_in[0]).abs().max(1e-12), "{traps} vs {moved}");
     // Mode switches the rows show are at most the switches (two may fall between rows).
     let mode = c("spool_mode");
     let seen = (1..n).filter(|&k| mode[k] != mode[k - 1]).count() as f64;
@@ -407,4 +414,68 @@ fn the_valve_and_brake_levels_summaries_are_their_rows() {
         0.0,
     );
     e.check(&r.summary_json(), &["/solver/", "/wall_time_s", "/real_time_factor"]);
+}
+
+/// The valve level on a staircase of currents 0 → 1 → 0 A in 0.1 A steps held 1.5 s each: the
+/// static curve's levels are the last row of each step, its gain and offset the least-squares
+/// line through them, its linearity the largest deviation and its hysteresis the largest
+/// rising–falling difference at equal currents, both in % of the output span.
+#[test]
+fn the_valve_levels_staircase_summary_is_its_rows() {
+    let up: Vec<f64> = (0..=10).map(|k| k as f64 / 10.0).collect();
+    let currents: Vec<f64> = up.iter().copied().chain(up.iter().rev().skip(1).copied()).collect();
+    let times: Vec<f64> = (0..currents.len()).map(|k| 1.5 * k as f64).collect();
+    let mut input = Value::table();
+    input.set_path("model.level", Value::Str("valve".into()));
+    input.set_path("control.mode", Value::Str("current".into()));
+    input.set_path("simulation.duration_s", Value::Num(1.5 * currents.len() as f64));
+    input.set_path("simulation.output_interval_s", Value::Num(0.01));
+    let mut table = Value::table();
+    table.set_path("kind", Value::Str("table".into()));
+    table.set_path("time_s", Value::Array(times.iter().map(|&t| Value::Num(t)).collect()));
+    table.set_path("value", Value::Array(currents.iter().map(|&i| Value::Num(i)).collect()));
+    table.set_path("hold", Value::Bool(true));
+    input.set_path("control.current_a", table);
+    let sc = retarder_core::params::resolve(&input, "stairs", &retarder_core::params::NoFiles)
+        .unwrap_or_else(|e| panic!("{e:?}"))
+        .scenario;
+    let r = run_level(&sc, &mut |_| {}).expect("run");
+    let s = r.series();
+    let c = |n: &str| s.column(n);
+    let mut e = Expected::default();
+    let v0 = sc.chamber_volume_m3;
+    valve_figures(&sc, s, &mut e, &|_| v0);
+    let (t, p) = (c("time_s"), c("sump_pressure_gauge_pa"));
+    let t_end = last(&t);
+    // Each level's steady value: its last row before the next level starts (the run's last row
+    // for the last level).
+    let levels: Vec<(f64, f64)> = currents
+        .iter()
+        .enumerate()
+        .map(|(k, &i)| {
+            let end = times.get(k + 1).copied().unwrap_or(f64::INFINITY);
+            let row = (0..t.len()).rev().find(|&j| t[j] < end - 1e-9 || (end.is_infinite() && t[j] <= t_end)).unwrap();
+            (i, p[row])
+        })
+        .collect();
+    let n = levels.len() as f64;
+    let (mx, my) = (levels.iter().map(|l| l.0).sum::<f64>() / n, levels.iter().map(|l| l.1).sum::<f64>() / n);
+    let gain = levels.iter().map(|l| (l.0 - mx) * (l.1 - my)).sum::<f64>()
+        / levels.iter().map(|l| (l.0 - mx).powi(2)).sum::<f64>();
+    let offset = my - gain * mx;
+    let span =
+        levels.iter().map(|l| l.1).fold(f64::MIN, f64::max) - levels.iter().map(|l| l.1).fold(f64::MAX, f64::min);
+    let linearity = levels.iter().map(|l| (l.1 - offset - gain * l.0).abs()).fold(0.0, f64::max) / span * 100.0;
+    let hysteresis =
+        (0..10).map(|k| (levels[k].1 - levels[levels.len() - 1 - k].1).abs()).fold(0.0, f64::max) / span * 100.0;
+    e.num("/staircase/static_gain", gain);
+    e.num("/staircase/offset", offset);
+    e.num("/staircase/linearity_percent", linearity);
+    e.num("/staircase/hysteresis_percent", hysteresis);
+    // The levels themselves: one leaf, [[current, pressure], …].
+    let summary = r.summary_json();
+    let got: Vec<(f64, f64)> = serde_json::from_value(summary["staircase"]["levels"].clone()).unwrap();
+    assert_eq!(got, levels);
+    assert!(gain > 1.8e5 && hysteresis > 0.0, "a staircase that tests something: {gain}, {hysteresis}");
+    e.check(&summary, &["/solver/", "/wall_time_s", "/real_time_factor", "/staircase/levels"]);
 }

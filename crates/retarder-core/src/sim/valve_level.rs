@@ -617,6 +617,8 @@ pub const COLUMNS: &[&str] = &[
     "sump_pressure_gauge_pa",
     "chamber_temperature_k",
     "air_mass_kg",
+    "air_in_kg",
+    "air_out_kg",
 ];
 
 fn push_row(sc: &Scenario, t: f64, st: &ValveState<f64>, e: &ValveEval<f64>, spool: SpoolMode, out: &mut Vec<f64>) {
@@ -635,6 +637,8 @@ fn push_row(sc: &Scenario, t: f64, st: &ValveState<f64>, e: &ValveEval<f64>, spo
         st.chamber_pressure_pa - sc.ambient.pressure_pa,
         e.chamber_temperature_k,
         st.chamber_pressure_pa * e.oil.map_or(sc.chamber_volume_m3, |o| o.chamber_volume_m3) / rt,
+        st.air_in_kg,
+        st.air_out_kg,
     ]);
     if let Some(o) = &e.oil {
         let c = &sc.circuit;
