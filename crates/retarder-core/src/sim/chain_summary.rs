@@ -260,7 +260,7 @@ pub fn summarize(
     let t0 = sc.initial.coolant_temperature_c + ZERO_C_K;
     let e_ret = fin.energy.retarder_j;
     let stored = th.coolant_heat_capacity_j_k * (fin.coolant_temperature_k - t0);
-    let scale = e_ret.abs().max(fin.radiator_heat_j.abs()).max(stored.abs()).max(fin.engine_heat_j.abs()).max(1.0);
+    let scale = e_ret.abs().max(fin.heat_radiator_j.abs()).max(stored.abs()).max(fin.heat_engine_j.abs()).max(1.0);
     let thermal = ThermalFigures {
         derating_start_time_s: f.derating_start.map(|d| d.0),
         derating_start_distance_m: f.derating_start.map(|d| d.1),
@@ -268,8 +268,8 @@ pub fn summarize(
         peak_coolant_temperature_c: f.coolant_max,
         final_coolant_temperature_c: fin.coolant_temperature_k - ZERO_C_K,
         retarder_heat_j: e_ret,
-        radiator_heat_j: fin.radiator_heat_j,
-        heat_balance_relative_residual: (e_ret + fin.engine_heat_j - stored - fin.radiator_heat_j).abs() / scale,
+        radiator_heat_j: fin.heat_radiator_j,
+        heat_balance_relative_residual: (e_ret + fin.heat_engine_j - stored - fin.heat_radiator_j).abs() / scale,
         sustained_power_w: th.sustained_power_w(),
     };
     let service_brakes = BrakeHeatFigures {

@@ -36,107 +36,36 @@ use crate::scenario::Scenario;
 use crate::solver::{Direction, Method, OdeSystem};
 use crate::thermal::ZERO_C_K;
 
+crate::named_state! {
+    /// The continuous state of the full level.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct FullState<T> {
+        /// Horizontal route distance x [m].
+        pub distance_m: T,
+        /// Speed along the road v [m/s].
+        pub speed_m_s: T,
+        /// The actuator: spool, chamber, filling, sump level.
+        pub actuator: ValveState<T>,
+        /// Coolant temperature [K].
+        pub coolant_temperature_k: T,
+        /// Service-brake temperature [K].
+        pub service_brake_temperature_k: T,
+        /// Cumulative energies of the vehicle [J] (diagnostic integrals from here on).
+        pub energy: Energies<T> = "energy_",
+        /// Heat rejected by the radiator [J].
+        pub heat_radiator_j: T,
+        /// Heat of the engine into the coolant [J].
+        pub heat_engine_j: T,
+        /// Heat the service brakes lost to the air [J].
+        pub heat_brake_cooling_j: T,
+    }
+}
+
 /// Number of continuous states.
-pub const N: usize = 22;
+pub const N: usize = <FullState<f64> as crate::sim::layout::Layout<f64>>::LEN;
 
 /// The trailing diagnostic integrals (seven energies, three heats): no rate depends on them.
-pub const PASSIVE: usize = 10;
-
-/// The continuous state of the full level.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FullState<T> {
-    /// Horizontal route distance x [m].
-    pub distance_m: T,
-    /// Speed along the road v [m/s].
-    pub speed_m_s: T,
-    /// The actuator: spool, chamber, filling, sump level.
-    pub actuator: ValveState<T>,
-    /// Coolant temperature [K].
-    pub coolant_temperature_k: T,
-    /// Service-brake temperature [K].
-    pub brake_temperature_k: T,
-    /// Cumulative energies of the vehicle [J].
-    pub energy: Energies<T>,
-    /// Heat rejected by the radiator [J].
-    pub radiator_heat_j: T,
-    /// Heat of the engine into the coolant [J].
-    pub engine_heat_j: T,
-    /// Heat the service brakes lost to the air [J].
-    pub brake_cooling_j: T,
-}
-
-/// Names of the packed states, in [`FullState::pack`]'s order.
-pub const STATE_NAMES: [&str; N] = [
-    "distance_m",
-    "speed_m_s",
-    "spool_position_m",
-    "spool_velocity_m_s",
-    "chamber_pressure_pa",
-    "coil_current_a",
-    "air_in_kg",
-    "air_out_kg",
-    "filling",
-    "oil_level_m",
-    "coolant_temperature_k",
-    "service_brake_temperature_k",
-    "energy_gravity_j",
-    "energy_retarder_j",
-    "energy_drag_j",
-    "energy_air_j",
-    "energy_rolling_j",
-    "energy_service_j",
-    "energy_final_drive_j",
-    "heat_radiator_j",
-    "heat_engine_j",
-    "heat_brake_cooling_j",
-];
-
-impl<T: Copy> FullState<T> {
-    /// The solver's state vector (the only place that knows the order).
-    pub fn pack(&self) -> [T; N] {
-        let a = self.actuator.pack();
-        let e = self.energy.to_array();
-        [
-            self.distance_m,
-            self.speed_m_s,
-            a[0],
-            a[1],
-            a[2],
-            a[3],
-            a[4],
-            a[5],
-            a[6],
-            a[7],
-            self.coolant_temperature_k,
-            self.brake_temperature_k,
-            e[0],
-            e[1],
-            e[2],
-            e[3],
-            e[4],
-            e[5],
-            e[6],
-            self.radiator_heat_j,
-            self.engine_heat_j,
-            self.brake_cooling_j,
-        ]
-    }
-
-    /// Inverse of [`Self::pack`].
-    pub fn unpack(y: &[T; N]) -> Self {
-        Self {
-            distance_m: y[0],
-            speed_m_s: y[1],
-            actuator: ValveState::unpack(&[y[2], y[3], y[4], y[5], y[6], y[7], y[8], y[9]]),
-            coolant_temperature_k: y[10],
-            brake_temperature_k: y[11],
-            energy: Energies::from_array([y[12], y[13], y[14], y[15], y[16], y[17], y[18]]),
-            radiator_heat_j: y[19],
-            engine_heat_j: y[20],
-            brake_cooling_j: y[21],
-        }
-    }
-}
+pub const PASSIVE: usize = <Energies<f64> as crate::sim::layout::Layout<f64>>::LEN + 3;
 
 /// Each state's typical magnitude (its absolute tolerance is `simulation.atol` times this);
 /// infinite for the diagnostic integrals, which do not choose the steps.
@@ -148,11 +77,19 @@ fn atol_scale() -> [f64; N] {
         speed_m_s: 1.0,
         actuator: a,
         coolant_temperature_k: 1.0,
-        brake_temperature_k: 1.0,
-        energy: Energies::from_array([inf; 7]),
-        radiator_heat_j: inf,
-        engine_heat_j: inf,
-        brake_cooling_j: inf,
+        service_brake_temperature_k: 1.0,
+        energy: Energies {
+            gravity_j: inf,
+            retarder_j: inf,
+            drag_j: inf,
+            air_j: inf,
+            rolling_j: inf,
+            service_j: inf,
+            final_drive_j: inf,
+        },
+        heat_radiator_j: inf,
+        heat_engine_j: inf,
+        heat_brake_cooling_j: inf,
     }
     .pack()
 }
@@ -233,11 +170,11 @@ impl<'a> FullSystem<'a> {
             speed_m_s: sc.initial.speed_m_s,
             actuator: a0,
             coolant_temperature_k: t_cool,
-            brake_temperature_k: sc.initial.service_brake_temperature_c + ZERO_C_K,
+            service_brake_temperature_k: sc.initial.service_brake_temperature_c + ZERO_C_K,
             energy: Energies::default(),
-            radiator_heat_j: 0.0,
-            engine_heat_j: 0.0,
-            brake_cooling_j: 0.0,
+            heat_radiator_j: 0.0,
+            heat_engine_j: 0.0,
+            heat_brake_cooling_j: 0.0,
         };
         let sys = Self {
             sc,
@@ -293,18 +230,18 @@ impl<'a> FullSystem<'a> {
         let radiator = th.radiator_heat(st.coolant_temperature_k);
         let dt_cool = (p_ret + th.engine_heat_w - radiator) * (1.0 / th.coolant_heat_capacity_j_k);
         let b = &sc.service_brakes;
-        let cooling = b.cooling(st.brake_temperature_k, v, th.ambient_temperature_c);
+        let cooling = b.cooling(st.service_brake_temperature_k, v, th.ambient_temperature_c);
         let dt_brake = (f.service_n * v - cooling) * (1.0 / b.heat_capacity_j_k);
         let rate = FullState {
             distance_m: v * veh.cos_theta,
             speed_m_s: f.accel_m_s2,
             actuator: act.rate,
             coolant_temperature_k: dt_cool,
-            brake_temperature_k: dt_brake,
+            service_brake_temperature_k: dt_brake,
             energy: Energies::rates(self.balance.coefficients(), v, omega, t_ret, veh.drag_torque_nm, f),
-            radiator_heat_j: radiator,
-            engine_heat_j: c(th.engine_heat_w),
-            brake_cooling_j: cooling,
+            heat_radiator_j: radiator,
+            heat_engine_j: c(th.engine_heat_w),
+            heat_brake_cooling_j: cooling,
         };
         FullEval {
             vehicle: veh,
@@ -319,7 +256,7 @@ impl<'a> FullSystem<'a> {
 
 impl OdeSystem<N> for FullSystem<'_> {
     fn state_names(&self) -> &[&'static str] {
-        &STATE_NAMES
+        FullState::state_names()
     }
 
     fn atol_scale(&self) -> [f64; N] {
@@ -448,10 +385,10 @@ impl Model<N> for FullSystem<'_> {
             oil.flows.q_out,
             st.coolant_temperature_k - ZERO_C_K,
             e.radiator_heat_w,
-            st.brake_temperature_k - ZERO_C_K,
-            st.radiator_heat_j,
-            st.engine_heat_j,
-            st.brake_cooling_j,
+            st.service_brake_temperature_k - ZERO_C_K,
+            st.heat_radiator_j,
+            st.heat_engine_j,
+            st.heat_brake_cooling_j,
         ]);
     }
 

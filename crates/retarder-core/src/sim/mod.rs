@@ -8,6 +8,7 @@ pub mod chain_summary;
 pub mod envelope;
 pub mod full_level;
 pub mod hybrid;
+pub mod layout;
 pub mod report;
 pub mod response;
 pub mod series;

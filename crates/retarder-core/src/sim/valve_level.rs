@@ -44,41 +44,31 @@ use crate::solver::{Direction, Method, OdeSystem, SolverStats};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
-/// Number of continuous states.
-pub const N: usize = 8;
-
-/// The continuous state of the valve level.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ValveState<T> {
-    /// Spool displacement x_s [m], > 0 towards supply.
-    pub spool_position_m: T,
-    /// Spool velocity [m/s].
-    pub spool_velocity_m_s: T,
-    /// Chamber pressure, absolute [Pa].
-    pub chamber_pressure_pa: T,
-    /// Coil current [A] (the command when the coil has no lag).
-    pub coil_current_a: T,
-    /// Air mass that has entered through the supply port [kg].
-    pub air_in_kg: T,
-    /// Air mass that has left through the exhaust port [kg].
-    pub air_out_kg: T,
-    /// Filling of the working circuit p [-] (brake level).
-    pub filling: T,
-    /// Oil level in the sump h [m] (brake level).
-    pub oil_level_m: T,
+crate::named_state! {
+    /// The continuous state of the valve level.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct ValveState<T> {
+        /// Spool displacement x_s [m], > 0 towards supply.
+        pub spool_position_m: T,
+        /// Spool velocity [m/s].
+        pub spool_velocity_m_s: T,
+        /// Chamber pressure, absolute [Pa].
+        pub chamber_pressure_pa: T,
+        /// Coil current [A] (the command when the coil has no lag).
+        pub coil_current_a: T,
+        /// Air mass that has entered through the supply port [kg].
+        pub air_in_kg: T,
+        /// Air mass that has left through the exhaust port [kg].
+        pub air_out_kg: T,
+        /// Filling of the working circuit p [-] (brake level).
+        pub filling: T,
+        /// Oil level in the sump h [m] (brake level).
+        pub oil_level_m: T,
+    }
 }
 
-/// Names of the packed states, in [`ValveState::pack`]'s order.
-pub const STATE_NAMES: [&str; N] = [
-    "spool_position_m",
-    "spool_velocity_m_s",
-    "chamber_pressure_pa",
-    "coil_current_a",
-    "air_in_kg",
-    "air_out_kg",
-    "filling",
-    "oil_level_m",
-];
+/// Number of continuous states.
+pub const N: usize = <ValveState<f64> as crate::sim::layout::Layout<f64>>::LEN;
 
 impl ValveState<f64> {
     /// Each state's typical magnitude in its unit: its absolute tolerance is
@@ -93,36 +83,6 @@ impl ValveState<f64> {
         filling: 1.0,
         oil_level_m: 0.1,
     };
-}
-
-impl<T: Copy> ValveState<T> {
-    /// The solver's state vector (the only place that knows the order).
-    pub fn pack(&self) -> [T; N] {
-        [
-            self.spool_position_m,
-            self.spool_velocity_m_s,
-            self.chamber_pressure_pa,
-            self.coil_current_a,
-            self.air_in_kg,
-            self.air_out_kg,
-            self.filling,
-            self.oil_level_m,
-        ]
-    }
-
-    /// Inverse of [`Self::pack`].
-    pub fn unpack(y: &[T; N]) -> Self {
-        Self {
-            spool_position_m: y[0],
-            spool_velocity_m_s: y[1],
-            chamber_pressure_pa: y[2],
-            coil_current_a: y[3],
-            air_in_kg: y[4],
-            air_out_kg: y[5],
-            filling: y[6],
-            oil_level_m: y[7],
-        }
-    }
 }
 
 /// Oil-side values at one instant (brake level).
@@ -444,7 +404,7 @@ impl<'a> ValveSystem<'a> {
 
 impl OdeSystem<N> for ValveSystem<'_> {
     fn state_names(&self) -> &[&'static str] {
-        &STATE_NAMES
+        ValveState::state_names()
     }
 
     fn atol_scale(&self) -> [f64; N] {

@@ -34,47 +34,29 @@ use crate::vehicle::{Coefficients, Forces, LongitudinalInput, ShiftMode};
 use serde::Serialize;
 
 /// Number of continuous states.
-pub const N: usize = 9;
+pub const N: usize = <VehicleState<f64> as crate::sim::layout::Layout<f64>>::LEN;
 
 /// Speed below which a run counts as stopped [m/s].
 pub const STOP_SPEED_M_S: f64 = 0.05;
 
-/// Cumulative energies [J] since the start of the run (`T`: f64, or a dual number).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Energies<T = f64> {
-    /// Work done by gravity (positive on a descent).
-    pub gravity_j: T,
-    /// Absorbed by the retarder.
-    pub retarder_j: T,
-    /// Absorbed by the engine drag.
-    pub drag_j: T,
-    /// Done against the air.
-    pub air_j: T,
-    /// Done against rolling resistance.
-    pub rolling_j: T,
-    /// Absorbed by the service brakes.
-    pub service_j: T,
-    /// Lost in the final drive.
-    pub final_drive_j: T,
-}
-
-impl<T: Copy> Energies<T> {
-    /// The seven energies in the order of the state vector.
-    pub fn to_array(&self) -> [T; 7] {
-        [self.gravity_j, self.retarder_j, self.drag_j, self.air_j, self.rolling_j, self.service_j, self.final_drive_j]
-    }
-
-    /// Inverse of [`Self::to_array`].
-    pub fn from_array(a: [T; 7]) -> Self {
-        Self {
-            gravity_j: a[0],
-            retarder_j: a[1],
-            drag_j: a[2],
-            air_j: a[3],
-            rolling_j: a[4],
-            service_j: a[5],
-            final_drive_j: a[6],
-        }
+crate::named_state! {
+    /// Cumulative energies [J] since the start of the run (`T`: f64, or a dual number).
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
+    pub struct Energies<T = f64> {
+        /// Work done by gravity (positive on a descent).
+        pub gravity_j: T,
+        /// Absorbed by the retarder.
+        pub retarder_j: T,
+        /// Absorbed by the engine drag.
+        pub drag_j: T,
+        /// Done against the air.
+        pub air_j: T,
+        /// Done against rolling resistance.
+        pub rolling_j: T,
+        /// Absorbed by the service brakes.
+        pub service_j: T,
+        /// Lost in the final drive.
+        pub final_drive_j: T,
     }
 }
 
@@ -94,44 +76,16 @@ impl<D: Real> Energies<D> {
     }
 }
 
-/// The continuous state of the vehicle level.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VehicleState {
-    /// Horizontal route distance x [m].
-    pub distance_m: f64,
-    /// Speed along the road v [m/s].
-    pub speed_m_s: f64,
-    /// Cumulative energies.
-    pub energy: Energies,
-}
-
-impl VehicleState {
-    /// Names of the packed states, in [`Self::pack`]'s order.
-    pub const NAMES: [&'static str; N] = [
-        "distance_m",
-        "speed_m_s",
-        "energy_gravity_j",
-        "energy_retarder_j",
-        "energy_drag_j",
-        "energy_air_j",
-        "energy_rolling_j",
-        "energy_service_j",
-        "energy_final_drive_j",
-    ];
-
-    /// The solver's state vector (the only place that knows the order).
-    pub fn pack(&self) -> [f64; N] {
-        let e = self.energy.to_array();
-        [self.distance_m, self.speed_m_s, e[0], e[1], e[2], e[3], e[4], e[5], e[6]]
-    }
-
-    /// Inverse of [`Self::pack`].
-    pub fn unpack(y: &[f64; N]) -> Self {
-        Self {
-            distance_m: y[0],
-            speed_m_s: y[1],
-            energy: Energies::from_array([y[2], y[3], y[4], y[5], y[6], y[7], y[8]]),
-        }
+crate::named_state! {
+    /// The continuous state of the vehicle level.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct VehicleState<T = f64> {
+        /// Horizontal route distance x [m].
+        pub distance_m: T,
+        /// Speed along the road v [m/s].
+        pub speed_m_s: T,
+        /// Cumulative energies.
+        pub energy: Energies<T> = "energy_",
     }
 }
 
@@ -489,7 +443,7 @@ mod ev {
 
 impl OdeSystem<N> for VehicleSystem<'_> {
     fn state_names(&self) -> &[&'static str] {
-        &VehicleState::NAMES
+        VehicleState::state_names()
     }
 
     fn passive_tail(&self) -> usize {

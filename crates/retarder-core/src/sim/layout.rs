@@ -1,0 +1,166 @@
+//! Named continuous states and the solver's flat vector: the packing is generated from the
+//! struct's fields, in their order, in one place ([`named_state!`]), never by literal index.
+//!
+//! A state is a struct of scalars (`T`) and nested states (another named state): its length,
+//! its names (nested names with an optional prefix: `energy_` + `gravity_j`), packing and
+//! unpacking all follow from the field list, so adding a field moves every offset with it.
+
+/// A state packed into and out of a flat slice of scalars, field by field.
+pub trait Layout<T: Copy>: Sized {
+    /// Number of scalars.
+    const LEN: usize;
+    /// Writes the scalars, in order, into `out[..LEN]`.
+    fn write(&self, out: &mut [T]);
+    /// Reads them back from `y[..LEN]`.
+    fn read(y: &[T]) -> Self;
+    /// The first scalar (a value to fill a fresh array with before [`Self::write`]).
+    fn first(&self) -> T;
+    /// The scalars' names: a scalar field is `prefix` + `field`; a nested state's are its own
+    /// fields' names after `prefix`.
+    fn names(field: &str, prefix: &str, out: &mut Vec<String>);
+}
+
+/// A scalar is a state of length 1.
+impl<T: Copy> Layout<T> for T {
+    const LEN: usize = 1;
+    fn write(&self, out: &mut [T]) {
+        // The caller hands each part a slice of exactly its LEN.
+        if let [x] = out {
+            *x = *self;
+        }
+    }
+    fn read(y: &[T]) -> Self {
+        match y {
+            [x] => *x,
+            _ => unreachable!("a scalar's slice holds one value, got {}", y.len()),
+        }
+    }
+    fn first(&self) -> T {
+        *self
+    }
+    fn names(field: &str, prefix: &str, out: &mut Vec<String>) {
+        out.push(format!("{prefix}{field}"));
+    }
+}
+
+/// Declares a state struct generic over its scalar `T` and generates its [`Layout`]: `LEN`,
+/// `write`/`read` at running offsets, names, and `pack`/`unpack` to `[T; LEN]` with the names
+/// as `state_names()`. A nested field may carry a name prefix: `energy: Energies<T> = "energy_"`.
+#[macro_export]
+macro_rules! named_state {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident<$t:ident $(= $tdef:ty)?> {
+            $( $(#[$fmeta:meta])* pub $field:ident : $fty:ty $(= $prefix:literal)? ),* $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        pub struct $name<$t $(= $tdef)?> {
+            $( $(#[$fmeta])* pub $field: $fty, )*
+        }
+
+        impl<$t: Copy> $crate::sim::layout::Layout<$t> for $name<$t> {
+            const LEN: usize = 0 $( + <$fty as $crate::sim::layout::Layout<$t>>::LEN )*;
+            fn write(&self, out: &mut [$t]) {
+                let mut at = 0;
+                $(
+                    let len = <$fty as $crate::sim::layout::Layout<$t>>::LEN;
+                    $crate::sim::layout::Layout::<$t>::write(&self.$field, &mut out[at..at + len]);
+                    at += len;
+                )*
+                let _ = at;
+            }
+            fn read(y: &[$t]) -> Self {
+                let mut at = 0;
+                $(
+                    let len = <$fty as $crate::sim::layout::Layout<$t>>::LEN;
+                    let $field = <$fty as $crate::sim::layout::Layout<$t>>::read(&y[at..at + len]);
+                    at += len;
+                )*
+                let _ = at;
+                Self { $( $field, )* }
+            }
+            fn first(&self) -> $t {
+                $crate::named_state!(@first self $( $field )*)
+            }
+            fn names(_field: &str, prefix: &str, out: &mut Vec<String>) {
+                $(
+                    let inner = $crate::named_state!(@prefix $( $prefix )?);
+                    <$fty as $crate::sim::layout::Layout<$t>>::names(stringify!($field), &format!("{prefix}{inner}"), out);
+                )*
+            }
+        }
+
+        impl<$t: Copy> $name<$t> {
+            /// The solver's state vector (generated from the fields' order: the only place
+            /// that knows it).
+            pub fn pack(&self) -> [$t; <$name<f64> as $crate::sim::layout::Layout<f64>>::LEN] {
+                let mut y = [$crate::sim::layout::Layout::<$t>::first(self); <$name<f64> as $crate::sim::layout::Layout<f64>>::LEN];
+                $crate::sim::layout::Layout::<$t>::write(self, &mut y);
+                y
+            }
+
+            /// Inverse of [`Self::pack`].
+            pub fn unpack(y: &[$t; <$name<f64> as $crate::sim::layout::Layout<f64>>::LEN]) -> Self {
+                <Self as $crate::sim::layout::Layout<$t>>::read(y)
+            }
+        }
+
+        impl $name<f64> {
+            /// The names of the packed scalars, in [`Self::pack`]'s order.
+            pub fn state_names() -> &'static [&'static str] {
+                static NAMES: std::sync::LazyLock<Vec<&'static str>> = std::sync::LazyLock::new(|| {
+                    let mut v = Vec::new();
+                    <$name<f64> as $crate::sim::layout::Layout<f64>>::names("", "", &mut v);
+                    v.into_iter().map(|s| &*Box::leak(s.into_boxed_str())).collect()
+                });
+                &NAMES
+            }
+        }
+    };
+    (@first $s:ident $head:ident $( $rest:ident )*) => { $crate::sim::layout::Layout::first(&$s.$head) };
+    (@prefix $p:literal) => { $p };
+    (@prefix) => { "" };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Layout;
+
+    crate::named_state! {
+        /// Two scalars.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Inner<T> {
+            /// a.
+            pub a_m: T,
+            /// b.
+            pub b_m: T,
+        }
+    }
+
+    crate::named_state! {
+        /// A scalar, a nested state with a prefix, another without, a scalar.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Outer<T> {
+            /// x.
+            pub x_m: T,
+            /// The first inner part.
+            pub left: Inner<T> = "left_",
+            /// The second.
+            pub right: Inner<T>,
+            /// z.
+            pub z_m: T,
+        }
+    }
+
+    #[test]
+    fn the_layout_follows_the_fields() {
+        let o = Outer { x_m: 1.0, left: Inner { a_m: 2.0, b_m: 3.0 }, right: Inner { a_m: 4.0, b_m: 5.0 }, z_m: 6.0 };
+        assert_eq!(<Outer<f64> as Layout<f64>>::LEN, 6);
+        assert_eq!(o.pack(), [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        assert_eq!(Outer::unpack(&o.pack()), o);
+        assert_eq!(Outer::state_names(), &["x_m", "left_a_m", "left_b_m", "a_m", "b_m", "z_m"]);
+        let i = Inner { a_m: 7.0, b_m: 8.0 };
+        assert_eq!((Inner::unpack(&i.pack()), Inner::state_names()), (i, &["a_m", "b_m"][..]));
+    }
+}
