@@ -103,14 +103,44 @@ struct Stepper<const N: usize, M: Driven<N>, I: Integrator<N>> {
     model: M,
     driver: Driver<N, I>,
     // Declared last: dropped after the model that borrows it.
-    _scenario: Box<Scenario>,
+    _scenario: OwnedScenario,
 }
 
-// SAFETY: the model borrows only the boxed scenario it travels with (never shared); the FMI
-// host calls one instance from one thread at a time.
-unsafe impl<const N: usize, M: Driven<N>, I: Integrator<N>> Send for Stepper<N, M, I> {}
+/// A scenario on the heap that a model borrows for as long as this lives: held by a raw
+/// pointer, not a `Box`, so that moving its owner does not assert unique access to the
+/// scenario while the model's shared references to it are alive (under Stacked Borrows moving
+/// a `Box` does); freed on drop.
+struct OwnedScenario(std::ptr::NonNull<Scenario>);
 
-impl<const N: usize, M: Driven<N>, I: Integrator<N>> Stepping for Stepper<N, M, I> {
+impl OwnedScenario {
+    fn new(sc: Scenario) -> Self {
+        Self(std::ptr::NonNull::from(Box::leak(Box::new(sc))))
+    }
+
+    /// The scenario for the model that lives no longer than `self` (the Stepper's field order).
+    fn get(&self) -> &'static Scenario {
+        // SAFETY: the pointer comes from a leaked Box, is freed only in `drop`, and nothing
+        // takes a mutable reference to it: shared references stay valid until then. The
+        // 'static lifetime is the caller's promise (the Stepper drops its model first).
+        unsafe { self.0.as_ref() }
+    }
+}
+
+impl Drop for OwnedScenario {
+    fn drop(&mut self) {
+        // SAFETY: from Box::leak in `new`; every borrower was dropped before (field order).
+        drop(unsafe { Box::from_raw(self.0.as_ptr()) });
+    }
+}
+
+// SAFETY: the scenario is owned by this value alone (Scenario itself is Send and Sync: plain
+// data); the Stepper holding it is Send only where its model and integrator are.
+unsafe impl Send for OwnedScenario {}
+
+impl<const N: usize, M: Driven<N> + Send, I: Integrator<N>> Stepping for Stepper<N, M, I>
+where
+    Driver<N, I>: Send,
+{
     fn advance(&mut self, until: f64) -> Result<Option<EndReason>, String> {
         self.driver.advance(&mut self.model, until, &mut |_| {}, &mut Discard).map_err(|e| e.to_string())
     }
@@ -133,22 +163,25 @@ impl<const N: usize, M: Driven<N>, I: Integrator<N>> Stepping for Stepper<N, M, 
     }
 }
 
-fn boxed<const N: usize, M: Driven<N> + 'static>(
+fn boxed<const N: usize, M: Driven<N> + Send + 'static>(
     model: M,
     y0: [f64; N],
-    scenario: Box<Scenario>,
+    scenario: OwnedScenario,
     default: Method,
 ) -> Result<Box<dyn Stepping>, String> {
-    fn make<const N: usize, M: Driven<N> + 'static, I: Integrator<N> + 'static>(
+    fn make<const N: usize, M: Driven<N> + Send + 'static, I: Integrator<N> + 'static>(
         model: M,
         y0: [f64; N],
-        scenario: Box<Scenario>,
-    ) -> Result<Box<dyn Stepping>, String> {
+        scenario: OwnedScenario,
+    ) -> Result<Box<dyn Stepping>, String>
+    where
+        Driver<N, I>: Send,
+    {
         let driver =
-            Driver::<N, I>::start(&model, y0, &scenario.simulation, &mut Discard).map_err(|e| e.to_string())?;
+            Driver::<N, I>::start(&model, y0, &scenario.get().simulation, &mut Discard).map_err(|e| e.to_string())?;
         Ok(Box::new(Stepper { model, driver, _scenario: scenario }))
     }
-    match method_of(&scenario.simulation, default) {
+    match method_of(&scenario.get().simulation, default) {
         Method::TrBdf2 => make::<N, M, TrBdf2<N>>(model, y0, scenario),
         Method::Radau5 => make::<N, M, Radau5<N>>(model, y0, scenario),
         _ => make::<N, M, Dopri5<N>>(model, y0, scenario),
@@ -159,10 +192,8 @@ fn boxed<const N: usize, M: Driven<N> + 'static>(
 /// valve and brake, TR-BDF2 for the full level).
 pub fn build(scenario: Scenario) -> Result<Box<dyn Stepping>, String> {
     scenario.check().map_err(|v| v.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))?;
-    let scenario = Box::new(scenario);
-    // SAFETY: the scenario is boxed (its address does not change when the box moves), is not
-    // changed while the model lives, and is dropped after it (the Stepper's field order).
-    let sc: &'static Scenario = unsafe { &*(scenario.as_ref() as *const Scenario) };
+    let scenario = OwnedScenario::new(scenario);
+    let sc = scenario.get();
     match sc.level {
         ModelLevel::Valve | ModelLevel::Brake => {
             let (sys, x0) = ValveSystem::start(sc).map_err(|e| e.to_string())?;
@@ -173,5 +204,33 @@ pub fn build(scenario: Scenario) -> Result<Box<dyn Stepping>, String> {
             boxed(sys, x0.pack(), scenario, Method::TrBdf2)
         }
         ModelLevel::Vehicle => Err("the vehicle level has no FMU (use model.level = \"full\")".into()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stepper moved between advances (into a Vec and out, into a fresh box) gives the rows
+    /// of one that stays put: the model's scenario does not move with its owner.
+    #[test]
+    fn a_moved_stepper_steps_as_one_that_stays() {
+        let mut sc = Scenario { level: ModelLevel::Full, ..Scenario::default() };
+        sc.simulation.duration_s = 3.0;
+        let mut still = build(sc.clone()).unwrap();
+        let mut moved = vec![build(sc).unwrap()];
+        still.advance(1.0).unwrap();
+        moved[0].advance(1.0).unwrap();
+        let mut moved = Box::new(moved.pop().unwrap());
+        still.advance(2.5).unwrap();
+        moved.advance(2.5).unwrap();
+        let (mut a, mut b) = (vec![], vec![]);
+        still.outputs(2.5, &mut a);
+        moved.outputs(2.5, &mut b);
+        assert!(!a.is_empty());
+        assert_eq!(
+            a.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            b.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        );
     }
 }
