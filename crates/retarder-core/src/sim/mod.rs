@@ -15,6 +15,7 @@ pub mod series;
 pub mod sink;
 pub mod summary;
 pub mod valve_level;
+pub mod valve_summary;
 pub mod vehicle_level;
 
 pub use envelope::Envelope;
