@@ -22,7 +22,7 @@
 //! pressure and its dynamic pressure at the speed where it reaches its rating.
 
 use super::{CircuitParams, SumpParams};
-use crate::constants::{G, KMH};
+use crate::constants::KMH;
 use crate::control::ControlMode;
 use crate::params::Value;
 use crate::retarder::RetarderParams;
@@ -105,17 +105,17 @@ impl<'a> FullCurrentMap<'a> {
     /// Π: the c_din that makes the full-current sump pressure hold the full circuit at
     /// ω_N (module docs); None without a rating or where no pressure fills the circuit.
     fn filling_coefficient(&self) -> Option<f64> {
-        let (c, s, r) = (self.circuit, self.sump, self.retarder);
+        let r = self.retarder;
         let w = self.rated_speed()?;
-        let p_max = c.max_filling(s);
-        let ca = c.entry_discharge_coefficient * c.entry_area_m2 / (c.exit_discharge_coefficient * c.exit_area_m2);
-        let a = ca * ca;
-        let rg = r.oil_density_kg_m3 * G;
-        let h = s.full_level() - p_max * c.circuit_volume_m3 / s.base_area();
-        let num = (1.0 + a) * self.sump_pressure_pa - rg * (s.rotor_inlet_height_m - s.return_height_m)
-            + a * rg * (h - s.rotor_inlet_height_m);
-        let den = r.oil_density_kg_m3 * (0.5 * r.rotor_diameter_m).powi(2) * w * w * p_max;
-        let pi = num / den;
+        let p_max = self.circuit.max_filling(self.sump);
+        // The static sump pressure that holds p_max at ω_N is linear in c_din (§5): from its
+        // values at c_din = 0 and 1, the c_din at which it is p_y,max.
+        let p_y = |c_din: f64| {
+            let circuit = CircuitParams { dynamic_pressure_coefficient: c_din, ..*self.circuit };
+            circuit.static_sump_pressure(self.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p_max, w)
+        };
+        let (p0, p1) = (p_y(0.0), p_y(1.0));
+        let pi = (self.sump_pressure_pa - p0) / (p1 - p0);
         (pi.is_finite() && pi > 0.0).then_some(pi)
     }
 
