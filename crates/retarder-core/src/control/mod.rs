@@ -48,6 +48,16 @@ pub enum ControlMode {
     },
 }
 
+impl ControlMode {
+    /// The constant-speed function's set speed [m/s]; None in the other modes.
+    pub fn set_speed_m_s(&self) -> Option<f64> {
+        match self {
+            ControlMode::ConstantSpeed { set_speed_m_s, .. } => Some(*set_speed_m_s),
+            _ => None,
+        }
+    }
+}
+
 /// Control-unit parameters (`control.*`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ControlParams {

@@ -23,7 +23,6 @@
 
 use super::{CircuitParams, SumpParams};
 use crate::constants::KMH;
-use crate::control::ControlMode;
 use crate::params::Value;
 use crate::retarder::RetarderParams;
 use crate::scenario::{ModelLevel, Scenario};
@@ -194,10 +193,7 @@ pub fn top_rotor_speed(sc: &Scenario) -> Option<f64> {
     match sc.level {
         ModelLevel::Brake => Some(sc.rotor_speed.range().1),
         ModelLevel::Full | ModelLevel::Vehicle => {
-            let set = match &sc.control.mode {
-                ControlMode::ConstantSpeed { set_speed_m_s, .. } => *set_speed_m_s,
-                _ => 0.0,
-            };
+            let set = sc.control.mode.set_speed_m_s().unwrap_or(0.0);
             let v = sc.initial.speed_m_s.max(set).max(sc.driver.target_speed_m_s.unwrap_or(0.0));
             Some(sc.vehicle.propshaft_speed(v + 10.0 * KMH))
         }

@@ -58,10 +58,7 @@ fn pid_mut(sc: &mut Scenario) -> Option<&mut PidParams> {
     }
 }
 fn set_speed(sc: &Scenario) -> Option<f64> {
-    match &sc.control.mode {
-        ControlMode::ConstantSpeed { set_speed_m_s, .. } => Some(*set_speed_m_s),
-        _ => None,
-    }
+    sc.control.mode.set_speed_m_s()
 }
 fn set_set_speed(sc: &mut Scenario, v: f64) {
     if let ControlMode::ConstantSpeed { set_speed_m_s, .. } = &mut sc.control.mode {

@@ -179,10 +179,7 @@ impl<'a> ChainFigures<'a> {
 }
 
 fn set_speed(sc: &Scenario) -> Option<f64> {
-    match &sc.control.mode {
-        ControlMode::ConstantSpeed { set_speed_m_s, .. } => Some(*set_speed_m_s),
-        _ => None,
-    }
+    sc.control.mode.set_speed_m_s()
 }
 
 impl RowSink for ChainFigures<'_> {
