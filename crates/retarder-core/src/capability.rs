@@ -68,8 +68,7 @@ pub fn steady_grade(sc: &Scenario, v: f64, t_ret: f64, gear: usize) -> f64 {
                 speed_m_s: v,
                 sin_theta: th.sin(),
                 cos_theta: th.cos(),
-                retarder_torque_nm: t_ret,
-                drag_torque_nm: t_drag,
+                propshaft_torque_nm: t_drag + t_ret,
                 service_force_n: 0.0,
             },
         )
@@ -143,8 +142,7 @@ mod tests {
                 speed_m_s: v,
                 sin_theta: th.sin(),
                 cos_theta: th.cos(),
-                retarder_torque_nm: 2000.0,
-                drag_torque_nm: 0.0,
+                propshaft_torque_nm: 0.0 + 2000.0,
                 service_force_n: 0.0,
             },
         );

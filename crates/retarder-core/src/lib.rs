@@ -10,15 +10,24 @@
 //! The crate has no file-format or command-line code: a checked [`scenario::Scenario`]
 //! comes in, a [`sim::RunResult`] goes out.
 //!
-//! Layout (one module per physical component, each a parameter struct and its equations):
+//! Layout (one module per physical component, each a parameter struct and its equations; how
+//! they compose into a level: docs/architecture.md):
 //! - [`vehicle`]: longitudinal dynamics, resistances, axle loads, gearbox (docs/physics.md §1)
 //! - [`pneumatics`]: the proportional valve, its ports, orifice flow and air chamber (docs/physics.md §4)
+//! - [`oil`]: the oil sump, the working circuit, its clamps, the brake's rating (docs/physics.md §5, §5a)
 //! - [`retarder`]: the torque law `T = λ(p)·ρ·ω²·D⁵` (docs/physics.md §2)
+//! - [`thermal`]: the coolant, thermostat, radiator and derating; the service brakes' heat (§7)
 //! - [`route`]: grade and elevation over distance (docs/physics.md §8)
-//! - [`control`]: signals, the control unit's limits, the constant-speed PID (docs/physics.md §6)
-//! - [`solver`]: an adaptive Dormand–Prince 5(4) integrator with dense output and events
-//! - [`sim`]: the hybrid simulation of each model level, records and summaries
+//! - [`control`]: signals, the control unit's limits, the constant-speed PID, the driver (§6)
+//! - [`capability`]: the retarding chart (steady descents per gear)
+//! - [`linear`]: Jacobians, the paper's linear models, state space, Bode plots and margins
+//! - [`solver`]: DOPRI5, TR-BDF2 and Radau IIA behind one trait, event location, small LUs
+//! - [`sim`]: the hybrid driver, the named-state layout, driveline parts, each model level,
+//!   records and summaries
+//! - [`params`]: every scenario key declared once (default, range, rule), the resolver
 //! - [`scenario`]: the checked, typed description of one run
+//! - [`real`]: the number type of the models (f64 or a dual number) and the AD Jacobian
+//! - [`constants`]: g, the standard atmosphere, unit factors
 
 pub mod capability;
 pub mod constants;

@@ -512,7 +512,7 @@ fn the_balance_of_a_run_equals_the_one_shot_force_balance() {
                     grade_override_percent: override_percent,
                     service_force_n: 1500.0,
                 };
-                let b = bal.at(&sc, &mode, x, v, t_ret);
+                let b = bal.at(&sc, &mode, x, v, t_ret, 0.0);
                 let grade = override_percent.unwrap_or_else(|| sc.route.grade_in(piece, x));
                 let th = (grade / 100.0_f64).atan();
                 let omega = veh.propshaft_speed(v);
@@ -525,8 +525,7 @@ fn the_balance_of_a_run_equals_the_one_shot_force_balance() {
                         speed_m_s: v,
                         sin_theta: th.sin(),
                         cos_theta: th.cos(),
-                        retarder_torque_nm: t_ret,
-                        drag_torque_nm: t_drag,
+                        propshaft_torque_nm: t_drag + t_ret,
                         service_force_n: 1500.0,
                     },
                 );

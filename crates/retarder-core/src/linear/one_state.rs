@@ -54,8 +54,8 @@ impl OneState {
                 speed_m_s: v,
                 sin_theta: th.sin(),
                 cos_theta: th.cos(),
-                retarder_torque_nm: self.retarder.torque(p, omega),
-                drag_torque_nm: veh.gearbox.drag_torque(self.gear, omega, omega_reg),
+                propshaft_torque_nm: veh.gearbox.drag_torque(self.gear, omega, omega_reg)
+                    + self.retarder.torque(p, omega),
                 service_force_n: 0.0,
             },
         );

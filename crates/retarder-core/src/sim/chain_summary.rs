@@ -1,7 +1,6 @@
 //! What a full-level run reports: the vehicle's figures, the heat, the service brakes, the
 //! brake's response, the energy shares and a one-line verdict.
 
-use super::full_level::FullState;
 use super::hybrid::Run;
 use super::sink::{column_index, OutputError, RowSink};
 use super::summary::{summarize as vehicle_summary, RunSummary, SummaryInput, VehicleFigures};
@@ -30,8 +29,12 @@ pub struct ThermalFigures {
     pub retarder_heat_j: f64,
     /// Heat the radiator rejected [J].
     pub radiator_heat_j: f64,
-    /// `|∫P_ret dt + ∫P_eng dt − C·ΔT − ∫Q_rad dt|` over the largest term [-]: the coolant's heat
-    /// balance, zero to the integration error.
+    /// Heat the driveline part composed into the run put into the coolant (sim::part; absent
+    /// without one) [J].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub part_heat_j: Option<f64>,
+    /// `|∫P_ret dt + ∫P_eng dt (+ ∫Q_P dt) − C·ΔT − ∫Q_rad dt|` over the largest term [-]: the
+    /// coolant's heat balance, zero to the integration error.
     pub heat_balance_relative_residual: f64,
     /// Retarder power the coolant takes for ever without derating: the open radiator at the
     /// derating temperature less the engine's heat [W].
@@ -79,6 +82,9 @@ pub struct EnergyShares {
     pub service_brakes: f64,
     /// Final drive [-].
     pub final_drive: f64,
+    /// The driveline part composed into the run (sim::part; absent without one) [-].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub part: Option<f64>,
 }
 
 /// Everything `summary.json` reports for a full-level run.
@@ -229,12 +235,27 @@ impl RowSink for ChainFigures<'_> {
     }
 }
 
+/// The final values of a full-level run that its summary uses.
+#[derive(Debug, Clone, Copy)]
+pub struct FinalState {
+    /// The vehicle's cumulative energies.
+    pub energy: super::vehicle_level::Energies,
+    /// Coolant temperature [K].
+    pub coolant_temperature_k: f64,
+    /// Heat rejected by the radiator [J].
+    pub heat_radiator_j: f64,
+    /// Heat of the engine into the coolant [J].
+    pub heat_engine_j: f64,
+    /// The driveline part's energy audit (`None` without a part).
+    pub part: Option<super::part::Audit>,
+}
+
 /// Summarises a full-level run from its accumulated figures.
-pub fn summarize(
+pub fn summarize<const L: usize>(
     sc: &Scenario,
-    run: &Run<{ super::full_level::N }>,
+    run: &Run<L>,
     f: &ChainFigures<'_>,
-    fin: &FullState<f64>,
+    fin: &FinalState,
     initial_kinetic_j: f64,
     final_kinetic_j: f64,
     gear_shifts: u32,
@@ -245,6 +266,7 @@ pub fn summarize(
             end_reason: run.end_reason,
             end_time_s: run.end_time_s,
             final_energy: fin.energy,
+            part_work_j: fin.part.map(|a| a.shaft_work_j),
             initial_kinetic_j,
             final_kinetic_j,
             gear_shifts,
@@ -257,7 +279,18 @@ pub fn summarize(
     let t0 = sc.initial.coolant_temperature_c + ZERO_C_K;
     let e_ret = fin.energy.retarder_j;
     let stored = th.coolant_heat_capacity_j_k * (fin.coolant_temperature_k - t0);
-    let scale = e_ret.abs().max(fin.heat_radiator_j.abs()).max(stored.abs()).max(fin.heat_engine_j.abs()).max(1.0);
+    let part_heat = fin.part.map(|a| a.coolant_heat_j);
+    let scale = e_ret
+        .abs()
+        .max(fin.heat_radiator_j.abs())
+        .max(stored.abs())
+        .max(fin.heat_engine_j.abs())
+        .max(part_heat.map_or(0.0, f64::abs))
+        .max(1.0);
+    let sources = match part_heat {
+        Some(q) => e_ret + fin.heat_engine_j + q,
+        None => e_ret + fin.heat_engine_j,
+    };
     let thermal = ThermalFigures {
         derating_start_time_s: f.derating_start.map(|d| d.0),
         derating_start_distance_m: f.derating_start.map(|d| d.1),
@@ -266,7 +299,8 @@ pub fn summarize(
         final_coolant_temperature_c: fin.coolant_temperature_k - ZERO_C_K,
         retarder_heat_j: e_ret,
         radiator_heat_j: fin.heat_radiator_j,
-        heat_balance_relative_residual: (e_ret + fin.heat_engine_j - stored - fin.heat_radiator_j).abs() / scale,
+        part_heat_j: part_heat,
+        heat_balance_relative_residual: (sources - stored - fin.heat_radiator_j).abs() / scale,
         sustained_power_w: th.sustained_power_w(),
     };
     let service_brakes = BrakeHeatFigures {
@@ -284,6 +318,7 @@ pub fn summarize(
         rolling: e.rolling_j / total,
         service_brakes: e.service_j / total,
         final_drive: e.final_drive_j / total,
+        part: e.part_j.map(|w| w / total),
     };
     let brake_response = brake_response(sc);
     let mut vehicle = vehicle;

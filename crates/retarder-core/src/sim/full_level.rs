@@ -15,13 +15,18 @@
 //! - [`crate::thermal`]: the coolant (fed by P_ret, cooled by the radiator behind the
 //!   thermostat) and the service brakes' heat;
 //! - [`ControlUnit`] (sampled): demand → torque limit → derating → coil current; the driver's
-//!   service brakes (sampled).
+//!   service brakes (sampled);
+//! - one [`DrivelinePart`] `P` (none by default, [`NoPart`]): a torque on the propeller shaft,
+//!   heat into the coolant, its own states and integrals (sim::part, docs/architecture.md).
 //!
 //! Continuous state (packed only by [`FullState::pack`]/[`FullState::unpack`]): the vehicle's
-//! distance and speed, the actuator's eight states, the coolant and brake temperatures, and
-//! the diagnostic integrals (seven energies and three heats, outside the step control).
+//! distance and speed, the actuator's eight states, the coolant and brake temperatures, the
+//! part's states, and the diagnostic integrals (seven energies, three heats and the part's,
+//! outside the step control).
 
 use super::hybrid::{self, Model};
+use super::layout::Layout;
+use super::part::{self, DrivelinePart, NoPart, Port};
 use super::sink::{RowSink, Tee};
 use super::valve_level::{self, ValveState, ValveSystem};
 use super::vehicle_level::{
@@ -37,9 +42,9 @@ use crate::solver::{Direction, Method, OdeSystem};
 use crate::thermal::ZERO_C_K;
 
 crate::named_state! {
-    /// The continuous state of the full level.
+    /// The continuous state of the full level with the driveline part `P`.
     #[derive(Debug, Clone, Copy, PartialEq)]
-    pub struct FullState<T> {
+    pub struct FullState<T, P: DrivelinePart = NoPart> {
         /// Horizontal route distance x [m].
         pub distance_m: T,
         /// Speed along the road v [m/s].
@@ -50,6 +55,8 @@ crate::named_state! {
         pub coolant_temperature_k: T,
         /// Service-brake temperature [K].
         pub service_brake_temperature_k: T,
+        /// The driveline part's states.
+        pub part: P::State<T> = P::PREFIX,
         /// Cumulative energies of the vehicle [J] (diagnostic integrals from here on).
         pub energy: Energies<T> = "energy_",
         /// Heat rejected by the radiator [J].
@@ -58,26 +65,38 @@ crate::named_state! {
         pub heat_engine_j: T,
         /// Heat the service brakes lost to the air [J].
         pub heat_brake_cooling_j: T,
+        /// The driveline part's integrals.
+        pub part_integrals: P::Integrals<T> = P::PREFIX,
     }
 }
 
-/// Number of continuous states.
-pub const N: usize = <FullState<f64> as crate::sim::layout::Layout<f64>>::LEN;
+/// Number of continuous states (without a part).
+pub const N: usize = <FullState<f64> as Layout<f64>>::LEN;
 
-/// The trailing diagnostic integrals (seven energies, three heats): no rate depends on them.
-pub const PASSIVE: usize = <Energies<f64> as crate::sim::layout::Layout<f64>>::LEN + 3;
+/// The number of continuous states with the part `P`: the length of its state vector.
+pub const fn states_with<P: DrivelinePart>() -> usize {
+    <FullState<f64, P> as Layout<f64>>::LEN
+}
+
+/// The trailing diagnostic integrals (seven energies, three heats, the part's): no rate
+/// depends on them.
+pub const fn passive<P: DrivelinePart>() -> usize {
+    <Energies<f64> as Layout<f64>>::LEN + 3 + <P::Integrals<f64> as Layout<f64>>::LEN
+}
 
 /// Each state's typical magnitude (its absolute tolerance is `simulation.atol` times this);
 /// infinite for the diagnostic integrals, which do not choose the steps.
-fn atol_scale() -> [f64; N] {
+fn atol_scale<P: DrivelinePart, const L: usize>(part: &P) -> [f64; L] {
     let a = ValveState::<f64>::ATOL_SCALE;
     let inf = f64::INFINITY;
-    FullState {
+    let part_integrals = <P::Integrals<f64> as Layout<f64>>::read(&vec![inf; <P::Integrals<f64> as Layout<f64>>::LEN]);
+    FullState::<f64, P> {
         distance_m: 1.0,
         speed_m_s: 1.0,
         actuator: a,
         coolant_temperature_k: 1.0,
         service_brake_temperature_k: 1.0,
+        part: part.atol_scale(),
         energy: Energies {
             gravity_j: inf,
             retarder_j: inf,
@@ -90,13 +109,17 @@ fn atol_scale() -> [f64; N] {
         heat_radiator_j: inf,
         heat_engine_j: inf,
         heat_brake_cooling_j: inf,
+        part_integrals,
     }
     .pack()
 }
 
 /// Everything computed at one instant.
 #[derive(Debug, Clone, Copy)]
-pub struct FullEval<D> {
+pub struct FullEval<D, P: DrivelinePart = NoPart>
+where
+    D: Copy + std::fmt::Debug + PartialEq,
+{
     /// The vehicle's force balance.
     pub vehicle: vehicle_level::Balance<D>,
     /// The actuator.
@@ -107,14 +130,21 @@ pub struct FullEval<D> {
     pub radiator_heat_w: D,
     /// Heat the service brakes lose to the air [W].
     pub brake_cooling_w: D,
+    /// What the part sees.
+    pub port: Port<D>,
+    /// The part's load.
+    pub part: part::Load<D>,
     /// Time derivatives of the state.
-    pub rate: FullState<D>,
+    pub rate: FullState<D, P>,
 }
 
-/// The full level: the components, their modes and the sampled controllers.
-pub struct FullSystem<'a> {
+/// The full level: the components, their modes and the sampled controllers; `L` is the
+/// length of the state vector (`states_with::<P>()`, checked at compile time).
+pub struct FullSystem<'a, P: DrivelinePart = NoPart, const L: usize = N> {
     sc: &'a Scenario,
     balance: VehicleBalance,
+    /// The driveline part.
+    pub part: P,
     /// The vehicle's mode (route piece, gear, service-brake force).
     pub mode: Mode,
     /// The actuator (its spool and clamp modes).
@@ -139,8 +169,18 @@ mod ev {
 }
 
 impl<'a> FullSystem<'a> {
-    /// The system of a full-level scenario, with the state at t = 0.
+    /// The system of a full-level scenario (the paper's configuration, no part), with the
+    /// state at t = 0.
     pub fn new(sc: &'a Scenario) -> (Self, FullState<f64>) {
+        Self::compose(sc, NoPart)
+    }
+}
+
+impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
+    /// The system of a full-level scenario with the driveline part `part`, with the state at
+    /// t = 0.
+    pub fn compose(sc: &'a Scenario, part: P) -> (Self, FullState<f64, P>) {
+        const { assert!(states_with::<P>() == L, "L is the length of the part's full state") };
         let mut actuator = ValveSystem::with_current(sc, crate::control::Signal::Constant(0.0), true);
         let omega0 = sc.vehicle.propshaft_speed(sc.initial.speed_m_s);
         let mode = Mode {
@@ -171,14 +211,17 @@ impl<'a> FullSystem<'a> {
             actuator: a0,
             coolant_temperature_k: t_cool,
             service_brake_temperature_k: sc.initial.service_brake_temperature_c + ZERO_C_K,
+            part: part.initial_state(),
             energy: Energies::default(),
             heat_radiator_j: 0.0,
             heat_engine_j: 0.0,
             heat_brake_cooling_j: 0.0,
+            part_integrals: part.initial_integrals(),
         };
         let sys = Self {
             sc,
             balance: VehicleBalance::new(sc),
+            part,
             mode,
             actuator,
             unit,
@@ -195,13 +238,13 @@ impl<'a> FullSystem<'a> {
     /// One sample of the control unit at `(t, y)`: its new command, the actuator's modes
     /// after the current's jump, the driver's threshold from the set speed. The unit's clock
     /// calls it; a co-simulation host's demand at t = 0 too (the first sample is at t = 0).
-    pub fn sample_unit(&mut self, t: f64, y: &[f64; N]) {
+    pub fn sample_unit(&mut self, t: f64, y: &[f64; L]) {
         let sc = self.sc;
-        let st = FullState::unpack(y);
+        let st = FullState::<f64, P>::unpack(y);
         let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
         let cmd = self.unit.sample(sc, t, st.distance_m, st.speed_m_s, omega, st.coolant_temperature_k);
         // The coil current jumped: the actuator's modes follow.
-        let e = self.evaluate(&st);
+        let e = self.evaluate(t, &st);
         self.actuator.resettle(&e.actuator, &st.actuator);
         if let (Some(d), Some(vset)) = (self.driver.as_mut(), cmd.set_speed_m_s) {
             if sc.driver.target_speed_m_s.is_none() {
@@ -216,19 +259,32 @@ impl<'a> FullSystem<'a> {
     }
 
     /// Evaluates the chain at `(t, y)` for any number type (f64 or dual).
-    pub fn evaluate<D: Real>(&self, st: &FullState<D>) -> FullEval<D> {
+    pub fn evaluate<D: Real>(&self, t: f64, st: &FullState<D, P>) -> FullEval<D, P> {
         let sc = self.sc;
         let v = st.speed_m_s;
         let omega = self.balance.propshaft_speed(v);
         let rotor = if omega.re() < 0.0 { c(0.0) } else { omega };
         let act = self.actuator.evaluate_with(self.unit.command.current_a, rotor, &st.actuator);
         let t_ret = sc.retarder.torque_of(st.actuator.filling, omega);
-        let veh = self.balance.at(sc, &self.mode, st.distance_m.re(), v, t_ret);
+        let th = &sc.thermal;
+        let gear = self.mode.gear;
+        let port = Port {
+            time_s: t,
+            speed_m_s: v,
+            propshaft_speed_rad_s: omega,
+            gear,
+            gear_ratio: sc.vehicle.gearbox.ratio(gear).unwrap_or(0.0),
+            coolant_temperature_k: st.coolant_temperature_k,
+            ambient_temperature_c: th.ambient_temperature_c,
+        };
+        let pe = self.part.evaluate(&port, &st.part);
+        let t_part = pe.load.propshaft_torque_nm;
+        let veh = self.balance.at(sc, &self.mode, st.distance_m.re(), v, t_ret, t_part);
         let f = &veh.forces;
         let p_ret = t_ret * omega;
-        let th = &sc.thermal;
         let radiator = th.radiator_heat(st.coolant_temperature_k);
-        let dt_cool = (p_ret + th.engine_heat_w - radiator) * (1.0 / th.coolant_heat_capacity_j_k);
+        let dt_cool =
+            (p_ret + th.engine_heat_w + pe.load.coolant_heat_w - radiator) * (1.0 / th.coolant_heat_capacity_j_k);
         let b = &sc.service_brakes;
         let cooling = b.cooling(st.service_brake_temperature_k, v, th.ambient_temperature_c);
         let dt_brake = (f.service_n * v - cooling) * (1.0 / b.heat_capacity_j_k);
@@ -238,10 +294,12 @@ impl<'a> FullSystem<'a> {
             actuator: act.rate,
             coolant_temperature_k: dt_cool,
             service_brake_temperature_k: dt_brake,
-            energy: Energies::rates(self.balance.coefficients(), v, omega, t_ret, veh.drag_torque_nm, f),
+            part: pe.rate,
+            energy: Energies::rates(self.balance.coefficients(), v, omega, t_ret, veh.drag_torque_nm, t_part, f),
             heat_radiator_j: radiator,
             heat_engine_j: c(th.engine_heat_w),
             heat_brake_cooling_j: cooling,
+            part_integrals: pe.integral_rate,
         };
         FullEval {
             vehicle: veh,
@@ -249,44 +307,51 @@ impl<'a> FullSystem<'a> {
             retarder_torque_nm: t_ret,
             radiator_heat_w: radiator,
             brake_cooling_w: cooling,
+            port,
+            part: pe.load,
             rate,
         }
     }
 }
 
-impl OdeSystem<N> for FullSystem<'_> {
+impl<P: DrivelinePart + 'static, const L: usize> OdeSystem<L> for FullSystem<'_, P, L> {
     fn state_names(&self) -> &[&'static str] {
-        FullState::state_names()
+        FullState::<f64, P>::state_names()
     }
 
-    fn atol_scale(&self) -> [f64; N] {
-        atol_scale()
+    fn atol_scale(&self) -> [f64; L] {
+        atol_scale(&self.part)
     }
 
     fn passive_tail(&self) -> usize {
-        PASSIVE
+        passive::<P>()
     }
 
-    fn rhs(&self, _t: f64, y: &[f64; N], dy: &mut [f64; N]) {
-        *dy = self.evaluate(&FullState::unpack(y)).rate.pack();
+    fn rhs(&self, t: f64, y: &[f64; L], dy: &mut [f64; L]) {
+        *dy = self.evaluate(t, &FullState::<f64, P>::unpack(y)).rate.pack();
     }
 
-    fn jacobian(&self, _t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
-        crate::real::ad_jacobian(y, N - PASSIVE, |yd| self.evaluate(&FullState::unpack(yd)).rate.pack(), jac);
+    fn jacobian(&self, t: f64, y: &[f64; L], jac: &mut [[f64; L]; L]) {
+        crate::real::ad_jacobian(
+            y,
+            L - passive::<P>(),
+            |yd| self.evaluate(t, &FullState::<_, P>::unpack(yd)).rate.pack(),
+            jac,
+        );
     }
 
     fn event_count(&self) -> usize {
         ev::COUNT
     }
 
-    fn events(&self, _t: f64, y: &[f64; N], g: &mut [f64]) {
-        let st = FullState::unpack(y);
-        self.events_of(&st, &self.evaluate(&st), g);
+    fn events(&self, t: f64, y: &[f64; L], g: &mut [f64]) {
+        let st = FullState::<f64, P>::unpack(y);
+        self.events_of(&st, &self.evaluate(t, &st), g);
     }
 
-    fn rhs_and_events(&self, _t: f64, y: &[f64; N], dy: &mut [f64; N], g: &mut [f64]) {
-        let st = FullState::unpack(y);
-        let e = self.evaluate(&st);
+    fn rhs_and_events(&self, t: f64, y: &[f64; L], dy: &mut [f64; L], g: &mut [f64]) {
+        let st = FullState::<f64, P>::unpack(y);
+        let e = self.evaluate(t, &st);
         *dy = e.rate.pack();
         self.events_of(&st, &e, g);
     }
@@ -302,15 +367,20 @@ impl OdeSystem<N> for FullSystem<'_> {
     }
 }
 
-impl FullSystem<'_> {
+impl<P: DrivelinePart + 'static, const L: usize> FullSystem<'_, P, L> {
     /// The event functions at `st`, evaluated as `e`.
-    fn events_of(&self, st: &FullState<f64>, e: &FullEval<f64>, g: &mut [f64]) {
+    fn events_of(&self, st: &FullState<f64, P>, e: &FullEval<f64, P>, g: &mut [f64]) {
         vehicle_events(self.sc, &self.mode, st.distance_m, st.speed_m_s, &mut g[..ev::ACTUATOR0]);
         self.actuator.events_of(&e.actuator, &st.actuator, &mut g[ev::ACTUATOR0..ev::THERMOSTAT0]);
         let [open, full] = self.sc.thermal.corners_k();
         let on = self.sc.thermal.thermostat;
         g[ev::THERMOSTAT0] = if on { st.coolant_temperature_k - open } else { -1.0 };
         g[ev::THERMOSTAT0 + 1] = if on { st.coolant_temperature_k - full } else { -1.0 };
+    }
+
+    /// The part's energy audit at state `y`.
+    pub fn audit(&self, y: &[f64; L]) -> part::Audit {
+        self.part.audit(&FullState::<f64, P>::unpack(y).part_integrals)
     }
 }
 
@@ -339,17 +409,34 @@ pub const EXTRA_COLUMNS: &[&str] = &[
     "heat_brake_cooling_j",
 ];
 
-impl Model<N> for FullSystem<'_> {
+/// The part's columns: its torque, power and coolant heat, its states, its integrals and
+/// its own columns (none for [`NoPart`]), formed once per part type.
+fn part_columns<P: DrivelinePart + 'static>() -> &'static [&'static str] {
+    if P::PREFIX.is_empty() {
+        return &[];
+    }
+    super::layout::cached::<P>(|| {
+        let mut names: Vec<String> =
+            ["torque_nm", "power_w", "coolant_heat_w"].iter().map(|n| format!("{}{n}", P::PREFIX)).collect();
+        <P::State<f64> as Layout<f64>>::names("", P::PREFIX, &mut names);
+        <P::Integrals<f64> as Layout<f64>>::names("", P::PREFIX, &mut names);
+        names.extend(P::columns());
+        names
+    })
+}
+
+impl<P: DrivelinePart + 'static, const L: usize> Model<L> for FullSystem<'_, P, L> {
     fn columns(&self) -> Vec<&'static str> {
         let mut c = vehicle_level::COLUMNS.to_vec();
         c.extend_from_slice(EXTRA_COLUMNS);
+        c.extend_from_slice(part_columns::<P>());
         c
     }
 
-    fn row(&self, t: f64, y: &[f64; N], out: &mut Vec<f64>) {
+    fn row(&self, t: f64, y: &[f64; L], out: &mut Vec<f64>) {
         let sc = self.sc;
-        let st = FullState::unpack(y);
-        let e = self.evaluate(&st);
+        let st = FullState::<f64, P>::unpack(y);
+        let e = self.evaluate(t, &st);
         let veh = VehicleState { distance_m: st.distance_m, speed_m_s: st.speed_m_s, energy: st.energy };
         let cmd = &self.unit.command;
         let ve = Evaluation {
@@ -390,6 +477,16 @@ impl Model<N> for FullSystem<'_> {
             st.heat_engine_j,
             st.heat_brake_cooling_j,
         ]);
+        if !P::PREFIX.is_empty() {
+            let torque = e.part.propshaft_torque_nm;
+            out.extend_from_slice(&[torque, torque * e.port.propshaft_speed_rad_s, e.part.coolant_heat_w]);
+            let at = out.len();
+            out.resize(at + <P::State<f64> as Layout<f64>>::LEN + <P::Integrals<f64> as Layout<f64>>::LEN, 0.0);
+            let (states, integrals) = out[at..].split_at_mut(<P::State<f64> as Layout<f64>>::LEN);
+            st.part.write(states);
+            st.part_integrals.write(integrals);
+            self.part.row(&e.port, &st.part, &st.part_integrals, out);
+        }
     }
 
     fn next_stop(&self, t: f64) -> f64 {
@@ -398,8 +495,8 @@ impl Model<N> for FullSystem<'_> {
     }
 
     /// The control unit's and the driver's samples.
-    fn at_stop(&mut self, t: f64, y: &[f64; N]) {
-        let st = FullState::unpack(y);
+    fn at_stop(&mut self, t: f64, y: &[f64; L]) {
+        let st = FullState::<f64, P>::unpack(y);
         if self.unit_clock.take_if_due(t) {
             self.sample_unit(t, y);
         }
@@ -410,13 +507,13 @@ impl Model<N> for FullSystem<'_> {
         }
     }
 
-    fn fire(&mut self, t: f64, y: &mut [f64; N], index: usize) -> Option<EndReason> {
-        let mut st = FullState::unpack(y);
+    fn fire(&mut self, t: f64, y: &mut [f64; L], index: usize) -> Option<EndReason> {
+        let mut st = FullState::<f64, P>::unpack(y);
         if index >= ev::THERMOSTAT0 {
             return None; // a corner of the thermostat's law: restart only
         }
         if index >= ev::ACTUATOR0 {
-            let drive = self.evaluate(&st).actuator.drive_force_n;
+            let drive = self.evaluate(t, &st).actuator.drive_force_n;
             self.actuator.fire_on(&mut st.actuator, drive, index - ev::ACTUATOR0);
             *y = st.pack();
             return None;
@@ -450,20 +547,38 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<FullRunResult, 
 /// Simulates the full level, handing the rows to `sink` as they come (the result's series is
 /// empty).
 pub fn simulate_into(sc: &Scenario, progress: Progress<'_>, sink: &mut dyn RowSink) -> Result<FullRunResult, SimError> {
+    simulate_with::<NoPart, N>(sc, NoPart, progress, sink)
+}
+
+/// Simulates the full level composed with the driveline part `part` (`L` =
+/// `states_with::<P>()`), handing the rows to `sink`.
+pub fn simulate_with<P: DrivelinePart + 'static, const L: usize>(
+    sc: &Scenario,
+    part: P,
+    progress: Progress<'_>,
+    sink: &mut dyn RowSink,
+) -> Result<FullRunResult, SimError> {
     sc.check().map_err(SimError::Invalid)?;
-    let (mut sys, x0) = FullSystem::new(sc);
+    let (mut sys, x0) = FullSystem::<P, L>::compose(sc, part);
     let mut figures = super::chain_summary::ChainFigures::new(sc);
     let mut tee = Tee { a: &mut figures, b: sink };
     // TR-BDF2 by default: the whole chain's steps are bound by its samples and the spool's
     // stick-slip events, not by the order; Radau IIA took 1.07 s against 0.89 s on the
     // benchmark (docs/numerics.md).
     let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::TrBdf2, progress, &mut tee)?;
-    let fin = FullState::unpack(&run.final_state);
+    let fin = FullState::<f64, P>::unpack(&run.final_state);
+    let end = super::chain_summary::FinalState {
+        energy: fin.energy,
+        coolant_temperature_k: fin.coolant_temperature_k,
+        heat_radiator_j: fin.heat_radiator_j,
+        heat_engine_j: fin.heat_engine_j,
+        part: (!P::PREFIX.is_empty()).then(|| sys.part.audit(&fin.part_integrals)),
+    };
     let summary = super::chain_summary::summarize(
         sc,
         &run,
         &figures,
-        &fin,
+        &end,
         kinetic_energy(sc, sc.initial.speed_m_s),
         kinetic_energy(sc, fin.speed_m_s),
         sys.shifts,

@@ -13,8 +13,9 @@ pub trait Layout<T: Copy>: Sized {
     fn write(&self, out: &mut [T]);
     /// Reads them back from `y[..LEN]`.
     fn read(y: &[T]) -> Self;
-    /// The first scalar (a value to fill a fresh array with before [`Self::write`]).
-    fn first(&self) -> T;
+    /// The first scalar (a value to fill a fresh array with before [`Self::write`]); `None`
+    /// for a state without scalars.
+    fn first(&self) -> Option<T>;
     /// The scalars' names: a scalar field is `prefix` + `field`; a nested state's are its own
     /// fields' names after `prefix`.
     fn names(field: &str, prefix: &str, out: &mut Vec<String>);
@@ -35,8 +36,8 @@ impl<T: Copy> Layout<T> for T {
             _ => unreachable!("a scalar's slice holds one value, got {}", y.len()),
         }
     }
-    fn first(&self) -> T {
-        *self
+    fn first(&self) -> Option<T> {
+        Some(*self)
     }
     fn names(field: &str, prefix: &str, out: &mut Vec<String>) {
         out.push(format!("{prefix}{field}"));
@@ -45,13 +46,19 @@ impl<T: Copy> Layout<T> for T {
 
 /// Declares a state struct generic over its scalar `T` and generates its [`Layout`]: `LEN`,
 /// `write`/`read` at running offsets, names, and `pack`/`unpack` to `[T; LEN]` with the names
-/// as `state_names()`. A nested field may carry a name prefix: `energy: Energies<T> = "energy_"`.
+/// as `state_names()`. A nested field may carry a name prefix: `energy: Energies<T> = "energy_"`
+/// (any `&'static str` expression).
+///
+/// A second form takes one more type parameter, a part of the composition
+/// (`pub struct FullState<T, P: DrivelinePart = NoPart>`, fields such as `P::State<T>`): its
+/// `pack`/`unpack` are generic over the array length, checked at compile time against `LEN`,
+/// and its names are formed once per part type.
 #[macro_export]
 macro_rules! named_state {
     (
         $(#[$meta:meta])*
         pub struct $name:ident<$t:ident $(= $tdef:ty)?> {
-            $( $(#[$fmeta:meta])* pub $field:ident : $fty:ty $(= $prefix:literal)? ),* $(,)?
+            $( $(#[$fmeta:meta])* pub $field:ident : $fty:ty $(= $prefix:expr)? ),* $(,)?
         }
     ) => {
         $(#[$meta])*
@@ -59,7 +66,71 @@ macro_rules! named_state {
             $( $(#[$fmeta])* pub $field: $fty, )*
         }
 
-        impl<$t: Copy> $crate::sim::layout::Layout<$t> for $name<$t> {
+        $crate::named_state!(@layout [$t: Copy] [$name<$t>] $t; $( $field : $fty $(= $prefix)? ),*);
+
+        impl<$t: Copy> $name<$t> {
+            /// The solver's state vector (generated from the fields' order: the only place
+            /// that knows it).
+            pub fn pack(&self) -> [$t; <$name<f64> as $crate::sim::layout::Layout<f64>>::LEN] {
+                $crate::sim::layout::pack(self)
+            }
+
+            /// Inverse of [`Self::pack`].
+            pub fn unpack(y: &[$t; <$name<f64> as $crate::sim::layout::Layout<f64>>::LEN]) -> Self {
+                <Self as $crate::sim::layout::Layout<$t>>::read(y)
+            }
+        }
+
+        impl $name<f64> {
+            /// The names of the packed scalars, in [`Self::pack`]'s order.
+            pub fn state_names() -> &'static [&'static str] {
+                static NAMES: std::sync::LazyLock<Vec<&'static str>> =
+                    std::sync::LazyLock::new($crate::sim::layout::leaked_names::<$name<f64>>);
+                &NAMES
+            }
+        }
+    };
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident<$t:ident $(= $tdef:ty)?, $p:ident : $pb:path $(= $pdef:ty)?> {
+            $( $(#[$fmeta:meta])* pub $field:ident : $fty:ty $(= $prefix:expr)? ),* $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        pub struct $name<$t $(= $tdef)?, $p: $pb $(= $pdef)?>
+        where
+            $t: Copy + std::fmt::Debug + PartialEq,
+        {
+            $( $(#[$fmeta])* pub $field: $fty, )*
+        }
+
+        $crate::named_state!(@layout [$t: Copy + std::fmt::Debug + PartialEq, $p: $pb] [$name<$t, $p>] $t; $( $field : $fty $(= $prefix)? ),*);
+
+        impl<$t: Copy + std::fmt::Debug + PartialEq, $p: $pb> $name<$t, $p> {
+            /// The solver's state vector of length `N` (generated from the fields' order: the
+            /// only place that knows it); `N` must be `LEN` (checked at compile time).
+            pub fn pack<const N: usize>(&self) -> [$t; N] {
+                const { assert!(<Self as $crate::sim::layout::Layout<$t>>::LEN == N, "the array is not the state's length") };
+                $crate::sim::layout::pack(self)
+            }
+
+            /// Inverse of [`Self::pack`].
+            pub fn unpack<const N: usize>(y: &[$t; N]) -> Self {
+                const { assert!(<Self as $crate::sim::layout::Layout<$t>>::LEN == N, "the array is not the state's length") };
+                <Self as $crate::sim::layout::Layout<$t>>::read(y)
+            }
+        }
+
+        impl<$p: $pb + 'static> $name<f64, $p> {
+            /// The names of the packed scalars, in [`Self::pack`]'s order (formed once per
+            /// part type).
+            pub fn state_names() -> &'static [&'static str] {
+                $crate::sim::layout::names_of::<$name<f64, $p>>()
+            }
+        }
+    };
+    (@layout [$($gen:tt)*] [$ty:ty] $t:ident; $( $field:ident : $fty:ty $(= $prefix:expr)? ),*) => {
+        impl<$($gen)*> $crate::sim::layout::Layout<$t> for $ty {
             const LEN: usize = 0 $( + <$fty as $crate::sim::layout::Layout<$t>>::LEN )*;
             fn write(&self, out: &mut [$t]) {
                 let mut at = 0;
@@ -80,47 +151,61 @@ macro_rules! named_state {
                 let _ = at;
                 Self { $( $field, )* }
             }
-            fn first(&self) -> $t {
-                $crate::named_state!(@first self $( $field )*)
+            fn first(&self) -> Option<$t> {
+                None $( .or_else(|| $crate::sim::layout::Layout::<$t>::first(&self.$field)) )*
             }
             fn names(_field: &str, prefix: &str, out: &mut Vec<String>) {
                 $(
-                    let inner = $crate::named_state!(@prefix $( $prefix )?);
+                    let inner: &str = $crate::named_state!(@prefix $( $prefix )?);
                     <$fty as $crate::sim::layout::Layout<$t>>::names(stringify!($field), &format!("{prefix}{inner}"), out);
                 )*
             }
         }
-
-        impl<$t: Copy> $name<$t> {
-            /// The solver's state vector (generated from the fields' order: the only place
-            /// that knows it).
-            pub fn pack(&self) -> [$t; <$name<f64> as $crate::sim::layout::Layout<f64>>::LEN] {
-                let mut y = [$crate::sim::layout::Layout::<$t>::first(self); <$name<f64> as $crate::sim::layout::Layout<f64>>::LEN];
-                $crate::sim::layout::Layout::<$t>::write(self, &mut y);
-                y
-            }
-
-            /// Inverse of [`Self::pack`].
-            pub fn unpack(y: &[$t; <$name<f64> as $crate::sim::layout::Layout<f64>>::LEN]) -> Self {
-                <Self as $crate::sim::layout::Layout<$t>>::read(y)
-            }
-        }
-
-        impl $name<f64> {
-            /// The names of the packed scalars, in [`Self::pack`]'s order.
-            pub fn state_names() -> &'static [&'static str] {
-                static NAMES: std::sync::LazyLock<Vec<&'static str>> = std::sync::LazyLock::new(|| {
-                    let mut v = Vec::new();
-                    <$name<f64> as $crate::sim::layout::Layout<f64>>::names("", "", &mut v);
-                    v.into_iter().map(|s| &*Box::leak(s.into_boxed_str())).collect()
-                });
-                &NAMES
-            }
-        }
     };
-    (@first $s:ident $head:ident $( $rest:ident )*) => { $crate::sim::layout::Layout::first(&$s.$head) };
-    (@prefix $p:literal) => { $p };
+    (@prefix $p:expr) => { $p };
     (@prefix) => { "" };
+}
+
+/// `x` packed into an array of its length (the array is filled with its first scalar first).
+pub fn pack<T: Copy, S: Layout<T>, const N: usize>(x: &S) -> [T; N] {
+    match x.first() {
+        Some(f) => {
+            let mut y = [f; N];
+            x.write(&mut y);
+            y
+        }
+        None => unreachable!("a state packed into {N} scalars has a first one"),
+    }
+}
+
+/// The names of `S`'s scalars, leaked once (a static table's entries).
+pub fn leaked_names<S: Layout<f64>>() -> Vec<&'static str> {
+    let mut v = Vec::new();
+    S::names("", "", &mut v);
+    v.into_iter().map(|s| &*Box::leak(s.into_boxed_str())).collect()
+}
+
+/// [`leaked_names`] of a generic state, formed once per type (a static in a generic function
+/// is one for all its instances, so the table is keyed by the type).
+pub fn names_of<S: Layout<f64> + 'static>() -> &'static [&'static str] {
+    cached::<S>(|| {
+        let mut v = Vec::new();
+        S::names("", "", &mut v);
+        v
+    })
+}
+
+/// A table of names formed by `make` once per type `K` and kept for the program's life.
+pub fn cached<K: 'static>(make: impl FnOnce() -> Vec<String>) -> &'static [&'static str] {
+    use std::any::TypeId;
+    use std::collections::HashMap;
+    use std::sync::{LazyLock, Mutex};
+    static TABLE: LazyLock<Mutex<HashMap<TypeId, &'static [&'static str]>>> = LazyLock::new(Default::default);
+    let mut table = TABLE.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    table.entry(TypeId::of::<K>()).or_insert_with(|| {
+        let names: Vec<&'static str> = make().into_iter().map(|s| &*Box::leak(s.into_boxed_str())).collect();
+        Box::leak(names.into_boxed_slice())
+    })
 }
 
 #[cfg(test)]

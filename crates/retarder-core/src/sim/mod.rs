@@ -9,6 +9,7 @@ pub mod envelope;
 pub mod full_level;
 pub mod hybrid;
 pub mod layout;
+pub mod part;
 pub mod report;
 pub mod response;
 pub mod series;
@@ -91,7 +92,7 @@ pub enum LevelResult {
     /// `model.level = "valve"` or `"brake"`.
     Valve(valve_level::ValveRunResult),
     /// `model.level = "full"`.
-    Full(full_level::FullRunResult),
+    Full(Box<full_level::FullRunResult>),
 }
 
 impl LevelResult {
@@ -145,6 +146,6 @@ pub fn run_level_into(
         ModelLevel::Valve | ModelLevel::Brake => {
             valve_level::simulate_into(scenario, progress, sink).map(LevelResult::Valve)
         }
-        ModelLevel::Full => full_level::simulate_into(scenario, progress, sink).map(LevelResult::Full),
+        ModelLevel::Full => full_level::simulate_into(scenario, progress, sink).map(|r| LevelResult::Full(Box::new(r))),
     }
 }

@@ -63,6 +63,9 @@ pub struct EnergyBalance {
     pub service_j: f64,
     /// Lost in the final drive [J].
     pub final_drive_j: f64,
+    /// Taken by the driveline part composed into the run (sim::part; absent without one) [J].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub part_j: Option<f64>,
     /// Change of kinetic energy, with the rotating inertia [J].
     pub kinetic_change_j: f64,
     /// `gravity − (Δkinetic + all dissipated)`; zero up to the integration error [J].
@@ -152,6 +155,8 @@ pub struct SummaryInput<'a> {
     pub end_time_s: f64,
     /// Final cumulative energies.
     pub final_energy: Energies,
+    /// Work taken by the driveline part composed into the run [J] (`None` without one).
+    pub part_work_j: Option<f64>,
     /// Initial kinetic energy [J].
     pub initial_kinetic_j: f64,
     /// Final kinetic energy [J].
@@ -164,18 +169,22 @@ pub struct SummaryInput<'a> {
     pub stats: SolverStats,
 }
 
-/// The energy balance from the final cumulative energies.
-pub fn energy_balance(e: &Energies, kinetic_change_j: f64) -> EnergyBalance {
-    let dissipated = e.retarder_j + e.drag_j + e.air_j + e.rolling_j + e.service_j + e.final_drive_j;
+/// The energy balance from the final cumulative energies, with the work `part_j` of the
+/// driveline part composed into the run (one more sink; `None` without a part).
+pub fn energy_balance(e: &Energies, kinetic_change_j: f64, part_j: Option<f64>) -> EnergyBalance {
+    let mut dissipated = e.retarder_j + e.drag_j + e.air_j + e.rolling_j + e.service_j + e.final_drive_j;
+    let mut terms = kinetic_change_j.abs()
+        + e.retarder_j.abs()
+        + e.drag_j.abs()
+        + e.air_j.abs()
+        + e.rolling_j.abs()
+        + e.service_j.abs();
+    if let Some(w) = part_j {
+        dissipated += w;
+        terms += w.abs();
+    }
     let residual = e.gravity_j - (kinetic_change_j + dissipated);
-    let scale = e.gravity_j.abs().max(
-        kinetic_change_j.abs()
-            + e.retarder_j.abs()
-            + e.drag_j.abs()
-            + e.air_j.abs()
-            + e.rolling_j.abs()
-            + e.service_j.abs(),
-    );
+    let scale = e.gravity_j.abs().max(terms);
     EnergyBalance {
         gravity_j: e.gravity_j,
         retarder_j: e.retarder_j,
@@ -184,6 +193,7 @@ pub fn energy_balance(e: &Energies, kinetic_change_j: f64) -> EnergyBalance {
         rolling_j: e.rolling_j,
         service_j: e.service_j,
         final_drive_j: e.final_drive_j,
+        part_j,
         kinetic_change_j,
         residual_j: residual,
         relative_residual: if scale > 0.0 { residual.abs() / scale } else { 0.0 },
@@ -440,7 +450,7 @@ pub fn summarize(inp: &SummaryInput<'_>, f: &VehicleFigures<'_>) -> RunSummary {
         road_adhesion: sc.road.adhesion,
         adhesion_exceeded: intervals,
         speed_hold: f.hold.map(|h| h.figures()),
-        energy: energy_balance(&inp.final_energy, inp.final_kinetic_j - inp.initial_kinetic_j),
+        energy: energy_balance(&inp.final_energy, inp.final_kinetic_j - inp.initial_kinetic_j, inp.part_work_j),
         solver: inp.stats,
         output_rows: f.rows,
         alerts: alerts(sc, f),

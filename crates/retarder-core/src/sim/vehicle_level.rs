@@ -62,8 +62,9 @@ crate::named_state! {
 
 impl<D: Real> Energies<D> {
     /// The rates of the energies: the power of each force [W] (docs/physics.md §1); `k` gives
-    /// the final drive's loss factor 1/η_fd − 1.
-    pub fn rates(k: &Coefficients, v: D, omega: D, t_ret: D, t_drag: D, f: &Forces<D>) -> Self {
+    /// the final drive's loss factor 1/η_fd − 1, which the other driveline parts' torque
+    /// `t_part` passes through too (their own work is their own integral, sim::part).
+    pub fn rates(k: &Coefficients, v: D, omega: D, t_ret: D, t_drag: D, t_part: D, f: &Forces<D>) -> Self {
         Self {
             gravity_j: f.grade_n * v,
             retarder_j: t_ret * omega,
@@ -71,7 +72,7 @@ impl<D: Real> Energies<D> {
             air_j: f.air_n * v,
             rolling_j: f.rolling_n * v,
             service_j: f.service_n * v,
-            final_drive_j: (t_ret + t_drag) * omega * k.final_drive_loss,
+            final_drive_j: (t_ret + t_drag + t_part) * omega * k.final_drive_loss,
         }
     }
 }
@@ -264,7 +265,7 @@ impl<'a> VehicleSystem<'a> {
         }
         .clamp(0.0, 1.0);
         let (filling, t_ret) = sc.retarder.limited(demand, omega);
-        let b = self.balance.at(sc, &self.mode, st.distance_m, st.speed_m_s, t_ret);
+        let b = self.balance.at(sc, &self.mode, st.distance_m, st.speed_m_s, t_ret, 0.0);
         Evaluation {
             grade_percent: b.grade_percent,
             cos_theta: b.cos_theta,
@@ -356,8 +357,9 @@ impl VehicleBalance {
     }
 
     /// The balance in mode `mode` at distance `x` and speed `v`, with the retarder's torque
-    /// `t_ret` (`sc` is the scenario this balance was formed for).
-    pub fn at<D: Real>(&self, sc: &Scenario, mode: &Mode, x: f64, v: D, t_ret: D) -> Balance<D> {
+    /// `t_ret` and the other driveline parts' `t_part` on the propeller shaft (`sc` is the
+    /// scenario this balance was formed for).
+    pub fn at<D: Real>(&self, sc: &Scenario, mode: &Mode, x: f64, v: D, t_ret: D, t_part: D) -> Balance<D> {
         let (grade, sin_t, cos_t) = self.slope(sc, mode, x);
         let omega = self.propshaft_speed(v);
         let t_drag = sc.vehicle.gearbox.drag_torque_of(mode.gear, omega, self.inv_omega_reg_s);
@@ -365,8 +367,7 @@ impl VehicleBalance {
             speed_m_s: v,
             sin_theta: sin_t,
             cos_theta: cos_t,
-            retarder_torque_nm: t_ret,
-            drag_torque_nm: t_drag,
+            propshaft_torque_nm: t_drag + t_ret + t_part,
             service_force_n: mode.service_force_n,
         });
         Balance { grade_percent: grade, cos_theta: cos_t, omega_p: omega, drag_torque_nm: t_drag, forces }
@@ -472,6 +473,7 @@ impl OdeSystem<N> for VehicleSystem<'_> {
                 e.omega_p,
                 e.retarder_torque_nm,
                 e.drag_torque_nm,
+                0.0,
                 &e.forces,
             ),
         };
@@ -642,6 +644,7 @@ pub fn simulate_into(sc: &Scenario, progress: Progress<'_>, sink: &mut dyn RowSi
         end_reason: run.end_reason,
         end_time_s: run.end_time_s,
         final_energy: final_state.energy,
+        part_work_j: None,
         initial_kinetic_j: kinetic_energy(sc, sc.initial.speed_m_s),
         final_kinetic_j: kinetic_energy(sc, final_state.speed_m_s),
         gear_shifts: sys.shifts,

@@ -1,7 +1,7 @@
 //! Longitudinal forces, axle loads and acceleration (docs/physics.md §1, eq V1; paper eqs 5–10).
 //!
 //! ```text
-//! M·dv/dt = F_grade − F_roll − F_air − i_fd·(T_drag + T_ret)/(η_fd·r) − F_service        (V1)
+//! M·dv/dt = F_grade − F_roll − F_air − i_fd·(T_drag + T_ret + T_P)/(η_fd·r) − F_service  (V1)
 //! M       = m + J_w/r²
 //! F_grade = −m·g·sin θ                  (positive on a descent)
 //! F_air   = ½·ρ_a·C_D·A·(v − v_wind)·|v − v_wind|                                        (7)
@@ -40,10 +40,9 @@ pub struct LongitudinalInput<D = f64> {
     pub sin_theta: f64,
     /// `cos θ` of the road angle.
     pub cos_theta: f64,
-    /// Propeller-shaft braking torque from the retarder [N m], positive braking.
-    pub retarder_torque_nm: D,
-    /// Propeller-shaft braking torque from the engine drag [N m], positive braking.
-    pub drag_torque_nm: D,
+    /// Sum of the braking torques on the propeller shaft [N m], positive braking: the engine
+    /// drag, the retarder and any other driveline part, `T_drag + T_ret + T_P`.
+    pub propshaft_torque_nm: D,
     /// Friction (service) brake force at the wheels [N], positive braking.
     pub service_force_n: f64,
 }
@@ -147,7 +146,7 @@ impl Coefficients {
         let v_rel = v - self.wind_speed_m_s;
         let v_abs = if v_rel.re() < 0.0 { -v_rel } else { v_rel };
         let air_n = v_rel * v_abs * self.air_kg_m;
-        let driveline_n = (inp.drag_torque_nm + inp.retarder_torque_nm) * self.driveline_1_m;
+        let driveline_n = inp.propshaft_torque_nm * self.driveline_1_m;
         // Rolling-resistance coefficient times its regularised sign: F_roll = c·F_N.
         let c = (v * v * self.rolling_c2_s2_m2 + self.rolling_c0)
             * crate::real::tanh(v * self.inv_regularisation_speed_s_m);
@@ -198,8 +197,7 @@ mod tests {
             speed_m_s: v,
             sin_theta: th.sin(),
             cos_theta: th.cos(),
-            retarder_torque_nm: t_ret,
-            drag_torque_nm: t_drag,
+            propshaft_torque_nm: t_drag + t_ret,
             service_force_n: 0.0,
         }
     }

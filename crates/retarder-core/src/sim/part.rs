@@ -1,0 +1,181 @@
+//! A **driveline part**: a component that loads the propeller shaft, owns named states, and
+//! sends heat into the coolant (docs/architecture.md, "Adding a component").
+//!
+//! The full level is a composition of the vehicle, the actuator, the retarder, the coolant,
+//! the service brakes, the control unit, and one part `P` ([`NoPart`] by default).
+//! Everything the level needs from a part follows from this trait:
+//!
+//! - its continuous state `P::State<T>` (a [`named_state!`](crate::named_state) struct: its
+//!   packing, names and units), placed among the level's step-controlled states, with its
+//!   names prefixed by [`DrivelinePart::PREFIX`];
+//! - its rates and its load from the [`Port`] it sees (speeds, gear, coolant temperature):
+//!   a braking torque at the propeller shaft `T_P` and a heat flow into the coolant `Q_P`;
+//! - its output columns;
+//! - its diagnostic integrals `P::Integrals<T>` (passive: after every step-controlled state
+//!   of the level, outside the step control) and its energy [`Audit`] from them:
+//!   `E_P = ∫ T_P·ω_p dt`, the work it takes from the driveline (one more sink of the
+//!   vehicle's energy closure), and `Q_P,cool = ∫ Q_P dt` (one more source of the coolant's
+//!   heat balance). A part that stores heat in its own states closes its own balance
+//!   `E_P = Q_P,cool + (heat it keeps and loses)`; [`PartEnergy`] are the usual integrals.
+//!
+//! The vehicle's balance (eq V1) takes the sum of the propeller-shaft torques
+//! `T_ret + T_drag + T_P`; the final drive's loss `(1/η_fd − 1)·(T_ret + T_drag + T_P)·ω_p`
+//! includes it (docs/physics.md §1).
+
+use crate::real::Real;
+use crate::sim::layout::Layout;
+use std::fmt::Debug;
+
+/// What a part sees of the rest of the composition at one instant (`D`: f64 or dual).
+#[derive(Debug, Clone, Copy)]
+pub struct Port<D> {
+    /// Simulated time t [s].
+    pub time_s: f64,
+    /// Vehicle speed v [m/s], forward positive.
+    pub speed_m_s: D,
+    /// Propeller-shaft speed ω_p = v·i_fd/r [rad/s].
+    pub propshaft_speed_rad_s: D,
+    /// Engaged gear (1-based; 0 = neutral: the driveline is open).
+    pub gear: usize,
+    /// Engine speed per propeller-shaft speed, the engaged gear's ratio (0 in neutral) [-].
+    pub gear_ratio: f64,
+    /// Coolant temperature [K].
+    pub coolant_temperature_k: D,
+    /// Ambient air temperature [°C].
+    pub ambient_temperature_c: f64,
+}
+
+/// A part's load on the composition at one instant.
+#[derive(Debug, Clone, Copy)]
+pub struct Load<D> {
+    /// Braking torque at the propeller shaft T_P [N m], positive braking.
+    pub propshaft_torque_nm: D,
+    /// Heat into the coolant Q_P [W].
+    pub coolant_heat_w: D,
+}
+
+/// A part's evaluation at one instant: its load, its states' rates, its integrals' rates.
+#[derive(Debug, Clone, Copy)]
+pub struct Evaluation<D, S, I> {
+    /// Its load on the composition.
+    pub load: Load<D>,
+    /// d/dt of its step-controlled state.
+    pub rate: S,
+    /// d/dt of its diagnostic integrals.
+    pub integral_rate: I,
+}
+
+/// A part's energy audit at the end of a run [J]: what the level's closures add for it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Audit {
+    /// Work it took from the driveline, ∫ T_P·ω_p dt: a sink of the vehicle's energy.
+    pub shaft_work_j: f64,
+    /// Heat it gave the coolant, ∫ Q_P dt: a source of the coolant's heat balance.
+    pub coolant_heat_j: f64,
+}
+
+/// A component on the driveline (see the module's documentation for the contract).
+pub trait DrivelinePart: Copy + Debug + PartialEq {
+    /// Its continuous state (step-controlled: temperatures, lags), generic over the number.
+    type State<T: Copy + Debug + PartialEq>: Layout<T> + Copy + Debug + PartialEq;
+    /// Its diagnostic integrals (energies, heats: passive, outside the step control; no rate
+    /// may depend on them).
+    type Integrals<T: Copy + Debug + PartialEq>: Layout<T> + Copy + Debug + PartialEq;
+    /// Prefix of its state names and columns (`"shaft_drag_"`).
+    const PREFIX: &'static str;
+    /// Its state at t = 0.
+    fn initial_state(&self) -> Self::State<f64>;
+    /// Its integrals at t = 0 (zero).
+    fn initial_integrals(&self) -> Self::Integrals<f64>;
+    /// Each state's typical magnitude in its unit (its atol is `simulation.atol` times this).
+    fn atol_scale(&self) -> Self::State<f64>;
+    /// Its load and rates at `port`, in state `st`.
+    fn evaluate<D: Real>(
+        &self,
+        port: &Port<D>,
+        st: &Self::State<D>,
+    ) -> Evaluation<D, Self::State<D>, Self::Integrals<D>>;
+    /// Its energy audit from its integrals.
+    fn audit(&self, integrals: &Self::Integrals<f64>) -> Audit;
+    /// Its own output columns (name with unit), after the level's columns of it (its torque,
+    /// power, coolant heat, states and integrals); they depend on its type only.
+    fn columns() -> Vec<String> {
+        vec![]
+    }
+    /// The values of [`Self::columns`] at `port`, in state `st` with integrals `int`.
+    fn row(&self, _port: &Port<f64>, _st: &Self::State<f64>, _int: &Self::Integrals<f64>, _out: &mut Vec<f64>) {}
+}
+
+/// A state with no scalars (a part without continuous states).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Empty<T>(std::marker::PhantomData<T>);
+
+impl<T> Default for Empty<T> {
+    fn default() -> Self {
+        Self(std::marker::PhantomData)
+    }
+}
+
+impl<T: Copy> Layout<T> for Empty<T> {
+    const LEN: usize = 0;
+    fn write(&self, _out: &mut [T]) {}
+    fn read(_y: &[T]) -> Self {
+        Self(std::marker::PhantomData)
+    }
+    fn first(&self) -> Option<T> {
+        None
+    }
+    fn names(_field: &str, _prefix: &str, _out: &mut Vec<String>) {}
+}
+
+/// No part: the paper's configuration (no torque, no heat, no state, no column).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NoPart;
+
+impl DrivelinePart for NoPart {
+    type State<T: Copy + Debug + PartialEq> = Empty<T>;
+    type Integrals<T: Copy + Debug + PartialEq> = Empty<T>;
+    const PREFIX: &'static str = "";
+    fn initial_state(&self) -> Empty<f64> {
+        Empty::default()
+    }
+    fn initial_integrals(&self) -> Empty<f64> {
+        Empty::default()
+    }
+    fn atol_scale(&self) -> Empty<f64> {
+        Empty::default()
+    }
+    fn evaluate<D: Real>(&self, _port: &Port<D>, _st: &Empty<D>) -> Evaluation<D, Empty<D>, Empty<D>> {
+        let zero = Load { propshaft_torque_nm: D::from(0.0), coolant_heat_w: D::from(0.0) };
+        Evaluation { load: zero, rate: Empty::default(), integral_rate: Empty::default() }
+    }
+    fn audit(&self, _integrals: &Empty<f64>) -> Audit {
+        Audit::default()
+    }
+}
+
+crate::named_state! {
+    /// The usual integrals of a part that takes work from the shaft and gives heat to the
+    /// coolant (a ready-made [`DrivelinePart::Integrals`]) [J].
+    #[derive(Debug, Clone, Copy, PartialEq, Default)]
+    pub struct PartEnergy<T = f64> {
+        /// Work taken from the driveline, ∫ T_P·ω_p dt.
+        pub energy_j: T,
+        /// Heat given to the coolant, ∫ Q_P dt.
+        pub coolant_heat_j: T,
+    }
+}
+
+impl<D: Real> PartEnergy<D> {
+    /// Their rates: the part's power at the shaft and its heat into the coolant.
+    pub fn rates(load: &Load<D>, omega: D) -> Self {
+        Self { energy_j: load.propshaft_torque_nm * omega, coolant_heat_j: load.coolant_heat_w }
+    }
+}
+
+impl PartEnergy<f64> {
+    /// The audit these integrals give.
+    pub fn audit(&self) -> Audit {
+        Audit { shaft_work_j: self.energy_j, coolant_heat_j: self.coolant_heat_j }
+    }
+}
