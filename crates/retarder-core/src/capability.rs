@@ -12,7 +12,6 @@
 //! (V1) with a = 0 and the service brakes off: `F_grade(θ) = F_roll(θ) + F_air(v) +
 //! i_fd·(T + T_drag)/(η_fd·r)`, by bisection on θ; a grade beyond −50 % is reported as −50 %.
 
-use crate::control::unit::current_for_pressure;
 use crate::scenario::Scenario;
 use crate::vehicle::{longitudinal, LongitudinalInput};
 use serde::Serialize;
@@ -43,10 +42,11 @@ pub struct ChartRow {
 /// The retarder torque of the brake at its limits at rotor speed `omega` [N m].
 pub fn short_term_torque(sc: &Scenario, omega: f64) -> f64 {
     let r = &sc.retarder;
+    let map = sc.static_map();
     let i_max = sc.control.max_current_a;
     let (p_y, _) = sc.valve.reachable_pressure(i_max);
-    let p = if sc.valve.feedback_area_m2 > 0.0 && current_for_pressure(sc, p_y) <= i_max + 1e-12 {
-        sc.circuit.static_filling(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p_y, omega)
+    let p = if sc.valve.feedback_area_m2 > 0.0 && map.current_for_pressure(p_y) <= i_max + 1e-12 {
+        map.filling_at_pressure(p_y, omega)
     } else {
         sc.circuit.max_filling(&sc.sump)
     };

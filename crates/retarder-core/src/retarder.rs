@@ -131,17 +131,11 @@ pub struct RetarderParams {
     pub max_power_w: f64,
 }
 
-impl Default for RetarderParams {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().retarder
-    }
-}
-
 impl RetarderParams {
-    /// The paper's smaller brake: D = 0.250 m rated 2000 N m.
-    pub fn paper_small() -> Self {
-        Self { rotor_diameter_m: 0.25, max_torque_nm: 2000.0, ..Self::default() }
+    /// The paper's smaller brake, D = 0.250 m rated 2000 N m, with this brake's other
+    /// parameters (of the paper's brake: `Scenario::default().retarder.paper_small()`).
+    pub fn paper_small(&self) -> Self {
+        Self { rotor_diameter_m: 0.25, max_torque_nm: 2000.0, ..self.clone() }
     }
 
     /// `ρ_oil·D⁵` [kg m²], the torque per unit λ and ω².
@@ -214,7 +208,7 @@ mod tests {
     fn nominal_speed_of_the_large_brake() {
         // T = 0.305·850·0.32⁵·ω² = 4000 → ω = sqrt(4000/(0.305·850·0.0033554432)) = 67.80 rad/s
         // (docs/physics.md §5 quotes 67.8 rad/s for this brake).
-        let r = RetarderParams::default();
+        let r = crate::scenario::Scenario::default().retarder;
         let w = r.speed_for_torque(1.0, 4000.0);
         assert_relative_eq!(w, 67.8, epsilon = 0.05);
         assert_relative_eq!(r.torque(1.0, w), 4000.0, max_relative = 1e-12);
@@ -222,7 +216,7 @@ mod tests {
 
     #[test]
     fn filling_limit_keeps_torque_at_the_limit() {
-        let r = RetarderParams { max_power_w: 200e3, ..RetarderParams::default() };
+        let r = RetarderParams { max_power_w: 200e3, ..crate::scenario::Scenario::default().retarder };
         for &w in &[40.0, 60.0, 80.0, 120.0] {
             let p = r.filling_limit(w);
             let t = r.torque(p, w);
@@ -241,7 +235,7 @@ mod tests {
     fn limited_filling_is_the_demand_capped_by_the_filling_limit() {
         // Both limits active in turn: T_max = 4000 N m at low speed, P_max = 200 kW above
         // ω = 200e3/4000 = 50 rad/s; the full brake reaches 4000 N m at 67.8 rad/s.
-        let r = RetarderParams { max_power_w: 200e3, ..RetarderParams::default() };
+        let r = RetarderParams { max_power_w: 200e3, ..crate::scenario::Scenario::default().retarder };
         for &w in &[0.0, 20.0, 40.0, 55.0, 67.0, 70.0, 90.0, 150.0, -80.0] {
             for &d in &[0.0, 0.1, 0.35, 0.6, 0.9, 1.0] {
                 let (p, t) = r.limited(d, w);

@@ -2,7 +2,8 @@
 //!
 //! A [`Scenario`] is built once from raw input (the `retarder-io` crate validates a TOML file
 //! into it) and is then trusted by the models: every value is finite and within its range.
-//! `Scenario::default()` is the paper's bus with the 0.32 m brake on a −1.2 % grade.
+//! `Scenario::default()` is the paper's bus with the 0.32 m brake on a −1.2 % grade (every
+//! key at its declared default: `params::resolve` of an empty table, implemented in `params`).
 
 use crate::control::Signal;
 use crate::control::{ControlParams, DriverParams};
@@ -296,16 +297,18 @@ impl Scenario {
     }
 }
 
-impl Default for Scenario {
-    /// The paper's bus with the 0.32 m brake on a −1.2 % grade: every parameter at the default
-    /// of its declaration (`params::table`, listed in docs/scenario.md).
-    fn default() -> Self {
-        static DEFAULT: std::sync::LazyLock<Scenario> = std::sync::LazyLock::new(|| {
-            match crate::params::resolve(&crate::params::Value::table(), "scenario", &crate::params::NoFiles) {
-                Ok(r) => r.scenario,
-                Err(issues) => panic!("the declared defaults are not a valid scenario: {issues:?}"),
-            }
-        });
-        DEFAULT.clone()
+impl Scenario {
+    /// The actuator's static map (valve regulation, sump, circuit, retarder): what the
+    /// control unit, the rating check and the retarding chart know of the brake.
+    pub fn static_map(&self) -> crate::oil::StaticMap {
+        crate::oil::StaticMap {
+            coil_force_n_a: self.valve.coil_force_n_a,
+            feedback_area_m2: self.valve.feedback_area_m2,
+            supply_pressure_gauge_pa: self.valve.supply_pressure_gauge_pa,
+            max_current_a: self.control.max_current_a,
+            sump: self.sump,
+            circuit: self.circuit,
+            retarder: self.retarder.clone(),
+        }
     }
 }

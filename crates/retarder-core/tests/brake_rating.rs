@@ -2,7 +2,7 @@
 //! (docs/physics.md §5a): the static map current → sump pressure → filling → torque, and the
 //! dynamic-pressure coefficient derived from the rating.
 
-use retarder_core::oil::rating::{derived_dynamic_pressure_coefficient, shortfall_warning, FullCurrentMap};
+use retarder_core::params::rating::{derived_dynamic_pressure_coefficient, shortfall_warning, FullCurrentMap};
 use retarder_core::params::{resolve, NoFiles, Value};
 use retarder_core::scenario::Scenario;
 

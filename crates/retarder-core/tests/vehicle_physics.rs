@@ -262,7 +262,7 @@ fn default_pid_holds_50_kmh_on_minus_1_2_percent() {
 #[test]
 fn small_brake_saturates_without_windup() {
     let mut sc = Scenario::default();
-    sc.retarder = retarder_core::retarder::RetarderParams::paper_small();
+    sc.retarder = retarder_core::scenario::Scenario::default().retarder.paper_small();
     sc.route = Route::from_segments(&[(3000.0, -1.6), (3000.0, 0.5)], 0.0);
     sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 50.0 * KMH, pid: simc(&sc) };
     // The retarder alone: the driver keeps off the service brakes.
@@ -334,7 +334,7 @@ fn grade_column_follows_the_route() {
 #[test]
 fn service_brakes_hold_the_margin_when_the_retarder_is_saturated() {
     let mut sc = Scenario::default();
-    sc.retarder = retarder_core::retarder::RetarderParams::paper_small();
+    sc.retarder = retarder_core::scenario::Scenario::default().retarder.paper_small();
     sc.route = Route::constant(-3.0, Some(8000.0));
     sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 50.0 * KMH, pid: simc(&sc) };
     sc.simulation.duration_s = 1200.0;

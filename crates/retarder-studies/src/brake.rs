@@ -5,7 +5,6 @@
 use crate::runner::Study;
 use anyhow::Result;
 use retarder_core::control::{ControlMode, Signal};
-use retarder_core::retarder::RetarderParams;
 use retarder_core::scenario::{ModelLevel, Scenario};
 use retarder_core::sim::LevelResult;
 use retarder_io::output::Staging;
@@ -39,31 +38,9 @@ pub struct StaticOutput {
     pub summary: Value,
 }
 
-/// Torque at speed ω for sump gauge pressure `p_y`, from the static balance.
-fn torque_at_pressure(sc: &Scenario, p_y: f64, omega: f64) -> (f64, f64) {
-    let r = &sc.retarder;
-    let p = sc.circuit.static_filling(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p_y, omega);
-    (p, r.torque(p, omega))
-}
-
-/// Coil current that sets sump gauge pressure `p_y` through the valve's regulation
-/// `p_y = K_fc·i/A_fb` (the dead band's centre).
-fn current_for_pressure(sc: &Scenario, p_y: f64) -> f64 {
-    p_y * sc.valve.feedback_area_m2 / sc.valve.coil_force_n_a
-}
-
-/// The current a control unit commands for `torque` at `omega`: λ → p → p_y → i. `None` if
-/// the torque needs more than the largest filling or is below the empty brake's.
-pub fn current_for_torque(sc: &Scenario, torque: f64, omega: f64) -> Option<f64> {
-    let r = &sc.retarder;
-    let lambda = torque / (r.torque_scale() * omega * omega);
-    let (l0, l1) = (r.lambda.lambda(0.0), r.lambda.lambda(sc.circuit.max_filling(&sc.sump)));
-    if lambda < l0 * (1.0 - 1e-9) || lambda > l1 * (1.0 + 1e-9) {
-        return None;
-    }
-    let p = r.lambda.filling_for_lambda(lambda);
-    let p_y = sc.circuit.static_sump_pressure(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p, omega);
-    Some(current_for_pressure(sc, p_y.max(0.0)))
+/// Torque at speed ω for sump gauge pressure `p_y`, from the static balance [N m].
+fn torque_at_pressure(sc: &Scenario, p_y: f64, omega: f64) -> f64 {
+    sc.retarder.torque(sc.static_map().filling_at_pressure(p_y, omega), omega)
 }
 
 /// Writes the static characteristics of `base`'s brake into `out_dir`.
@@ -98,7 +75,7 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
         by_pressure.series.push(Series::new(
             format!("p_y = {pb} bar"),
             speeds.clone(),
-            speeds.iter().map(|&w| torque_at_pressure(base, pb * 1e5, w).1).collect(),
+            speeds.iter().map(|&w| torque_at_pressure(base, pb * 1e5, w)).collect(),
         ));
     }
     // Label what is drawn: the power limit only when it bites in the range shown.
@@ -117,7 +94,7 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
     for (k, &w) in speeds.iter().enumerate() {
         write!(csv, "{w}").unwrap();
         FILLINGS.iter().for_each(|&p| write!(csv, ",{}", r.torque(p, w)).unwrap());
-        PRESSURES_BAR.iter().for_each(|&pb| write!(csv, ",{}", torque_at_pressure(base, pb * 1e5, w).1).unwrap());
+        PRESSURES_BAR.iter().for_each(|&pb| write!(csv, ",{}", torque_at_pressure(base, pb * 1e5, w)).unwrap());
         writeln!(csv, ",{}", limit[k]).unwrap();
     }
     std::fs::write(stage.file("torque_over_speed.csv"), &csv)?;
@@ -194,10 +171,11 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
     map_speeds.iter().for_each(|w| write!(report, "  {:>9}", format!("{w:.1} rad/s")).unwrap());
     report.push('\n');
     let mut inverse = vec![];
+    let map = base.static_map();
     for &t in &torques {
         write!(report, "{t:>10.0}").unwrap();
         for &w in &map_speeds {
-            let i = current_for_torque(base, t, w).filter(|&i| i <= base.control.max_current_a);
+            let i = map.current_for_torque(t, w).filter(|&i| i <= base.control.max_current_a);
             writeln!(inv, "{t},{w},{}", i.map_or(String::new(), |v| v.to_string())).unwrap();
             write!(report, "  {:>9}", i.map_or("—".to_string(), |v| format!("{v:.3}"))).unwrap();
             inverse.push(json!({"torque_nm": t, "rotor_speed_rad_s": w, "current_a": i}));
@@ -223,9 +201,12 @@ pub fn static_characteristics(base: &Scenario, out_dir: &Path) -> Result<StaticO
         r.lambda.lambda(p_max)
     );
     let mut brakes = vec![(own, r.clone())];
-    if *r == RetarderParams::default() {
+    if *r == retarder_core::scenario::Scenario::default().retarder {
         brakes[0].0 = "the paper's brake (D = 0.32 m, 4000 N m)".into();
-        brakes.push(("the paper's second brake (D = 0.25 m, 2000 N m)".into(), RetarderParams::paper_small()));
+        brakes.push((
+            "the paper's second brake (D = 0.25 m, 2000 N m)".into(),
+            retarder_core::scenario::Scenario::default().retarder.paper_small(),
+        ));
     }
     for (label, brake) in brakes {
         let mut sc = base.clone();
@@ -308,7 +289,7 @@ fn case_scenario(c: &Case) -> Scenario {
     let mut sc = brake_scenario(
         &Scenario::default(),
         Signal::Sine { offset, amplitude: amp, omega_rad_s: w, phase_rad: 0.0 },
-        RetarderParams::default().speed_for_torque(1.0, 4000.0),
+        retarder_core::scenario::Scenario::default().retarder.speed_for_torque(1.0, 4000.0),
         10.0,
     );
     design(&mut sc);

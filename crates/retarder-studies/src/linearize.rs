@@ -79,7 +79,7 @@ pub fn paper_set_to(out_dir: &Path, tolerance: f64) -> Result<PaperSetOutput> {
         let brake = retarder_core::retarder::RetarderParams {
             rotor_diameter_m: md.rotor_diameter_m,
             max_torque_nm: md.rated_torque_nm,
-            ..Default::default()
+            ..retarder_core::scenario::Scenario::default().retarder
         };
         let pl = OneState { retarder: brake, ..base.clone() };
         let coeff = Coefficients { a_per_s: md.a_per_s, b_rad_s2: md.b_rad_s2, e_rad_s2_per_percent: md.e };
@@ -122,7 +122,7 @@ pub fn paper_set_to(out_dir: &Path, tolerance: f64) -> Result<PaperSetOutput> {
             let brake = retarder_core::retarder::RetarderParams {
                 rotor_diameter_m: d,
                 max_torque_nm: md.rated_torque_nm,
-                ..Default::default()
+                ..retarder_core::scenario::Scenario::default().retarder
             };
             let pl = OneState { retarder: brake, ..base.clone() };
             let ps: Vec<f64> = (0..=100).map(|k| k as f64 / 100.0).collect();

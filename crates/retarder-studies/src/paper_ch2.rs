@@ -23,7 +23,10 @@ use serde_json::{json, Value};
 
 /// Both brakes of the paper, labelled.
 fn brakes() -> [(&'static str, RetarderParams); 2] {
-    [("D=0.32 m, 4000 N m", RetarderParams::default()), ("D=0.25 m, 2000 N m", RetarderParams::paper_small())]
+    [
+        ("D=0.32 m, 4000 N m", retarder_core::scenario::Scenario::default().retarder),
+        ("D=0.25 m, 2000 N m", retarder_core::scenario::Scenario::default().retarder.paper_small()),
+    ]
 }
 
 fn base(name: &str, duration: f64) -> Scenario {
@@ -199,7 +202,13 @@ fn pid_scenarios(name: &str, route: Route) -> Vec<(String, Scenario)> {
         out.push((format!("{label}, filling input"), vehicle));
         let mut full = sc;
         full.level = ModelLevel::Full;
-        let pid = chain_simc(&full, v, DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S, DEFAULT_SAMPLE_TIME_S);
+        let pid = chain_simc(
+            &full.static_map(),
+            &full.vehicle,
+            v,
+            DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S,
+            DEFAULT_SAMPLE_TIME_S,
+        );
         full.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: v, pid };
         out.push((format!("{label}, whole chain"), full));
     }

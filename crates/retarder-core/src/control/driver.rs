@@ -67,11 +67,10 @@ impl Driver {
 mod tests {
     use super::*;
     use crate::constants::KMH;
-    use crate::vehicle::VehicleParams;
 
     #[test]
     fn brakes_only_above_the_threshold() {
-        let veh = VehicleParams::default();
+        let veh = crate::scenario::Scenario::default().vehicle;
         let mut d = Driver::new(crate::scenario::Scenario::default().driver, Some(10.0)).unwrap();
         assert_eq!(d.update(10.5), 0.0);
         let f = d.update(10.0 + 2.0 * KMH + 0.1);

@@ -76,13 +76,6 @@ pub struct ControlParams {
     pub speed_limits: Vec<(f64, f64)>,
 }
 
-impl Default for ControlParams {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().control
-    }
-}
-
 /// The default demand of each retarder stage: stage k gives u = k/5 (docs/physics.md §6).
 pub fn default_stage_demands() -> Vec<f64> {
     (1..=5).map(|k| k as f64 / 5.0).collect()

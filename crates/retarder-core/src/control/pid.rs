@@ -109,7 +109,13 @@ mod tests {
     fn simc_gains_of_the_paper_bus() {
         // b = 0.28·850·0.32⁵·(13.889/0.54)²/(0.54·(25650 + 40/0.54²)) = 0.03794 m/s²;
         // τ_c = 3 s: K_p = 1/(0.03794·3) = 8.786, K_i = K_p/12 = 0.7322.
-        let p = PidParams::simc(&VehicleParams::default(), &RetarderParams::default(), 50.0 / 3.6, 3.0, 0.1);
+        let p = PidParams::simc(
+            &crate::scenario::Scenario::default().vehicle,
+            &crate::scenario::Scenario::default().retarder,
+            50.0 / 3.6,
+            3.0,
+            0.1,
+        );
         assert!((p.kp - 8.786).abs() < 0.01, "kp {}", p.kp);
         assert!((p.ki - 0.7322).abs() < 0.001, "ki {}", p.ki);
     }

@@ -17,58 +17,10 @@
 //! by the same cap but without the torque limit.
 
 use super::pid::Pid;
-use super::{ControlMode, Signal};
-use crate::scenario::Scenario;
-
-/// The current that sets sump gauge pressure `p_y` through the valve's regulation
-/// `p_y = K_fc·i/A_fb` (the dead band's centre) [A]; a balanced valve (A_fb = 0) has no such
-/// relation and gets the full current.
-pub fn current_for_pressure(sc: &Scenario, p_y: f64) -> f64 {
-    if sc.valve.feedback_area_m2 > 0.0 {
-        p_y * sc.valve.feedback_area_m2 / sc.valve.coil_force_n_a
-    } else {
-        sc.control.max_current_a
-    }
-}
-
-/// The current for filling `p` at rotor speed `omega` by the static balance [A].
-pub fn current_for_filling(sc: &Scenario, p: f64, omega: f64) -> f64 {
-    let r = &sc.retarder;
-    let p_y = sc.circuit.static_sump_pressure(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p, omega);
-    current_for_pressure(sc, p_y.max(0.0))
-}
-
-/// The current for `torque` at `omega`: λ → p → p_y → i. `None` if the torque needs more than
-/// the largest filling or is below the empty brake's.
-pub fn current_for_torque(sc: &Scenario, torque: f64, omega: f64) -> Option<f64> {
-    let r = &sc.retarder;
-    let lambda = torque / (r.torque_scale() * omega * omega);
-    let (l0, l1) = (r.lambda.lambda(0.0), r.lambda.lambda(sc.circuit.max_filling(&sc.sump)));
-    if !(lambda.is_finite() && lambda >= l0 * (1.0 - 1e-9) && lambda <= l1 * (1.0 + 1e-9)) {
-        return None;
-    }
-    Some(current_for_filling(sc, r.lambda.filling_for_lambda(lambda), omega))
-}
-
-/// The current that gives the control unit's torque limit at `omega`, at most the current at
-/// full demand [A]: the ceiling of every command.
-pub fn full_current(sc: &Scenario, omega: f64) -> f64 {
-    let i_max = sc.control.max_current_a;
-    let r = &sc.retarder;
-    let t_lim = r.torque_limit(omega);
-    let w = omega.abs();
-    if w <= 0.0 || !t_lim.is_finite() {
-        return i_max;
-    }
-    let lambda = t_lim / (r.torque_scale() * w * w);
-    if lambda <= r.lambda.lambda(0.0) {
-        return 0.0; // the empty brake already brakes harder than the limit
-    }
-    match current_for_torque(sc, t_lim, w) {
-        Some(i) => i.min(i_max),
-        None => i_max, // the limit needs more than the largest filling: no cap
-    }
-}
+use super::{ControlMode, ControlParams, Signal};
+use crate::oil::StaticMap;
+use crate::thermal::ThermalParams;
+use crate::vehicle::VehicleParams;
 
 /// The delay the default gains of the full level allow for: the brake's own response
 /// (valve, sump, circuit; its 90 % apply time is 0.86 s with the paper's brake, a first-order
@@ -88,19 +40,22 @@ pub const CHAIN_DELAY_S: f64 = 0.5;
 /// the integral time is 14 s and a descent that steepens to 16 % over 600 m leaves the speed
 /// 3 to 7 km/h above the set speed (the ramp error `ġ/(b·K_i)`); with τ_c = θ it stays within
 /// 1 km/h (tests/full_chain.rs).
-pub fn chain_simc(sc: &Scenario, v_set: f64, tau_c: f64, sample_time_s: f64) -> super::PidParams {
-    let veh = &sc.vehicle;
+pub fn chain_simc(
+    map: &StaticMap,
+    veh: &VehicleParams,
+    v_set: f64,
+    tau_c: f64,
+    sample_time_s: f64,
+) -> super::PidParams {
     let omega = veh.propshaft_speed(v_set);
-    let i_max = sc.control.max_current_a;
+    let i_max = map.max_current_a;
     let torque = |u: f64| {
-        let r = &sc.retarder;
-        let p_y = u * i_max * sc.valve.coil_force_n_a / sc.valve.feedback_area_m2.max(1e-12);
-        let p = sc.circuit.static_filling(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p_y, omega);
-        r.torque(p, omega)
+        let p_y = u * i_max * map.coil_force_n_a / map.feedback_area_m2.max(1e-12);
+        map.retarder.torque(map.filling_at_pressure(p_y, omega), omega)
     };
     // The demand range that moves the torque: up to where the filling saturates or the torque
     // reaches its limit (the paper's bus, i_fd = 1, fills completely at a tenth of the current).
-    let top = torque(1.0).min(sc.retarder.torque_limit(omega));
+    let top = torque(1.0).min(map.retarder.torque_limit(omega));
     let (mut lo, mut hi) = (0.0, 1.0);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
@@ -177,9 +132,13 @@ pub struct Command {
     pub set_speed_m_s: Option<f64>,
 }
 
-/// The control unit's state between samples.
+/// The control unit: its parameters, what it knows of the actuator (its static map) and of
+/// the coolant (the derating law), and its state between samples.
 #[derive(Debug, Clone)]
 pub struct ControlUnit {
+    params: ControlParams,
+    map: StaticMap,
+    derating: ThermalParams,
     pid: Option<Pid>,
     /// The last command.
     pub command: Command,
@@ -190,50 +149,56 @@ pub struct ControlUnit {
 }
 
 impl ControlUnit {
-    /// The control unit of a scenario.
-    pub fn new(sc: &Scenario) -> Self {
-        let pid = match &sc.control.mode {
+    /// The control unit with parameters `params`, the actuator's static map `map` and the
+    /// coolant's derating law (`thermal.derate_*`).
+    pub fn new(params: &ControlParams, map: StaticMap, derating: &ThermalParams) -> Self {
+        let pid = match &params.mode {
             ControlMode::ConstantSpeed { pid, .. } => Some(Pid::new(*pid)),
             _ => None,
         };
-        Self { pid, command: Command { derate_factor: 1.0, ..Command::default() }, demand_override: None }
+        Self {
+            params: params.clone(),
+            map,
+            derating: *derating,
+            pid,
+            command: Command { derate_factor: 1.0, ..Command::default() },
+            demand_override: None,
+        }
     }
 
     /// The sample time of its commands [s].
-    pub fn sample_time_s(sc: &Scenario) -> f64 {
-        match &sc.control.mode {
-            ControlMode::ConstantSpeed { pid, .. } => pid.sample_time_s,
-            _ => sc.control.sample_time_s,
-        }
+    pub fn sample_time_s(&self) -> f64 {
+        self.params.sample_time_of_commands()
     }
 
     /// One sample at time `t`, distance `x`, speed `v`, rotor speed `omega`, coolant
     /// temperature `t_cool_k` [K].
-    pub fn sample(&mut self, sc: &Scenario, t: f64, x: f64, v: f64, omega: f64, t_cool_k: f64) -> Command {
-        let i_max = sc.control.max_current_a;
-        let i_full = full_current(sc, omega);
-        let f = sc.thermal.derate_factor(t_cool_k);
+    pub fn sample(&mut self, t: f64, x: f64, v: f64, omega: f64, t_cool_k: f64) -> Command {
+        let control = &self.params;
+        let i_max = control.max_current_a;
+        let i_full = self.map.full_current(omega);
+        let f = self.derating.derate_factor(t_cool_k);
         let ceiling = f * i_full;
-        let (demand, wanted, set_speed, open_loop) = match &sc.control.mode {
+        let (demand, wanted, set_speed, open_loop) = match &control.mode {
             // A demand from outside (a co-simulation host's brake lever or stage switch).
             _ if self.demand_override.is_some() => {
                 let u = self.demand_override.unwrap_or_default().clamp(0.0, 1.0);
                 (u, u * i_max, None, false)
             }
             ControlMode::Stage { stage, demands } => {
-                let k = sc.control.stage_schedule.as_ref().map_or(*stage, |s| s.stage(t, x));
+                let k = control.stage_schedule.as_ref().map_or(*stage, |s| s.stage(t, x));
                 let u = if k == 0 { 0.0 } else { demands[k - 1] };
                 (u, u * i_max, None, false)
             }
             ControlMode::ConstantSpeed { set_speed_m_s, .. } => {
-                let vset = set_speed_at(*set_speed_m_s, &sc.control.speed_limits, x);
+                let vset = set_speed_at(*set_speed_m_s, &control.speed_limits, x);
                 let u_max = if i_max > 0.0 { (ceiling / i_max).clamp(0.0, 1.0) } else { 0.0 };
                 let u = self.pid.as_mut().map_or(0.0, |p| p.update(v - vset, u_max));
                 (u, u * i_max, Some(vset), false)
             }
             ControlMode::Filling { demand } => {
                 let p = demand.value(t).clamp(0.0, 1.0);
-                (p, current_for_filling(sc, p, omega), None, false)
+                (p, self.map.current_for_filling(p, omega), None, false)
             }
             ControlMode::Current { current } => (current.value(t), current.value(t), None, true),
         };
@@ -254,14 +219,25 @@ impl ControlUnit {
     }
 }
 
-/// Every time at which a signal of the control mode jumps or kinks (time stops of the run).
-pub fn breakpoints(sc: &Scenario) -> Vec<f64> {
-    let sig: Option<&Signal> = match &sc.control.mode {
-        ControlMode::Filling { demand } => Some(demand),
-        ControlMode::Current { current } => Some(current),
-        _ => None,
-    };
-    sig.map_or(vec![], |s| s.breakpoints())
+impl ControlParams {
+    /// Every time at which a signal of the control mode jumps or kinks (time stops of the run).
+    pub fn breakpoints(&self) -> Vec<f64> {
+        let sig: Option<&Signal> = match &self.mode {
+            ControlMode::Filling { demand } => Some(demand),
+            ControlMode::Current { current } => Some(current),
+            _ => None,
+        };
+        sig.map_or(vec![], |s| s.breakpoints())
+    }
+
+    /// The sample time of the control unit's commands: the PID's in constant-speed mode,
+    /// `control.sample_time_s` otherwise [s].
+    pub fn sample_time_of_commands(&self) -> f64 {
+        match &self.mode {
+            ControlMode::ConstantSpeed { pid, .. } => pid.sample_time_s,
+            _ => self.sample_time_s,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -270,18 +246,19 @@ mod tests {
 
     #[test]
     fn the_full_current_gives_the_rated_torque() {
-        let sc = Scenario::default();
+        let sc = crate::scenario::Scenario::default();
+        let map = sc.static_map();
         // At 1.5× the nominal speed the rated 4000 N m needs less than full filling: the
         // current for it, put through the static balance, gives 4000 N m.
         let w = 1.5 * sc.retarder.speed_for_torque(1.0, 4000.0);
-        let i = full_current(&sc, w);
+        let i = map.full_current(w);
         assert!(i > 0.0 && i < sc.control.max_current_a, "{i}");
         let p_y = i * sc.valve.coil_force_n_a / sc.valve.feedback_area_m2;
         let r = &sc.retarder;
         let p = sc.circuit.static_filling(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p_y, w);
         assert!((r.torque(p, w) - 4000.0).abs() < 1e-6 * 4000.0, "{}", r.torque(p, w));
         // Below the nominal speed even a full circuit stays below the rating: no cap.
-        assert_eq!(full_current(&sc, 0.5 * w), sc.control.max_current_a);
+        assert_eq!(map.full_current(0.5 * w), sc.control.max_current_a);
     }
 
     #[test]

@@ -260,7 +260,8 @@ pub fn validity_interval(plant: &OneState, k: &Coefficients, w_n: f64, p_n: f64,
 
 /// The paper's eight models: both brakes × p_N ∈ {0.25, 0.5, 0.75, 1}.
 pub fn paper_set(base: &OneState, tolerance: f64) -> Vec<NominalModel> {
-    let brakes = [RetarderParams::default(), RetarderParams::paper_small()];
+    let brakes =
+        [crate::scenario::Scenario::default().retarder, crate::scenario::Scenario::default().retarder.paper_small()];
     brakes
         .iter()
         .flat_map(|b| [0.25, 0.5, 0.75, 1.0].into_iter().filter_map(move |p| nominal_model(base, b, p, tolerance)))
@@ -273,9 +274,13 @@ mod tests {
 
     fn plant(load: RollingLoad) -> OneState {
         OneState {
-            vehicle: VehicleParams { rolling_load: load, rolling_c2_s2_m2: 3e-6, ..VehicleParams::default() },
-            ambient: Ambient { wind_speed_m_s: 2.0, ..Ambient::default() },
-            retarder: RetarderParams::default(),
+            vehicle: VehicleParams {
+                rolling_load: load,
+                rolling_c2_s2_m2: 3e-6,
+                ..crate::scenario::Scenario::default().vehicle
+            },
+            ambient: Ambient { wind_speed_m_s: 2.0, ..crate::scenario::Scenario::default().ambient },
+            retarder: crate::scenario::Scenario::default().retarder,
             gear: 4,
         }
     }
@@ -300,7 +305,7 @@ mod tests {
     #[test]
     fn validity_contains_p_n_and_shrinks_with_the_tolerance() {
         let pl = plant(RollingLoad::AllWheels);
-        let b = RetarderParams::default();
+        let b = crate::scenario::Scenario::default().retarder;
         for p_n in [0.25, 0.5, 0.75] {
             let wide = nominal_model(&pl, &b, p_n, 0.05).unwrap();
             let narrow = nominal_model(&pl, &b, p_n, 0.01).unwrap();

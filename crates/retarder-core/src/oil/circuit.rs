@@ -44,13 +44,6 @@ pub struct CircuitParams {
     pub laminar_pressure_pa: f64,
 }
 
-impl Default for CircuitParams {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().circuit
-    }
-}
-
 /// Oil flows and pressures at one instant.
 #[derive(Debug, Clone, Copy)]
 pub struct OilFlows<D> {
@@ -140,11 +133,10 @@ impl CircuitParams {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
     #[test]
     fn static_maps_are_inverse_and_balance_the_flows() {
-        let (c, s) = (CircuitParams::default(), SumpParams::default());
+        let (c, s) = (crate::scenario::Scenario::default().circuit, crate::scenario::Scenario::default().sump);
         for &(p, w) in &[(0.3, 40.0), (0.7, 67.8), (1.0, 67.8)] {
             let py = c.static_sump_pressure(&s, 850.0, 0.32, p, w);
             assert!((c.static_filling(&s, 850.0, 0.32, py, w) - p).abs() < 1e-12);

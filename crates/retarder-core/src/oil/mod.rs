@@ -3,12 +3,14 @@
 //!
 //! - [`sump`]: the sump's geometry and its air space
 //! - [`circuit`]: oil flows in and out of the brake, the dynamic pressure, the static balance
-//! - [`rating`]: the static map at full current, whether it reaches the rating, the derived c_din
+//! - [`static_map`]: the actuator's static map, current ↔ sump pressure ↔ filling ↔ torque
+//! - [`clamp`]: the filling's and the sump level's bounds as modes
 
 pub mod circuit;
 pub mod clamp;
-pub mod rating;
+pub mod static_map;
 pub mod sump;
 
 pub use circuit::CircuitParams;
+pub use static_map::StaticMap;
 pub use sump::SumpParams;

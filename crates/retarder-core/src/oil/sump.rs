@@ -25,13 +25,6 @@ pub struct SumpParams {
     pub return_height_m: f64,
 }
 
-impl Default for SumpParams {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().sump
-    }
-}
-
 impl SumpParams {
     /// Base area l·b [m²].
     pub fn base_area(&self) -> f64 {
@@ -51,12 +44,11 @@ impl SumpParams {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
 
     #[test]
     fn default_chamber_volume() {
         // h₀ = 2.5e-3/0.03 = 0.0833 m; V = 0.5e-3 + 0.03·(0.15 − 0.0833) = 2.5e-3 m³.
-        let s = SumpParams::default();
+        let s = crate::scenario::Scenario::default().sump;
         assert!((s.air_volume(s.full_level()) - 2.5e-3).abs() < 1e-15);
     }
 }

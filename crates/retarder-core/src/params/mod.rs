@@ -15,6 +15,7 @@
 
 pub mod custom;
 pub mod doc;
+pub mod rating;
 pub mod resolve;
 pub mod signal;
 pub mod spec;

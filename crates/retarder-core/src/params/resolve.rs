@@ -324,7 +324,7 @@ pub fn resolve(input: &Value, stem: &str, loader: &dyn Loader) -> Result<Resolve
     // A rating given (not the paper's default) that the run's speeds never reach.
     let rated = ["retarder.max_torque_nm", "retarder.max_power_w"].into_iter().find(|k| explicit.contains(*k));
     if let (Some(key), true) = (rated, r.issues.is_empty()) {
-        if let Some(m) = crate::oil::rating::unreachable_rating_warning(&sc) {
+        if let Some(m) = crate::params::rating::unreachable_rating_warning(&sc) {
             r.warn(key, m);
         }
     }
@@ -690,5 +690,18 @@ pub fn section_of(key: &'static str) -> &'static str {
         Some(i) if !key.starts_with("vehicle.rolling_resistance.") && !key.starts_with("control.pid.") => &key[..i],
         Some(_) => &key[..key.find('.').unwrap_or(0)],
         None => "",
+    }
+}
+
+impl Default for crate::scenario::Scenario {
+    /// The paper's bus with the 0.32 m brake on a −1.2 % grade: every parameter at the default
+    /// of its declaration (`params::table`, listed in docs/scenario.md).
+    fn default() -> Self {
+        static DEFAULT: std::sync::LazyLock<crate::scenario::Scenario> =
+            std::sync::LazyLock::new(|| match resolve(&Value::table(), "scenario", &NoFiles) {
+                Ok(r) => r.scenario,
+                Err(issues) => panic!("the declared defaults are not a valid scenario: {issues:?}"),
+            });
+        DEFAULT.clone()
     }
 }

@@ -76,7 +76,13 @@ fn simc(sc: &Scenario) -> PidParams {
     });
     let v = set_speed(sc).unwrap_or(1.0).max(0.1);
     if full(sc) {
-        crate::control::unit::chain_simc(sc, v, p.closed_loop_time_constant_s, p.sample_time_s)
+        crate::control::unit::chain_simc(
+            &sc.static_map(),
+            &sc.vehicle,
+            v,
+            p.closed_loop_time_constant_s,
+            p.sample_time_s,
+        )
     } else {
         PidParams::simc(&sc.vehicle, &sc.retarder, v, p.closed_loop_time_constant_s, p.sample_time_s)
     }
@@ -416,7 +422,7 @@ fn declare() -> Vec<Param> {
             "coil current at full demand, i_c = u·i_max (valve and brake levels)"),
         // Declared after the valve, the sump and the control unit's current: its default is derived
         // from all of them and the rating (docs/physics.md §5a).
-        num(crate::oil::rating::KEY, "-", Computed(crate::oil::rating::derived_dynamic_pressure_coefficient, "the paper's 15, scaled so that full current fills the circuit where the full brake reaches its rating (docs/physics.md §5a)"),
+        num(crate::params::rating::KEY, "-", Computed(crate::params::rating::derived_dynamic_pressure_coefficient, "the paper's 15, scaled so that full current fills the circuit where the full brake reaches its rating (docs/physics.md §5a)"),
             POSITIVE, |s| Some(s.circuit.dynamic_pressure_coefficient), |s, v| s.circuit.dynamic_pressure_coefficient = v,
             "c_din in p_din = c_din·ρ·(ω·D/2)²·p"),
         param("control.mode", "-", Kind::Choice(Choice {
@@ -585,9 +591,9 @@ pub fn rules() -> &'static [Rule] {
 /// Remarks that do not stop a run.
 pub fn warning_rules() -> &'static [Rule] {
     &[Rule {
-        key: crate::oil::rating::KEY,
+        key: crate::params::rating::KEY,
         doc: "at full current the brake reaches its torque limit min(T_max, P_max/ω) (within 3 %) at every speed of the run where a full circuit would: from 0 to 10 km/h above the highest of the initial, set and driver's target speeds (the brake level: the rotor speed signal's highest)",
-        test: crate::oil::rating::shortfall_warning,
+        test: crate::params::rating::shortfall_warning,
     }, Rule {
         key: "initial.coolant_temperature_c",
         doc: "at most thermal.coolant_boiling_c at the full level",

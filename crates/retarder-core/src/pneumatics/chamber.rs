@@ -46,13 +46,6 @@ pub fn wall_rate<D: Real>(air: &Air, heat_w: D, volume: D) -> D {
     heat_w * (air.heat_capacity_ratio - 1.0) / volume
 }
 
-impl Default for ChamberCoefficients {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().chamber
-    }
-}
-
 /// A flow and the temperature of the air it carries.
 #[derive(Debug, Clone, Copy)]
 pub struct Flow<D> {
@@ -105,11 +98,11 @@ mod tests {
 
     #[test]
     fn wall_heat_relaxes_the_air_to_the_wall_temperature() {
-        let air = Air::default();
+        let air = crate::scenario::Scenario::default().air;
         let coef = ChamberCoefficients {
             wall_conductance_w_k: 1.0,
             wall_temperature_k: 293.15,
-            ..ChamberCoefficients::default()
+            ..crate::scenario::Scenario::default().chamber
         };
         let (v, t0, p0) = (2.5e-3, 353.15, 2e5);
         let m = p0 * v / (air.gas_constant_j_kg_k * t0);
@@ -117,7 +110,11 @@ mod tests {
         // 2.5 l at 2 bar and 353 K: τ = 3.5 s ("a few seconds").
         assert!((3.0..4.0).contains(&tau), "τ = {tau}");
         let sys = Closed { air, coef, v, m };
-        let mut s = Dopri5::new(0.0, [p0], SolverOptions { rtol: 1e-10, atol: 1e-6, ..SolverOptions::default() });
+        let mut s = Dopri5::new(
+            0.0,
+            [p0],
+            SolverOptions { rtol: 1e-10, atol: 1e-6, ..crate::scenario::Scenario::default().simulation.solver },
+        );
         s.advance(&sys, 2.0 * tau, |_, _| {}).unwrap();
         let t_end = s.state()[0] * v / (m * air.gas_constant_j_kg_k);
         let exact = 293.15 + (t0 - 293.15) * (-2.0f64).exp();

@@ -28,13 +28,6 @@ pub struct Air {
     pub laminar_ratio: f64,
 }
 
-impl Default for Air {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().air
-    }
-}
-
 impl Air {
     /// C_1 [√K·s/m] of eq 21.
     pub fn c1(&self) -> f64 {
@@ -136,7 +129,6 @@ impl FlowLaw {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use num_dual::Dual64;
 
     fn d(p: f64) -> Dual64 {
@@ -145,7 +137,7 @@ mod tests {
 
     #[test]
     fn constants_for_air() {
-        let a = Air::default();
+        let a = crate::scenario::Scenario::default().air;
         assert!((a.c1() - 0.040415).abs() < 5e-7, "{}", a.c1());
         assert!((a.c2() - 0.156160).abs() < 5e-7, "{}", a.c2());
         assert!((a.p_cr() - 0.528282).abs() < 5e-7, "{}", a.p_cr());
@@ -153,7 +145,7 @@ mod tests {
 
     #[test]
     fn flow_and_slope_are_continuous_at_the_critical_ratio() {
-        let a = Air::default();
+        let a = crate::scenario::Scenario::default().air;
         let (pu, eps) = (5e5, 1e-7);
         let pd = a.p_cr() * pu;
         let below = a.mass_flow_at_supply_temperature(Dual64::from_re(1e-5), Dual64::from_re(pu), d(pd * (1.0 - eps)));
@@ -167,7 +159,7 @@ mod tests {
 
     #[test]
     fn zero_flow_and_finite_slope_at_equal_pressures() {
-        let a = Air::default();
+        let a = crate::scenario::Scenario::default().air;
         let f = a.mass_flow_at_supply_temperature(Dual64::from_re(1e-5), Dual64::from_re(3e5), d(3e5));
         assert_eq!(f.re, 0.0);
         assert!(f.eps.is_finite() && f.eps < 0.0);
@@ -175,7 +167,7 @@ mod tests {
 
     #[test]
     fn flow_reverses_and_is_monotone_in_downstream_pressure() {
-        let a = Air::default();
+        let a = crate::scenario::Scenario::default().air;
         let f = |p2: f64| a.mass_flow_at_supply_temperature(1e-5, 4e5, p2);
         assert!((f(6e5) + a.mass_flow_at_supply_temperature(1e-5, 6e5, 4e5)).abs() < 1e-18);
         let mut last = f64::INFINITY;

@@ -51,13 +51,6 @@ pub struct PortGeometry {
     pub land_half_width_m: f64,
 }
 
-impl Default for PortGeometry {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().valve.ports
-    }
-}
-
 impl PortGeometry {
     /// Spool displacement at which the port starts to open [m] (`p_w − R_h`; the table's
     /// first position).
@@ -144,7 +137,7 @@ mod tests {
 
     #[test]
     fn circular_area_closed_form() {
-        let g = PortGeometry::default();
+        let g = crate::scenario::Scenario::default().valve.ports;
         // Below the overlap p_w − R_h = 0.5 mm: closed.
         assert_eq!(g.area_and_slope(0.0004).0, 0.0);
         // Half open (edge at the hole centres): half of each hole, 4·π·R²/2.
@@ -160,7 +153,7 @@ mod tests {
     fn slopes_match_differences_and_areas_are_monotone() {
         let shapes = [PortShape::Circular, PortShape::Rectangular { slot_width_m: 0.004 }];
         for shape in shapes {
-            let g = PortGeometry { shape, ..PortGeometry::default() };
+            let g = PortGeometry { shape, ..crate::scenario::Scenario::default().valve.ports };
             let mut last = -1.0;
             for i in 0..=1000 {
                 let x = -0.001 + i as f64 * 6e-6;
@@ -178,7 +171,10 @@ mod tests {
 
     #[test]
     fn rectangular_is_linear() {
-        let g = PortGeometry { shape: PortShape::Rectangular { slot_width_m: 0.004 }, ..PortGeometry::default() };
+        let g = PortGeometry {
+            shape: PortShape::Rectangular { slot_width_m: 0.004 },
+            ..crate::scenario::Scenario::default().valve.ports
+        };
         // n·w·(x − 0.5 mm) = 4·0.004·0.001 at x = 1.5 mm.
         assert!((g.area_and_slope(0.0015).0 - 1.6e-5).abs() < 1e-18);
         assert!((g.full_area() - 4.0 * 0.004 * 0.004).abs() < 1e-18);

@@ -49,13 +49,6 @@ pub struct ValveParams {
     pub supply_pressure_gauge_pa: f64,
 }
 
-impl Default for ValveParams {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().valve
-    }
-}
-
 impl ValveParams {
     /// The forces on the spool other than friction and damping [N]: coil, springs, pressure
     /// feedback, at position `x`, current `i`, chamber gauge pressure `p_gauge`.

@@ -34,7 +34,7 @@ use super::vehicle_level::{
     SampleClock, VehicleBalance, VehicleState,
 };
 use super::{EndReason, Progress, SimError};
-use crate::control::unit::{breakpoints, ControlUnit};
+use crate::control::unit::ControlUnit;
 use crate::control::Driver;
 use crate::real::{c, Real};
 use crate::scenario::Scenario;
@@ -190,20 +190,20 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             grade_override_percent: None,
             service_force_n: 0.0,
         };
-        let mut unit = ControlUnit::new(sc);
+        let mut unit = ControlUnit::new(&sc.control, sc.static_map(), &sc.thermal);
         let t_cool = sc.initial.coolant_temperature_c + ZERO_C_K;
-        let i0 = unit.sample(sc, 0.0, sc.initial.distance_m, sc.initial.speed_m_s, omega0, t_cool).current_a;
+        let i0 = unit.sample(0.0, sc.initial.distance_m, sc.initial.speed_m_s, omega0, t_cool).current_a;
         let a0 = actuator.initial_state(i0);
         let e0 = actuator.evaluate_with(i0, omega0, &a0);
         actuator.settle_modes(&e0, &a0);
         // The first sample happened at the start; the clock's next is one period on.
-        let mut unit_clock = SampleClock::new(Some(ControlUnit::sample_time_s(sc)));
+        let mut unit_clock = SampleClock::new(Some(unit.sample_time_s()));
         unit_clock.take_if_due(0.0);
         let set_speed = unit.command.set_speed_m_s;
         let driver = Driver::new(sc.driver, set_speed);
         let driver_clock = SampleClock::new(driver.as_ref().map(|d| d.params.sample_time_s));
         let t_end = sc.simulation.duration_s;
-        let mut bps: Vec<f64> = breakpoints(sc).into_iter().filter(|&b| b > 0.0 && b < t_end).collect();
+        let mut bps: Vec<f64> = sc.control.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect();
         bps.sort_by(f64::total_cmp);
         let x0 = FullState {
             distance_m: sc.initial.distance_m,
@@ -242,7 +242,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         let sc = self.sc;
         let st = FullState::<f64, P>::unpack(y);
         let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
-        let cmd = self.unit.sample(sc, t, st.distance_m, st.speed_m_s, omega, st.coolant_temperature_k);
+        let cmd = self.unit.sample(t, st.distance_m, st.speed_m_s, omega, st.coolant_temperature_k);
         // The coil current jumped: the actuator's modes follow.
         let e = self.evaluate(t, &st);
         self.actuator.resettle(&e.actuator, &st.actuator);

@@ -329,7 +329,7 @@ mod tests {
     }
 
     fn opts(rtol: f64) -> SolverOptions {
-        SolverOptions { rtol, atol: rtol * 1e-3, ..SolverOptions::default() }
+        SolverOptions { rtol, atol: rtol * 1e-3, ..crate::scenario::Scenario::default().simulation.solver }
     }
 
     #[test]

@@ -190,7 +190,12 @@ mod tests {
     /// (the behaviour before simultaneous events were handled). Returns (event, time) fired.
     fn fire_alarms(at: &[f64], all: bool) -> Vec<(usize, f64)> {
         let sys = Alarms { at: at.to_vec(), done: Cell::new(0) };
-        let opts = SolverOptions { rtol: 1e-6, atol: 1e-9, max_step: 10.0, ..SolverOptions::default() };
+        let opts = SolverOptions {
+            rtol: 1e-6,
+            atol: 1e-9,
+            max_step: 10.0,
+            ..crate::scenario::Scenario::default().simulation.solver
+        };
         let mut s = Dopri5::new(0.0, [0.0], opts);
         let mut out = vec![];
         while let Outcome::Events(f) = s.advance(&sys, 3.0, |_, _| {}).unwrap() {

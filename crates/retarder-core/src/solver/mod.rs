@@ -228,13 +228,6 @@ pub struct SolverOptions {
     pub max_steps: u64,
 }
 
-impl Default for SolverOptions {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().simulation.solver
-    }
-}
-
 /// Work counters of an integration.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 pub struct SolverStats {

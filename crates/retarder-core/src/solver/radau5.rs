@@ -477,7 +477,7 @@ mod tests {
     /// bound `max|y⁗|/4!·|s(s − c₁)(s − c₂)(s − 1)|·h⁴ ≤ h⁴/24` of cos t, plus the nodes' error.
     #[test]
     fn stiff_problem_with_few_steps() {
-        let opts = SolverOptions { rtol: 1e-8, atol: 1e-10, ..SolverOptions::default() };
+        let opts = SolverOptions { rtol: 1e-8, atol: 1e-10, ..crate::scenario::Scenario::default().simulation.solver };
         let mut s = Radau5::new(0.0, [1.0], opts);
         let mut excess: f64 = f64::NEG_INFINITY;
         s.advance(&Prothero, 10.0, |st, te| {
@@ -500,7 +500,7 @@ mod tests {
     fn observed_order_five_on_a_linear_oscillator() {
         let mut pts = vec![];
         for &tol in &[1e-5, 1e-7, 1e-9] {
-            let opts = SolverOptions { rtol: tol, atol: tol, ..SolverOptions::default() };
+            let opts = SolverOptions { rtol: tol, atol: tol, ..crate::scenario::Scenario::default().simulation.solver };
             let mut s = Radau5::new(0.0, [1.0, 0.0], opts);
             s.advance(&Oscillator, 20.0, |_, _| {}).unwrap();
             let e = oscillator_error(&s.y, 20.0);

@@ -329,7 +329,7 @@ mod tests {
 
     #[test]
     fn stiff_problem_with_few_steps() {
-        let opts = SolverOptions { rtol: 1e-6, atol: 1e-8, ..SolverOptions::default() };
+        let opts = SolverOptions { rtol: 1e-6, atol: 1e-8, ..crate::scenario::Scenario::default().simulation.solver };
         let mut s = TrBdf2::new(0.0, [1.0], opts);
         let mut worst: f64 = 0.0;
         s.advance(&Prothero, 10.0, |st, te| {
@@ -359,7 +359,7 @@ mod tests {
     /// `y(t_k + s) = u + (y_k − u)·e^(−s/τ)`.
     #[test]
     fn restarts_after_an_input_jump_start_short() {
-        let opts = SolverOptions { rtol: 1e-6, atol: 1e-8, ..SolverOptions::default() };
+        let opts = SolverOptions { rtol: 1e-6, atol: 1e-8, ..crate::scenario::Scenario::default().simulation.solver };
         let mut sys = SampledLag { u: 0.0 };
         let mut s = TrBdf2::new(0.0, [0.0], opts);
         let (mut y_exact, samples) = (0.0f64, 50);
@@ -380,7 +380,7 @@ mod tests {
     fn observed_order_two_on_a_linear_oscillator() {
         let mut pts = vec![];
         for &tol in &[1e-4, 1e-6, 1e-8] {
-            let opts = SolverOptions { rtol: tol, atol: tol, ..SolverOptions::default() };
+            let opts = SolverOptions { rtol: tol, atol: tol, ..crate::scenario::Scenario::default().simulation.solver };
             let mut s = TrBdf2::new(0.0, [1.0, 0.0], opts);
             s.advance(&Oscillator, 10.0, |_, _| {}).unwrap();
             let e = oscillator_error(s.state(), 10.0);

@@ -229,8 +229,9 @@ mod tests {
 
     #[test]
     fn driven_axle_model_reduces_to_paper_eq13() {
-        let veh = VehicleParams { rolling_load: RollingLoad::DrivenAxle, ..VehicleParams::default() };
-        let amb = Ambient::default();
+        let veh =
+            VehicleParams { rolling_load: RollingLoad::DrivenAxle, ..crate::scenario::Scenario::default().vehicle };
+        let amb = crate::scenario::Scenario::default().ambient;
         let m = veh.mass_kg;
         let cr = veh.rolling_c0;
         for &(v, grade, t_ret) in &[(13.9, -1.2, 300.0), (20.0, -6.0, 900.0), (8.0, -3.0, 0.0), (25.0, 2.0, 1500.0)] {
@@ -248,8 +249,8 @@ mod tests {
 
     #[test]
     fn axle_loads_sum_to_the_normal_weight_and_shift_forward_downhill() {
-        let veh = VehicleParams::default();
-        let amb = Ambient::default();
+        let veh = crate::scenario::Scenario::default().vehicle;
+        let amb = crate::scenario::Scenario::default().ambient;
         let flat = longitudinal(&veh, &amb, &input(0.0, 0.0, 0.0, 0.0));
         // At rest on the flat: F_ra = l_f·m·g/L = m·g/2 with l_f = 3, L = 6.
         assert_relative_eq!(flat.rear_axle_n, 0.5 * veh.mass_kg * G, max_relative = 1e-12);
@@ -261,8 +262,12 @@ mod tests {
 
     #[test]
     fn final_drive_loss_increases_the_braking_force() {
-        let veh = VehicleParams { final_drive_ratio: 4.0, final_drive_efficiency: 0.95, ..VehicleParams::default() };
-        let amb = Ambient::default();
+        let veh = VehicleParams {
+            final_drive_ratio: 4.0,
+            final_drive_efficiency: 0.95,
+            ..crate::scenario::Scenario::default().vehicle
+        };
+        let amb = crate::scenario::Scenario::default().ambient;
         let f = longitudinal(&veh, &amb, &input(15.0, -5.0, 1000.0, 0.0));
         assert_relative_eq!(f.driveline_n, 4.0 * 1000.0 / (0.95 * 0.54), max_relative = 1e-12);
     }

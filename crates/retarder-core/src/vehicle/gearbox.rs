@@ -44,13 +44,6 @@ pub struct GearboxParams {
     pub max_engine_rpm: f64,
 }
 
-impl Default for GearboxParams {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().vehicle.gearbox
-    }
-}
-
 impl GearboxParams {
     /// Ratio of the 1-based gear `gear`; `None` in neutral (gear 0).
     pub fn ratio(&self, gear: usize) -> Option<f64> {
@@ -104,7 +97,7 @@ mod tests {
 
     #[test]
     fn drag_is_eq_12_in_gear_and_zero_in_neutral() {
-        let g = GearboxParams::default();
+        let g = crate::scenario::Scenario::default().vehicle.gearbox;
         // Gear 1: 3.51·(20 + 1.52·30) = 230.256 N m at ω_p = 30 rad/s (tanh(3000) = 1).
         let t = g.drag_torque(1, 30.0, 0.01);
         assert!((t - 3.51 * (20.0 + 1.52 * 30.0)).abs() < 1e-9);
@@ -115,7 +108,7 @@ mod tests {
     fn automatic_initial_gear_respects_upshift_speed() {
         let g = GearboxParams {
             shift: ShiftMode::Automatic { upshift_rpm: 2100.0, downshift_rpm: 1000.0 },
-            ..GearboxParams::default()
+            ..crate::scenario::Scenario::default().vehicle.gearbox
         };
         // ω_p = 50 rad/s: engine rpm in gears 1..: 1676, ... → gear 1 fits (≤ 2100).
         assert_eq!(g.initial_gear(50.0), 1);

@@ -55,13 +55,6 @@ pub struct VehicleParams {
     pub gearbox: GearboxParams,
 }
 
-impl Default for VehicleParams {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().vehicle
-    }
-}
-
 impl VehicleParams {
     /// Equivalent translating mass `M = m + J_w/r²` [kg].
     pub fn equivalent_mass(&self) -> f64 {
@@ -88,11 +81,4 @@ pub struct Ambient {
     pub wind_speed_m_s: f64,
     /// Atmospheric pressure [Pa] (`ambient.pressure_pa`).
     pub pressure_pa: f64,
-}
-
-impl Default for Ambient {
-    /// The default of `docs/scenario.md` (declared once, in `params::table`).
-    fn default() -> Self {
-        crate::scenario::Scenario::default().ambient
-    }
 }

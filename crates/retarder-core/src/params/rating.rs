@@ -21,8 +21,8 @@
 //! p = 0.99 at 67.8 rad/s), and any other brake gets the same proportion between its valve's
 //! pressure and its dynamic pressure at the speed where it reaches its rating.
 
-use super::{CircuitParams, SumpParams};
 use crate::constants::KMH;
+use crate::oil::{CircuitParams, SumpParams};
 use crate::params::Value;
 use crate::retarder::RetarderParams;
 use crate::scenario::{ModelLevel, Scenario};
@@ -51,18 +51,6 @@ pub struct FullCurrentMap<'a> {
     pub sump_pressure_pa: f64,
 }
 
-/// The sump gauge pressure the valve regulates at full current: `K_fc·i_max/A_fb`, at most
-/// the supply's (a balanced valve, A_fb = 0, gives the supply's) [Pa].
-pub fn full_current_sump_pressure(sc: &Scenario) -> f64 {
-    let v = &sc.valve;
-    let regulated = if v.feedback_area_m2 > 0.0 {
-        v.coil_force_n_a * sc.control.max_current_a / v.feedback_area_m2
-    } else {
-        f64::INFINITY
-    };
-    regulated.min(v.supply_pressure_gauge_pa)
-}
-
 impl<'a> FullCurrentMap<'a> {
     /// The map of a scenario's brake.
     pub fn of(sc: &'a Scenario) -> Self {
@@ -70,7 +58,7 @@ impl<'a> FullCurrentMap<'a> {
             retarder: &sc.retarder,
             circuit: &sc.circuit,
             sump: &sc.sump,
-            sump_pressure_pa: full_current_sump_pressure(sc),
+            sump_pressure_pa: sc.static_map().full_current_sump_pressure(),
         }
     }
 

@@ -1,0 +1,101 @@
+//! The architecture's rules (docs/architecture.md), checked on the sources: the core's
+//! top-level modules import each other without a cycle, no component reaches into the
+//! scenario, and the core has no `unsafe`.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).expect("src is readable") {
+        let p = e.expect("an entry").path();
+        if p.is_dir() {
+            sources(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The file's code outside its unit tests and comments.
+fn code(path: &Path) -> String {
+    let s = std::fs::read_to_string(path).expect("a source file");
+    let s = match s.find("#[cfg(test)]\nmod tests") {
+        Some(i) => &s[..i],
+        None => &s[..],
+    };
+    s.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join("\n")
+}
+
+/// Each top-level module and the top-level modules it names.
+type Graph = BTreeMap<String, BTreeSet<String>>;
+
+/// Each top-level module of the core and the top-level modules its code names (`crate::x`),
+/// with every file's code (path under src, text).
+fn graph() -> (Graph, Vec<(String, String)>) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = vec![];
+    sources(&src, &mut files);
+    let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    let mut texts = vec![];
+    for f in files {
+        let rel = f.strip_prefix(&src).expect("under src");
+        let top = rel
+            .components()
+            .next()
+            .expect("a component")
+            .as_os_str()
+            .to_string_lossy()
+            .trim_end_matches(".rs")
+            .to_string();
+        let text = code(&f);
+        let deps = g.entry(top.clone()).or_default();
+        for (i, _) in text.match_indices("crate::") {
+            let name: String = text[i + 7..].chars().take_while(|c| c.is_ascii_lowercase() || *c == '_').collect();
+            if !name.is_empty() && name != top && name != "named_state" {
+                deps.insert(name);
+            }
+        }
+        texts.push((rel.to_string_lossy().into_owned(), text));
+    }
+    (g, texts)
+}
+
+#[test]
+fn the_core_modules_import_each_other_without_a_cycle() {
+    let (g, _) = graph();
+    for start in g.keys() {
+        // Depth-first from each module: reaching it again is a cycle; report its path.
+        let mut stack = vec![(start.clone(), vec![start.clone()])];
+        let mut seen = BTreeSet::new();
+        while let Some((m, path)) = stack.pop() {
+            for d in g.get(&m).into_iter().flatten() {
+                assert!(d != start, "an import cycle: {} → {d}", path.join(" → "));
+                if seen.insert(d.clone()) {
+                    let mut p = path.clone();
+                    p.push(d.clone());
+                    stack.push((d.clone(), p));
+                }
+            }
+        }
+    }
+    // The components depend on no part of the input layer.
+    for c in ["vehicle", "pneumatics", "oil", "retarder", "thermal", "control", "route", "solver"] {
+        let deps = &g[c];
+        for layer in ["scenario", "params", "sim"] {
+            assert!(!deps.contains(layer), "the component module {c} imports {layer}: {deps:?}");
+        }
+    }
+}
+
+#[test]
+fn no_component_reaches_into_the_scenario_and_the_core_has_no_unsafe() {
+    let (_, texts) = graph();
+    for (file, text) in &texts {
+        let component =
+            !["scenario.rs", "params/", "sim/", "linear/", "capability.rs"].iter().any(|p| file.starts_with(p));
+        if component {
+            assert!(!text.contains("Scenario"), "{file} names the Scenario outside its tests");
+        }
+        assert!(!text.contains("unsafe"), "{file} has unsafe code (only the FMI boundary may)");
+    }
+}
