@@ -13,8 +13,9 @@
 //! regula falsi to ~1e-12 s, and the step is cut there (the returned time lies just *after*
 //! the crossing, so the event function already has its new sign).
 
-use super::events::{step_events, Fired};
-use super::{derivative_at, next_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
+use super::events::Fired;
+use super::stepping::{self, Attempt, Core, StepMethod};
+use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -101,16 +102,11 @@ pub enum Outcome {
 /// The integrator's state between calls.
 #[derive(Debug, Clone)]
 pub struct Dopri5<const N: usize> {
-    t: f64,
-    y: [f64; N],
-    f: [f64; N],
-    f_valid: bool,
-    h: f64,
+    c: Core<N>,
     /// ln of the previous accepted step's error (at least 1e-4): the PI controller's memory.
     ln_err_old: f64,
-    opts: SolverOptions,
-    /// Work counters.
-    pub stats: SolverStats,
+    /// Whether the last attempt was rejected (the next accepted step may not grow).
+    rejected_last: bool,
 }
 
 fn axpy<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f64; N] {
@@ -127,55 +123,49 @@ fn axpy<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f6
 impl<const N: usize> Dopri5<N> {
     /// An integrator at `(t0, y0)`.
     pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
-        Self {
-            t: t0,
-            y: y0,
-            f: [0.0; N],
-            f_valid: false,
-            h: 0.0,
-            ln_err_old: ERR_OLD_MIN_LN,
-            opts,
-            stats: SolverStats::default(),
-        }
+        Self { c: Core::new(t0, y0, opts), ln_err_old: ERR_OLD_MIN_LN, rejected_last: false }
     }
 
     /// Current time [s].
     pub fn time(&self) -> f64 {
-        self.t
+        self.c.t
     }
 
     /// Current state.
     pub fn state(&self) -> &[f64; N] {
-        &self.y
+        &self.c.y
+    }
+
+    /// Work counters so far.
+    pub fn stats(&self) -> SolverStats {
+        self.c.stats
     }
 
     /// Restarts at `(t, y)` after a discrete change: the stored derivative is dropped, the
     /// step size is kept.
     pub fn restart(&mut self, t: f64, y: [f64; N]) {
-        self.t = t;
-        self.y = y;
-        self.f_valid = false;
-        self.stats.restarts += 1;
+        self.c.restart(t, y);
     }
 
     /// Hairer's starting step (`HINIT`).
     fn initial_step<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, span: f64) -> f64 {
-        let d0 = w.norm(&self.y, &self.y, &self.y);
-        let d1 = w.norm(&self.f, &self.y, &self.y);
+        let c = &mut self.c;
+        let d0 = w.norm(&c.y, &c.y, &c.y);
+        let d1 = w.norm(&c.f, &c.y, &c.y);
         let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
-        let h0 = h0.min(span).min(self.opts.max_step);
-        let y1 = axpy(&self.y, h0, &[(1.0, &self.f)]);
+        let h0 = h0.min(span).min(c.opts.max_step);
+        let y1 = axpy(&c.y, h0, &[(1.0, &c.f)]);
         let mut f1 = [0.0; N];
-        sys.rhs(self.t + h0, &y1, &mut f1);
-        self.stats.rhs_evaluations += 1;
+        sys.rhs(c.t + h0, &y1, &mut f1);
+        c.stats.rhs_evaluations += 1;
         let mut df = [0.0; N];
         for i in 0..N {
-            df[i] = f1[i] - self.f[i];
+            df[i] = f1[i] - c.f[i];
         }
-        let d2 = w.norm(&df, &self.y, &self.y) / h0;
+        let d2 = w.norm(&df, &c.y, &c.y) / h0;
         let dm = d1.max(d2);
         let h1 = if dm <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / dm).powf(0.2) };
-        (100.0 * h0).min(h1).min(self.opts.max_step)
+        (100.0 * h0).min(h1).min(c.opts.max_step)
     }
 
     /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step; an
@@ -186,112 +176,104 @@ impl<const N: usize> Dopri5<N> {
         &mut self,
         sys: &S,
         t_stop: f64,
-        mut on_step: impl FnMut(&DenseStep<N>, f64) -> R,
+        on_step: impl FnMut(&DenseStep<N>, f64) -> R,
     ) -> Result<Outcome, SolverError> {
-        if !self.f_valid {
-            derivative_at(sys, self.t, &self.y, &mut self.f, &mut self.stats)?;
-            self.f_valid = true;
+        stepping::advance(self, sys, t_stop, on_step)
+    }
+}
+
+impl<const N: usize> StepMethod<N> for Dopri5<N> {
+    type Step = DenseStep<N>;
+
+    fn core(&mut self) -> &mut Core<N> {
+        &mut self.c
+    }
+
+    fn begin<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, t_stop: f64) {
+        if self.c.h <= 0.0 {
+            self.c.h = self.initial_step(sys, w, t_stop - self.c.t);
         }
-        let w = Weights::new(sys, &self.opts);
-        if self.h <= 0.0 {
-            self.h = self.initial_step(sys, &w, t_stop - self.t);
+        self.rejected_last = false;
+    }
+
+    fn attempt<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        w: &Weights<N>,
+        h: f64,
+        ne: usize,
+    ) -> Result<Attempt<DenseStep<N>, N>, SolverError> {
+        let c = &mut self.c;
+        let t = c.t;
+        let y = &c.y;
+        let k1 = &c.f;
+        let mut k2 = [0.0; N];
+        let mut k3 = [0.0; N];
+        let mut k4 = [0.0; N];
+        let mut k5 = [0.0; N];
+        let mut k6 = [0.0; N];
+        let mut k7 = [0.0; N];
+        sys.rhs(t + C2 * h, &axpy(y, h, &[(A21, k1)]), &mut k2);
+        sys.rhs(t + C3 * h, &axpy(y, h, &[(A31, k1), (A32, &k2)]), &mut k3);
+        sys.rhs(t + C4 * h, &axpy(y, h, &[(A41, k1), (A42, &k2), (A43, &k3)]), &mut k4);
+        sys.rhs(t + C5 * h, &axpy(y, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]), &mut k5);
+        let t_new = t + h;
+        sys.rhs(t_new, &axpy(y, h, &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]), &mut k6);
+        let y_new = axpy(y, h, &[(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)]);
+        sys.rhs(t_new, &y_new, &mut k7);
+        c.stats.rhs_evaluations += 6;
+        let mut e = [0.0; N];
+        for i in 0..N {
+            e[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
-        let ne = sys.event_count();
-        let mut g0 = [0.0; MAX_EVENTS];
-        sys.events(self.t, &self.y, &mut g0[..ne]);
-        let mut rejected_last = false;
-        while self.t < t_stop {
-            let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y, sys.state_names())?
-            else {
-                self.t = t_stop;
-                break;
-            };
-            let t = self.t;
-            let y = &self.y;
-            let k1 = &self.f;
-            let mut k2 = [0.0; N];
-            let mut k3 = [0.0; N];
-            let mut k4 = [0.0; N];
-            let mut k5 = [0.0; N];
-            let mut k6 = [0.0; N];
-            let mut k7 = [0.0; N];
-            sys.rhs(t + C2 * h, &axpy(y, h, &[(A21, k1)]), &mut k2);
-            sys.rhs(t + C3 * h, &axpy(y, h, &[(A31, k1), (A32, &k2)]), &mut k3);
-            sys.rhs(t + C4 * h, &axpy(y, h, &[(A41, k1), (A42, &k2), (A43, &k3)]), &mut k4);
-            sys.rhs(t + C5 * h, &axpy(y, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]), &mut k5);
-            let t_new = t + h;
-            sys.rhs(t_new, &axpy(y, h, &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]), &mut k6);
-            let y_new = axpy(y, h, &[(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)]);
-            sys.rhs(t_new, &y_new, &mut k7);
-            self.stats.rhs_evaluations += 6;
-            let mut e = [0.0; N];
-            for i in 0..N {
-                e[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+        let err = w.norm(&e, y, &y_new);
+        if !err.is_finite() {
+            // A stage left the domain of the model (NaN): retry much smaller.
+            c.stats.rejected_steps += 1;
+            c.h = h * 0.1;
+            self.rejected_last = true;
+            if c.h < 16.0 * f64::EPSILON * t.abs().max(1.0) {
+                let state = super::NamedState::new(&c.y, sys.state_names());
+                return Err(SolverError::NonFinite { time_s: t, state, rates: vec![] });
             }
-            let err = w.norm(&e, y, &y_new);
-            if !err.is_finite() {
-                // A stage left the domain of the model (NaN): retry much smaller.
-                self.stats.rejected_steps += 1;
-                self.h = h * 0.1;
-                rejected_last = true;
-                if self.h < 16.0 * f64::EPSILON * t.abs().max(1.0) {
-                    let state = super::NamedState::new(&self.y, sys.state_names());
-                    return Err(SolverError::NonFinite { time_s: t, state, rates: vec![] });
-                }
-                continue;
-            }
-            // err^EXPO1 / err_old^BETA as one exponential of logarithms (ln err is kept for
-            // the next step): a step costs one ln and one exp, not two pow.
-            let ln_err = err.ln();
-            if err <= 1.0 {
-                let fac = ((EXPO1 * ln_err - BETA * self.ln_err_old).exp() / SAFETY).clamp(FAC_MIN, FAC_MAX);
-                let mut h_next = h / fac;
-                if rejected_last {
-                    h_next = h_next.min(h);
-                }
-                self.ln_err_old = if err >= ERR_OLD_MIN { ln_err } else { ERR_OLD_MIN_LN };
-                self.stats.steps += 1;
-                let mut r = [[0.0; N]; 5];
-                for i in 0..N {
-                    let ydiff = y_new[i] - y[i];
-                    let bspl = h * k1[i] - ydiff;
-                    r[0][i] = y[i];
-                    r[1][i] = ydiff;
-                    r[2][i] = bspl;
-                    r[3][i] = ydiff - h * k7[i] - bspl;
-                    r[4][i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-                }
-                let dense = DenseStep { t0: t, h, r };
-                // Do not let a step that only had to reach t_stop shrink the next one.
-                if h < self.h {
-                    h_next = h_next.max(self.h);
-                }
-                self.h = h_next;
-                let mut g1 = [0.0; MAX_EVENTS];
-                sys.events(t_new, &y_new, &mut g1[..ne]);
-                if let Some((fired, te)) = step_events(sys, |t| dense.eval(t), t, t_new, &g1, &mut g0) {
-                    on_step(&dense, te);
-                    self.t = te;
-                    self.y = dense.eval(te);
-                    self.f_valid = false;
-                    self.stats.events += fired.indices().len() as u64;
-                    return Ok(Outcome::Events(fired));
-                }
-                let pause = on_step(&dense, t_new).pause();
-                self.t = if t_new >= t_stop { t_stop } else { t_new };
-                self.y = y_new;
-                self.f = k7;
-                rejected_last = false;
-                if pause && self.t < t_stop {
-                    return Ok(Outcome::Paused);
-                }
-            } else {
-                self.stats.rejected_steps += 1;
-                self.h = h / ((EXPO1 * ln_err).exp() / SAFETY).min(1.0 / FAC_MIN);
-                rejected_last = true;
-            }
+            return Ok(Attempt::Rejected);
         }
-        Ok(Outcome::Reached)
+        // err^EXPO1 / err_old^BETA as one exponential of logarithms (ln err is kept for
+        // the next step): a step costs one ln and one exp, not two pow.
+        let ln_err = err.ln();
+        if err > 1.0 {
+            c.stats.rejected_steps += 1;
+            c.h = h / ((EXPO1 * ln_err).exp() / SAFETY).min(1.0 / FAC_MIN);
+            self.rejected_last = true;
+            return Ok(Attempt::Rejected);
+        }
+        let fac = ((EXPO1 * ln_err - BETA * self.ln_err_old).exp() / SAFETY).clamp(FAC_MIN, FAC_MAX);
+        let mut h_next = h / fac;
+        if self.rejected_last {
+            h_next = h_next.min(h);
+        }
+        self.ln_err_old = if err >= ERR_OLD_MIN { ln_err } else { ERR_OLD_MIN_LN };
+        c.stats.steps += 1;
+        let mut r = [[0.0; N]; 5];
+        for i in 0..N {
+            let ydiff = y_new[i] - y[i];
+            let bspl = h * k1[i] - ydiff;
+            r[0][i] = y[i];
+            r[1][i] = ydiff;
+            r[2][i] = bspl;
+            r[3][i] = ydiff - h * k7[i] - bspl;
+            r[4][i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+        }
+        let step = DenseStep { t0: t, h, r };
+        // Do not let a step that only had to reach t_stop shrink the next one.
+        if h < c.h {
+            h_next = h_next.max(c.h);
+        }
+        c.h = h_next;
+        let mut g1 = [0.0; MAX_EVENTS];
+        sys.events(t_new, &y_new, &mut g1[..ne]);
+        self.rejected_last = false;
+        Ok(Attempt::Accepted { step, t_new, y_new, f_new: k7, g1 })
     }
 }
 
@@ -361,7 +343,7 @@ mod tests {
             let mut s = Dopri5::new(0.0, [1.0, 0.0], opts(rtol));
             s.advance(&NoEventOscillator, 20.0, |_, _| {}).unwrap();
             let err = ((s.state()[0] - 20.0_f64.cos()).powi(2) + (s.state()[1] + 20.0_f64.sin()).powi(2)).sqrt();
-            pts.push((s.stats.steps as f64, err));
+            pts.push((s.stats().steps as f64, err));
         }
         for w in pts.windows(2) {
             let order = -(w[1].1 / w[0].1).ln() / (w[1].0 / w[0].0).ln();

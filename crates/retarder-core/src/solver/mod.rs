@@ -11,6 +11,7 @@ pub mod error;
 pub mod events;
 pub mod linalg;
 pub mod radau5;
+pub(crate) mod stepping;
 #[cfg(test)]
 mod test_problems;
 pub mod trbdf2;
@@ -131,8 +132,8 @@ impl StepControl for bool {
 }
 
 /// Implements [`Interpolant`] for a step type with an inherent `eval`, and [`Integrator`] for an
-/// integrator with fields `t`, `y`, `stats` and inherent `new`, `restart`, `advance`: the
-/// three integrators share this one adapter.
+/// integrator with inherent `new`, `time`, `state`, `stats`, `restart` and `advance` (the
+/// shared step loop, [`stepping`]): the three integrators share this one adapter.
 macro_rules! one_step_integrator {
     ($integrator:ident, $step:ident) => {
         impl<const N: usize> $crate::solver::Interpolant<N> for $step<N> {
@@ -147,16 +148,16 @@ macro_rules! one_step_integrator {
                 Self::new(t0, y0, opts)
             }
             fn now(&self) -> f64 {
-                self.t
+                self.time()
             }
             fn current(&self) -> &[f64; N] {
-                &self.y
+                self.state()
             }
             fn reset(&mut self, t: f64, y: [f64; N]) {
                 self.restart(t, y)
             }
             fn work(&self) -> SolverStats {
-                self.stats
+                self.stats()
             }
             fn step_to<S: OdeSystem<N>, R: $crate::solver::StepControl, F: FnMut(&Self::Step, f64) -> R>(
                 &mut self,

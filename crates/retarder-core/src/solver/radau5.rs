@@ -26,11 +26,9 @@
 // Index loops over state components and stages read like the maths (Z_i, J_pq).
 #![allow(clippy::needless_range_loop)]
 
-use super::events::step_events;
 use super::linalg::{ComplexLu, Lu};
-use super::{
-    derivative_at, next_step, restart_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS,
-};
+use super::stepping::{self, Attempt, Core, StepMethod};
+use super::{restart_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
 const NEWTON_MAX: usize = 7;
 /// Most Newton iterations with which the Jacobian is kept for the next step.
@@ -172,12 +170,7 @@ impl<const N: usize> RadauStep<N> {
 /// The integrator's state between calls.
 #[derive(Debug, Clone)]
 pub struct Radau5<const N: usize> {
-    t: f64,
-    y: [f64; N],
-    f: [f64; N],
-    f_valid: bool,
-    h: f64,
-    opts: SolverOptions,
+    c: Core<N>,
     tab: Tableau,
     jac: [[f64; N]; N],
     jac_valid: bool,
@@ -190,20 +183,13 @@ pub struct Radau5<const N: usize> {
     last: Option<RadauStep<N>>,
     /// Whether the next advance starts after a restart.
     restarted: bool,
-    /// Work counters.
-    pub stats: SolverStats,
 }
 
 impl<const N: usize> Radau5<N> {
     /// An integrator at `(t0, y0)`.
     pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
         Self {
-            t: t0,
-            y: y0,
-            f: [0.0; N],
-            f_valid: false,
-            h: 0.0,
-            opts,
+            c: Core::new(t0, y0, opts),
             tab: tableau(),
             jac: [[0.0; N]; N],
             jac_valid: false,
@@ -212,20 +198,31 @@ impl<const N: usize> Radau5<N> {
             lu_h: 0.0,
             last: None,
             restarted: false,
-            stats: SolverStats::default(),
         }
+    }
+
+    /// Current time [s].
+    pub fn time(&self) -> f64 {
+        self.c.t
+    }
+
+    /// Current state.
+    pub fn state(&self) -> &[f64; N] {
+        &self.c.y
+    }
+
+    /// Work counters so far.
+    pub fn stats(&self) -> SolverStats {
+        self.c.stats
     }
 
     /// Restarts at `(t, y)` after a discrete change.
     pub fn restart(&mut self, t: f64, y: [f64; N]) {
-        self.t = t;
-        self.y = y;
-        self.f_valid = false;
+        self.c.restart(t, y);
         self.jac_valid = false;
         self.lu_h = 0.0;
         self.last = None;
         self.restarted = true;
-        self.stats.restarts += 1;
     }
 
     /// Factorises the real and the complex stage matrices for step size `h` over the leading
@@ -233,7 +230,7 @@ impl<const N: usize> Radau5<N> {
     fn factorise(&mut self, h: f64, na: usize) -> bool {
         let tab = self.tab;
         let jac = &self.jac;
-        self.stats.lu_decompositions += 1;
+        self.c.stats.lu_decompositions += 1;
         let (g, al, be) = (tab.gamma / h, tab.alpha / h, tab.beta / h);
         let ok = self.real_lu.factor_with(na, |p, q| if p == q { g } else { 0.0 } - jac[p][q])
             && self.complex_lu.factor_with(na, |p, q| if p == q { (al - jac[p][q], -be) } else { (-jac[p][q], 0.0) });
@@ -246,180 +243,176 @@ impl<const N: usize> Radau5<N> {
         &mut self,
         sys: &S,
         t_stop: f64,
-        mut on_step: impl FnMut(&RadauStep<N>, f64) -> R,
+        on_step: impl FnMut(&RadauStep<N>, f64) -> R,
     ) -> Result<super::Outcome, SolverError> {
-        if !self.f_valid {
-            derivative_at(sys, self.t, &self.y, &mut self.f, &mut self.stats)?;
-            self.f_valid = true;
-        }
-        let w = Weights::new(sys, &self.opts);
-        if self.h <= 0.0 {
-            let d1 = w.norm(&self.f, &self.y, &self.y).max(1e-10);
-            self.h = (0.1 * self.opts.rtol.powf(0.2) / d1).min(t_stop - self.t).min(self.opts.max_step).max(1e-10);
+        stepping::advance(self, sys, t_stop, on_step)
+    }
+}
+
+impl<const N: usize> StepMethod<N> for Radau5<N> {
+    type Step = RadauStep<N>;
+
+    fn core(&mut self) -> &mut Core<N> {
+        &mut self.c
+    }
+
+    fn begin<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, t_stop: f64) {
+        let c = &mut self.c;
+        if c.h <= 0.0 {
+            let d1 = w.norm(&c.f, &c.y, &c.y).max(1e-10);
+            c.h = (0.1 * c.opts.rtol.powf(0.2) / d1).min(t_stop - c.t).min(c.opts.max_step).max(1e-10);
         } else if self.restarted {
-            self.h = restart_step(sys, &w, self.t, &self.y, &self.f, 5, self.h, &mut self.stats);
+            c.h = restart_step(sys, w, c.t, &c.y, &c.f, 5, c.h, &mut c.stats);
         }
         self.restarted = false;
+    }
+
+    /// An event cut the step: its polynomial no longer predicts the next stages.
+    fn cut(&mut self) {
+        self.last = None;
+    }
+
+    fn attempt<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        w: &Weights<N>,
+        h: f64,
+        ne: usize,
+    ) -> Result<Attempt<RadauStep<N>, N>, SolverError> {
         let na = N - sys.passive_tail().min(N);
         let (c, a) = (self.tab.c, self.tab.a);
-        let ne = sys.event_count();
-        let mut g0 = [0.0; MAX_EVENTS];
-        sys.events(self.t, &self.y, &mut g0[..ne]);
-        while self.t < t_stop {
-            let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y, sys.state_names())?
-            else {
-                self.t = t_stop;
-                break;
-            };
-            let (t, y) = (self.t, self.y);
-            if !self.jac_valid {
-                sys.jacobian(t, &y, &mut self.jac);
-                self.stats.jacobian_evaluations += 1;
-                self.jac_valid = true;
-                self.lu_h = 0.0;
-            }
-            if self.lu_h != h && !self.factorise(h, na) {
-                self.stats.rejected_steps += 1;
-                self.h = h * 0.25;
-                continue;
-            }
-            // Predictor: the last step's polynomial extrapolated, else zero increments.
-            let mut z = [[0.0; N]; 3];
-            if let Some(last) = &self.last {
-                for i in 0..3 {
-                    let yi = last.eval(t + c[i] * h);
-                    for k in 0..N {
-                        z[i][k] = yi[k] - y[k];
-                    }
-                }
-            }
-            // Simplified Newton on W = (T⁻¹ ⊗ I)·Z over the leading block; the passive tail
-            // from the stage rates.
-            let tab = self.tab;
-            let (tm, ti) = (tab.t, tab.tinv);
-            let (gh, ah, bh) = (tab.gamma / h, tab.alpha / h, tab.beta / h);
-            let mut wv = [[0.0; N]; 3];
-            for m in 0..3 {
-                for k in 0..na {
-                    wv[m][k] = ti[m][0] * z[0][k] + ti[m][1] * z[1][k] + ti[m][2] * z[2][k];
-                }
-            }
-            let mut fz = [[0.0; N]; 3];
-            let mut converged = None;
-            let mut last_norm = f64::INFINITY;
-            for it in 0..NEWTON_MAX {
-                for i in 0..3 {
-                    let mut yi = y;
-                    for k in 0..N {
-                        yi[k] += z[i][k];
-                    }
-                    sys.rhs(t + c[i] * h, &yi, &mut fz[i]);
-                }
-                self.stats.rhs_evaluations += 3;
-                self.stats.newton_iterations += 1;
-                let (mut r1, mut r2, mut r3) = ([0.0; N], [0.0; N], [0.0; N]);
+        let (t, y) = (self.c.t, self.c.y);
+        if !self.jac_valid {
+            sys.jacobian(t, &y, &mut self.jac);
+            self.c.stats.jacobian_evaluations += 1;
+            self.jac_valid = true;
+            self.lu_h = 0.0;
+        }
+        if self.lu_h != h && !self.factorise(h, na) {
+            self.c.stats.rejected_steps += 1;
+            self.c.h = h * 0.25;
+            return Ok(Attempt::Rejected);
+        }
+        // Predictor: the last step's polynomial extrapolated, else zero increments.
+        let mut z = [[0.0; N]; 3];
+        if let Some(last) = &self.last {
+            for i in 0..3 {
+                let yi = last.eval(t + c[i] * h);
                 for k in 0..N {
-                    if k < na {
-                        let g = [0, 1, 2].map(|m| ti[m][0] * fz[0][k] + ti[m][1] * fz[1][k] + ti[m][2] * fz[2][k]);
-                        r1[k] = g[0] - gh * wv[0][k];
-                        r2[k] = g[1] - (ah * wv[1][k] + bh * wv[2][k]);
-                        r3[k] = g[2] - (ah * wv[2][k] - bh * wv[1][k]);
-                    } else {
-                        for i in 0..3 {
-                            z[i][k] = h * (a[i][0] * fz[0][k] + a[i][1] * fz[1][k] + a[i][2] * fz[2][k]);
-                        }
-                    }
+                    z[i][k] = yi[k] - y[k];
                 }
-                let dw1 = self.real_lu.solve(&r1);
-                self.complex_lu.solve(&mut r2, &mut r3);
-                let mut norm: f64 = 0.0;
-                for i in 0..3 {
-                    let mut dz = [0.0; N];
-                    for k in 0..na {
-                        dz[k] = tm[i][0] * dw1[k] + tm[i][1] * r2[k] + tm[i][2] * r3[k];
-                        z[i][k] += dz[k];
-                    }
-                    norm = norm.max(w.norm(&dz, &y, &y));
-                }
-                for k in 0..na {
-                    wv[0][k] += dw1[k];
-                    wv[1][k] += r2[k];
-                    wv[2][k] += r3[k];
-                }
-                if !z.iter().all(|zi| zi.iter().all(|v| v.is_finite())) {
-                    break;
-                }
-                let rate = if it > 0 { norm / last_norm } else { 0.0 };
-                if rate >= 1.0 {
-                    break;
-                }
-                // Converged when the estimated distance to the solution, θ/(1−θ)·‖Δz‖, is under
-                // κ = 0.03 of the tolerance. (Accepting the first iteration on the last step's
-                // θ, as TR-BDF2 does and Hairer's RADAU5 with its tightened internal tolerance,
-                // made the valve step less exact per unit of work here: measured, kept out.)
-                if norm < 1e-3 || (it > 0 && rate / (1.0 - rate) * norm < 0.03) {
-                    converged = Some(it + 1);
-                    break;
-                }
-                last_norm = norm;
-            }
-            let Some(iterations) = converged else {
-                self.stats.newton_failures += 1;
-                self.stats.rejected_steps += 1;
-                self.h = h * 0.5;
-                self.jac_valid = false;
-                continue;
-            };
-            let mut y_new = y;
-            for k in 0..N {
-                y_new[k] += z[2][k];
-            }
-            // Error estimate, filtered.
-            // (I − hγ₀J)⁻¹ = (γ/h)·(γ/h·I − J)⁻¹, with γ = 1/γ₀.
-            let (gamma0, e) = (tab.gamma0, tab.e);
-            let mut raw = [0.0; N];
-            for k in 0..na {
-                raw[k] = gh * (h * gamma0 * self.f[k] + e[0] * z[0][k] + e[1] * z[1][k] + e[2] * z[2][k]);
-            }
-            let est = self.real_lu.solve(&raw);
-            let err = w.norm(&est, &y, &y_new);
-            let newton_safety = 0.9 * (2 * NEWTON_MAX + 1) as f64 / (2 * NEWTON_MAX + iterations) as f64;
-            let fac = if err > 0.0 { newton_safety * err.powf(-0.25) } else { 8.0 };
-            if err <= 1.0 && err.is_finite() {
-                self.stats.steps += 1;
-                let (mut f_new, mut g1) = ([0.0; N], [0.0; MAX_EVENTS]);
-                sys.rhs_and_events(t + h, &y_new, &mut f_new, &mut g1[..ne]);
-                self.stats.rhs_evaluations += 1;
-                let step = RadauStep { t0: t, h, c, y0: y, z };
-                let t_new = t + h;
-                let ratio = fac.clamp(0.2, 8.0);
-                // Keep h (and its factorisation) for a modest proposed growth.
-                let h_next = if (1.0..1.2).contains(&ratio) { h } else { h * ratio };
-                self.h = if h < self.h { h_next.max(self.h) } else { h_next };
-                self.jac_valid = iterations <= JACOBIAN_REUSE_ITERATIONS;
-                if let Some((fired, te)) = step_events(sys, |tt| step.eval(tt), t, t_new, &g1, &mut g0) {
-                    on_step(&step, te);
-                    self.t = te;
-                    self.y = step.eval(te);
-                    self.f_valid = false;
-                    self.last = None;
-                    self.stats.events += fired.indices().len() as u64;
-                    return Ok(super::Outcome::Events(fired));
-                }
-                let pause = on_step(&step, t_new).pause();
-                self.t = if t_new >= t_stop { t_stop } else { t_new };
-                self.y = y_new;
-                self.f = f_new;
-                self.last = Some(step);
-                if pause && self.t < t_stop {
-                    return Ok(super::Outcome::Paused);
-                }
-            } else {
-                self.stats.rejected_steps += 1;
-                self.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };
             }
         }
-        Ok(super::Outcome::Reached)
+        // Simplified Newton on W = (T⁻¹ ⊗ I)·Z over the leading block; the passive tail
+        // from the stage rates.
+        let tab = self.tab;
+        let (tm, ti) = (tab.t, tab.tinv);
+        let (gh, ah, bh) = (tab.gamma / h, tab.alpha / h, tab.beta / h);
+        let mut wv = [[0.0; N]; 3];
+        for m in 0..3 {
+            for k in 0..na {
+                wv[m][k] = ti[m][0] * z[0][k] + ti[m][1] * z[1][k] + ti[m][2] * z[2][k];
+            }
+        }
+        let mut fz = [[0.0; N]; 3];
+        let mut converged = None;
+        let mut last_norm = f64::INFINITY;
+        for it in 0..NEWTON_MAX {
+            for i in 0..3 {
+                let mut yi = y;
+                for k in 0..N {
+                    yi[k] += z[i][k];
+                }
+                sys.rhs(t + c[i] * h, &yi, &mut fz[i]);
+            }
+            self.c.stats.rhs_evaluations += 3;
+            self.c.stats.newton_iterations += 1;
+            let (mut r1, mut r2, mut r3) = ([0.0; N], [0.0; N], [0.0; N]);
+            for k in 0..N {
+                if k < na {
+                    let g = [0, 1, 2].map(|m| ti[m][0] * fz[0][k] + ti[m][1] * fz[1][k] + ti[m][2] * fz[2][k]);
+                    r1[k] = g[0] - gh * wv[0][k];
+                    r2[k] = g[1] - (ah * wv[1][k] + bh * wv[2][k]);
+                    r3[k] = g[2] - (ah * wv[2][k] - bh * wv[1][k]);
+                } else {
+                    for i in 0..3 {
+                        z[i][k] = h * (a[i][0] * fz[0][k] + a[i][1] * fz[1][k] + a[i][2] * fz[2][k]);
+                    }
+                }
+            }
+            let dw1 = self.real_lu.solve(&r1);
+            self.complex_lu.solve(&mut r2, &mut r3);
+            let mut norm: f64 = 0.0;
+            for i in 0..3 {
+                let mut dz = [0.0; N];
+                for k in 0..na {
+                    dz[k] = tm[i][0] * dw1[k] + tm[i][1] * r2[k] + tm[i][2] * r3[k];
+                    z[i][k] += dz[k];
+                }
+                norm = norm.max(w.norm(&dz, &y, &y));
+            }
+            for k in 0..na {
+                wv[0][k] += dw1[k];
+                wv[1][k] += r2[k];
+                wv[2][k] += r3[k];
+            }
+            if !z.iter().all(|zi| zi.iter().all(|v| v.is_finite())) {
+                break;
+            }
+            let rate = if it > 0 { norm / last_norm } else { 0.0 };
+            if rate >= 1.0 {
+                break;
+            }
+            // Converged when the estimated distance to the solution, θ/(1−θ)·‖Δz‖, is under
+            // κ = 0.03 of the tolerance. (Accepting the first iteration on the last step's
+            // θ, as TR-BDF2 does and Hairer's RADAU5 with its tightened internal tolerance,
+            // made the valve step less exact per unit of work here: measured, kept out.)
+            if norm < 1e-3 || (it > 0 && rate / (1.0 - rate) * norm < 0.03) {
+                converged = Some(it + 1);
+                break;
+            }
+            last_norm = norm;
+        }
+        let Some(iterations) = converged else {
+            self.c.stats.newton_failures += 1;
+            self.c.stats.rejected_steps += 1;
+            self.c.h = h * 0.5;
+            self.jac_valid = false;
+            return Ok(Attempt::Rejected);
+        };
+        let mut y_new = y;
+        for k in 0..N {
+            y_new[k] += z[2][k];
+        }
+        // Error estimate, filtered.
+        // (I − hγ₀J)⁻¹ = (γ/h)·(γ/h·I − J)⁻¹, with γ = 1/γ₀.
+        let (gamma0, e) = (tab.gamma0, tab.e);
+        let mut raw = [0.0; N];
+        for k in 0..na {
+            raw[k] = gh * (h * gamma0 * self.c.f[k] + e[0] * z[0][k] + e[1] * z[1][k] + e[2] * z[2][k]);
+        }
+        let est = self.real_lu.solve(&raw);
+        let err = w.norm(&est, &y, &y_new);
+        let newton_safety = 0.9 * (2 * NEWTON_MAX + 1) as f64 / (2 * NEWTON_MAX + iterations) as f64;
+        let fac = if err > 0.0 { newton_safety * err.powf(-0.25) } else { 8.0 };
+        if err <= 1.0 && err.is_finite() {
+            self.c.stats.steps += 1;
+            let (mut f_new, mut g1) = ([0.0; N], [0.0; MAX_EVENTS]);
+            sys.rhs_and_events(t + h, &y_new, &mut f_new, &mut g1[..ne]);
+            self.c.stats.rhs_evaluations += 1;
+            let step = RadauStep { t0: t, h, c, y0: y, z };
+            let t_new = t + h;
+            let ratio = fac.clamp(0.2, 8.0);
+            // Keep h (and its factorisation) for a modest proposed growth.
+            let h_next = if (1.0..1.2).contains(&ratio) { h } else { h * ratio };
+            self.c.h = if h < self.c.h { h_next.max(self.c.h) } else { h_next };
+            self.jac_valid = iterations <= JACOBIAN_REUSE_ITERATIONS;
+            self.last = Some(step);
+            return Ok(Attempt::Accepted { step, t_new, y_new, f_new, g1 });
+        }
+        self.c.stats.rejected_steps += 1;
+        self.c.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };
+        Ok(Attempt::Rejected)
     }
 }
 
@@ -490,9 +483,9 @@ mod tests {
             }
         })
         .unwrap();
-        assert!((s.y[0] - 10f64.cos()).abs() < 1e-8, "{}", s.y[0] - 10f64.cos());
+        assert!((s.state()[0] - 10f64.cos()).abs() < 1e-8, "{}", s.state()[0] - 10f64.cos());
         assert!(excess <= 0.0, "dense output beyond its bound by {excess}");
-        assert!(s.stats.steps < 400, "{:?}", s.stats);
+        assert!(s.stats().steps < 400, "{:?}", s.stats());
     }
 
     /// Order 5: the global error on an oscillator falls like N^−5 (between 4 and 6.5).
@@ -503,8 +496,8 @@ mod tests {
             let opts = SolverOptions { rtol: tol, atol: tol, ..crate::scenario::Scenario::default().simulation.solver };
             let mut s = Radau5::new(0.0, [1.0, 0.0], opts);
             s.advance(&Oscillator, 20.0, |_, _| {}).unwrap();
-            let e = oscillator_error(&s.y, 20.0);
-            pts.push((s.stats.steps as f64, e));
+            let e = oscillator_error(s.state(), 20.0);
+            pts.push((s.stats().steps as f64, e));
         }
         for w in pts.windows(2) {
             let order = -(w[1].1 / w[0].1).ln() / (w[1].0 / w[0].0).ln();

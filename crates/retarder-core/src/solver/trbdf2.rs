@@ -17,11 +17,9 @@
 // Index loops over state components read like the maths (y_i, J_ij).
 #![allow(clippy::needless_range_loop)]
 
-use super::events::step_events;
 use super::linalg::Lu;
-use super::{
-    derivative_at, next_step, restart_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS,
-};
+use super::stepping::{self, Attempt, Core, StepMethod};
+use super::{restart_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const GAMMA: f64 = 2.0 - SQRT2;
@@ -69,12 +67,7 @@ impl<const N: usize> HermiteStep<N> {
 /// The integrator's state between calls.
 #[derive(Debug, Clone)]
 pub struct TrBdf2<const N: usize> {
-    t: f64,
-    y: [f64; N],
-    f: [f64; N],
-    f_valid: bool,
-    h: f64,
-    opts: SolverOptions,
+    c: Core<N>,
     /// The Jacobian, kept across accepted steps until a restart (a mode may have changed) or a
     /// Newton failure.
     jac: [[f64; N]; N],
@@ -87,49 +80,43 @@ pub struct TrBdf2<const N: usize> {
     contraction: f64,
     /// Whether the next advance starts after a restart.
     restarted: bool,
-    /// Work counters.
-    pub stats: SolverStats,
 }
 
 impl<const N: usize> TrBdf2<N> {
     /// An integrator at `(t0, y0)`.
     pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
         Self {
-            t: t0,
-            y: y0,
-            f: [0.0; N],
-            f_valid: false,
-            h: 0.0,
-            opts,
+            c: Core::new(t0, y0, opts),
             jac: [[0.0; N]; N],
             jac_valid: false,
             contraction: 1.0,
             restarted: false,
             lu: Lu::empty(),
             lu_h: 0.0,
-            stats: SolverStats::default(),
         }
     }
 
     /// Current time [s].
     pub fn time(&self) -> f64 {
-        self.t
+        self.c.t
     }
 
     /// Current state.
     pub fn state(&self) -> &[f64; N] {
-        &self.y
+        &self.c.y
+    }
+
+    /// Work counters so far.
+    pub fn stats(&self) -> SolverStats {
+        self.c.stats
     }
 
     /// Restarts at `(t, y)` after a discrete change.
     pub fn restart(&mut self, t: f64, y: [f64; N]) {
-        self.t = t;
-        self.y = y;
-        self.f_valid = false;
+        self.c.restart(t, y);
         self.jac_valid = false;
         self.lu_h = 0.0;
         self.restarted = true;
-        self.stats.restarts += 1;
     }
 
     /// Solves `z = base + h·d·f(t, z)` by simplified Newton from `z`; returns `(z, k)` with
@@ -197,126 +184,118 @@ impl<const N: usize> TrBdf2<N> {
         &mut self,
         sys: &S,
         t_stop: f64,
-        mut on_step: impl FnMut(&HermiteStep<N>, f64) -> R,
+        on_step: impl FnMut(&HermiteStep<N>, f64) -> R,
     ) -> Result<super::Outcome, SolverError> {
-        if !self.f_valid {
-            derivative_at(sys, self.t, &self.y, &mut self.f, &mut self.stats)?;
-            self.f_valid = true;
-        }
-        let w = Weights::new(sys, &self.opts);
-        if self.h <= 0.0 {
-            let d1 = w.norm(&self.f, &self.y, &self.y).max(1e-10);
-            self.h = (0.01 / d1).min(t_stop - self.t).min(self.opts.max_step).max(1e-10);
+        stepping::advance(self, sys, t_stop, on_step)
+    }
+}
+
+impl<const N: usize> StepMethod<N> for TrBdf2<N> {
+    type Step = HermiteStep<N>;
+
+    fn core(&mut self) -> &mut Core<N> {
+        &mut self.c
+    }
+
+    fn begin<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, t_stop: f64) {
+        let c = &mut self.c;
+        if c.h <= 0.0 {
+            let d1 = w.norm(&c.f, &c.y, &c.y).max(1e-10);
+            c.h = (0.01 / d1).min(t_stop - c.t).min(c.opts.max_step).max(1e-10);
         } else if self.restarted {
-            self.h = restart_step(sys, &w, self.t, &self.y, &self.f, 2, self.h, &mut self.stats);
+            c.h = restart_step(sys, w, c.t, &c.y, &c.f, 2, c.h, &mut c.stats);
         }
         self.restarted = false;
-        let ne = sys.event_count();
-        let mut g0 = [0.0; MAX_EVENTS];
-        sys.events(self.t, &self.y, &mut g0[..ne]);
-        while self.t < t_stop {
-            let Some(h) = next_step(&self.opts, &self.stats, self.t, self.h, t_stop, &self.y, sys.state_names())?
-            else {
-                self.t = t_stop;
-                break;
-            };
-            let (t, y, k1) = (self.t, self.y, self.f);
-            if !self.jac_valid {
-                sys.jacobian(t, &y, &mut self.jac);
-                self.stats.jacobian_evaluations += 1;
-                self.jac_valid = true;
-                self.lu_h = 0.0;
-            }
-            let hd = h * D;
-            let na = N - sys.passive_tail().min(N);
-            if self.lu_h != h {
-                let jac = &self.jac;
-                self.stats.lu_decompositions += 1;
-                if !self.lu.factor_with(na, |i, j| if i == j { 1.0 } else { 0.0 } - hd * jac[i][j]) {
-                    self.lu_h = 0.0;
-                    self.stats.rejected_steps += 1;
-                    self.h = h * 0.25;
-                    continue;
-                }
-                self.lu_h = h;
-            }
-            let lu = &self.lu;
-            // Stage 2 (trapezoidal rule to t + γh).
-            let mut base2 = y;
-            let mut guess2 = y;
-            for i in 0..N {
-                base2[i] += hd * k1[i];
-                guess2[i] += GAMMA * h * k1[i];
-            }
-            let Some((_, k2, it2)) =
-                Self::newton(&mut self.stats, &mut self.contraction, sys, &w, lu, t + GAMMA * h, &base2, guess2, hd)
-            else {
-                self.stats.newton_failures += 1;
-                self.stats.rejected_steps += 1;
-                self.h = h * 0.25;
-                self.jac_valid = false;
-                continue;
-            };
-            // Stage 3 (BDF2 to t + h).
-            let mut base3 = y;
-            let mut guess3 = y;
-            for i in 0..N {
-                base3[i] += h * W * (k1[i] + k2[i]);
-                guess3[i] += h * (W * k1[i] + (W + D) * k2[i]);
-            }
-            let Some((y_new, k3, it3)) =
-                Self::newton(&mut self.stats, &mut self.contraction, sys, &w, lu, t + h, &base3, guess3, hd)
-            else {
-                self.stats.newton_failures += 1;
-                self.stats.rejected_steps += 1;
-                self.h = h * 0.25;
-                self.jac_valid = false;
-                continue;
-            };
-            let mut est = [0.0; N];
-            for i in 0..N {
-                est[i] = h * ((BH1 - W) * k1[i] + (BH2 - W) * k2[i] + (BH3 - D) * k3[i]);
-            }
-            let filtered = lu.solve(&est);
-            let err = w.norm(&filtered, &y, &y_new);
-            let fac = if err > 0.0 { 0.9 * err.powf(-1.0 / 3.0) } else { 5.0 };
-            if err <= 1.0 && err.is_finite() {
-                self.stats.steps += 1;
-                // The stage derivative k3 solves the implicit relation; re-evaluate f at
-                // y_new for the next step's explicit stage and the interpolant.
-                let (mut f_new, mut g1) = ([0.0; N], [0.0; MAX_EVENTS]);
-                sys.rhs_and_events(t + h, &y_new, &mut f_new, &mut g1[..ne]);
-                self.stats.rhs_evaluations += 1;
-                let step = HermiteStep { t0: t, h, y0: y, y1: y_new, f0: k1, f1: f_new };
-                let t_new = t + h;
-                let ratio = fac.clamp(0.2, 5.0);
-                // Keep h (and its factorisation) for a modest proposed growth.
-                let h_next = if (1.0..1.2).contains(&ratio) { h } else { h * ratio };
-                self.h = if h < self.h { h_next.max(self.h) } else { h_next };
-                // Keep the Jacobian while Newton converges fast with it (at most two
-                // iterations a stage); a slower convergence asks for a fresh one.
-                self.jac_valid = it2.max(it3) <= JACOBIAN_REUSE_ITERATIONS;
-                if let Some((fired, te)) = step_events(sys, |tt| step.eval(tt), t, t_new, &g1, &mut g0) {
-                    on_step(&step, te);
-                    self.t = te;
-                    self.y = step.eval(te);
-                    self.f_valid = false;
-                    self.stats.events += fired.indices().len() as u64;
-                    return Ok(super::Outcome::Events(fired));
-                }
-                let pause = on_step(&step, t_new).pause();
-                self.t = if t_new >= t_stop { t_stop } else { t_new };
-                self.y = y_new;
-                self.f = f_new;
-                if pause && self.t < t_stop {
-                    return Ok(super::Outcome::Paused);
-                }
-            } else {
-                self.stats.rejected_steps += 1;
-                self.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };
-            }
+    }
+
+    fn attempt<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        w: &Weights<N>,
+        h: f64,
+        ne: usize,
+    ) -> Result<Attempt<HermiteStep<N>, N>, SolverError> {
+        let (t, y, k1) = (self.c.t, self.c.y, self.c.f);
+        if !self.jac_valid {
+            sys.jacobian(t, &y, &mut self.jac);
+            self.c.stats.jacobian_evaluations += 1;
+            self.jac_valid = true;
+            self.lu_h = 0.0;
         }
-        Ok(super::Outcome::Reached)
+        let hd = h * D;
+        let na = N - sys.passive_tail().min(N);
+        if self.lu_h != h {
+            let jac = &self.jac;
+            self.c.stats.lu_decompositions += 1;
+            if !self.lu.factor_with(na, |i, j| if i == j { 1.0 } else { 0.0 } - hd * jac[i][j]) {
+                self.lu_h = 0.0;
+                self.c.stats.rejected_steps += 1;
+                self.c.h = h * 0.25;
+                return Ok(Attempt::Rejected);
+            }
+            self.lu_h = h;
+        }
+        let lu = &self.lu;
+        // Stage 2 (trapezoidal rule to t + γh).
+        let mut base2 = y;
+        let mut guess2 = y;
+        for i in 0..N {
+            base2[i] += hd * k1[i];
+            guess2[i] += GAMMA * h * k1[i];
+        }
+        let Some((_, k2, it2)) =
+            Self::newton(&mut self.c.stats, &mut self.contraction, sys, w, lu, t + GAMMA * h, &base2, guess2, hd)
+        else {
+            self.c.stats.newton_failures += 1;
+            self.c.stats.rejected_steps += 1;
+            self.c.h = h * 0.25;
+            self.jac_valid = false;
+            return Ok(Attempt::Rejected);
+        };
+        // Stage 3 (BDF2 to t + h).
+        let mut base3 = y;
+        let mut guess3 = y;
+        for i in 0..N {
+            base3[i] += h * W * (k1[i] + k2[i]);
+            guess3[i] += h * (W * k1[i] + (W + D) * k2[i]);
+        }
+        let Some((y_new, k3, it3)) =
+            Self::newton(&mut self.c.stats, &mut self.contraction, sys, w, lu, t + h, &base3, guess3, hd)
+        else {
+            self.c.stats.newton_failures += 1;
+            self.c.stats.rejected_steps += 1;
+            self.c.h = h * 0.25;
+            self.jac_valid = false;
+            return Ok(Attempt::Rejected);
+        };
+        let mut est = [0.0; N];
+        for i in 0..N {
+            est[i] = h * ((BH1 - W) * k1[i] + (BH2 - W) * k2[i] + (BH3 - D) * k3[i]);
+        }
+        let filtered = lu.solve(&est);
+        let err = w.norm(&filtered, &y, &y_new);
+        let fac = if err > 0.0 { 0.9 * err.powf(-1.0 / 3.0) } else { 5.0 };
+        if err <= 1.0 && err.is_finite() {
+            self.c.stats.steps += 1;
+            // The stage derivative k3 solves the implicit relation; re-evaluate f at
+            // y_new for the next step's explicit stage and the interpolant.
+            let (mut f_new, mut g1) = ([0.0; N], [0.0; MAX_EVENTS]);
+            sys.rhs_and_events(t + h, &y_new, &mut f_new, &mut g1[..ne]);
+            self.c.stats.rhs_evaluations += 1;
+            let step = HermiteStep { t0: t, h, y0: y, y1: y_new, f0: k1, f1: f_new };
+            let t_new = t + h;
+            let ratio = fac.clamp(0.2, 5.0);
+            // Keep h (and its factorisation) for a modest proposed growth.
+            let h_next = if (1.0..1.2).contains(&ratio) { h } else { h * ratio };
+            self.c.h = if h < self.c.h { h_next.max(self.c.h) } else { h_next };
+            // Keep the Jacobian while Newton converges fast with it (at most two
+            // iterations a stage); a slower convergence asks for a fresh one.
+            self.jac_valid = it2.max(it3) <= JACOBIAN_REUSE_ITERATIONS;
+            return Ok(Attempt::Accepted { step, t_new, y_new, f_new, g1 });
+        }
+        self.c.stats.rejected_steps += 1;
+        self.c.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };
+        Ok(Attempt::Rejected)
     }
 }
 
@@ -338,7 +317,7 @@ mod tests {
         .unwrap();
         assert!((s.state()[0] - 10f64.cos()).abs() < 1e-5);
         assert!(worst < 1e-5, "{worst}");
-        assert!(s.stats.steps < 2000, "{:?}", s.stats);
+        assert!(s.stats().steps < 2000, "{:?}", s.stats());
     }
 
     /// A first-order lag `y' = (u − y)/τ`, τ = 10 ms, whose input u is held and changed at
@@ -365,14 +344,14 @@ mod tests {
         let (mut y_exact, samples) = (0.0f64, 50);
         for k in 0..samples {
             sys.u = if k % 2 == 0 { 1.0 } else { 0.2 };
-            s.restart(s.t, s.y);
+            s.restart(s.time(), *s.state());
             s.advance(&sys, 0.1 * (k + 1) as f64, |_, _| {}).unwrap();
             y_exact = sys.u + (y_exact - sys.u) * (-0.1f64 / 0.01).exp();
             assert!((s.state()[0] - y_exact).abs() < 2e-5, "sample {k}: {} vs {y_exact}", s.state()[0]);
         }
         // With the kept step, two rejections a sample (98 here: its error ~10³ times the
         // tolerance, then ~10²); with the restart's estimate about one (49).
-        assert!(s.stats.rejected_steps < samples + samples / 4, "{:?}", s.stats);
+        assert!(s.stats().rejected_steps < samples + samples / 4, "{:?}", s.stats());
     }
 
     /// Order 2: measured against the number of steps N, the global error falls like N^−2.
@@ -384,7 +363,7 @@ mod tests {
             let mut s = TrBdf2::new(0.0, [1.0, 0.0], opts);
             s.advance(&Oscillator, 10.0, |_, _| {}).unwrap();
             let e = oscillator_error(s.state(), 10.0);
-            pts.push((s.stats.steps as f64, e));
+            pts.push((s.stats().steps as f64, e));
         }
         for w in pts.windows(2) {
             let order = -(w[1].1 / w[0].1).ln() / (w[1].0 / w[0].0).ln();
