@@ -14,7 +14,7 @@
 //! the crossing, so the event function already has its new sign).
 
 use super::events::Fired;
-use super::stepping::{self, Attempt, Core, StepMethod};
+use super::stepping::{Attempt, Core, StepMethod};
 use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
 const C2: f64 = 1.0 / 5.0;
@@ -126,21 +126,6 @@ impl<const N: usize> Dopri5<N> {
         Self { c: Core::new(t0, y0, opts), ln_err_old: ERR_OLD_MIN_LN, rejected_last: false }
     }
 
-    /// Current time [s].
-    pub fn time(&self) -> f64 {
-        self.c.t
-    }
-
-    /// Current state.
-    pub fn state(&self) -> &[f64; N] {
-        &self.c.y
-    }
-
-    /// Work counters so far.
-    pub fn stats(&self) -> SolverStats {
-        self.c.stats
-    }
-
     /// Restarts at `(t, y)` after a discrete change: the stored derivative is dropped, the
     /// step size is kept.
     pub fn restart(&mut self, t: f64, y: [f64; N]) {
@@ -166,19 +151,6 @@ impl<const N: usize> Dopri5<N> {
         let dm = d1.max(d2);
         let h1 = if dm <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / dm).powf(0.2) };
         (100.0 * h0).min(h1).min(c.opts.max_step)
-    }
-
-    /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step; an
-    /// `on_step` that asks to pause ([`super::StepControl`]) ends the call after that step
-    /// ([`Outcome::Paused`]), and the next call goes on as if uninterrupted
-    /// (`t_end` is where the step's valid part ends: the step's end or an event).
-    pub fn advance<S: OdeSystem<N>, R: super::StepControl>(
-        &mut self,
-        sys: &S,
-        t_stop: f64,
-        on_step: impl FnMut(&DenseStep<N>, f64) -> R,
-    ) -> Result<Outcome, SolverError> {
-        stepping::advance(self, sys, t_stop, on_step)
     }
 }
 

@@ -131,11 +131,42 @@ impl StepControl for bool {
     }
 }
 
-/// Implements [`Interpolant`] for a step type with an inherent `eval`, and [`Integrator`] for an
-/// integrator with inherent `new`, `time`, `state`, `stats`, `restart` and `advance` (the
-/// shared step loop, [`stepping`]): the three integrators share this one adapter.
+/// Implements [`Interpolant`] for a step type with an inherent `eval`; for an integrator with
+/// inherent `new` and `restart`, a [`stepping::Core`] in field `c` and a
+/// [`stepping::StepMethod`], its `time`, `state`, `stats` and `advance` (the shared step loop)
+/// and its [`Integrator`]: the three integrators share this one adapter.
 macro_rules! one_step_integrator {
     ($integrator:ident, $step:ident) => {
+        impl<const N: usize> $integrator<N> {
+            /// Current time [s].
+            pub fn time(&self) -> f64 {
+                self.c.t
+            }
+
+            /// Current state.
+            pub fn state(&self) -> &[f64; N] {
+                &self.c.y
+            }
+
+            /// Work counters so far.
+            pub fn stats(&self) -> SolverStats {
+                self.c.stats
+            }
+
+            /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted
+            /// step (`t_end`: where its valid part ends, the step's end or an event); an
+            /// `on_step` that asks to pause ([`StepControl`]) ends the call after that step
+            /// ([`Outcome::Paused`]), and the next call goes on as if uninterrupted.
+            pub fn advance<S: OdeSystem<N>, R: $crate::solver::StepControl>(
+                &mut self,
+                sys: &S,
+                t_stop: f64,
+                on_step: impl FnMut(&$step<N>, f64) -> R,
+            ) -> Result<$crate::solver::Outcome, SolverError> {
+                $crate::solver::stepping::advance(self, sys, t_stop, on_step)
+            }
+        }
+
         impl<const N: usize> $crate::solver::Interpolant<N> for $step<N> {
             fn eval(&self, t: f64) -> [f64; N] {
                 $step::eval(self, t)

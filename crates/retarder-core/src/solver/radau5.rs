@@ -27,8 +27,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::linalg::{ComplexLu, Lu};
-use super::stepping::{self, Attempt, Core, StepMethod};
-use super::{restart_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
+use super::stepping::{Attempt, Core, StepMethod};
+use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
 const NEWTON_MAX: usize = 7;
 /// Most Newton iterations with which the Jacobian is kept for the next step.
@@ -201,21 +201,6 @@ impl<const N: usize> Radau5<N> {
         }
     }
 
-    /// Current time [s].
-    pub fn time(&self) -> f64 {
-        self.c.t
-    }
-
-    /// Current state.
-    pub fn state(&self) -> &[f64; N] {
-        &self.c.y
-    }
-
-    /// Work counters so far.
-    pub fn stats(&self) -> SolverStats {
-        self.c.stats
-    }
-
     /// Restarts at `(t, y)` after a discrete change.
     pub fn restart(&mut self, t: f64, y: [f64; N]) {
         self.c.restart(t, y);
@@ -237,16 +222,6 @@ impl<const N: usize> Radau5<N> {
         self.lu_h = if ok { h } else { 0.0 };
         ok
     }
-
-    /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step.
-    pub fn advance<S: OdeSystem<N>, R: super::StepControl>(
-        &mut self,
-        sys: &S,
-        t_stop: f64,
-        on_step: impl FnMut(&RadauStep<N>, f64) -> R,
-    ) -> Result<super::Outcome, SolverError> {
-        stepping::advance(self, sys, t_stop, on_step)
-    }
 }
 
 impl<const N: usize> StepMethod<N> for Radau5<N> {
@@ -257,13 +232,8 @@ impl<const N: usize> StepMethod<N> for Radau5<N> {
     }
 
     fn begin<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, t_stop: f64) {
-        let c = &mut self.c;
-        if c.h <= 0.0 {
-            let d1 = w.norm(&c.f, &c.y, &c.y).max(1e-10);
-            c.h = (0.1 * c.opts.rtol.powf(0.2) / d1).min(t_stop - c.t).min(c.opts.max_step).max(1e-10);
-        } else if self.restarted {
-            c.h = restart_step(sys, w, c.t, &c.y, &c.f, 5, c.h, &mut c.stats);
-        }
+        let scale = 0.1 * self.c.opts.rtol.powf(0.2);
+        self.c.implicit_begin(sys, w, t_stop, scale, 5, self.restarted);
         self.restarted = false;
     }
 

@@ -50,6 +50,28 @@ impl<const N: usize> Core<N> {
     }
 }
 
+impl<const N: usize> Core<N> {
+    /// The first step of an implicit method, `h₀ = scale/‖f‖` within the span and
+    /// `max_step`, or after a restart the local estimate for a method of order `order`
+    /// (`restart_step`); otherwise the step proposed last.
+    pub fn implicit_begin<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+        w: &Weights<N>,
+        t_stop: f64,
+        scale: f64,
+        order: i32,
+        restarted: bool,
+    ) {
+        if self.h <= 0.0 {
+            let d1 = w.norm(&self.f, &self.y, &self.y).max(1e-10);
+            self.h = (scale / d1).min(t_stop - self.t).min(self.opts.max_step).max(1e-10);
+        } else if restarted {
+            self.h = super::restart_step(sys, w, self.t, &self.y, &self.f, order, self.h, &mut self.stats);
+        }
+    }
+}
+
 /// One attempt's result.
 pub(crate) enum Attempt<St, const N: usize> {
     /// The step failed its error test or its iteration; the method set the next `h`.

@@ -18,8 +18,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::linalg::Lu;
-use super::stepping::{self, Attempt, Core, StepMethod};
-use super::{restart_step, OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
+use super::stepping::{Attempt, Core, StepMethod};
+use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const GAMMA: f64 = 2.0 - SQRT2;
@@ -96,21 +96,6 @@ impl<const N: usize> TrBdf2<N> {
         }
     }
 
-    /// Current time [s].
-    pub fn time(&self) -> f64 {
-        self.c.t
-    }
-
-    /// Current state.
-    pub fn state(&self) -> &[f64; N] {
-        &self.c.y
-    }
-
-    /// Work counters so far.
-    pub fn stats(&self) -> SolverStats {
-        self.c.stats
-    }
-
     /// Restarts at `(t, y)` after a discrete change.
     pub fn restart(&mut self, t: f64, y: [f64; N]) {
         self.c.restart(t, y);
@@ -178,15 +163,16 @@ impl<const N: usize> TrBdf2<N> {
         }
         None
     }
+}
 
-    /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step.
-    pub fn advance<S: OdeSystem<N>, R: super::StepControl>(
-        &mut self,
-        sys: &S,
-        t_stop: f64,
-        on_step: impl FnMut(&HermiteStep<N>, f64) -> R,
-    ) -> Result<super::Outcome, SolverError> {
-        stepping::advance(self, sys, t_stop, on_step)
+impl<const N: usize> TrBdf2<N> {
+    /// A stage's Newton iteration did not converge: a quarter of the step, a fresh Jacobian.
+    fn newton_failed(&mut self, h: f64) -> Attempt<HermiteStep<N>, N> {
+        self.c.stats.newton_failures += 1;
+        self.c.stats.rejected_steps += 1;
+        self.c.h = h * 0.25;
+        self.jac_valid = false;
+        Attempt::Rejected
     }
 }
 
@@ -198,13 +184,7 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
     }
 
     fn begin<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, t_stop: f64) {
-        let c = &mut self.c;
-        if c.h <= 0.0 {
-            let d1 = w.norm(&c.f, &c.y, &c.y).max(1e-10);
-            c.h = (0.01 / d1).min(t_stop - c.t).min(c.opts.max_step).max(1e-10);
-        } else if self.restarted {
-            c.h = restart_step(sys, w, c.t, &c.y, &c.f, 2, c.h, &mut c.stats);
-        }
+        self.c.implicit_begin(sys, w, t_stop, 0.01, 2, self.restarted);
         self.restarted = false;
     }
 
@@ -246,11 +226,7 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
         let Some((_, k2, it2)) =
             Self::newton(&mut self.c.stats, &mut self.contraction, sys, w, lu, t + GAMMA * h, &base2, guess2, hd)
         else {
-            self.c.stats.newton_failures += 1;
-            self.c.stats.rejected_steps += 1;
-            self.c.h = h * 0.25;
-            self.jac_valid = false;
-            return Ok(Attempt::Rejected);
+            return Ok(self.newton_failed(h));
         };
         // Stage 3 (BDF2 to t + h).
         let mut base3 = y;
@@ -262,11 +238,7 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
         let Some((y_new, k3, it3)) =
             Self::newton(&mut self.c.stats, &mut self.contraction, sys, w, lu, t + h, &base3, guess3, hd)
         else {
-            self.c.stats.newton_failures += 1;
-            self.c.stats.rejected_steps += 1;
-            self.c.h = h * 0.25;
-            self.jac_valid = false;
-            return Ok(Attempt::Rejected);
+            return Ok(self.newton_failed(h));
         };
         let mut est = [0.0; N];
         for i in 0..N {
