@@ -297,6 +297,39 @@ impl Scenario {
     }
 }
 
+/// A model's hold on its scenario: borrowed for a run within a caller's scope, or shared
+/// ([`std::sync::Arc`]) by a model that outlives its caller's borrow (the FMU's instance owns
+/// its model and scenario together without referring into itself).
+#[derive(Debug, Clone)]
+pub enum ScenarioRef<'a> {
+    /// Borrowed for the run.
+    Borrowed(&'a Scenario),
+    /// Shared ownership.
+    Shared(std::sync::Arc<Scenario>),
+}
+
+impl std::ops::Deref for ScenarioRef<'_> {
+    type Target = Scenario;
+    fn deref(&self) -> &Scenario {
+        match self {
+            ScenarioRef::Borrowed(s) => s,
+            ScenarioRef::Shared(s) => s,
+        }
+    }
+}
+
+impl<'a> From<&'a Scenario> for ScenarioRef<'a> {
+    fn from(s: &'a Scenario) -> Self {
+        ScenarioRef::Borrowed(s)
+    }
+}
+
+impl From<std::sync::Arc<Scenario>> for ScenarioRef<'static> {
+    fn from(s: std::sync::Arc<Scenario>) -> Self {
+        ScenarioRef::Shared(s)
+    }
+}
+
 impl Scenario {
     /// The actuator's static map (valve regulation, sump, circuit, retarder): what the
     /// control unit, the rating check and the retarding chart know of the brake.

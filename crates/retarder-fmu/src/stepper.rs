@@ -2,12 +2,13 @@
 
 use crate::variables::Input;
 use retarder_core::control::ControlMode;
-use retarder_core::scenario::{ModelLevel, Scenario};
+use retarder_core::scenario::{ModelLevel, Scenario, ScenarioRef, SimulationParams};
 use retarder_core::sim::full_level::{self, FullState, FullSystem};
 use retarder_core::sim::hybrid::{method_of, Driver, Model};
 use retarder_core::sim::valve_level::{self, ValveState, ValveSystem};
 use retarder_core::sim::{Discard, EndReason};
 use retarder_core::solver::{Dopri5, Integrator, Method, Radau5, TrBdf2};
+use std::sync::Arc;
 
 /// The inputs a host set and whether each acts (its `use_…` switch).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -99,43 +100,11 @@ pub trait Stepping: Send {
     fn end_time(&self) -> Option<f64>;
 }
 
+/// A model (which shares ownership of its scenario: no borrow into this value) and its driver.
 struct Stepper<const N: usize, M: Driven<N>, I: Integrator<N>> {
     model: M,
     driver: Driver<N, I>,
-    // Declared last: dropped after the model that borrows it.
-    _scenario: OwnedScenario,
 }
-
-/// A scenario on the heap that a model borrows for as long as this lives: held by a raw
-/// pointer, not a `Box`, so that moving its owner does not assert unique access to the
-/// scenario while the model's shared references to it are alive (under Stacked Borrows moving
-/// a `Box` does); freed on drop.
-struct OwnedScenario(std::ptr::NonNull<Scenario>);
-
-impl OwnedScenario {
-    fn new(sc: Scenario) -> Self {
-        Self(std::ptr::NonNull::from(Box::leak(Box::new(sc))))
-    }
-
-    /// The scenario for the model that lives no longer than `self` (the Stepper's field order).
-    fn get(&self) -> &'static Scenario {
-        // SAFETY: the pointer comes from a leaked Box, is freed only in `drop`, and nothing
-        // takes a mutable reference to it: shared references stay valid until then. The
-        // 'static lifetime is the caller's promise (the Stepper drops its model first).
-        unsafe { self.0.as_ref() }
-    }
-}
-
-impl Drop for OwnedScenario {
-    fn drop(&mut self) {
-        // SAFETY: from Box::leak in `new`; every borrower was dropped before (field order).
-        drop(unsafe { Box::from_raw(self.0.as_ptr()) });
-    }
-}
-
-// SAFETY: the scenario is owned by this value alone (Scenario itself is Send and Sync: plain
-// data); the Stepper holding it is Send only where its model and integrator are.
-unsafe impl Send for OwnedScenario {}
 
 impl<const N: usize, M: Driven<N> + Send, I: Integrator<N>> Stepping for Stepper<N, M, I>
 where
@@ -166,42 +135,42 @@ where
 fn boxed<const N: usize, M: Driven<N> + Send + 'static>(
     model: M,
     y0: [f64; N],
-    scenario: OwnedScenario,
+    sim: &SimulationParams,
     default: Method,
 ) -> Result<Box<dyn Stepping>, String> {
     fn make<const N: usize, M: Driven<N> + Send + 'static, I: Integrator<N> + 'static>(
         model: M,
         y0: [f64; N],
-        scenario: OwnedScenario,
+        sim: &SimulationParams,
     ) -> Result<Box<dyn Stepping>, String>
     where
         Driver<N, I>: Send,
     {
-        let driver =
-            Driver::<N, I>::start(&model, y0, &scenario.get().simulation, &mut Discard).map_err(|e| e.to_string())?;
-        Ok(Box::new(Stepper { model, driver, _scenario: scenario }))
+        let driver = Driver::<N, I>::start(&model, y0, sim, &mut Discard).map_err(|e| e.to_string())?;
+        Ok(Box::new(Stepper { model, driver }))
     }
-    match method_of(&scenario.get().simulation, default) {
-        Method::TrBdf2 => make::<N, M, TrBdf2<N>>(model, y0, scenario),
-        Method::Radau5 => make::<N, M, Radau5<N>>(model, y0, scenario),
-        _ => make::<N, M, Dopri5<N>>(model, y0, scenario),
+    match method_of(sim, default) {
+        Method::TrBdf2 => make::<N, M, TrBdf2<N>>(model, y0, sim),
+        Method::Radau5 => make::<N, M, Radau5<N>>(model, y0, sim),
+        _ => make::<N, M, Dopri5<N>>(model, y0, sim),
     }
 }
 
 /// The run of a checked scenario (the defaults of `retarder simulate`: Radau IIA for the
-/// valve and brake, TR-BDF2 for the full level).
+/// valve and brake, TR-BDF2 for the full level). The model shares the scenario
+/// ([`ScenarioRef::Shared`]): the stepper may move and be sent to another thread freely.
 pub fn build(scenario: Scenario) -> Result<Box<dyn Stepping>, String> {
     scenario.check().map_err(|v| v.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))?;
-    let scenario = OwnedScenario::new(scenario);
-    let sc = scenario.get();
+    let sc = Arc::new(scenario);
+    let sim = sc.simulation;
     match sc.level {
         ModelLevel::Valve | ModelLevel::Brake => {
-            let (sys, x0) = ValveSystem::start(sc).map_err(|e| e.to_string())?;
-            boxed(sys, x0.pack(), scenario, Method::Radau5)
+            let (sys, x0) = ValveSystem::start(ScenarioRef::Shared(sc)).map_err(|e| e.to_string())?;
+            boxed(sys, x0.pack(), &sim, Method::Radau5)
         }
         ModelLevel::Full => {
-            let (sys, x0): (FullSystem<'static>, FullState<f64>) = FullSystem::new(sc);
-            boxed(sys, x0.pack(), scenario, Method::TrBdf2)
+            let (sys, x0): (FullSystem<'static>, FullState<f64>) = FullSystem::new(ScenarioRef::Shared(sc));
+            boxed(sys, x0.pack(), &sim, Method::TrBdf2)
         }
         ModelLevel::Vehicle => Err("the vehicle level has no FMU (use model.level = \"full\")".into()),
     }

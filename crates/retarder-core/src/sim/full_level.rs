@@ -37,7 +37,7 @@ use super::{EndReason, Progress, SimError};
 use crate::control::unit::ControlUnit;
 use crate::control::Driver;
 use crate::real::{c, Real};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, ScenarioRef};
 use crate::solver::{Direction, Method, OdeSystem};
 use crate::thermal::ZERO_C_K;
 
@@ -141,7 +141,7 @@ where
 /// The full level: the components, their modes and the sampled controllers; `L` is the
 /// length of the state vector (`states_with::<P>()`, checked at compile time).
 pub struct FullSystem<'a, P: DrivelinePart = NoPart, const L: usize = N> {
-    sc: &'a Scenario,
+    sc: ScenarioRef<'a>,
     balance: VehicleBalance,
     /// The driveline part.
     pub part: P,
@@ -159,6 +159,10 @@ pub struct FullSystem<'a, P: DrivelinePart = NoPart, const L: usize = N> {
     pub shifts: u32,
     /// The vehicle's events so far.
     pub events: Vec<EventRecord>,
+    /// The state names (looked up once: the solver asks every step).
+    names: &'static [&'static str],
+    /// The atol scales.
+    atol: [f64; L],
 }
 
 /// Event slots: the vehicle's, the actuator's, the thermostat's two corners.
@@ -171,7 +175,7 @@ mod ev {
 impl<'a> FullSystem<'a> {
     /// The system of a full-level scenario (the paper's configuration, no part), with the
     /// state at t = 0.
-    pub fn new(sc: &'a Scenario) -> (Self, FullState<f64>) {
+    pub fn new(sc: impl Into<ScenarioRef<'a>>) -> (Self, FullState<f64>) {
         Self::compose(sc, NoPart)
     }
 }
@@ -179,9 +183,11 @@ impl<'a> FullSystem<'a> {
 impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
     /// The system of a full-level scenario with the driveline part `part`, with the state at
     /// t = 0.
-    pub fn compose(sc: &'a Scenario, part: P) -> (Self, FullState<f64, P>) {
+    pub fn compose(sc: impl Into<ScenarioRef<'a>>, part: P) -> (Self, FullState<f64, P>) {
         const { assert!(states_with::<P>() == L, "L is the length of the part's full state") };
-        let mut actuator = ValveSystem::with_current(sc, crate::control::Signal::Constant(0.0), true);
+        let held: ScenarioRef<'a> = sc.into();
+        let sc = &*held;
+        let mut actuator = ValveSystem::with_current(held.clone(), crate::control::Signal::Constant(0.0), true);
         let omega0 = sc.vehicle.propshaft_speed(sc.initial.speed_m_s);
         let mode = Mode {
             piece: sc.route.piece_at(sc.initial.distance_m),
@@ -218,9 +224,10 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             heat_brake_cooling_j: 0.0,
             part_integrals: part.initial_integrals(),
         };
+        let balance = VehicleBalance::new(sc);
         let sys = Self {
-            sc,
-            balance: VehicleBalance::new(sc),
+            sc: held.clone(),
+            balance,
             part,
             mode,
             actuator,
@@ -231,6 +238,8 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             breakpoints: bps,
             shifts: 0,
             events: vec![],
+            names: FullState::<f64, P>::state_names(),
+            atol: atol_scale(&part),
         };
         (sys, x0)
     }
@@ -239,7 +248,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
     /// after the current's jump, the driver's threshold from the set speed. The unit's clock
     /// calls it; a co-simulation host's demand at t = 0 too (the first sample is at t = 0).
     pub fn sample_unit(&mut self, t: f64, y: &[f64; L]) {
-        let sc = self.sc;
+        let sc = &*self.sc;
         let st = FullState::<f64, P>::unpack(y);
         let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
         let cmd = self.unit.sample(t, st.distance_m, st.speed_m_s, omega, st.coolant_temperature_k);
@@ -254,13 +263,13 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
     }
 
     /// The scenario it simulates.
-    pub fn scenario(&self) -> &'a Scenario {
-        self.sc
+    pub fn scenario(&self) -> &Scenario {
+        &self.sc
     }
 
     /// Evaluates the chain at `(t, y)` for any number type (f64 or dual).
     pub fn evaluate<D: Real>(&self, t: f64, st: &FullState<D, P>) -> FullEval<D, P> {
-        let sc = self.sc;
+        let sc = &*self.sc;
         let v = st.speed_m_s;
         let omega = self.balance.propshaft_speed(v);
         let rotor = if omega.re() < 0.0 { c(0.0) } else { omega };
@@ -316,11 +325,11 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
 
 impl<P: DrivelinePart + 'static, const L: usize> OdeSystem<L> for FullSystem<'_, P, L> {
     fn state_names(&self) -> &[&'static str] {
-        FullState::<f64, P>::state_names()
+        self.names
     }
 
     fn atol_scale(&self) -> [f64; L] {
-        atol_scale(&self.part)
+        self.atol
     }
 
     fn passive_tail(&self) -> usize {
@@ -370,7 +379,7 @@ impl<P: DrivelinePart + 'static, const L: usize> OdeSystem<L> for FullSystem<'_,
 impl<P: DrivelinePart + 'static, const L: usize> FullSystem<'_, P, L> {
     /// The event functions at `st`, evaluated as `e`.
     fn events_of(&self, st: &FullState<f64, P>, e: &FullEval<f64, P>, g: &mut [f64]) {
-        vehicle_events(self.sc, &self.mode, st.distance_m, st.speed_m_s, &mut g[..ev::ACTUATOR0]);
+        vehicle_events(&self.sc, &self.mode, st.distance_m, st.speed_m_s, &mut g[..ev::ACTUATOR0]);
         self.actuator.events_of(&e.actuator, &st.actuator, &mut g[ev::ACTUATOR0..ev::THERMOSTAT0]);
         let [open, full] = self.sc.thermal.corners_k();
         let on = self.sc.thermal.thermostat;
@@ -434,7 +443,7 @@ impl<P: DrivelinePart + 'static, const L: usize> Model<L> for FullSystem<'_, P, 
     }
 
     fn row(&self, t: f64, y: &[f64; L], out: &mut Vec<f64>) {
-        let sc = self.sc;
+        let sc = &*self.sc;
         let st = FullState::<f64, P>::unpack(y);
         let e = self.evaluate(t, &st);
         let veh = VehicleState { distance_m: st.distance_m, speed_m_s: st.speed_m_s, energy: st.energy };
@@ -519,7 +528,7 @@ impl<P: DrivelinePart + 'static, const L: usize> Model<L> for FullSystem<'_, P, 
             return None;
         }
         let gear = self.mode.gear;
-        let (kind, end) = vehicle_fire(self.sc, &mut self.mode, index, st.distance_m);
+        let (kind, end) = vehicle_fire(&self.sc, &mut self.mode, index, st.distance_m);
         self.shifts += u32::from(self.mode.gear != gear);
         self.events.push(EventRecord { time_s: t, distance_m: st.distance_m, kind });
         end

@@ -40,7 +40,7 @@ use crate::pneumatics::chamber::{pressure_rate, wall_rate, Flow};
 use crate::pneumatics::orifice::FlowLaw;
 use crate::pneumatics::spool::{self, SpoolMode};
 use crate::real::{c, with_slope, Real};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, ScenarioRef};
 use crate::solver::{Direction, Method, OdeSystem};
 
 crate::named_state! {
@@ -127,7 +127,7 @@ pub struct ValveEval<T> {
 /// the commanded coil current and the rotor speed: signals at the valve and brake levels, the
 /// control unit and the vehicle at the full level.
 pub struct ValveSystem<'a> {
-    sc: &'a Scenario,
+    sc: ScenarioRef<'a>,
     current: Signal,
     /// The spool's mode.
     pub spool: SpoolMode,
@@ -167,7 +167,9 @@ pub const EVENT_COUNT: usize = ev::COUNT;
 impl<'a> ValveSystem<'a> {
     /// The actuator of a scenario driven by `current`, with the oil circuit when
     /// `with_oil` (brake and full levels).
-    pub fn with_current(sc: &'a Scenario, current: Signal, with_oil: bool) -> Self {
+    pub fn with_current(sc: impl Into<ScenarioRef<'a>>, current: Signal, with_oil: bool) -> Self {
+        let held = sc.into();
+        let sc = &*held;
         let p0 = sc.ambient.pressure_pa + sc.initial.chamber_pressure_gauge_pa;
         let v0 = chamber_volume(sc, with_oil, initial_oil_level(sc));
         let initial_air_kg = p0 * v0 / (sc.air.gas_constant_j_kg_k * sc.air.temperature_k);
@@ -177,35 +179,41 @@ impl<'a> ValveSystem<'a> {
             breakpoints.extend(sc.rotor_speed.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end));
         }
         breakpoints.sort_by(f64::total_cmp);
+        let (edges, flow) = (spool::edges(&sc.valve), sc.air.flow_law());
+        let v_band = sc.simulation.solver.atol * ValveState::<f64>::ATOL_SCALE.spool_velocity_m_s;
         Self {
-            sc,
+            sc: held,
             current,
             spool: SpoolMode::Stuck,
             oil: with_oil.then_some(OilClamp::Free),
-            edges: spool::edges(&sc.valve),
-            flow: sc.air.flow_law(),
+            edges,
+            flow,
             initial_air_kg,
             breakpoints,
             spool_switches: 0,
             oil_switches: 0,
             current_override_a: None,
             rotor_speed_override_rad_s: None,
-            v_band: sc.simulation.solver.atol * ValveState::<f64>::ATOL_SCALE.spool_velocity_m_s,
+            v_band,
         }
     }
 
     /// The system of a valve- or brake-level scenario (its control mode must be `current`).
-    pub fn new(sc: &'a Scenario, current: &Signal) -> Self {
-        Self::with_current(sc, current.clone(), sc.level == crate::scenario::ModelLevel::Brake)
+    pub fn new(sc: impl Into<ScenarioRef<'a>>, current: &Signal) -> Self {
+        let sc = sc.into();
+        let brake = sc.level == crate::scenario::ModelLevel::Brake;
+        Self::with_current(sc, current.clone(), brake)
     }
 
     /// The system of a valve- or brake-level scenario with its state at t = 0 (the spool
     /// centred, its modes settled).
-    pub fn start(sc: &'a Scenario) -> Result<(Self, ValveState<f64>), SimError> {
+    pub fn start(sc: impl Into<ScenarioRef<'a>>) -> Result<(Self, ValveState<f64>), SimError> {
+        let sc = sc.into();
         let ControlMode::Current { current } = &sc.control.mode else {
             return Err(SimError::NeedsCurrent);
         };
-        let mut sys = ValveSystem::new(sc, current);
+        let current = current.clone();
+        let mut sys = ValveSystem::new(sc, &current);
         let x0 = sys.initial_state(current.value(0.0));
         let e0 = sys.evaluate(0.0, &x0);
         sys.settle_modes(&e0, &x0);
@@ -219,7 +227,7 @@ impl<'a> ValveSystem<'a> {
 
     /// The state at t = 0 with the current `i0` (the spool centred and at rest).
     pub fn initial_state(&self, i0: f64) -> ValveState<f64> {
-        let sc = self.sc;
+        let sc = &*self.sc;
         ValveState {
             spool_position_m: 0.0,
             spool_velocity_m_s: 0.0,
@@ -281,7 +289,7 @@ impl<'a> ValveSystem<'a> {
     /// Evaluates the model for any number type (f64 or dual) with the commanded current
     /// `i_cmd` [A] and the rotor speed `omega` [rad/s] as inputs.
     pub fn evaluate_with<D: Real>(&self, i_cmd: f64, omega: D, st: &ValveState<D>) -> ValveEval<D> {
-        let sc = self.sc;
+        let sc = &*self.sc;
         let v = &sc.valve;
         let p_atm = sc.ambient.pressure_pa;
         let tau = v.coil_time_constant_s;
@@ -386,7 +394,7 @@ impl<'a> ValveSystem<'a> {
     /// Fires slot `index` with the driving force `drive` at the state `st`: the spool's or
     /// the clamp's mode changes and the state is put on the new mode's manifold.
     pub fn fire_on(&mut self, st: &mut ValveState<f64>, drive: f64, index: usize) {
-        let sc = self.sc;
+        let sc = &*self.sc;
         if index >= ev::OIL0 {
             if let Some(clamp) = self.oil {
                 self.oil =
@@ -457,7 +465,7 @@ impl Model<N> for ValveSystem<'_> {
 
     fn row(&self, t: f64, y: &[f64; N], out: &mut Vec<f64>) {
         let st = ValveState::unpack(y);
-        push_row(self.sc, t, &st, &self.evaluate(t, &st), self.spool, out);
+        push_row(&self.sc, t, &st, &self.evaluate(t, &st), self.spool, out);
     }
 
     fn next_stop(&self, t: f64) -> f64 {
