@@ -63,7 +63,7 @@ fn the_valve_and_brake_in_pieces_are_the_run_at_once() {
                 assert_eq!(r.as_slice(), s.row(m * k as usize), "{level:?}, pieces of {k}, row {}", m * k as usize);
             }
             // The spool stuck, slid and met its stops on the way: events between the points.
-            assert!(sys.spool_switches >= 3, "{}", sys.spool_switches);
+            assert!(sys.actuator.spool_switches >= 3, "{}", sys.actuator.spool_switches);
         }
     }
 }
@@ -105,7 +105,7 @@ fn a_restart_where_the_input_changes_is_the_run_whose_signal_changes_there() {
             sys.current_override_a = Some(0.8);
             let st = retarder_core::sim::valve_level::ValveState::unpack(&d.state_at(t));
             let e = sys.evaluate(t, &st);
-            sys.resettle(&e, &st);
+            sys.actuator.resettle(&e, &st);
             d.restart_at(t);
         }
         row.clear();

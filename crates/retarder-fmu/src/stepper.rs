@@ -56,7 +56,7 @@ impl Driven<{ valve_level::N }> for ValveSystem<'_> {
         // The inputs jumped: modes whose switching condition now holds switch.
         let st = ValveState::unpack(y);
         let e = self.evaluate(t, &st);
-        self.resettle(&e, &st);
+        self.actuator.resettle(&e, &st);
         true
     }
 }

@@ -44,16 +44,16 @@ pub fn linearize_at_time(sc: &Scenario, t: f64) -> Result<StateSpace, SimError> 
     };
     let rhs_at = |s: &Scenario, sig: &Signal| {
         let mut sys = ValveSystem::new(s, sig);
-        sys.spool = r.final_spool;
-        sys.oil = sys.oil.map(|_| r.final_oil);
+        sys.actuator.spool = r.final_spool;
+        sys.actuator.oil = sys.actuator.oil.map(|_| r.final_oil);
         let mut dy = [0.0; N];
         sys.rhs(t, &y, &mut dy);
         dy
     };
     // Full Jacobian by AD.
     let mut sys = ValveSystem::new(sc, &current);
-    sys.spool = r.final_spool;
-    sys.oil = sys.oil.map(|_| r.final_oil);
+    sys.actuator.spool = r.final_spool;
+    sys.actuator.oil = sys.actuator.oil.map(|_| r.final_oil);
     let mut jac = [[0.0; N]; N];
     sys.jacobian(t, &y, &mut jac);
     // B: current; E: rotor speed (brake level).

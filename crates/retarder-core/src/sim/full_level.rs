@@ -10,7 +10,7 @@
 //!                                   service brakes ──F_s──▶ vehicle;  F_s·v ──▶ brake heat
 //! ```
 //! - [`vehicle_level::VehicleBalance`]: the vehicle's force balance with `T_ret` as its input;
-//! - [`ValveSystem::evaluate_with`]: the actuator (valve, chamber, oil circuit) with the coil
+//! - [`Actuator::evaluate_with`]: the actuator (valve, chamber, oil circuit) with the coil
 //!   current and the rotor speed ω_p as its inputs;
 //! - [`crate::thermal`]: the coolant (fed by P_ret, cooled by the radiator behind the
 //!   thermostat) and the service brakes' heat;
@@ -24,11 +24,11 @@
 //! part's states, and the diagnostic integrals (seven energies, three heats and the part's,
 //! outside the step control).
 
+use super::actuator::{self, Actuator, ValveState};
 use super::hybrid::{self, Model};
 use super::layout::Layout;
 use super::part::{self, DrivelinePart, NoPart, Port};
 use super::sink::{RowSink, Tee};
-use super::valve_level::{self, ValveState, ValveSystem};
 use super::vehicle_level::{
     self, kinetic_energy, vehicle_direction, vehicle_events, vehicle_fire, Energies, Evaluation, EventRecord, Mode,
     SampleClock, VehicleBalance, VehicleState,
@@ -123,7 +123,7 @@ where
     /// The vehicle's force balance.
     pub vehicle: vehicle_level::Balance<D>,
     /// The actuator.
-    pub actuator: valve_level::ValveEval<D>,
+    pub actuator: actuator::ValveEval<D>,
     /// Retarder torque [N m].
     pub retarder_torque_nm: D,
     /// Heat the radiator rejects [W].
@@ -148,7 +148,7 @@ pub struct FullSystem<'a, P: DrivelinePart = NoPart, const L: usize = N> {
     /// The vehicle's mode (route piece, gear, service-brake force).
     pub mode: Mode,
     /// The actuator (its spool and clamp modes).
-    pub actuator: ValveSystem<'a>,
+    pub actuator: Actuator<'a>,
     /// The control unit.
     pub unit: ControlUnit,
     unit_clock: SampleClock,
@@ -168,7 +168,7 @@ pub struct FullSystem<'a, P: DrivelinePart = NoPart, const L: usize = N> {
 /// Event slots: the vehicle's, the actuator's, the thermostat's two corners.
 mod ev {
     pub const ACTUATOR0: usize = super::vehicle_level::EVENTS;
-    pub const THERMOSTAT0: usize = ACTUATOR0 + super::valve_level::EVENT_COUNT;
+    pub const THERMOSTAT0: usize = ACTUATOR0 + super::actuator::EVENT_COUNT;
     pub const COUNT: usize = THERMOSTAT0 + 2;
 }
 
@@ -187,7 +187,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         const { assert!(states_with::<P>() == L, "L is the length of the part's full state") };
         let held: ScenarioRef<'a> = sc.into();
         let sc = &*held;
-        let mut actuator = ValveSystem::with_current(held.clone(), crate::control::Signal::Constant(0.0), true);
+        let mut actuator = Actuator::new(held.clone(), true);
         let omega0 = sc.vehicle.propshaft_speed(sc.initial.speed_m_s);
         let mode = Mode {
             piece: sc.route.piece_at(sc.initial.distance_m),
@@ -369,7 +369,7 @@ impl<P: DrivelinePart + 'static, const L: usize> OdeSystem<L> for FullSystem<'_,
         if i >= ev::THERMOSTAT0 {
             Direction::Either
         } else if i >= ev::ACTUATOR0 {
-            ValveSystem::direction(i - ev::ACTUATOR0)
+            Actuator::direction(i - ev::ACTUATOR0)
         } else {
             vehicle_direction(i)
         }

@@ -4,6 +4,7 @@
 //! place, its `pack`/`unpack`) plus a discrete mode (route piece, gear, held demand) that
 //! changes only at events and time stops. [`run`] picks the level's driver.
 
+pub mod actuator;
 pub mod chain_summary;
 pub mod envelope;
 pub mod full_level;
