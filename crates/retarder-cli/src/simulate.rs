@@ -3,7 +3,7 @@
 use crate::progress::Progress;
 use crate::{EXIT_INPUT, EXIT_RUN};
 use retarder_core::sim::sink::{OutputError, RowSink, Tee};
-use retarder_core::sim::{run_level_into, Discard, Envelope, LevelResult};
+use retarder_core::sim::{run_checked_into, Discard, Envelope, LevelResult, SimError};
 use retarder_io::arrow::ArrowSink;
 use retarder_io::output::Staging;
 use retarder_io::write::{write_json, write_scenario, CsvSink};
@@ -156,15 +156,18 @@ pub fn run(
     let mut envelope = Envelope::default();
     // Timing runs (--repeat): the same simulation into a sink that keeps nothing.
     let mut fastest = f64::INFINITY;
+    // Checked once for every repeat.
+    let checked =
+        sc.checked().map_err(|i| fail(format!("{}: simulation failed: {}", file.display(), SimError::Invalid(i))))?;
     for _ in 1..repeat {
         let t0 = Instant::now();
-        run_level_into(sc, &mut |_| {}, &mut Discard)
+        run_checked_into(checked, &mut |_| {}, &mut Discard)
             .map_err(|e| fail(format!("{}: simulation failed: {e}", file.display())))?;
         fastest = fastest.min(t0.elapsed().as_secs_f64());
     }
     let mut progress = Progress::new(quiet, sc.simulation.duration_s);
     let t0 = Instant::now();
-    let result = run_level_into(sc, &mut |f| progress.update(f), &mut Tee { a: &mut files, b: &mut envelope });
+    let result = run_checked_into(checked, &mut |f| progress.update(f), &mut Tee { a: &mut files, b: &mut envelope });
     let wall = t0.elapsed().as_secs_f64().min(fastest);
     let mut result = result.map_err(|e| {
         progress.finish();

@@ -297,6 +297,31 @@ impl Scenario {
     }
 }
 
+/// A scenario that has passed every range and rule of its declaration
+/// (`Scenario::checked`, in `params`): the simulations take it and do not check again. It
+/// exists only after the check and borrows the scenario, which cannot change under it.
+#[derive(Debug, Clone, Copy)]
+pub struct Checked<'a>(&'a Scenario);
+
+impl<'a> Checked<'a> {
+    /// A scenario `params` has just checked (the only way to make one).
+    pub(crate) fn after_check(sc: &'a Scenario) -> Self {
+        Self(sc)
+    }
+
+    /// The scenario, for as long as it is borrowed.
+    pub fn get(self) -> &'a Scenario {
+        self.0
+    }
+}
+
+impl std::ops::Deref for Checked<'_> {
+    type Target = Scenario;
+    fn deref(&self) -> &Scenario {
+        self.0
+    }
+}
+
 /// A model's hold on its scenario: borrowed for a run within a caller's scope, or shared
 /// ([`std::sync::Arc`]) by a model that outlives its caller's borrow (the FMU's instance owns
 /// its model and scenario together without referring into itself).

@@ -124,7 +124,8 @@ fn a_part_defined_in_a_test_shows_in_the_names_the_columns_and_every_closure() {
     assert!(sys.atol_scale()[at("shaft_drag_temperature_k")].is_finite());
 
     let mut series = TimeSeries::default();
-    let r = simulate_with::<ShaftDrag, L>(&sc, DRAG, &mut |_| {}, &mut series).expect("run");
+    let r = simulate_with::<ShaftDrag, L>(sc.checked().expect("a valid scenario"), DRAG, &mut |_| {}, &mut series)
+        .expect("run");
     let s = &r.summary;
     let col = |n: &str| {
         assert!(series.index(n).is_some(), "no column {n}");

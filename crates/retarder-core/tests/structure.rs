@@ -99,3 +99,19 @@ fn no_component_reaches_into_the_scenario_and_the_core_has_no_unsafe() {
         assert!(!text.contains("unsafe"), "{file} has unsafe code (only the FMI boundary may)");
     }
 }
+
+/// `Checked` exists only after the check: an invalid scenario gets its issues instead, and the
+/// entry points that take a bare scenario refuse it with the same ones.
+#[test]
+fn a_checked_scenario_exists_only_after_the_check() {
+    use retarder_core::scenario::Scenario;
+    let mut sc = Scenario::default();
+    assert_eq!(sc.checked().expect("the defaults are valid").vehicle.mass_kg, sc.vehicle.mass_kg);
+    sc.vehicle.mass_kg = -1.0;
+    let issues = sc.checked().expect_err("a negative mass is refused");
+    assert!(issues.iter().any(|i| i.to_string().contains("vehicle.mass_kg")), "{issues:?}");
+    match retarder_core::sim::run_level(&sc, &mut |_| {}) {
+        Err(retarder_core::sim::SimError::Invalid(v)) => assert_eq!(v, issues),
+        other => panic!("expected the same issues, got {other:?}"),
+    }
+}

@@ -548,9 +548,15 @@ impl Scenario {
         rules().iter().filter_map(|rule| (rule.test)(self).map(|m| Issue::new(rule.key, m))).collect()
     }
 
+    /// The scenario as [`Checked`](crate::scenario::Checked) if it passes [`Self::check`]:
+    /// what the simulations take.
+    pub fn checked(&self) -> Result<crate::scenario::Checked<'_>, Vec<Issue>> {
+        self.check().map(|()| crate::scenario::Checked::after_check(self))
+    }
+
     /// Checks every parameter against its declared range and every rule between parameters.
-    /// Every simulation entry point calls this first, so a scenario built or edited in code
-    /// gets the same checks as one read from a file.
+    /// Every simulation entry point that takes a bare scenario calls this first, so a scenario
+    /// built or edited in code gets the same checks as one read from a file.
     pub fn check(&self) -> Result<(), Vec<Issue>> {
         let mut issues = vec![];
         for p in params() {

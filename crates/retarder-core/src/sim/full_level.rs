@@ -37,7 +37,7 @@ use super::{EndReason, Progress, SimError};
 use crate::control::unit::ControlUnit;
 use crate::control::Driver;
 use crate::real::{c, Real};
-use crate::scenario::{Scenario, ScenarioRef};
+use crate::scenario::{Checked, Scenario, ScenarioRef};
 use crate::solver::{Direction, Method, OdeSystem};
 use crate::thermal::ZERO_C_K;
 
@@ -424,7 +424,9 @@ fn part_columns<P: DrivelinePart + 'static>() -> &'static [&'static str] {
     if P::PREFIX.is_empty() {
         return &[];
     }
-    super::layout::cached::<P>(|| {
+    /// The key of the part's column table (apart from any other table kept for `P`).
+    struct PartColumns<P>(std::marker::PhantomData<P>);
+    super::layout::cached::<PartColumns<P>>(|| {
         let mut names: Vec<String> =
             ["torque_nm", "power_w", "coolant_heat_w"].iter().map(|n| format!("{}{n}", P::PREFIX)).collect();
         <P::State<f64> as Layout<f64>>::names("", P::PREFIX, &mut names);
@@ -556,18 +558,18 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<FullRunResult, 
 /// Simulates the full level, handing the rows to `sink` as they come (the result's series is
 /// empty).
 pub fn simulate_into(sc: &Scenario, progress: Progress<'_>, sink: &mut dyn RowSink) -> Result<FullRunResult, SimError> {
-    simulate_with::<NoPart, N>(sc, NoPart, progress, sink)
+    simulate_with::<NoPart, N>(sc.checked().map_err(SimError::Invalid)?, NoPart, progress, sink)
 }
 
-/// Simulates the full level composed with the driveline part `part` (`L` =
-/// `states_with::<P>()`), handing the rows to `sink`.
+/// Simulates the full level of a checked scenario composed with the driveline part `part`
+/// (`L` = `states_with::<P>()`), handing the rows to `sink`.
 pub fn simulate_with<P: DrivelinePart + 'static, const L: usize>(
-    sc: &Scenario,
+    sc: Checked<'_>,
     part: P,
     progress: Progress<'_>,
     sink: &mut dyn RowSink,
 ) -> Result<FullRunResult, SimError> {
-    sc.check().map_err(SimError::Invalid)?;
+    let sc = sc.get();
     let (mut sys, x0) = FullSystem::<P, L>::compose(sc, part);
     let mut figures = super::chain_summary::ChainFigures::new(sc);
     let mut tee = Tee { a: &mut figures, b: sink };

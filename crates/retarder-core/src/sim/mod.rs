@@ -141,12 +141,24 @@ pub fn run_level_into(
     progress: Progress<'_>,
     sink: &mut dyn RowSink,
 ) -> Result<LevelResult, SimError> {
-    // Each level's simulate_into checks the scenario (once).
+    run_checked_into(scenario.checked().map_err(SimError::Invalid)?, progress, sink)
+}
+
+/// [`run_level_into`] of a checked scenario (no second check: a caller that runs one scenario
+/// many times checks it once).
+pub fn run_checked_into(
+    scenario: crate::scenario::Checked<'_>,
+    progress: Progress<'_>,
+    sink: &mut dyn RowSink,
+) -> Result<LevelResult, SimError> {
     match scenario.level {
-        ModelLevel::Vehicle => vehicle_level::simulate_into(scenario, progress, sink).map(LevelResult::Vehicle),
+        ModelLevel::Vehicle => vehicle_level::simulate_checked(scenario, progress, sink).map(LevelResult::Vehicle),
         ModelLevel::Valve | ModelLevel::Brake => {
-            valve_level::simulate_into(scenario, progress, sink).map(LevelResult::Valve)
+            valve_level::simulate_checked(scenario, progress, sink).map(LevelResult::Valve)
         }
-        ModelLevel::Full => full_level::simulate_into(scenario, progress, sink).map(|r| LevelResult::Full(Box::new(r))),
+        ModelLevel::Full => {
+            full_level::simulate_with::<part::NoPart, { full_level::N }>(scenario, part::NoPart, progress, sink)
+                .map(|r| LevelResult::Full(Box::new(r)))
+        }
     }
 }

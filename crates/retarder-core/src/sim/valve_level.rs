@@ -288,7 +288,16 @@ pub fn simulate_into(
     progress: Progress<'_>,
     sink: &mut dyn RowSink,
 ) -> Result<ValveRunResult, SimError> {
-    sc.check().map_err(SimError::Invalid)?;
+    simulate_checked(sc.checked().map_err(SimError::Invalid)?, progress, sink)
+}
+
+/// [`simulate_into`] of a checked scenario (no second check).
+pub fn simulate_checked(
+    sc: crate::scenario::Checked<'_>,
+    progress: Progress<'_>,
+    sink: &mut dyn RowSink,
+) -> Result<ValveRunResult, SimError> {
+    let sc = sc.get();
     let current = match &sc.control.mode {
         ControlMode::Current { current } => current,
         _ => return Err(SimError::NeedsCurrent),

@@ -628,7 +628,16 @@ pub fn simulate(sc: &Scenario, progress: Progress<'_>) -> Result<RunResult, SimE
 /// Simulates the vehicle level, handing the rows to `sink` as they come (the result's
 /// series is empty).
 pub fn simulate_into(sc: &Scenario, progress: Progress<'_>, sink: &mut dyn RowSink) -> Result<RunResult, SimError> {
-    sc.check().map_err(SimError::Invalid)?;
+    simulate_checked(sc.checked().map_err(SimError::Invalid)?, progress, sink)
+}
+
+/// [`simulate_into`] of a checked scenario (no second check).
+pub fn simulate_checked(
+    sc: crate::scenario::Checked<'_>,
+    progress: Progress<'_>,
+    sink: &mut dyn RowSink,
+) -> Result<RunResult, SimError> {
+    let sc = sc.get();
     let mut sys = VehicleSystem::new(sc);
     let x0 = VehicleState {
         distance_m: sc.initial.distance_m,
