@@ -42,9 +42,18 @@ def test_two_python_threads_run_at_the_same_time(examples):
     assert overlap > 0.5 * min(a1 - a0, b1 - b0)
 
 
-def test_ctrl_c_stops_a_long_run_and_the_next_run_works(examples):
+@pytest.fixture
+def ctrl_c():
+    """Python's own Ctrl-C handler for the test: a runner started in the background (a shell's
+    `cmd &`) ignores SIGINT, and Python then installs no KeyboardInterrupt handler at all."""
     if threading.current_thread() is not threading.main_thread():
         pytest.skip("signals reach the main thread only")
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
+def test_ctrl_c_stops_a_long_run_and_the_next_run_works(examples, ctrl_c):
     # 2e5 simulated seconds take minutes; the interrupt comes after 0.3 s. Had the run not been
     # stopped, simulate would return normally and the KeyboardInterrupt would land later.
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
@@ -58,9 +67,7 @@ def test_ctrl_c_stops_a_long_run_and_the_next_run_works(examples):
     assert r.summary["end_time_s"] == 10
 
 
-def test_ctrl_c_stops_a_sweep(examples):
-    if threading.current_thread() is not threading.main_thread():
-        pytest.skip("signals reach the main thread only")
+def test_ctrl_c_stops_a_sweep(examples, ctrl_c):
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     kw = _long(examples, 2e4)
