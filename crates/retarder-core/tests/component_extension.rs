@@ -149,6 +149,10 @@ fn a_part_defined_in_a_test_shows_in_the_names_the_columns_and_every_closure() {
     // The coolant's heat balance with the part's 40 % as one more source.
     let heat = s.thermal.part_heat_j.expect("the part's heat");
     assert!((heat - 0.4 * work).abs() < 1e-9 * work);
+    // From the series: its last integral, and the trapezoid of its coolant-heat column.
+    assert_eq!(heat, *col("shaft_drag_coolant_heat_j").last().unwrap());
+    let heat_rows = trapezoid(&t, &col("shaft_drag_coolant_heat_w"));
+    assert!((heat_rows - heat).abs() < 2e-3 * heat, "{heat_rows} against {heat}");
     assert!(s.thermal.heat_balance_relative_residual < 1e-7, "{:?}", s.thermal);
 
     // The part's own balance: work = coolant heat + air heat + C·ΔT_h.
@@ -170,6 +174,10 @@ fn a_part_defined_in_a_test_shows_in_the_names_the_columns_and_every_closure() {
     };
     let share = s.energy_shares.part.expect("the part's share");
     assert!((share - work / (e.gravity_j - e.kinetic_change_j)).abs() < 1e-12);
+    // The share from the series alone: the part's work over gravity's less the kinetic change.
+    let (grav, kin) = (col("energy_gravity_j"), col("kinetic_energy_j"));
+    let share_rows = work / (grav.last().unwrap() - (kin.last().unwrap() - kin[0]));
+    assert!((share_rows - share).abs() < 1e-9 * share, "{share_rows} against {share}");
     assert!(alone.energy_shares.part.is_none() && alone.vehicle.energy.part_j.is_none());
     let relief = alone.vehicle.energy.retarder_j - e.retarder_j;
     assert!((relief - work).abs() < 0.03 * work, "retarder relieved by {relief} J, drag took {work} J");
