@@ -386,11 +386,6 @@ impl<P: DrivelinePart + 'static, const L: usize> FullSystem<'_, P, L> {
         g[ev::THERMOSTAT0] = if on { st.coolant_temperature_k - open } else { -1.0 };
         g[ev::THERMOSTAT0 + 1] = if on { st.coolant_temperature_k - full } else { -1.0 };
     }
-
-    /// The part's energy audit at state `y`.
-    pub fn audit(&self, y: &[f64; L]) -> part::Audit {
-        self.part.audit(&FullState::<f64, P>::unpack(y).part_integrals)
-    }
 }
 
 /// Columns the full level adds to the vehicle level's.
