@@ -132,6 +132,7 @@ macro_rules! named_state {
     (@layout [$($gen:tt)*] [$ty:ty] $t:ident; $( $field:ident : $fty:ty $(= $prefix:expr)? ),*) => {
         impl<$($gen)*> $crate::sim::layout::Layout<$t> for $ty {
             const LEN: usize = 0 $( + <$fty as $crate::sim::layout::Layout<$t>>::LEN )*;
+            #[inline]
             fn write(&self, out: &mut [$t]) {
                 let mut at = 0;
                 $(
@@ -141,6 +142,7 @@ macro_rules! named_state {
                 )*
                 let _ = at;
             }
+            #[inline]
             fn read(y: &[$t]) -> Self {
                 let mut at = 0;
                 $(
@@ -167,6 +169,7 @@ macro_rules! named_state {
 }
 
 /// `x` packed into an array of its length (the array is filled with its first scalar first).
+#[inline]
 pub fn pack<T: Copy, S: Layout<T>, const N: usize>(x: &S) -> [T; N] {
     match x.first() {
         Some(f) => {

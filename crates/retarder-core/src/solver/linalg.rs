@@ -43,6 +43,19 @@ impl<const N: usize> Lu<N> {
         self.factor_in_place(n)
     }
 
+    /// Factorises the leading `n × n` block of the iteration matrix `d·I − s·J` of an implicit
+    /// method; `false` if it is singular. (The rows are filled as slices, which the compiler
+    /// vectorises, where [`Lu::factor_with`] fills entry by entry.)
+    pub fn factor_shifted(&mut self, n: usize, d: f64, s: f64, jac: &[[f64; N]; N]) -> bool {
+        for (i, (row, jrow)) in self.lu[..n].iter_mut().zip(&jac[..n]).enumerate() {
+            for (a, j) in row[..n].iter_mut().zip(&jrow[..n]) {
+                *a = 0.0 - s * j;
+            }
+            row[i] = d - s * jrow[i];
+        }
+        self.factor_in_place(n)
+    }
+
     fn factor_in_place(&mut self, n: usize) -> bool {
         self.n = n;
         let (a, piv, inv) = (&mut self.lu, &mut self.piv, &mut self.inv);
@@ -77,8 +90,14 @@ impl<const N: usize> Lu<N> {
     /// they are. Column-oriented substitution (`x_i −= l_ij·x_j` for all i below j): the updates
     /// are independent, where row-oriented dot products would wait on one long chain of adds.
     pub fn solve(&self, b: &[f64; N]) -> [f64; N] {
-        let n = self.n;
         let mut x = *b;
+        self.solve_in_place(&mut x);
+        x
+    }
+
+    /// [`Lu::solve`] in the storage of `b`, which it overwrites with `x`.
+    pub fn solve_in_place(&self, x: &mut [f64; N]) {
+        let n = self.n;
         for k in 0..n {
             x.swap(k, self.piv[k]);
         }
@@ -99,7 +118,6 @@ impl<const N: usize> Lu<N> {
                 }
             }
         }
-        x
     }
 }
 

@@ -217,7 +217,7 @@ impl<const N: usize> Radau5<N> {
         let jac = &self.jac;
         self.c.stats.lu_decompositions += 1;
         let (g, al, be) = (tab.gamma / h, tab.alpha / h, tab.beta / h);
-        let ok = self.real_lu.factor_with(na, |p, q| if p == q { g } else { 0.0 } - jac[p][q])
+        let ok = self.real_lu.factor_shifted(na, g, 1.0, jac)
             && self.complex_lu.factor_with(na, |p, q| if p == q { (al - jac[p][q], -be) } else { (-jac[p][q], 0.0) });
         self.lu_h = if ok { h } else { 0.0 };
         ok

@@ -124,17 +124,16 @@ impl<const N: usize> TrBdf2<N> {
         hd: f64,
     ) -> Option<([f64; N], [f64; N], usize)> {
         let mut last = f64::INFINITY;
-        let first = contraction.max(f64::EPSILON).powf(0.8);
         for it in 0..NEWTON_MAX {
-            let mut fz = [0.0; N];
-            sys.rhs(t, &z, &mut fz);
+            let mut dz = [0.0; N];
+            sys.rhs(t, &z, &mut dz);
             stats.rhs_evaluations += 1;
             stats.newton_iterations += 1;
-            let mut res = [0.0; N];
+            // The residual, then (in its storage) the correction.
             for i in 0..N {
-                res[i] = base[i] + hd * fz[i] - z[i];
+                dz[i] = base[i] + hd * dz[i] - z[i];
             }
-            let dz = lu.solve(&res);
+            lu.solve_in_place(&mut dz);
             for i in 0..N {
                 z[i] += dz[i];
             }
@@ -143,7 +142,12 @@ impl<const N: usize> TrBdf2<N> {
             }
             let n = w.norm(&dz, &z, &z);
             let eta = if it == 0 {
-                first
+                // The last contraction's estimate, needed only if not converged already.
+                if n < 1e-3 {
+                    0.0
+                } else {
+                    contraction.max(f64::EPSILON).powf(0.8)
+                }
             } else {
                 let rate = n / last;
                 if rate >= 1.0 {
@@ -207,7 +211,7 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
         if self.lu_h != h {
             let jac = &self.jac;
             self.c.stats.lu_decompositions += 1;
-            if !self.lu.factor_with(na, |i, j| if i == j { 1.0 } else { 0.0 } - hd * jac[i][j]) {
+            if !self.lu.factor_shifted(na, 1.0, hd, jac) {
                 self.lu_h = 0.0;
                 self.c.stats.rejected_steps += 1;
                 self.c.h = h * 0.25;
