@@ -350,7 +350,8 @@ impl<P: DrivelinePart + 'static, const L: usize> OdeSystem<L> for FullSystem<'_,
     }
 
     fn event_count(&self) -> usize {
-        ev::COUNT
+        const { assert!(ev::COUNT + P::EVENTS <= crate::solver::MAX_EVENTS, "too many event functions") };
+        ev::COUNT + P::EVENTS
     }
 
     fn events(&self, t: f64, y: &[f64; L], g: &mut [f64]) {
@@ -366,7 +367,9 @@ impl<P: DrivelinePart + 'static, const L: usize> OdeSystem<L> for FullSystem<'_,
     }
 
     fn event_direction(&self, i: usize) -> Direction {
-        if i >= ev::THERMOSTAT0 {
+        if i >= ev::COUNT {
+            P::event_direction(i - ev::COUNT)
+        } else if i >= ev::THERMOSTAT0 {
             Direction::Either
         } else if i >= ev::ACTUATOR0 {
             Actuator::direction(i - ev::ACTUATOR0)
@@ -385,6 +388,7 @@ impl<P: DrivelinePart + 'static, const L: usize> FullSystem<'_, P, L> {
         let on = self.sc.thermal.thermostat;
         g[ev::THERMOSTAT0] = if on { st.coolant_temperature_k - open } else { -1.0 };
         g[ev::THERMOSTAT0 + 1] = if on { st.coolant_temperature_k - full } else { -1.0 };
+        self.part.events(&e.port, &st.part, &mut g[ev::COUNT..ev::COUNT + P::EVENTS]);
     }
 }
 
@@ -416,19 +420,9 @@ pub const EXTRA_COLUMNS: &[&str] = &[
 /// The part's columns: its torque, power and coolant heat, its states, its integrals and
 /// its own columns (none for [`NoPart`]), formed once per part type.
 fn part_columns<P: DrivelinePart + 'static>() -> &'static [&'static str] {
-    if P::PREFIX.is_empty() {
-        return &[];
-    }
     /// The key of the part's column table (apart from any other table kept for `P`).
     struct PartColumns<P>(std::marker::PhantomData<P>);
-    super::layout::cached::<PartColumns<P>>(|| {
-        let mut names: Vec<String> =
-            ["torque_nm", "power_w", "coolant_heat_w"].iter().map(|n| format!("{}{n}", P::PREFIX)).collect();
-        <P::State<f64> as Layout<f64>>::names("", P::PREFIX, &mut names);
-        <P::Integrals<f64> as Layout<f64>>::names("", P::PREFIX, &mut names);
-        names.extend(P::columns());
-        names
-    })
+    super::layout::cached::<PartColumns<P>>(P::level_columns)
 }
 
 impl<P: DrivelinePart + 'static, const L: usize> Model<L> for FullSystem<'_, P, L> {
@@ -483,16 +477,7 @@ impl<P: DrivelinePart + 'static, const L: usize> Model<L> for FullSystem<'_, P, 
             st.heat_engine_j,
             st.heat_brake_cooling_j,
         ]);
-        if !P::PREFIX.is_empty() {
-            let torque = e.part.propshaft_torque_nm;
-            out.extend_from_slice(&[torque, torque * e.port.propshaft_speed_rad_s, e.part.coolant_heat_w]);
-            let at = out.len();
-            out.resize(at + <P::State<f64> as Layout<f64>>::LEN + <P::Integrals<f64> as Layout<f64>>::LEN, 0.0);
-            let (states, integrals) = out[at..].split_at_mut(<P::State<f64> as Layout<f64>>::LEN);
-            st.part.write(states);
-            st.part_integrals.write(integrals);
-            self.part.row(&e.port, &st.part, &st.part_integrals, out);
-        }
+        self.part.level_row(&e.port, &st.part, &st.part_integrals, out);
     }
 
     fn next_stop(&self, t: f64) -> f64 {
@@ -515,6 +500,13 @@ impl<P: DrivelinePart + 'static, const L: usize> Model<L> for FullSystem<'_, P, 
 
     fn fire(&mut self, t: f64, y: &mut [f64; L], index: usize) -> Option<EndReason> {
         let mut st = FullState::<f64, P>::unpack(y);
+        if index >= ev::COUNT {
+            // The part's: its modes switch (and its states may be reset).
+            let port = self.evaluate(t, &st).port;
+            self.part.fire(index - ev::COUNT, &port, &mut st.part);
+            *y = st.pack();
+            return None;
+        }
         if index >= ev::THERMOSTAT0 {
             return None; // a corner of the thermostat's law: restart only
         }
@@ -578,7 +570,7 @@ pub fn simulate_with<P: DrivelinePart + 'static, const L: usize>(
         coolant_temperature_k: fin.coolant_temperature_k,
         heat_radiator_j: fin.heat_radiator_j,
         heat_engine_j: fin.heat_engine_j,
-        part: (!P::PREFIX.is_empty()).then(|| sys.part.audit(&fin.part_integrals)),
+        part: P::FITTED.then(|| sys.part.audit(&fin.part_integrals)),
     };
     let summary = super::chain_summary::summarize(
         sc,

@@ -18,12 +18,22 @@
 //!   heat balance). A part that stores heat in its own states closes its own balance
 //!   `E_P = Q_P,cool + (heat it keeps and loses)`; [`PartEnergy`] are the usual integrals.
 //!
+//! - its modes and events: its discrete state lives in the part's value itself (a stage, a
+//!   cut-out); its [`DrivelinePart::EVENTS`] event functions are located on the solver's
+//!   dense output like the level's own, and [`DrivelinePart::fire`] switches its modes (and
+//!   may reset its states) when one crosses zero.
+//!
+//! **More than one part**: a pair `(A, B)` of parts is a part (their states, integrals,
+//! events and columns one after the other, each with its own prefix; their loads summed), so
+//! `(A, (B, C))` composes three.
+//!
 //! The vehicle's balance (eq V1) takes the sum of the propeller-shaft torques
 //! `T_ret + T_drag + T_P`; the final drive's loss `(1/η_fd − 1)·(T_ret + T_drag + T_P)·ω_p`
 //! includes it (docs/physics.md §1).
 
 use crate::real::Real;
 use crate::sim::layout::Layout;
+use crate::solver::Direction;
 use std::fmt::Debug;
 
 /// What a part sees of the rest of the composition at one instant (`D`: f64 or dual).
@@ -83,6 +93,10 @@ pub trait DrivelinePart: Copy + Debug + PartialEq {
     type Integrals<T: Copy + Debug + PartialEq>: Layout<T> + Copy + Debug + PartialEq;
     /// Prefix of its state names and columns (`"shaft_drag_"`).
     const PREFIX: &'static str;
+    /// Whether it is a part at all (false only for [`NoPart`]: no columns, no audit).
+    const FITTED: bool = true;
+    /// The number of its event functions.
+    const EVENTS: usize = 0;
     /// Its state at t = 0.
     fn initial_state(&self) -> Self::State<f64>;
     /// Its integrals at t = 0 (zero).
@@ -104,6 +118,45 @@ pub trait DrivelinePart: Copy + Debug + PartialEq {
     }
     /// The values of [`Self::columns`] at `port`, in state `st` with integrals `int`.
     fn row(&self, _port: &Port<f64>, _st: &Self::State<f64>, _int: &Self::Integrals<f64>, _out: &mut Vec<f64>) {}
+    /// Its event functions at `port` in state `st` into `g` (`EVENTS` of them): a zero
+    /// crossing in [`Self::event_direction`] is an event.
+    fn events(&self, _port: &Port<f64>, _st: &Self::State<f64>, _g: &mut [f64]) {}
+    /// The direction of its event `i`.
+    fn event_direction(_i: usize) -> Direction {
+        Direction::Either
+    }
+    /// Its event `i` fired at `port` in state `st`: switch its modes, reset `st` if it must.
+    fn fire(&mut self, _i: usize, _port: &Port<f64>, _st: &mut Self::State<f64>) {}
+
+    /// Every column the level shows of it: its torque, power and coolant heat, its states,
+    /// its integrals (each name after [`Self::PREFIX`]), then [`Self::columns`].
+    fn level_columns() -> Vec<String> {
+        if !Self::FITTED {
+            return vec![];
+        }
+        let mut names: Vec<String> =
+            ["torque_nm", "power_w", "coolant_heat_w"].iter().map(|n| format!("{}{n}", Self::PREFIX)).collect();
+        <Self::State<f64> as Layout<f64>>::names("", Self::PREFIX, &mut names);
+        <Self::Integrals<f64> as Layout<f64>>::names("", Self::PREFIX, &mut names);
+        names.extend(Self::columns());
+        names
+    }
+    /// The values of [`Self::level_columns`] at `port`, in state `st` with integrals `int`.
+    fn level_row(&self, port: &Port<f64>, st: &Self::State<f64>, int: &Self::Integrals<f64>, out: &mut Vec<f64>) {
+        if !Self::FITTED {
+            return;
+        }
+        let load = self.evaluate(port, st).load;
+        let torque = load.propshaft_torque_nm;
+        out.extend_from_slice(&[torque, torque * port.propshaft_speed_rad_s, load.coolant_heat_w]);
+        let (ns, ni) = (<Self::State<f64> as Layout<f64>>::LEN, <Self::Integrals<f64> as Layout<f64>>::LEN);
+        let at = out.len();
+        out.resize(at + ns + ni, 0.0);
+        let (states, integrals) = out[at..].split_at_mut(ns);
+        st.write(states);
+        int.write(integrals);
+        self.row(port, st, int, out);
+    }
 }
 
 /// A state with no scalars (a part without continuous states).
@@ -136,6 +189,7 @@ impl DrivelinePart for NoPart {
     type State<T: Copy + Debug + PartialEq> = Empty<T>;
     type Integrals<T: Copy + Debug + PartialEq> = Empty<T>;
     const PREFIX: &'static str = "";
+    const FITTED: bool = false;
     fn initial_state(&self) -> Empty<f64> {
         Empty::default()
     }
@@ -177,5 +231,128 @@ impl PartEnergy<f64> {
     /// The audit these integrals give.
     pub fn audit(&self) -> Audit {
         Audit { shaft_work_j: self.energy_j, coolant_heat_j: self.coolant_heat_j }
+    }
+}
+
+/// Declares the state of a pair of parts over one of the parts' state types (`State` or
+/// `Integrals`): the first part's scalars, then the second's, each named after its own part's
+/// prefix.
+macro_rules! pair_state {
+    ($(#[$meta:meta])* $name:ident, $assoc:ident) => {
+        $(#[$meta])*
+        #[derive(Clone, Copy, PartialEq)]
+        pub struct $name<A: DrivelinePart, B: DrivelinePart, T: Copy + Debug + PartialEq> {
+            /// The first part's.
+            pub a: A::$assoc<T>,
+            /// The second part's.
+            pub b: B::$assoc<T>,
+        }
+
+        impl<A: DrivelinePart, B: DrivelinePart, T: Copy + Debug + PartialEq> Debug for $name<A, B, T> {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.debug_struct(stringify!($name)).field("a", &self.a).field("b", &self.b).finish()
+            }
+        }
+
+        impl<A: DrivelinePart, B: DrivelinePart, T: Copy + Debug + PartialEq> Layout<T> for $name<A, B, T> {
+            const LEN: usize = <A::$assoc<T> as Layout<T>>::LEN + <B::$assoc<T> as Layout<T>>::LEN;
+            #[inline]
+            fn write(&self, out: &mut [T]) {
+                let (a, b) = out.split_at_mut(<A::$assoc<T> as Layout<T>>::LEN);
+                self.a.write(a);
+                self.b.write(b);
+            }
+            #[inline]
+            fn read(y: &[T]) -> Self {
+                let (a, b) = y.split_at(<A::$assoc<T> as Layout<T>>::LEN);
+                Self { a: <A::$assoc<T> as Layout<T>>::read(a), b: <B::$assoc<T> as Layout<T>>::read(b) }
+            }
+            fn first(&self) -> Option<T> {
+                self.a.first().or_else(|| self.b.first())
+            }
+            fn names(_field: &str, prefix: &str, out: &mut Vec<String>) {
+                <A::$assoc<T> as Layout<T>>::names("", &format!("{prefix}{}", A::PREFIX), out);
+                <B::$assoc<T> as Layout<T>>::names("", &format!("{prefix}{}", B::PREFIX), out);
+            }
+        }
+    };
+}
+
+pair_state!(
+    /// The continuous state of a pair of parts.
+    PairState,
+    State
+);
+pair_state!(
+    /// The integrals of a pair of parts.
+    PairIntegrals,
+    Integrals
+);
+
+/// Two parts on the same propeller shaft: both see the same port, their torques and coolant
+/// heats add, their states, integrals, events and columns follow one another.
+impl<A: DrivelinePart, B: DrivelinePart> DrivelinePart for (A, B) {
+    type State<T: Copy + Debug + PartialEq> = PairState<A, B, T>;
+    type Integrals<T: Copy + Debug + PartialEq> = PairIntegrals<A, B, T>;
+    /// Each member names its own (the pair adds nothing).
+    const PREFIX: &'static str = "";
+    const FITTED: bool = A::FITTED || B::FITTED;
+    const EVENTS: usize = A::EVENTS + B::EVENTS;
+
+    fn initial_state(&self) -> Self::State<f64> {
+        PairState { a: self.0.initial_state(), b: self.1.initial_state() }
+    }
+    fn initial_integrals(&self) -> Self::Integrals<f64> {
+        PairIntegrals { a: self.0.initial_integrals(), b: self.1.initial_integrals() }
+    }
+    fn atol_scale(&self) -> Self::State<f64> {
+        PairState { a: self.0.atol_scale(), b: self.1.atol_scale() }
+    }
+    fn evaluate<D: Real>(
+        &self,
+        port: &Port<D>,
+        st: &Self::State<D>,
+    ) -> Evaluation<D, Self::State<D>, Self::Integrals<D>> {
+        let (a, b) = (self.0.evaluate(port, &st.a), self.1.evaluate(port, &st.b));
+        Evaluation {
+            load: Load {
+                propshaft_torque_nm: a.load.propshaft_torque_nm + b.load.propshaft_torque_nm,
+                coolant_heat_w: a.load.coolant_heat_w + b.load.coolant_heat_w,
+            },
+            rate: PairState { a: a.rate, b: b.rate },
+            integral_rate: PairIntegrals { a: a.integral_rate, b: b.integral_rate },
+        }
+    }
+    fn audit(&self, int: &Self::Integrals<f64>) -> Audit {
+        let (a, b) = (self.0.audit(&int.a), self.1.audit(&int.b));
+        Audit { shaft_work_j: a.shaft_work_j + b.shaft_work_j, coolant_heat_j: a.coolant_heat_j + b.coolant_heat_j }
+    }
+    fn events(&self, port: &Port<f64>, st: &Self::State<f64>, g: &mut [f64]) {
+        let (ga, gb) = g.split_at_mut(A::EVENTS);
+        self.0.events(port, &st.a, ga);
+        self.1.events(port, &st.b, gb);
+    }
+    fn event_direction(i: usize) -> Direction {
+        if i < A::EVENTS {
+            A::event_direction(i)
+        } else {
+            B::event_direction(i - A::EVENTS)
+        }
+    }
+    fn fire(&mut self, i: usize, port: &Port<f64>, st: &mut Self::State<f64>) {
+        if i < A::EVENTS {
+            self.0.fire(i, port, &mut st.a);
+        } else {
+            self.1.fire(i - A::EVENTS, port, &mut st.b);
+        }
+    }
+    fn level_columns() -> Vec<String> {
+        let mut c = A::level_columns();
+        c.extend(B::level_columns());
+        c
+    }
+    fn level_row(&self, port: &Port<f64>, st: &Self::State<f64>, int: &Self::Integrals<f64>, out: &mut Vec<f64>) {
+        self.0.level_row(port, &st.a, &int.a, out);
+        self.1.level_row(port, &st.b, &int.b, out);
     }
 }
