@@ -15,12 +15,65 @@
 //! stage; a cap leaves a low stage alone until the ceiling reaches it, as a retarder's
 //! permitted torque does. In `current` mode (open loop) the current is the signal's, derated
 //! by the same cap but without the torque limit.
+//!
+//! **One control unit for every level.** What the unit knows of the actuator it commands is
+//! an [`Actuation`]: the unit of its command and the static laws that turn a filling or the
+//! torque limit into one. The full level's actuator (valve, sump, circuit) is commanded in
+//! coil current through its [`StaticMap`]; the vehicle level's ideal actuator, which sets the
+//! filling itself, is commanded in filling ([`IdealFilling`]: `i_max` is a full circuit,
+//! `i_full(ω)` is the filling limit `p_lim(ω)`, a filling is its own command). The demand,
+//! the stage schedule, the speed limits, the PID and its limit are the same code for both.
 
 use super::pid::Pid;
 use super::{ControlMode, ControlParams, Signal};
 use crate::oil::StaticMap;
+use crate::retarder::RetarderParams;
 use crate::thermal::ThermalParams;
 use crate::vehicle::VehicleParams;
+use std::fmt::Debug;
+
+/// What the control unit knows of the actuator it commands.
+pub trait Actuation: Clone + Debug {
+    /// The command at full demand: `i_max` [A], or a full circuit (1) [-].
+    fn full_scale(&self) -> f64;
+    /// The largest command that keeps the brake within its torque limit at rotor speed
+    /// `omega`, at most [`Self::full_scale`]: `i_full(ω)` [A], or `p_lim(ω)` [-].
+    fn ceiling(&self, omega: f64) -> f64;
+    /// The command that gives filling `p` at rotor speed `omega` (statically).
+    fn for_filling(&self, p: f64, omega: f64) -> f64;
+}
+
+impl Actuation for StaticMap {
+    fn full_scale(&self) -> f64 {
+        self.max_current_a
+    }
+    fn ceiling(&self, omega: f64) -> f64 {
+        self.full_current(omega)
+    }
+    fn for_filling(&self, p: f64, omega: f64) -> f64 {
+        self.current_for_filling(p, omega)
+    }
+}
+
+/// An ideal actuator that sets the filling the control unit commands (the vehicle level):
+/// its command is the filling.
+#[derive(Debug, Clone)]
+pub struct IdealFilling {
+    /// The retarder (its torque limit gives the filling limit, docs/physics.md §6).
+    pub retarder: RetarderParams,
+}
+
+impl Actuation for IdealFilling {
+    fn full_scale(&self) -> f64 {
+        1.0
+    }
+    fn ceiling(&self, omega: f64) -> f64 {
+        self.retarder.filling_limit(omega)
+    }
+    fn for_filling(&self, p: f64, _omega: f64) -> f64 {
+        p
+    }
+}
 
 /// The delay the default gains of the full level allow for: the brake's own response
 /// (valve, sump, circuit; its 90 % apply time is 0.86 s with the paper's brake, a first-order
@@ -118,11 +171,12 @@ pub fn set_speed_at(set: f64, limits: &[(f64, f64)], x: f64) -> f64 {
 /// What the control unit commands, held from one sample to the next.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Command {
-    /// The coil current commanded [A].
+    /// The coil current commanded [A] (the filling, for an [`IdealFilling`] actuator).
     pub current_a: f64,
     /// The driver's demand u [-] (the target filling in filling mode).
     pub demand: f64,
-    /// The ceiling of the current at this rotor speed before derating [A].
+    /// The ceiling of the current at this rotor speed before derating [A] (the filling
+    /// limit, for an [`IdealFilling`] actuator).
     pub full_current_a: f64,
     /// The derate factor f(T_cool) [-].
     pub derate_factor: f64,
@@ -132,13 +186,14 @@ pub struct Command {
     pub set_speed_m_s: Option<f64>,
 }
 
-/// The control unit: its parameters, what it knows of the actuator (its static map) and of
-/// the coolant (the derating law), and its state between samples.
+/// The control unit: its parameters, what it knows of the actuator (its [`Actuation`]: the
+/// static map of the valve and oil circuit by default) and of the coolant (the derating law,
+/// if there is a coolant), and its state between samples.
 #[derive(Debug, Clone)]
-pub struct ControlUnit {
+pub struct ControlUnit<A: Actuation = StaticMap> {
     params: ControlParams,
-    map: StaticMap,
-    derating: ThermalParams,
+    map: A,
+    derating: Option<ThermalParams>,
     pid: Option<Pid>,
     /// The last command.
     pub command: Command,
@@ -148,10 +203,10 @@ pub struct ControlUnit {
     pub demand_override: Option<f64>,
 }
 
-impl ControlUnit {
+impl<A: Actuation> ControlUnit<A> {
     /// The control unit with parameters `params`, the actuator's static map `map` and the
-    /// coolant's derating law (`thermal.derate_*`).
-    pub fn new(params: &ControlParams, map: StaticMap, derating: &ThermalParams) -> Self {
+    /// coolant's derating law (`thermal.derate_*`; `None`: no coolant, no derating).
+    pub fn new(params: &ControlParams, map: A, derating: Option<&ThermalParams>) -> Self {
         let pid = match &params.mode {
             ControlMode::ConstantSpeed { pid, .. } => Some(Pid::new(*pid)),
             _ => None,
@@ -159,7 +214,7 @@ impl ControlUnit {
         Self {
             params: params.clone(),
             map,
-            derating: *derating,
+            derating: derating.copied(),
             pid,
             command: Command { derate_factor: 1.0, ..Command::default() },
             demand_override: None,
@@ -171,13 +226,18 @@ impl ControlUnit {
         self.params.sample_time_of_commands()
     }
 
+    /// Whether its PID asked for more than the ceiling at its last sample.
+    pub fn pid_limited(&self) -> bool {
+        self.pid.as_ref().is_some_and(|p| p.limited)
+    }
+
     /// One sample at time `t`, distance `x`, speed `v`, rotor speed `omega`, coolant
     /// temperature `t_cool_k` [K].
     pub fn sample(&mut self, t: f64, x: f64, v: f64, omega: f64, t_cool_k: f64) -> Command {
         let control = &self.params;
-        let i_max = control.max_current_a;
-        let i_full = self.map.full_current(omega);
-        let f = self.derating.derate_factor(t_cool_k);
+        let i_max = self.map.full_scale();
+        let i_full = self.map.ceiling(omega);
+        let f = self.derating.as_ref().map_or(1.0, |d| d.derate_factor(t_cool_k));
         let ceiling = f * i_full;
         let (demand, wanted, set_speed, open_loop) = match &control.mode {
             // A demand from outside (a co-simulation host's brake lever or stage switch).
@@ -198,7 +258,7 @@ impl ControlUnit {
             }
             ControlMode::Filling { demand } => {
                 let p = demand.value(t).clamp(0.0, 1.0);
-                (p, self.map.current_for_filling(p, omega), None, false)
+                (p, self.map.for_filling(p, omega), None, false)
             }
             ControlMode::Current { current } => (current.value(t), current.value(t), None, true),
         };

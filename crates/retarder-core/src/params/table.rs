@@ -480,11 +480,12 @@ fn declare() -> Vec<Param> {
             get: |s| match &s.control.mode { ControlMode::Current { current } => Some(current), _ => None },
             set: |s, v| if let ControlMode::Current { current } = &mut s.control.mode { *current = v },
         }), "the coil current").when(|s| matches!(s.control.mode, ControlMode::Current { .. }), "control.mode = \"current\""),
-        field!(control.sample_time_s, "s", Computed(|s| s.simulation.duration_s.min(0.1), "0.1 (at most the duration)"), SAMPLE_TIME,
-            "the control unit's sample time at the full level (constant-speed mode samples at control.pid.sample_time_s)").at_level(|s| full(s) && !cs(s), "model.level = \"full\" outside constant-speed mode"),
         param("control.stage_schedule", "s or m", Kind::Custom(custom::STAGE_SCHEDULE),
-            "the stage over time { time_s = […], stage = […] } or distance { distance_m = […], stage = […] }")
-            .when(|s| full(s) && matches!(s.control.mode, ControlMode::Stage { .. }), "model.level = \"full\" and control.mode = \"stage\""),
+            "the stage over time { time_s = […], stage = […] } or distance { distance_m = […], stage = […] }, taken at the control unit's samples")
+            .when(|s| matches!(s.control.mode, ControlMode::Stage { .. }), "control.mode = \"stage\""),
+        field!(control.sample_time_s, "s", Computed(|s| s.simulation.duration_s.min(0.1), "0.1 (at most the duration)"), SAMPLE_TIME,
+            "the control unit's sample time at the full level, and at the vehicle level under a stage schedule (constant-speed mode samples at control.pid.sample_time_s)")
+            .at_level(|s| !cs(s) && (full(s) || s.level == ModelLevel::Vehicle && s.control.stage_schedule.is_some()), "model.level = \"full\" outside constant-speed mode, or a stage schedule"),
         param("control.speed_limits", "m, km/h", Kind::Custom(custom::SPEED_LIMITS),
             "speed limits of route pieces { distance_m = […], speed_km_h = […] }: the set speed is at most the limit in force").when(cs, "control.mode = \"constant_speed\""),
 

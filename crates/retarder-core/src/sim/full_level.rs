@@ -196,7 +196,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             grade_override_percent: None,
             service_force_n: 0.0,
         };
-        let mut unit = ControlUnit::new(&sc.control, sc.static_map(), &sc.thermal);
+        let mut unit = ControlUnit::new(&sc.control, sc.static_map(), Some(&sc.thermal));
         let t_cool = sc.initial.coolant_temperature_c + ZERO_C_K;
         let i0 = unit.sample(0.0, sc.initial.distance_m, sc.initial.speed_m_s, omega0, t_cool).current_a;
         let a0 = actuator.initial_state(i0);

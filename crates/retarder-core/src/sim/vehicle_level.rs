@@ -26,7 +26,8 @@ use super::sink::{RowSink, Tee};
 use super::summary::{summarize, SummaryInput, VehicleFigures};
 use super::{EndReason, Progress, RunResult, SimError, TimeSeries};
 use crate::constants::KMH;
-use crate::control::{ControlMode, Driver, Pid, Signal};
+use crate::control::unit::{ControlUnit, IdealFilling};
+use crate::control::{ControlMode, Driver, Signal};
 use crate::real::Real;
 use crate::scenario::Scenario;
 use crate::solver::{Direction, Method, OdeSystem};
@@ -189,16 +190,18 @@ pub struct Evaluation {
 }
 
 /// The vehicle level: the ODE system in its current mode, and the sampled controllers that
-/// change the mode (the control unit's PID, the driver), as one [`Model`] of the hybrid driver.
+/// change the mode (the control unit, the driver), as one [`Model`] of the hybrid driver.
+/// The control unit is the full level's, commanding an ideal actuator that sets the filling
+/// ([`IdealFilling`]); the torque limit applies continuously, at the present rotor speed.
 pub struct VehicleSystem<'a> {
     sc: &'a Scenario,
     balance: VehicleBalance,
     /// The current mode.
     pub mode: Mode,
     demand_signal: Option<&'a Signal>,
-    pid: Option<Pid>,
-    set_speed: Option<f64>,
-    pid_clock: SampleClock,
+    /// The control unit (sampled in constant-speed mode and under a stage schedule).
+    pub unit: ControlUnit<IdealFilling>,
+    unit_clock: SampleClock,
     driver: Option<Driver>,
     driver_clock: SampleClock,
     breakpoints: Vec<f64>,
@@ -232,21 +235,23 @@ impl<'a> VehicleSystem<'a> {
             _ => vec![],
         };
         breakpoints.sort_by(f64::total_cmp);
-        let (pid, set_speed) = match &sc.control.mode {
-            ControlMode::ConstantSpeed { pid, set_speed_m_s } => (Some(Pid::new(*pid)), Some(*set_speed_m_s)),
-            _ => (None, None),
+        let unit = ControlUnit::new(&sc.control, IdealFilling { retarder: sc.retarder.clone() }, None);
+        // Sampled where its command changes between samples: the PID, a stage schedule.
+        let sampled = match &sc.control.mode {
+            ControlMode::ConstantSpeed { .. } => true,
+            ControlMode::Stage { .. } => sc.control.stage_schedule.is_some(),
+            ControlMode::Filling { .. } | ControlMode::Current { .. } => false,
         };
-        let pid_clock = SampleClock::new(pid.as_ref().map(|p| p.params.sample_time_s));
-        let driver = Driver::new(sc.driver, set_speed);
+        let unit_clock = SampleClock::new(sampled.then(|| unit.sample_time_s()));
+        let driver = Driver::new(sc.driver, sc.control.mode.set_speed_m_s());
         let driver_clock = SampleClock::new(driver.as_ref().map(|d| d.params.sample_time_s));
         Self {
             sc,
             balance: VehicleBalance::new(sc),
             mode,
             demand_signal,
-            pid,
-            set_speed,
-            pid_clock,
+            unit,
+            unit_clock,
             driver,
             driver_clock,
             breakpoints,
@@ -272,7 +277,7 @@ impl<'a> VehicleSystem<'a> {
             omega_p: b.omega_p,
             demand,
             filling,
-            torque_limited: demand > filling + 1e-12 || self.pid.as_ref().is_some_and(|p| p.limited),
+            torque_limited: demand > filling + 1e-12 || self.unit.pid_limited(),
             retarder_torque_nm: t_ret,
             drag_torque_nm: b.drag_torque_nm,
             forces: b.forces,
@@ -579,25 +584,23 @@ impl Model<N> for VehicleSystem<'_> {
 
     fn next_stop(&self, t: f64) -> f64 {
         let bp = self.breakpoints.iter().copied().find(|&b| b > t + 1e-12).unwrap_or(f64::INFINITY);
-        bp.min(self.pid_clock.next()).min(self.driver_clock.next())
+        bp.min(self.unit_clock.next()).min(self.driver_clock.next())
     }
 
-    /// The control unit's PID and the driver's service brakes, at their samples.
+    /// The control unit and the driver's service brakes, at their samples.
     fn at_stop(&mut self, t: f64, y: &[f64; N]) {
         let sc = self.sc;
         let st = VehicleState::unpack(y);
-        if let (Some(p), Some(set)) = (self.pid.as_mut(), self.set_speed) {
-            if self.pid_clock.take_if_due(t) {
-                let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
-                let u_max = sc.retarder.filling_limit(omega);
-                // A lower speed limit of the route piece lowers the set speed, and the
-                // driver's threshold with it (as at the full level).
-                let vset = crate::control::unit::set_speed_at(set, &sc.control.speed_limits, st.distance_m);
-                self.mode.held_demand = p.update(st.speed_m_s - vset, u_max);
-                if let Some(d) = self.driver.as_mut() {
-                    if sc.driver.target_speed_m_s.is_none() {
-                        d.threshold_m_s = vset + d.params.margin_m_s;
-                    }
+        if self.unit_clock.take_if_due(t) {
+            let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
+            // No coolant at this level: no derating.
+            let cmd = self.unit.sample(t, st.distance_m, st.speed_m_s, omega, f64::NAN);
+            self.mode.held_demand = cmd.demand;
+            // A lower speed limit of the route piece lowers the set speed, and the driver's
+            // threshold with it (as at the full level).
+            if let (Some(d), Some(vset)) = (self.driver.as_mut(), cmd.set_speed_m_s) {
+                if sc.driver.target_speed_m_s.is_none() {
+                    d.threshold_m_s = vset + d.params.margin_m_s;
                 }
             }
         }
@@ -644,7 +647,7 @@ pub fn simulate_checked(
         speed_m_s: sc.initial.speed_m_s,
         energy: Energies::default(),
     };
-    let mut figures = VehicleFigures::new(sc, sys.set_speed);
+    let mut figures = VehicleFigures::new(sc, sc.control.mode.set_speed_m_s());
     let mut tee = Tee { a: &mut figures, b: sink };
     let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::Dopri5, progress, &mut tee)?;
     let final_state = VehicleState::unpack(&run.final_state);
@@ -657,7 +660,7 @@ pub fn simulate_checked(
         initial_kinetic_j: kinetic_energy(sc, sc.initial.speed_m_s),
         final_kinetic_j: kinetic_energy(sc, final_state.speed_m_s),
         gear_shifts: sys.shifts,
-        set_speed_m_s: sys.set_speed,
+        set_speed_m_s: sc.control.mode.set_speed_m_s(),
         stats: run.stats,
     };
     let summary = summarize(&input, &figures);
