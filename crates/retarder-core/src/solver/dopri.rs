@@ -15,7 +15,7 @@
 
 use super::events::Fired;
 use super::stepping::{Attempt, Core, StepMethod};
-use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
+use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -174,7 +174,7 @@ impl<const N: usize> StepMethod<N> for Dopri5<N> {
         w: &Weights<N>,
         h: f64,
         ne: usize,
-    ) -> Result<Attempt<DenseStep<N>, N>, SolverError> {
+    ) -> Result<Attempt<DenseStep<N>>, SolverError> {
         let c = &mut self.c;
         let t = c.t;
         let y = &c.y;
@@ -184,21 +184,22 @@ impl<const N: usize> StepMethod<N> for Dopri5<N> {
         let mut k4 = [0.0; N];
         let mut k5 = [0.0; N];
         let mut k6 = [0.0; N];
-        let mut k7 = [0.0; N];
         sys.rhs(t + C2 * h, &axpy(y, h, &[(A21, k1)]), &mut k2);
         sys.rhs(t + C3 * h, &axpy(y, h, &[(A31, k1), (A32, &k2)]), &mut k3);
         sys.rhs(t + C4 * h, &axpy(y, h, &[(A41, k1), (A42, &k2), (A43, &k3)]), &mut k4);
         sys.rhs(t + C5 * h, &axpy(y, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]), &mut k5);
         let t_new = t + h;
         sys.rhs(t_new, &axpy(y, h, &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)]), &mut k6);
-        let y_new = axpy(y, h, &[(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)]);
-        sys.rhs(t_new, &y_new, &mut k7);
+        c.y_new = axpy(y, h, &[(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)]);
+        let y_new = &c.y_new;
+        sys.rhs(t_new, y_new, &mut c.f_new);
+        let k7 = &c.f_new;
         c.stats.rhs_evaluations += 6;
         let mut e = [0.0; N];
         for i in 0..N {
             e[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
-        let err = w.norm(&e, y, &y_new);
+        let err = w.norm(&e, y, y_new);
         if !err.is_finite() {
             // A stage left the domain of the model (NaN): retry much smaller.
             c.stats.rejected_steps += 1;
@@ -242,10 +243,10 @@ impl<const N: usize> StepMethod<N> for Dopri5<N> {
             h_next = h_next.max(c.h);
         }
         c.h = h_next;
-        let mut g1 = [0.0; MAX_EVENTS];
-        sys.events(t_new, &y_new, &mut g1[..ne]);
+        sys.events(t_new, &c.y_new, &mut c.g1[..ne]);
+        c.t_new = t_new;
         self.rejected_last = false;
-        Ok(Attempt::Accepted { step, t_new, y_new, f_new: k7, g1 })
+        Ok(Attempt::Accepted(step))
     }
 }
 

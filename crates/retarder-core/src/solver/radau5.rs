@@ -28,7 +28,7 @@
 
 use super::linalg::{ComplexLu, Lu};
 use super::stepping::{Attempt, Core, StepMethod};
-use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
+use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights};
 
 const NEWTON_MAX: usize = 7;
 /// Most Newton iterations with which the Jacobian is kept for the next step.
@@ -248,7 +248,7 @@ impl<const N: usize> StepMethod<N> for Radau5<N> {
         w: &Weights<N>,
         h: f64,
         ne: usize,
-    ) -> Result<Attempt<RadauStep<N>, N>, SolverError> {
+    ) -> Result<Attempt<RadauStep<N>>, SolverError> {
         let na = N - sys.passive_tail().min(N);
         let (c, a) = (self.tab.c, self.tab.a);
         let (t, y) = (self.c.t, self.c.y);
@@ -367,18 +367,18 @@ impl<const N: usize> StepMethod<N> for Radau5<N> {
         let fac = if err > 0.0 { newton_safety * err.powf(-0.25) } else { 8.0 };
         if err <= 1.0 && err.is_finite() {
             self.c.stats.steps += 1;
-            let (mut f_new, mut g1) = ([0.0; N], [0.0; MAX_EVENTS]);
-            sys.rhs_and_events(t + h, &y_new, &mut f_new, &mut g1[..ne]);
+            sys.rhs_and_events(t + h, &y_new, &mut self.c.f_new, &mut self.c.g1[..ne]);
+            self.c.y_new = y_new;
             self.c.stats.rhs_evaluations += 1;
             let step = RadauStep { t0: t, h, c, y0: y, z };
-            let t_new = t + h;
+            self.c.t_new = t + h;
             let ratio = fac.clamp(0.2, 8.0);
             // Keep h (and its factorisation) for a modest proposed growth.
             let h_next = if (1.0..1.2).contains(&ratio) { h } else { h * ratio };
             self.c.h = if h < self.c.h { h_next.max(self.c.h) } else { h_next };
             self.jac_valid = iterations <= JACOBIAN_REUSE_ITERATIONS;
             self.last = Some(step);
-            return Ok(Attempt::Accepted { step, t_new, y_new, f_new, g1 });
+            return Ok(Attempt::Accepted(step));
         }
         self.c.stats.rejected_steps += 1;
         self.c.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };

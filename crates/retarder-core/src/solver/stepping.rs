@@ -32,12 +32,33 @@ pub(crate) struct Core<const N: usize> {
     pub opts: SolverOptions,
     /// Work counters.
     pub stats: SolverStats,
+    /// The end of the last accepted attempt (written by the method, in place): its time,
+    /// state, derivative and event functions.
+    pub t_new: f64,
+    /// The state at `t_new`.
+    pub y_new: [f64; N],
+    /// f(t_new, y_new).
+    pub f_new: [f64; N],
+    /// The event functions at `(t_new, y_new)`.
+    pub g1: [f64; MAX_EVENTS],
 }
 
 impl<const N: usize> Core<N> {
     /// At `(t0, y0)`, nothing computed yet.
     pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
-        Self { t: t0, y: y0, f: [0.0; N], f_valid: false, h: 0.0, opts, stats: SolverStats::default() }
+        Self {
+            t: t0,
+            y: y0,
+            f: [0.0; N],
+            f_valid: false,
+            h: 0.0,
+            opts,
+            stats: SolverStats::default(),
+            t_new: t0,
+            y_new: y0,
+            f_new: [0.0; N],
+            g1: [0.0; MAX_EVENTS],
+        }
     }
 
     /// Restarts at `(t, y)` after a discrete change: the stored derivative is dropped, the
@@ -73,22 +94,13 @@ impl<const N: usize> Core<N> {
 }
 
 /// One attempt's result.
-pub(crate) enum Attempt<St, const N: usize> {
+pub(crate) enum Attempt<St> {
     /// The step failed its error test or its iteration; the method set the next `h`.
     Rejected,
-    /// The step passed: its interpolant, its end, and the events there.
-    Accepted {
-        /// The interpolant on `[t, t_new]`.
-        step: St,
-        /// The step's end.
-        t_new: f64,
-        /// The state there.
-        y_new: [f64; N],
-        /// f(t_new, y_new).
-        f_new: [f64; N],
-        /// The event functions at `(t_new, y_new)`.
-        g1: [f64; MAX_EVENTS],
-    },
+    /// The step passed: its interpolant on `[t, t_new]`; its end (`t_new`, `y_new`, `f_new`,
+    /// the events `g1`) the method wrote into the [`Core`] (not returned by value: a step's
+    /// arrays are copied once, not at every hand-over).
+    Accepted(St),
 }
 
 /// A one-step method: its attempt of a step of size `h` from `core`'s `(t, y, f)`.
@@ -109,7 +121,7 @@ pub(crate) trait StepMethod<const N: usize> {
         w: &Weights<N>,
         h: f64,
         ne: usize,
-    ) -> Result<Attempt<Self::Step, N>, SolverError>;
+    ) -> Result<Attempt<Self::Step>, SolverError>;
 }
 
 /// Integrates towards `t_stop` with method `m`, calling `on_step(step, t_end)` for each
@@ -146,11 +158,12 @@ where
             c.t = t_stop;
             break;
         };
-        let Attempt::Accepted { step, t_new, y_new, f_new, g1 } = m.attempt(sys, &w, h, ne)? else {
+        let Attempt::Accepted(step) = m.attempt(sys, &w, h, ne)? else {
             continue;
         };
         let c = m.core();
-        if let Some((fired, te)) = step_events(sys, |tt| step.eval(tt), c.t, t_new, &g1, &mut g0) {
+        let t_new = c.t_new;
+        if let Some((fired, te)) = step_events(sys, |tt| step.eval(tt), c.t, t_new, &c.g1, &mut g0) {
             on_step(&step, te);
             c.t = te;
             c.y = step.eval(te);
@@ -161,8 +174,8 @@ where
         }
         let pause = on_step(&step, t_new).pause();
         c.t = if t_new >= t_stop { t_stop } else { t_new };
-        c.y = y_new;
-        c.f = f_new;
+        c.y = c.y_new;
+        c.f = c.f_new;
         if pause && c.t < t_stop {
             return Ok(Outcome::Paused);
         }

@@ -19,7 +19,7 @@
 
 use super::linalg::Lu;
 use super::stepping::{Attempt, Core, StepMethod};
-use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights, MAX_EVENTS};
+use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights};
 
 const SQRT2: f64 = std::f64::consts::SQRT_2;
 const GAMMA: f64 = 2.0 - SQRT2;
@@ -171,7 +171,7 @@ impl<const N: usize> TrBdf2<N> {
 
 impl<const N: usize> TrBdf2<N> {
     /// A stage's Newton iteration did not converge: a quarter of the step, a fresh Jacobian.
-    fn newton_failed(&mut self, h: f64) -> Attempt<HermiteStep<N>, N> {
+    fn newton_failed(&mut self, h: f64) -> Attempt<HermiteStep<N>> {
         self.c.stats.newton_failures += 1;
         self.c.stats.rejected_steps += 1;
         self.c.h = h * 0.25;
@@ -198,7 +198,7 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
         w: &Weights<N>,
         h: f64,
         ne: usize,
-    ) -> Result<Attempt<HermiteStep<N>, N>, SolverError> {
+    ) -> Result<Attempt<HermiteStep<N>>, SolverError> {
         let (t, y, k1) = (self.c.t, self.c.y, self.c.f);
         if !self.jac_valid {
             sys.jacobian(t, &y, &mut self.jac);
@@ -255,11 +255,11 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
             self.c.stats.steps += 1;
             // The stage derivative k3 solves the implicit relation; re-evaluate f at
             // y_new for the next step's explicit stage and the interpolant.
-            let (mut f_new, mut g1) = ([0.0; N], [0.0; MAX_EVENTS]);
-            sys.rhs_and_events(t + h, &y_new, &mut f_new, &mut g1[..ne]);
+            sys.rhs_and_events(t + h, &y_new, &mut self.c.f_new, &mut self.c.g1[..ne]);
             self.c.stats.rhs_evaluations += 1;
-            let step = HermiteStep { t0: t, h, y0: y, y1: y_new, f0: k1, f1: f_new };
-            let t_new = t + h;
+            let step = HermiteStep { t0: t, h, y0: y, y1: y_new, f0: k1, f1: self.c.f_new };
+            self.c.y_new = y_new;
+            self.c.t_new = t + h;
             let ratio = fac.clamp(0.2, 5.0);
             // Keep h (and its factorisation) for a modest proposed growth.
             let h_next = if (1.0..1.2).contains(&ratio) { h } else { h * ratio };
@@ -267,7 +267,7 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
             // Keep the Jacobian while Newton converges fast with it (at most two
             // iterations a stage); a slower convergence asks for a fresh one.
             self.jac_valid = it2.max(it3) <= JACOBIAN_REUSE_ITERATIONS;
-            return Ok(Attempt::Accepted { step, t_new, y_new, f_new, g1 });
+            return Ok(Attempt::Accepted(step));
         }
         self.c.stats.rejected_steps += 1;
         self.c.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };
