@@ -76,6 +76,7 @@ pub struct DenseStep<const N: usize> {
 
 impl<const N: usize> DenseStep<N> {
     /// The interpolated state at `t ∈ [t0, t0 + h]`.
+    #[inline]
     pub fn eval(&self, t: f64) -> [f64; N] {
         let th = (t - self.t0) / self.h;
         let th1 = 1.0 - th;
@@ -103,6 +104,8 @@ pub enum Outcome {
 #[derive(Debug, Clone)]
 pub struct Dopri5<const N: usize> {
     c: Core<N>,
+    /// The last accepted step's interpolant.
+    step: DenseStep<N>,
     /// ln of the previous accepted step's error (at least 1e-4): the PI controller's memory.
     ln_err_old: f64,
     /// Whether the last attempt was rejected (the next accepted step may not grow).
@@ -123,7 +126,12 @@ fn axpy<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f6
 impl<const N: usize> Dopri5<N> {
     /// An integrator at `(t0, y0)`.
     pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
-        Self { c: Core::new(t0, y0, opts), ln_err_old: ERR_OLD_MIN_LN, rejected_last: false }
+        Self {
+            c: Core::new(t0, y0, opts),
+            step: DenseStep { t0, h: 0.0, r: [[0.0; N]; 5] },
+            ln_err_old: ERR_OLD_MIN_LN,
+            rejected_last: false,
+        }
     }
 
     /// Restarts at `(t, y)` after a discrete change: the stored derivative is dropped, the
@@ -161,6 +169,10 @@ impl<const N: usize> StepMethod<N> for Dopri5<N> {
         &mut self.c
     }
 
+    fn accepted(&mut self) -> (&mut Core<N>, &DenseStep<N>) {
+        (&mut self.c, &self.step)
+    }
+
     fn begin<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, t_stop: f64) {
         if self.c.h <= 0.0 {
             self.c.h = self.initial_step(sys, w, t_stop - self.c.t);
@@ -168,13 +180,7 @@ impl<const N: usize> StepMethod<N> for Dopri5<N> {
         self.rejected_last = false;
     }
 
-    fn attempt<S: OdeSystem<N>>(
-        &mut self,
-        sys: &S,
-        w: &Weights<N>,
-        h: f64,
-        ne: usize,
-    ) -> Result<Attempt<DenseStep<N>>, SolverError> {
+    fn attempt<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, h: f64, ne: usize) -> Result<Attempt, SolverError> {
         let c = &mut self.c;
         let t = c.t;
         let y = &c.y;
@@ -227,7 +233,9 @@ impl<const N: usize> StepMethod<N> for Dopri5<N> {
         }
         self.ln_err_old = if err >= ERR_OLD_MIN { ln_err } else { ERR_OLD_MIN_LN };
         c.stats.steps += 1;
-        let mut r = [[0.0; N]; 5];
+        let step = &mut self.step;
+        (step.t0, step.h) = (t, h);
+        let r = &mut step.r;
         for i in 0..N {
             let ydiff = y_new[i] - y[i];
             let bspl = h * k1[i] - ydiff;
@@ -237,7 +245,6 @@ impl<const N: usize> StepMethod<N> for Dopri5<N> {
             r[3][i] = ydiff - h * k7[i] - bspl;
             r[4][i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
         }
-        let step = DenseStep { t0: t, h, r };
         // Do not let a step that only had to reach t_stop shrink the next one.
         if h < c.h {
             h_next = h_next.max(c.h);
@@ -246,7 +253,7 @@ impl<const N: usize> StepMethod<N> for Dopri5<N> {
         sys.events(t_new, &c.y_new, &mut c.g1[..ne]);
         c.t_new = t_new;
         self.rejected_last = false;
-        Ok(Attempt::Accepted(step))
+        Ok(Attempt::Accepted)
     }
 }
 

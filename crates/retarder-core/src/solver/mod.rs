@@ -168,6 +168,7 @@ macro_rules! one_step_integrator {
         }
 
         impl<const N: usize> $crate::solver::Interpolant<N> for $step<N> {
+            #[inline]
             fn eval(&self, t: f64) -> [f64; N] {
                 $step::eval(self, t)
             }

@@ -145,6 +145,7 @@ pub struct RadauStep<const N: usize> {
 
 impl<const N: usize> RadauStep<N> {
     /// The state at `t ∈ [t0, t0 + h]` (also a little beyond: the predictor of the next step).
+    #[inline]
     pub fn eval(&self, t: f64) -> [f64; N] {
         let s = (t - self.t0) / self.h;
         let c = self.c;
@@ -231,6 +232,10 @@ impl<const N: usize> StepMethod<N> for Radau5<N> {
         &mut self.c
     }
 
+    fn accepted(&mut self) -> (&mut Core<N>, &RadauStep<N>) {
+        (&mut self.c, self.last.as_ref().expect("an accepted step was stored"))
+    }
+
     fn begin<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, t_stop: f64) {
         let scale = 0.1 * self.c.opts.rtol.powf(0.2);
         self.c.implicit_begin(sys, w, t_stop, scale, 5, self.restarted);
@@ -242,13 +247,7 @@ impl<const N: usize> StepMethod<N> for Radau5<N> {
         self.last = None;
     }
 
-    fn attempt<S: OdeSystem<N>>(
-        &mut self,
-        sys: &S,
-        w: &Weights<N>,
-        h: f64,
-        ne: usize,
-    ) -> Result<Attempt<RadauStep<N>>, SolverError> {
+    fn attempt<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, h: f64, ne: usize) -> Result<Attempt, SolverError> {
         let na = N - sys.passive_tail().min(N);
         let (c, a) = (self.tab.c, self.tab.a);
         let (t, y) = (self.c.t, self.c.y);
@@ -378,7 +377,7 @@ impl<const N: usize> StepMethod<N> for Radau5<N> {
             self.c.h = if h < self.c.h { h_next.max(self.c.h) } else { h_next };
             self.jac_valid = iterations <= JACOBIAN_REUSE_ITERATIONS;
             self.last = Some(step);
-            return Ok(Attempt::Accepted(step));
+            return Ok(Attempt::Accepted);
         }
         self.c.stats.rejected_steps += 1;
         self.c.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };

@@ -94,13 +94,13 @@ impl<const N: usize> Core<N> {
 }
 
 /// One attempt's result.
-pub(crate) enum Attempt<St> {
+pub(crate) enum Attempt {
     /// The step failed its error test or its iteration; the method set the next `h`.
     Rejected,
-    /// The step passed: its interpolant on `[t, t_new]`; its end (`t_new`, `y_new`, `f_new`,
-    /// the events `g1`) the method wrote into the [`Core`] (not returned by value: a step's
-    /// arrays are copied once, not at every hand-over).
-    Accepted(St),
+    /// The step passed: the method wrote its interpolant on `[t, t_new]` into its own storage
+    /// ([`StepMethod::accepted`]) and its end (`t_new`, `y_new`, `f_new`, the events `g1`)
+    /// into the [`Core`]: a step's arrays are written once, not moved at every hand-over.
+    Accepted,
 }
 
 /// A one-step method: its attempt of a step of size `h` from `core`'s `(t, y, f)`.
@@ -109,19 +109,15 @@ pub(crate) trait StepMethod<const N: usize> {
     type Step: Interpolant<N>;
     /// The shared state.
     fn core(&mut self) -> &mut Core<N>;
+    /// The shared state and the interpolant of the last accepted attempt.
+    fn accepted(&mut self) -> (&mut Core<N>, &Self::Step);
     /// Before the first attempt of a call (`core.f` is valid): the first step size, or the
     /// step after a restart.
     fn begin<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, t_stop: f64);
     /// An event cut the last accepted step short (the state moved to the event).
     fn cut(&mut self) {}
     /// One attempt of a step of size `h`; sets `core.h` to the next proposal either way.
-    fn attempt<S: OdeSystem<N>>(
-        &mut self,
-        sys: &S,
-        w: &Weights<N>,
-        h: f64,
-        ne: usize,
-    ) -> Result<Attempt<Self::Step>, SolverError>;
+    fn attempt<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, h: f64, ne: usize) -> Result<Attempt, SolverError>;
 }
 
 /// Integrates towards `t_stop` with method `m`, calling `on_step(step, t_end)` for each
@@ -158,13 +154,13 @@ where
             c.t = t_stop;
             break;
         };
-        let Attempt::Accepted(step) = m.attempt(sys, &w, h, ne)? else {
+        let Attempt::Accepted = m.attempt(sys, &w, h, ne)? else {
             continue;
         };
-        let c = m.core();
+        let (c, step) = m.accepted();
         let t_new = c.t_new;
         if let Some((fired, te)) = step_events(sys, |tt| step.eval(tt), c.t, t_new, &c.g1, &mut g0) {
-            on_step(&step, te);
+            on_step(step, te);
             c.t = te;
             c.y = step.eval(te);
             c.f_valid = false;
@@ -172,7 +168,7 @@ where
             m.cut();
             return Ok(Outcome::Events(fired));
         }
-        let pause = on_step(&step, t_new).pause();
+        let pause = on_step(step, t_new).pause();
         c.t = if t_new >= t_stop { t_stop } else { t_new };
         c.y = c.y_new;
         c.f = c.f_new;

@@ -50,6 +50,7 @@ pub struct HermiteStep<const N: usize> {
 
 impl<const N: usize> HermiteStep<N> {
     /// The state at `t ∈ [t0, t0 + h]`.
+    #[inline]
     pub fn eval(&self, t: f64) -> [f64; N] {
         let s = (t - self.t0) / self.h;
         let h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s);
@@ -68,6 +69,8 @@ impl<const N: usize> HermiteStep<N> {
 #[derive(Debug, Clone)]
 pub struct TrBdf2<const N: usize> {
     c: Core<N>,
+    /// The last accepted step's interpolant.
+    step: HermiteStep<N>,
     /// The Jacobian, kept across accepted steps until a restart (a mode may have changed) or a
     /// Newton failure.
     jac: [[f64; N]; N],
@@ -87,6 +90,7 @@ impl<const N: usize> TrBdf2<N> {
     pub fn new(t0: f64, y0: [f64; N], opts: SolverOptions) -> Self {
         Self {
             c: Core::new(t0, y0, opts),
+            step: HermiteStep { t0, h: 0.0, y0, y1: y0, f0: [0.0; N], f1: [0.0; N] },
             jac: [[0.0; N]; N],
             jac_valid: false,
             contraction: 1.0,
@@ -171,7 +175,7 @@ impl<const N: usize> TrBdf2<N> {
 
 impl<const N: usize> TrBdf2<N> {
     /// A stage's Newton iteration did not converge: a quarter of the step, a fresh Jacobian.
-    fn newton_failed(&mut self, h: f64) -> Attempt<HermiteStep<N>> {
+    fn newton_failed(&mut self, h: f64) -> Attempt {
         self.c.stats.newton_failures += 1;
         self.c.stats.rejected_steps += 1;
         self.c.h = h * 0.25;
@@ -187,18 +191,16 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
         &mut self.c
     }
 
+    fn accepted(&mut self) -> (&mut Core<N>, &HermiteStep<N>) {
+        (&mut self.c, &self.step)
+    }
+
     fn begin<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, t_stop: f64) {
         self.c.implicit_begin(sys, w, t_stop, 0.01, 2, self.restarted);
         self.restarted = false;
     }
 
-    fn attempt<S: OdeSystem<N>>(
-        &mut self,
-        sys: &S,
-        w: &Weights<N>,
-        h: f64,
-        ne: usize,
-    ) -> Result<Attempt<HermiteStep<N>>, SolverError> {
+    fn attempt<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, h: f64, ne: usize) -> Result<Attempt, SolverError> {
         let (t, y, k1) = (self.c.t, self.c.y, self.c.f);
         if !self.jac_valid {
             sys.jacobian(t, &y, &mut self.jac);
@@ -257,7 +259,7 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
             // y_new for the next step's explicit stage and the interpolant.
             sys.rhs_and_events(t + h, &y_new, &mut self.c.f_new, &mut self.c.g1[..ne]);
             self.c.stats.rhs_evaluations += 1;
-            let step = HermiteStep { t0: t, h, y0: y, y1: y_new, f0: k1, f1: self.c.f_new };
+            self.step = HermiteStep { t0: t, h, y0: y, y1: y_new, f0: k1, f1: self.c.f_new };
             self.c.y_new = y_new;
             self.c.t_new = t + h;
             let ratio = fac.clamp(0.2, 5.0);
@@ -267,7 +269,7 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
             // Keep the Jacobian while Newton converges fast with it (at most two
             // iterations a stage); a slower convergence asks for a fresh one.
             self.jac_valid = it2.max(it3) <= JACOBIAN_REUSE_ITERATIONS;
-            return Ok(Attempt::Accepted(step));
+            return Ok(Attempt::Accepted);
         }
         self.c.stats.rejected_steps += 1;
         self.c.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };
