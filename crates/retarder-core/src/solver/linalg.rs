@@ -26,26 +26,14 @@ impl<const N: usize> Lu<N> {
         lu.factor_in_place(n).then_some(lu)
     }
 
-    /// Storage for [`Lu::factor_with`], holding nothing yet.
+    /// Storage for [`Lu::factor_shifted`], holding nothing yet.
     pub fn empty() -> Self {
         Self { lu: [[0.0; N]; N], inv: [0.0; N], piv: [0; N], n: 0 }
     }
 
-    /// Factorises, in this storage (no copy of the matrix), the leading `n × n` block of the
-    /// matrix whose entries `fill(i, j)` gives; `false` if it is singular (the factorisation is
-    /// then not usable).
-    pub fn factor_with(&mut self, n: usize, mut fill: impl FnMut(usize, usize) -> f64) -> bool {
-        for i in 0..n {
-            for j in 0..n {
-                self.lu[i][j] = fill(i, j);
-            }
-        }
-        self.factor_in_place(n)
-    }
-
-    /// Factorises the leading `n × n` block of the iteration matrix `d·I − s·J` of an implicit
-    /// method; `false` if it is singular. (The rows are filled as slices, which the compiler
-    /// vectorises, where [`Lu::factor_with`] fills entry by entry.)
+    /// Factorises, in this storage, the leading `n × n` block of the iteration matrix
+    /// `d·I − s·J` of an implicit method; `false` if it is singular (the factorisation is then
+    /// not usable). The rows are filled as slices, which the compiler vectorises.
     pub fn factor_shifted(&mut self, n: usize, d: f64, s: f64, jac: &[[f64; N]; N]) -> bool {
         for (i, (row, jrow)) in self.lu[..n].iter_mut().zip(&jac[..n]).enumerate() {
             for (a, j) in row[..n].iter_mut().zip(&jrow[..n]) {
@@ -238,6 +226,21 @@ mod tests {
             assert!((s[i] - x[i]).abs() < 1e-14);
         }
         assert!(Lu::new([[1.0, 2.0], [2.0, 4.0]]).is_none());
+    }
+
+    /// The iteration matrix 2·I − 0.5·J of the leading 2 × 2 block of a 3 × 3 J, with a known
+    /// solution: J = [[4, 2], [−2, 6]] gives A = [[0, −1], [1, −1]] (a zero pivot: it must
+    /// swap), x = (1, −2) gives b = A·x = (2, 3); the trailing entry is passed through.
+    #[test]
+    fn factors_a_shifted_leading_block() {
+        let jac = [[4.0, 2.0, 9.0], [-2.0, 6.0, 9.0], [9.0, 9.0, 9.0]];
+        let mut lu = Lu::<3>::empty();
+        assert!(lu.factor_shifted(2, 2.0, 0.5, &jac));
+        let x = lu.solve(&[2.0, 3.0, 7.0]);
+        assert!((x[0] - 1.0).abs() < 1e-15 && (x[1] + 2.0).abs() < 1e-15, "{x:?}");
+        assert_eq!(x[2], 7.0);
+        // d·I − s·J singular: s = 1/2 of J = [[4, 0], [0, 4]] against d = 2.
+        assert!(!lu.factor_shifted(2, 2.0, 0.5, &[[4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0; 3]]));
     }
 
     /// A complex system with a known solution: A = R + i·S, x = u + i·v, b = A·x.
