@@ -9,6 +9,8 @@
 //! calling thread watches for Ctrl-C ([`interrupt`]). The Python layer (`retarder/__init__.py`)
 //! turns these into result objects.
 
+#![forbid(unsafe_code)]
+
 mod interrupt;
 mod run;
 mod source;

@@ -9,7 +9,7 @@ pub fn run(file: &Path, sets: &[String]) -> Result<(), u8> {
     let rows = listing(&loaded.scenario);
     let w = rows.iter().map(|r| r.0.len()).max().unwrap_or(10);
     let n = loaded.explicit_keys.len();
-    println!(
+    outln!(
         "{}: valid ({n} key{} set, the rest are the paper's defaults)",
         file.display(),
         if n == 1 { "" } else { "s" }
@@ -27,7 +27,7 @@ pub fn run(file: &Path, sets: &[String]) -> Result<(), u8> {
         } else {
             "   (default)"
         };
-        println!("  {k:<w$} = {v}{unit}{origin}");
+        outln!("  {k:<w$} = {v}{unit}{origin}");
     }
     Ok(())
 }

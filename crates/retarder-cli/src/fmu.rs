@@ -140,7 +140,7 @@ pub fn run(file: &Path, out: Option<PathBuf>, sets: &[String], quiet: bool) -> R
     })?;
     if !quiet {
         let vars = retarder_fmu::variables::table(sc).map(|v| v.len()).unwrap_or(0);
-        println!(
+        outln!(
             "{}: FMI 2.0 co-simulation FMU of the {} level, {vars} variables, GUID {guid}",
             out.display(),
             sc.level.name()

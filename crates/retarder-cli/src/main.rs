@@ -3,6 +3,10 @@
 //! A thin front end: arguments are parsed here, scenarios are loaded and checked by
 //! `retarder-io`, simulated by `retarder-core`, drawn by `retarder-plot`.
 
+#![forbid(unsafe_code)]
+
+#[macro_use]
+mod stdout;
 mod check;
 mod fmu;
 mod linearize;
@@ -46,8 +50,8 @@ pub fn out_error(e: retarder_io::output::OutputError) -> u8 {
 pub fn report(result: anyhow::Result<(String, std::path::PathBuf)>, code: u8) -> Result<(), u8> {
     match result {
         Ok((text, dir)) => {
-            print!("{text}");
-            println!("wrote {}", dir.display());
+            out!("{text}");
+            outln!("wrote {}", dir.display());
             Ok(())
         }
         Err(e) => {
@@ -328,7 +332,7 @@ fn schema(name: &str) -> Result<(), u8> {
     let level = name.strip_prefix("summary-").unwrap_or("");
     match retarder_core::sim::report::summary_schema(level) {
         Some(s) => {
-            println!("{}", serde_json::to_string_pretty(&s).unwrap_or_default());
+            outln!("{}", serde_json::to_string_pretty(&s).unwrap_or_default());
             Ok(())
         }
         None => {
@@ -339,13 +343,6 @@ fn schema(name: &str) -> Result<(), u8> {
 }
 
 fn main() -> ExitCode {
-    // Output piped into `head` and closed: end quietly, as other command-line tools do,
-    // instead of failing on the next print.
-    #[cfg(unix)]
-    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
-    unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
-    }
     // Ctrl-C and SIGTERM: remove this run's partial result folders; the previous results stay.
     let _ = ctrlc::set_handler(|| {
         retarder_io::output::remove_partials();

@@ -186,8 +186,8 @@ pub fn run(
         eprintln!("warning: {a}");
     }
     if !quiet {
-        print!("{}", result.report(wall));
-        println!("  wrote {}", out_dir.display());
+        out!("{}", result.report(wall));
+        outln!("  wrote {}", out_dir.display());
     }
     Ok(())
 }

@@ -13,7 +13,7 @@ pub fn run(name: Option<&str>, list: bool, all: bool, out: Option<PathBuf>) -> R
     if list || (name.is_none() && !all) {
         let w = studies.iter().map(|s| s.name.len()).max().unwrap_or(0);
         for s in &studies {
-            println!("{:<w$}  {}", s.name, s.description);
+            outln!("{:<w$}  {}", s.name, s.description);
         }
         if !list {
             eprintln!("error: give a study name, --all or --list");
@@ -44,9 +44,9 @@ pub fn run(name: Option<&str>, list: bool, all: bool, out: Option<PathBuf>) -> R
         let dir = dir_of(n);
         match retarder_studies::run(n, &dir) {
             Ok(o) => {
-                println!("{n}: wrote {}", o.dir.display());
+                outln!("{n}: wrote {}", o.dir.display());
                 for line in crate::table::findings_lines(&o.findings) {
-                    println!("{line}");
+                    outln!("{line}");
                 }
             }
             Err(e) => {

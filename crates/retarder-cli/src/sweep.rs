@@ -85,7 +85,7 @@ pub fn run(a: &Args<'_>) -> Result<(), u8> {
     match result {
         Ok(o) => {
             if !a.quiet {
-                println!("{} runs, {} failed; wrote {}", o.runs, o.errors, o.dir.display());
+                outln!("{} runs, {} failed; wrote {}", o.runs, o.errors, o.dir.display());
             }
             Ok(())
         }
@@ -102,7 +102,7 @@ pub fn merge(shards: &[PathBuf], out: &Path, quiet: bool) -> Result<(), u8> {
     match sweep::merge(shards, out) {
         Ok(o) => {
             if !quiet {
-                println!("{} runs, {} failed; wrote {}", o.runs, o.errors, o.dir.display());
+                outln!("{} runs, {} failed; wrote {}", o.runs, o.errors, o.dir.display());
             }
             Ok(())
         }
@@ -158,21 +158,22 @@ pub fn identify(a: &IdentifyArgs<'_>) -> Result<(), u8> {
                     let se = p
                         .std_error
                         .map_or("undetermined".to_string(), |s| format!("± {}", retarder_io::html::significant(s, 3)));
-                    println!(
+                    outln!(
                         "  {k} = {} {se} [{}] (from {})",
                         retarder_io::html::significant(p.value, 6),
                         p.unit,
                         p.initial
                     );
                 }
-                println!(
+                outln!(
                     "  residual RMS {:.3} of each column's standard deviation; {} runs",
-                    o.fit.residual_rms, o.fit.evaluations
+                    o.fit.residual_rms,
+                    o.fit.evaluations
                 );
                 for w in &o.fit.warnings {
                     eprintln!("warning: {w}");
                 }
-                println!("  wrote {}", o.dir.display());
+                outln!("  wrote {}", o.dir.display());
             }
             Ok(())
         }
@@ -288,9 +289,9 @@ pub fn design(a: &DesignArgs<'_>) -> Result<(), u8> {
             if !a.quiet {
                 let d = &o.design;
                 for (k, v) in &d.best.values {
-                    println!("  {k} = {}", retarder_io::html::significant(*v, 6));
+                    outln!("  {k} = {}", retarder_io::html::significant(*v, 6));
                 }
-                println!(
+                outln!(
                     "  {} = {} ({}); {} runs{}",
                     problem.goal.figure(),
                     d.best.objective.map_or("—".into(), |v| retarder_io::html::significant(v, 6)),
@@ -299,14 +300,14 @@ pub fn design(a: &DesignArgs<'_>) -> Result<(), u8> {
                     if d.converged { "" } else { ", budget spent" }
                 );
                 for (name, e) in &o.references {
-                    println!(
+                    outln!(
                         "  {name}: {} = {} ({})",
                         problem.goal.figure(),
                         e.objective.map_or("—".into(), |v| retarder_io::html::significant(v, 6)),
                         if e.feasible { "constraints kept" } else { "constraints broken" }
                     );
                 }
-                println!("  wrote {}", o.dir.display());
+                outln!("  wrote {}", o.dir.display());
             }
             Ok(())
         }

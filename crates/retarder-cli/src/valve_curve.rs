@@ -24,9 +24,9 @@ pub fn run(file: Option<&Path>, out: Option<PathBuf>, sets: &[String]) -> Result
     crate::check_out(&dir, &inputs)?;
     match retarder_studies::valve::valve_curve(&base, &dir) {
         Ok(c) => {
-            print!("{}", c.table);
+            out!("{}", c.table);
             for (name, m) in &c.metrics {
-                println!(
+                outln!(
                     "{name}: gain {:.4} bar/A, offset {:.4} bar, linearity {:.2} % of span, hysteresis {}",
                     m.static_gain / 1e5,
                     m.offset / 1e5,
@@ -34,7 +34,7 @@ pub fn run(file: Option<&Path>, out: Option<PathBuf>, sets: &[String]) -> Result
                     m.hysteresis_percent.map_or("—".into(), |h| format!("{h:.2} % of span"))
                 );
             }
-            println!("wrote {}", c.dir.display());
+            outln!("wrote {}", c.dir.display());
             Ok(())
         }
         Err(e) => {

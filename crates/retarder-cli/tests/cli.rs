@@ -641,3 +641,25 @@ fn the_readmes_scenario_is_a_sensible_run() {
     assert!(s["speed_hold"]["settling_time_s"].is_number(), "{}", s["speed_hold"]);
     assert_eq!(s["warnings"], serde_json::json!([]), "{}", stderr(&o));
 }
+
+/// A reader that has gone (`retarder study --list | head -0`): the output ends quietly with
+/// status 0, no panic and no signal death. The pipe's read end is closed before the program
+/// starts, so its first write fails with EPIPE every time.
+#[test]
+fn a_closed_standard_output_ends_quietly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let ex = examples().join("brake-step.toml");
+    for args in [vec!["study", "--list"], vec!["check", ex.to_str().unwrap()]] {
+        let o = common::bin()
+            .args(&args)
+            .current_dir(tmp.path())
+            .stdout(writer.try_clone().unwrap())
+            .stderr(std::process::Stdio::piped())
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {:?} {}", o.status, stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
+    }
+}

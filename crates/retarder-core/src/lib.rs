@@ -29,6 +29,8 @@
 //! - [`real`]: the number type of the models (f64 or a dual number) and the AD Jacobian
 //! - [`constants`]: g, the standard atmosphere, unit factors
 
+#![forbid(unsafe_code)]
+
 pub mod capability;
 pub mod constants;
 pub mod control;

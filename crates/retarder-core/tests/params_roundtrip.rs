@@ -260,3 +260,63 @@ fn no_derived_default_is_refused_at_the_ends_of_the_ranges() {
         assert!((sc.driver.max_force_n - 0.6 * 250e3 * 9.80665).abs() < 1e-6);
     }
 }
+
+/// The numeric leaves of `v` with their paths.
+fn leaves(v: &serde_json::Value, path: String, out: &mut Vec<(String, f64)>) {
+    match v {
+        serde_json::Value::Number(x) => out.push((path, x.as_f64().unwrap_or(f64::NAN))),
+        serde_json::Value::Array(a) => a.iter().enumerate().for_each(|(i, x)| leaves(x, format!("{path}[{i}]"), out)),
+        serde_json::Value::Object(m) => m.iter().for_each(|(k, x)| leaves(x, format!("{path}.{k}"), out)),
+        _ => {}
+    }
+}
+
+/// Every number of the scenario is some parameter's: a field added to a component's struct
+/// without its declaration fails here. Each number and integer row's setter writes a value no
+/// default has; a numeric leaf of the serialized scenario that none of them changed is named
+/// below with the row that owns it (lists, tables and signals are read whole by their rows).
+#[test]
+fn every_number_of_the_scenario_is_declared() {
+    use retarder_core::params::spec::Kind;
+    // Read whole by their rows: signals (a constant, a table, a step, a ramp), lists (the
+    // gearbox's ratios, the stage demands) and tables (λ(filling), the ports' area), the route.
+    // Not a parameter: the solver's cap on steps (MAX_STEPS, a constant of the program).
+    let owned_whole = |path: &str| {
+        [
+            ".control.mode.current.",
+            ".control.mode.demand.",
+            ".control.mode.demands[",
+            ".rotor_speed.",
+            ".vehicle.gearbox.ratios[",
+            ".retarder.lambda.filling[",
+            ".retarder.lambda.lambda[",
+            ".valve.ports.shape.",
+            ".route.",
+            ".simulation.solver.max_steps",
+        ]
+        .iter()
+        .any(|p| path.starts_with(p))
+    };
+    let mut uncovered = BTreeSet::new();
+    for (name, v) in cases() {
+        let sc = resolved(&v);
+        let mut marked = sc.clone();
+        for (i, p) in params().iter().enumerate() {
+            match &p.kind {
+                Kind::Num(x) => (x.set)(&mut marked, 7.0e5 + i as f64 * 0.125),
+                Kind::Int(x) => (x.set)(&mut marked, 700_000 + i as i64),
+                _ => {}
+            }
+        }
+        let (mut a, mut b) = (vec![], vec![]);
+        leaves(&serde_json::to_value(&sc).unwrap(), String::new(), &mut a);
+        leaves(&serde_json::to_value(&marked).unwrap(), String::new(), &mut b);
+        let b: std::collections::BTreeMap<String, f64> = b.into_iter().collect();
+        for (path, x) in &a {
+            if b.get(path) == Some(x) && !owned_whole(path) {
+                uncovered.insert(format!("{path} ({name})"));
+            }
+        }
+    }
+    assert!(uncovered.is_empty(), "numbers no declaration writes: {uncovered:#?}");
+}

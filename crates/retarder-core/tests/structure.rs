@@ -1,6 +1,6 @@
 //! The architecture's rules (docs/architecture.md), checked on the sources: the core's
 //! top-level modules import each other without a cycle, no component reaches into the
-//! scenario, and the core has no `unsafe`.
+//! scenario, and no crate but the FMI boundary (`retarder-fmu`) has `unsafe`.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -96,8 +96,32 @@ fn no_component_reaches_into_the_scenario_and_the_core_has_no_unsafe() {
         if component {
             assert!(!text.contains("Scenario"), "{file} names the Scenario outside its tests");
         }
-        assert!(!text.contains("unsafe"), "{file} has unsafe code (only the FMI boundary may)");
+        assert!(
+            !text.replace("#![forbid(unsafe_code)]", "").contains("unsafe"),
+            "{file} has unsafe code (only the FMI boundary may)"
+        );
     }
+}
+
+/// `unsafe` only at the FMI boundary: the command line and the result writer reach the OS
+/// through safe wrappers (rustix), the core has none.
+#[test]
+fn unsafe_code_only_in_the_fmi_boundary() {
+    let crates = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut checked = 0;
+    for krate in ["retarder-core", "retarder-io", "retarder-cli", "retarder-plot", "retarder-studies", "../python"] {
+        let mut files = vec![];
+        sources(&crates.join(krate).join("src"), &mut files);
+        for f in files {
+            assert!(
+                !code(&f).replace("#![forbid(unsafe_code)]", "").contains("unsafe"),
+                "{} has unsafe code (only the FMI boundary may)",
+                f.display()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "only {checked} source files found: the crate layout moved");
 }
 
 /// `Checked` exists only after the check: an invalid scenario gets its issues instead, and the

@@ -6,6 +6,8 @@
 //! written as CSV and JSON. Every error names the key path and, where there is one, the file,
 //! line and column.
 
+#![forbid(unsafe_code)]
+
 pub mod arrow;
 pub mod csv;
 pub mod error;

@@ -233,10 +233,8 @@ fn process_alive(pid: u32) -> bool {
     #[cfg(unix)]
     {
         // kill(pid, 0) sends nothing; it fails with ESRCH when there is no such process.
-        let Ok(p) = libc::pid_t::try_from(pid) else { return true };
-        // SAFETY: signal 0 only checks for the process; no memory is involved.
-        let r = unsafe { libc::kill(p, 0) };
-        r == 0 || io::Error::last_os_error().raw_os_error() != Some(libc::ESRCH)
+        let Some(p) = i32::try_from(pid).ok().and_then(rustix::process::Pid::from_raw) else { return true };
+        !matches!(rustix::process::test_kill_process(p), Err(rustix::io::Errno::SRCH))
     }
     #[cfg(not(unix))]
     {
@@ -284,28 +282,12 @@ fn clean_stale(parent: &Path, name: &str, target: &Path) -> Result<(), OutputErr
 fn exchange(a: &Path, b: &Path) -> io::Result<bool> {
     #[cfg(target_os = "linux")]
     {
-        use std::ffi::CString;
-        use std::os::unix::ffi::OsStrExt;
-        let ca = CString::new(a.as_os_str().as_bytes()).map_err(io::Error::other)?;
-        let cb = CString::new(b.as_os_str().as_bytes()).map_err(io::Error::other)?;
-        // SAFETY: both are valid NUL-terminated paths that live across the call.
-        let r = unsafe {
-            libc::syscall(
-                libc::SYS_renameat2,
-                libc::AT_FDCWD,
-                ca.as_ptr(),
-                libc::AT_FDCWD,
-                cb.as_ptr(),
-                libc::RENAME_EXCHANGE,
-            )
-        };
-        if r == 0 {
-            return Ok(true);
-        }
-        let e = io::Error::last_os_error();
-        match e.raw_os_error() {
-            Some(libc::EINVAL) | Some(libc::ENOSYS) | Some(libc::EOPNOTSUPP) => Ok(false),
-            _ => Err(e),
+        use rustix::fs::{renameat_with, RenameFlags, CWD};
+        use rustix::io::Errno;
+        match renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE) {
+            Ok(()) => Ok(true),
+            Err(Errno::INVAL | Errno::NOSYS | Errno::OPNOTSUPP) => Ok(false),
+            Err(e) => Err(e.into()),
         }
     }
     #[cfg(not(target_os = "linux"))]

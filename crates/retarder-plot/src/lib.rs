@@ -4,6 +4,8 @@
 //! font (DejaVu Sans, Bitstream Vera licence, `assets/`) is embedded in the binary, so no
 //! system fonts are needed.
 
+#![forbid(unsafe_code)]
+
 pub mod figure;
 pub mod timeseries;
 

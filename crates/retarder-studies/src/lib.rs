@@ -4,6 +4,8 @@
 //! this model, writes the time series of every run, a figure and a `summary.json`, and
 //! states its finding in numbers. `retarder study --list` shows them.
 
+#![forbid(unsafe_code)]
+
 pub mod brake;
 pub mod capability;
 pub mod fit;
