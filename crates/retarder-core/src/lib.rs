@@ -16,6 +16,7 @@
 //! - [`pneumatics`]: the proportional valve, its ports, orifice flow and air chamber (docs/physics.md §4)
 //! - [`oil`]: the oil sump, the working circuit, its clamps, the brake's rating (docs/physics.md §5, §5a)
 //! - [`retarder`]: the torque law `T = λ(p)·ρ·ω²·D⁵` (docs/physics.md §2)
+//! - [`engine_brake`]: the exhaust flap and compression-release brake, through the gear (docs/brakes.md)
 //! - [`thermal`]: the coolant, thermostat, radiator and derating; the service brakes' heat (§7)
 //! - [`route`]: grade and elevation over distance (docs/physics.md §8)
 //! - [`control`]: signals, the control unit's limits, the constant-speed PID, the driver (§6)
@@ -34,6 +35,7 @@
 pub mod capability;
 pub mod constants;
 pub mod control;
+pub mod engine_brake;
 pub mod linear;
 pub mod oil;
 pub mod params;

@@ -39,6 +39,23 @@ pub fn tanh<D: Real>(x: D) -> D {
     }
 }
 
+/// Linear interpolation of `x` in a table `(xs, ys)` with `xs` strictly increasing (at least
+/// two points), constant beyond its ends, for any number type (the interval chosen at the
+/// value; a zero slope beyond the ends).
+pub fn interp_of<D: Real>(xs: &[f64], ys: &[f64], x: D) -> D {
+    let n = xs.len();
+    let xr = x.re();
+    if n < 2 || xr <= xs[0] {
+        return D::from(ys[0]);
+    }
+    if xr >= xs[n - 1] {
+        return D::from(ys[n - 1]);
+    }
+    let i = xs.partition_point(|&v| v <= xr).clamp(1, n - 1) - 1;
+    let slope = (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i]);
+    (x - xs[i]) * slope + ys[i]
+}
+
 /// The Jacobian `∂f/∂y` of a model written once over [`Real`], by forward-mode AD: one pass
 /// of `f` with dual numbers per column, for the first `columns` columns (the rest, the
 /// columns of passive states, are zero).

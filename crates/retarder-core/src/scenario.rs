@@ -141,6 +141,10 @@ pub struct Scenario {
     pub thermal: crate::thermal::ThermalParams,
     /// The service brakes' heat (`service_brakes.*`; full level).
     pub service_brakes: crate::thermal::BrakeHeatParams,
+    /// The engine brake (`engine_brake.*`; full level; none by default).
+    pub engine_brake: crate::engine_brake::EngineBrakeParams,
+    /// The retarder's oil as a heat lump (`retarder_oil.*`; full level; none by default).
+    pub retarder_oil: crate::thermal::RetarderOilParams,
 }
 
 /// Most steps (accepted and rejected) of one run before the solver gives up.
@@ -245,6 +249,8 @@ impl Scenario {
                 sample_time_s: 0.0,
                 stage_schedule: None,
                 speed_limits: vec![],
+                blending: crate::control::blending::Blending::EngineBrakeFirst,
+                oil_protection: crate::thermal::OilProtection { start_c: 0.0, band_k: 0.0, min_factor: 0.0 },
             },
             driver: DriverParams {
                 service_brakes: false,
@@ -292,6 +298,20 @@ impl Scenario {
                 cooling_w_k: 0.0,
                 cooling_speed_w_s_k_m: 0.0,
                 fade_temperature_c: 0.0,
+            },
+            engine_brake: crate::engine_brake::EngineBrakeParams {
+                kind: crate::engine_brake::EngineBrakeKind::None,
+                speed_rpm: vec![],
+                torque_nm: vec![],
+                stages: vec![],
+                time_constant_s: 0.0,
+                coolant_heat_share: 0.0,
+            },
+            retarder_oil: crate::thermal::RetarderOilParams {
+                lumped: false,
+                heat_capacity_j_k: 0.0,
+                exchanger_conductance_w_k: 0.0,
+                initial_temperature_c: 0.0,
             },
         }
     }

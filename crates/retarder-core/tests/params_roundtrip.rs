@@ -279,7 +279,8 @@ fn leaves(v: &serde_json::Value, path: String, out: &mut Vec<(String, f64)>) {
 fn every_number_of_the_scenario_is_declared() {
     use retarder_core::params::spec::Kind;
     // Read whole by their rows: signals (a constant, a table, a step, a ramp), lists (the
-    // gearbox's ratios, the stage demands) and tables (λ(filling), the ports' area), the route.
+    // gearbox's ratios, the stage demands, the engine brake's table and stages) and tables
+    // (λ(filling), the ports' area), the route.
     // Not a parameter: the solver's cap on steps (MAX_STEPS, a constant of the program).
     let owned_whole = |path: &str| {
         [
@@ -288,6 +289,9 @@ fn every_number_of_the_scenario_is_declared() {
             ".control.mode.demands[",
             ".rotor_speed.",
             ".vehicle.gearbox.ratios[",
+            ".engine_brake.speed_rpm[",
+            ".engine_brake.torque_nm[",
+            ".engine_brake.stages[",
             ".retarder.lambda.filling[",
             ".retarder.lambda.lambda[",
             ".valve.ports.shape.",

@@ -161,6 +161,7 @@ fn boxed<const N: usize, M: Driven<N> + Send + 'static>(
 /// ([`ScenarioRef::Shared`]): the stepper may move and be sent to another thread freely.
 pub fn build(scenario: Scenario) -> Result<Box<dyn Stepping>, String> {
     scenario.check().map_err(|v| v.iter().map(|i| i.to_string()).collect::<Vec<_>>().join("; "))?;
+    crate::variables::table(&scenario)?;
     let sc = Arc::new(scenario);
     let sim = sc.simulation;
     match sc.level {

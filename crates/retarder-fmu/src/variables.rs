@@ -135,6 +135,12 @@ pub fn table(sc: &Scenario) -> Result<Vec<Variable>, String> {
     if sc.level == ModelLevel::Vehicle {
         return Err("an FMU is made of model.level = \"full\", \"brake\" or \"valve\"; the vehicle level's brake is a filling map without the valve (use model.level = \"full\" for the vehicle with the whole chain)".into());
     }
+    if sc.engine_brake.fitted() {
+        return Err("engine_brake.kind: the FMU does not carry an engine brake yet (its variables are those of the chain without one); export the scenario with engine_brake.kind = \"none\"".into());
+    }
+    if sc.retarder_oil.lumped {
+        return Err("retarder_oil.model: the FMU does not carry the retarder's oil lump yet; export the scenario with retarder_oil.model = \"none\"".into());
+    }
     let mut vars = vec![];
     for (k, c) in columns(sc.level).into_iter().enumerate() {
         vars.push(Variable {

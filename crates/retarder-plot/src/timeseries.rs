@@ -23,11 +23,7 @@ fn panels(s: &TimeSeries, x: &[f64]) -> Vec<Panel> {
             ],
             ..Default::default()
         },
-        Panel {
-            y_label: "retarder torque [N m]".into(),
-            series: vec![Series::new("", x.to_vec(), col("retarder_torque_nm"))],
-            ..Default::default()
-        },
+        power_or_torque(s, x),
         Panel {
             y_label: "service-brake force [kN]".into(),
             series: vec![Series::new(service_label, x.to_vec(), kn)],
@@ -46,8 +42,29 @@ fn panels(s: &TimeSeries, x: &[f64]) -> Vec<Panel> {
     ]
 }
 
-/// Speed (with the set speed), filling and demand, retarder torque, service-brake force,
-/// grade and elevation over time.
+/// The retarder's torque; with an engine brake fitted, both brakes' powers instead (what their
+/// published figures give).
+fn power_or_torque(s: &TimeSeries, x: &[f64]) -> Panel {
+    if s.index("engine_brake_power_w").is_none() {
+        return Panel {
+            y_label: "retarder torque [N m]".into(),
+            series: vec![Series::new("", x.to_vec(), s.column("retarder_torque_nm"))],
+            ..Default::default()
+        };
+    }
+    let kw = |n: &str| s.column(n).iter().map(|p| p * 1e-3).collect::<Vec<f64>>();
+    Panel {
+        y_label: "braking power [kW]".into(),
+        series: vec![
+            Series::new("retarder", x.to_vec(), kw("retarder_power_w")),
+            Series::new("engine brake", x.to_vec(), kw("engine_brake_power_w")),
+        ],
+        ..Default::default()
+    }
+}
+
+/// Speed (with the set speed), filling and demand, retarder torque (with an engine brake both
+/// brakes' powers), service-brake force, grade and elevation over time.
 pub fn time_figure(s: &TimeSeries, title: &str) -> Figure {
     Figure {
         title: format!("{title}: over time"),
@@ -141,6 +158,28 @@ fn brake_panels(s: &TimeSeries, t: &[f64]) -> Vec<Panel> {
     ]
 }
 
+/// The brakes' torques at the propeller shaft (the retarder's, an engine brake's where one is
+/// fitted) and the service brakes' force.
+fn brake_series(s: &TimeSeries, x: &[f64]) -> Vec<Series> {
+    let scaled = |n: &str| s.column(n).iter().map(|v| v * 1e-3).collect::<Vec<f64>>();
+    let mut v = vec![Series::new("retarder torque", x.to_vec(), scaled("retarder_torque_nm"))];
+    if s.index("engine_brake_torque_nm").is_some() {
+        v.push(Series::new("engine brake torque", x.to_vec(), scaled("engine_brake_torque_nm")));
+    }
+    v.push(Series::dashed("service brakes", x.to_vec(), scaled("service_brake_force_n")));
+    v
+}
+
+/// The coolant's and the service brakes' temperatures, and the retarder oil's with a lump.
+fn temperature_series(s: &TimeSeries, x: &[f64]) -> Vec<Series> {
+    let mut v = vec![Series::new("coolant", x.to_vec(), s.column("coolant_temperature_c"))];
+    if s.index("retarder_oil_temperature_c").is_some() {
+        v.push(Series::new("retarder oil", x.to_vec(), s.column("retarder_oil_temperature_c")));
+    }
+    v.push(Series::dashed("service brakes", x.to_vec(), s.column("service_brake_temperature_c")));
+    v
+}
+
 /// The whole chain over distance: speed with the set speed, coil current with its ceiling,
 /// sump pressure and filling, retarder torque and service-brake force, coolant and brake
 /// temperatures with the derate factor.
@@ -148,7 +187,15 @@ pub fn chain_figure(s: &TimeSeries, title: &str) -> Figure {
     let x: Vec<f64> = s.column("distance_m").iter().map(|d| d / 1000.0).collect();
     let col = |n: &str| s.column(n);
     let scaled = |n: &str, k: f64| s.column(n).iter().map(|v| v * k).collect::<Vec<f64>>();
-    let ceiling: Vec<f64> = col("full_current_a").iter().zip(col("derate_factor")).map(|(i, f)| i * f).collect();
+    // The ceiling: the torque limit's current times the smaller of the coolant's and the
+    // oil's derate factors (the oil's only with an oil lump).
+    let oil = s.index("oil_derate_factor").map(|_| col("oil_derate_factor"));
+    let ceiling: Vec<f64> = col("full_current_a")
+        .iter()
+        .zip(col("derate_factor"))
+        .enumerate()
+        .map(|(k, (i, f))| i * oil.as_ref().map_or(f, |o| f.min(o[k])))
+        .collect();
     Figure {
         title: format!("{title}: the chain over distance"),
         x_label: "distance [km]".into(),
@@ -177,22 +224,8 @@ pub fn chain_figure(s: &TimeSeries, title: &str) -> Figure {
                 ],
                 ..Default::default()
             },
-            Panel {
-                y_label: "torque [kN m], force [kN]".into(),
-                series: vec![
-                    Series::new("retarder torque", x.clone(), scaled("retarder_torque_nm", 1e-3)),
-                    Series::dashed("service brakes", x.clone(), scaled("service_brake_force_n", 1e-3)),
-                ],
-                ..Default::default()
-            },
-            Panel {
-                y_label: "temperature [°C]".into(),
-                series: vec![
-                    Series::new("coolant", x.clone(), col("coolant_temperature_c")),
-                    Series::dashed("service brakes", x.clone(), col("service_brake_temperature_c")),
-                ],
-                ..Default::default()
-            },
+            Panel { y_label: "torque [kN m], force [kN]".into(), series: brake_series(s, &x), ..Default::default() },
+            Panel { y_label: "temperature [°C]".into(), series: temperature_series(s, &x), ..Default::default() },
         ],
         ..Default::default()
     }

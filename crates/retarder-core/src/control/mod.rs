@@ -2,11 +2,13 @@
 //!
 //! - [`signal`]: time signals for demands and currents (constant, step, ramp, sine, table)
 //! - [`pid`]: the sampled constant-speed PID with anti-windup
+//! - [`blending`]: how one demand is shared between the engine brake and the retarder
 //!
 //! The control unit turns a brake demand `u ∈ [0, 1]` into the plant's input (at the vehicle
 //! level the filling `p = u`), capped so that the torque stays within
 //! `min(T_max, P_max/ω_p)` ([`crate::retarder::RetarderParams::filling_limit`]).
 
+pub mod blending;
 pub mod driver;
 pub mod pid;
 pub mod signal;
@@ -74,6 +76,11 @@ pub struct ControlParams {
     /// Speed limits of route pieces: `(from distance [m], limit [m/s])`, in order; the set
     /// speed is at most the limit in force (`control.speed_limits`; constant-speed mode).
     pub speed_limits: Vec<(f64, f64)>,
+    /// How the demand is shared with an engine brake (`control.blending`; full level, with an
+    /// engine brake).
+    pub blending: blending::Blending,
+    /// The oil-temperature protection (`control.oil_derate_*`; full level, with an oil lump).
+    pub oil_protection: crate::thermal::OilProtection,
 }
 
 /// The default demand of each retarder stage: stage k gives u = k/5 (docs/physics.md §6).

@@ -24,11 +24,12 @@
 //! `i_full(ω)` is the filling limit `p_lim(ω)`, a filling is its own command). The demand,
 //! the stage schedule, the speed limits, the PID and its limit are the same code for both.
 
+use super::blending::{Blending, EngineBrakeLaw};
 use super::pid::Pid;
 use super::{ControlMode, ControlParams, Signal};
 use crate::oil::StaticMap;
 use crate::retarder::RetarderParams;
-use crate::thermal::ThermalParams;
+use crate::thermal::{OilProtection, ThermalParams};
 use crate::vehicle::VehicleParams;
 use std::fmt::Debug;
 
@@ -41,6 +42,20 @@ pub trait Actuation: Clone + Debug {
     fn ceiling(&self, omega: f64) -> f64;
     /// The command that gives filling `p` at rotor speed `omega` (statically).
     fn for_filling(&self, p: f64, omega: f64) -> f64;
+    /// The retarder's torque at command `cmd` and rotor speed `omega` (statically) [N m].
+    fn torque_at(&self, cmd: f64, omega: f64) -> f64;
+    /// The command for retarder torque `torque` at `omega` (statically; 0 for a torque the
+    /// empty brake already gives, the full scale for one beyond a full circuit).
+    fn for_torque(&self, torque: f64, omega: f64) -> f64;
+}
+
+/// The filling for retarder torque `torque` at `omega`, in [0, 1] (the inverse of λ).
+fn filling_for_torque(r: &RetarderParams, torque: f64, omega: f64) -> f64 {
+    let w2 = omega * omega;
+    if w2 <= 0.0 {
+        return if torque > 0.0 { 1.0 } else { 0.0 };
+    }
+    r.lambda.filling_for_lambda(torque / (r.torque_scale() * w2))
 }
 
 impl Actuation for StaticMap {
@@ -52,6 +67,15 @@ impl Actuation for StaticMap {
     }
     fn for_filling(&self, p: f64, omega: f64) -> f64 {
         self.current_for_filling(p, omega)
+    }
+    fn torque_at(&self, cmd: f64, omega: f64) -> f64 {
+        self.retarder.torque(self.filling_at_pressure(self.sump_pressure_for_current(cmd), omega), omega)
+    }
+    fn for_torque(&self, torque: f64, omega: f64) -> f64 {
+        if torque <= self.retarder.torque(0.0, omega) {
+            return 0.0;
+        }
+        self.current_for_filling(filling_for_torque(&self.retarder, torque, omega), omega).min(self.max_current_a)
     }
 }
 
@@ -72,6 +96,12 @@ impl Actuation for IdealFilling {
     }
     fn for_filling(&self, p: f64, _omega: f64) -> f64 {
         p
+    }
+    fn torque_at(&self, cmd: f64, omega: f64) -> f64 {
+        self.retarder.torque(cmd, omega)
+    }
+    fn for_torque(&self, torque: f64, omega: f64) -> f64 {
+        filling_for_torque(&self.retarder, torque, omega)
     }
 }
 
@@ -184,6 +214,23 @@ pub struct Command {
     pub limited: bool,
     /// The speed held (constant-speed mode) [m/s].
     pub set_speed_m_s: Option<f64>,
+    /// The engine brake's commanded fraction of its full-stage torque (a stage's; 0 when off
+    /// or not fitted) [-].
+    pub engine_brake_command: f64,
+    /// The oil protection's factor f_oil(T_oil) [-] (1 without an oil lump): the ceiling is
+    /// `min(f, f_oil)·i_full`.
+    pub oil_derate_factor: f64,
+}
+
+/// What the control unit senses at a sample besides the speeds.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sensed {
+    /// Coolant temperature [K] (in the coolant's return pipe).
+    pub coolant_temperature_k: f64,
+    /// The retarder's oil temperature [K] (in the oil duct; `None` without an oil lump).
+    pub oil_temperature_k: Option<f64>,
+    /// What the engine brake can give now at the propeller shaft [N m] (0 without one).
+    pub engine_brake_capacity_nm: f64,
 }
 
 /// The control unit: its parameters, what it knows of the actuator (its [`Actuation`]: the
@@ -194,6 +241,8 @@ pub struct ControlUnit<A: Actuation = StaticMap> {
     params: ControlParams,
     map: A,
     derating: Option<ThermalParams>,
+    engine_brake: Option<EngineBrakeLaw>,
+    oil_protection: Option<OilProtection>,
     pid: Option<Pid>,
     /// The last command.
     pub command: Command,
@@ -215,10 +264,24 @@ impl<A: Actuation> ControlUnit<A> {
             params: params.clone(),
             map,
             derating: derating.copied(),
+            engine_brake: None,
+            oil_protection: None,
             pid,
-            command: Command { derate_factor: 1.0, ..Command::default() },
+            command: Command { derate_factor: 1.0, oil_derate_factor: 1.0, ..Command::default() },
             demand_override: None,
         }
+    }
+
+    /// The unit blending its demand with an engine brake (`None`: the retarder alone).
+    pub fn with_engine_brake(mut self, law: Option<EngineBrakeLaw>) -> Self {
+        self.engine_brake = law;
+        self
+    }
+
+    /// The unit protecting the retarder's oil (`None`: no oil lump to protect).
+    pub fn with_oil_protection(mut self, law: Option<OilProtection>) -> Self {
+        self.oil_protection = law;
+        self
     }
 
     /// The sample time of its commands [s].
@@ -232,13 +295,25 @@ impl<A: Actuation> ControlUnit<A> {
     }
 
     /// One sample at time `t`, distance `x`, speed `v`, rotor speed `omega`, coolant
-    /// temperature `t_cool_k` [K].
+    /// temperature `t_cool_k` [K], without an engine brake to blend with.
     pub fn sample(&mut self, t: f64, x: f64, v: f64, omega: f64, t_cool_k: f64) -> Command {
+        self.sample_with(t, x, v, omega, &Sensed { coolant_temperature_k: t_cool_k, ..Sensed::default() })
+    }
+
+    /// One sample (as [`Self::sample`]) with what the unit senses besides: the engine brake's
+    /// capacity (the demand is shared by [`EngineBrakeLaw::split`]) and the retarder's oil
+    /// temperature (its protection lowers the ceiling).
+    pub fn sample_with(&mut self, t: f64, x: f64, v: f64, omega: f64, sensed: &Sensed) -> Command {
         let control = &self.params;
+        let (t_cool_k, c_eb) = (sensed.coolant_temperature_k, sensed.engine_brake_capacity_nm);
         let i_max = self.map.full_scale();
         let i_full = self.map.ceiling(omega);
         let f = self.derating.as_ref().map_or(1.0, |d| d.derate_factor(t_cool_k));
-        let ceiling = f * i_full;
+        let f_oil = match (&self.oil_protection, sensed.oil_temperature_k) {
+            (Some(p), Some(t)) => p.factor(t),
+            _ => 1.0,
+        };
+        let ceiling = f.min(f_oil) * i_full;
         let (demand, wanted, set_speed, open_loop) = match &control.mode {
             // A demand from outside (a co-simulation host's brake lever or stage switch).
             _ if self.demand_override.is_some() => {
@@ -252,7 +327,15 @@ impl<A: Actuation> ControlUnit<A> {
             }
             ControlMode::ConstantSpeed { set_speed_m_s, .. } => {
                 let vset = set_speed_at(*set_speed_m_s, &control.speed_limits, x);
-                let u_max = if i_max > 0.0 { (ceiling / i_max).clamp(0.0, 1.0) } else { 0.0 };
+                // Under an ordered blending the demand is a share of both brakes together.
+                let ordered = self.engine_brake.as_ref().is_some_and(|l| l.blending != Blending::Proportional);
+                let u_max = if ordered {
+                    1.0
+                } else if i_max > 0.0 {
+                    (ceiling / i_max).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
                 let u = self.pid.as_mut().map_or(0.0, |p| p.update(v - vset, u_max));
                 (u, u * i_max, Some(vset), false)
             }
@@ -262,7 +345,18 @@ impl<A: Actuation> ControlUnit<A> {
             }
             ControlMode::Current { current } => (current.value(t), current.value(t), None, true),
         };
-        let cap = if open_loop { f * i_max } else { ceiling };
+        let cap = if open_loop { f.min(f_oil) * i_max } else { ceiling };
+        // Blending: the engine brake's stage, and under an ordered strategy the retarder's
+        // torque (docs/brakes.md); open loop (a coil-current signal) leaves the engine brake off.
+        let mut engine_brake_command = 0.0;
+        let mut wanted = wanted;
+        if let (Some(law), false) = (&self.engine_brake, open_loop) {
+            let split = law.split(demand, self.map.torque_at(ceiling, omega), c_eb, self.command.engine_brake_command);
+            engine_brake_command = split.engine_brake;
+            if let Some(t_ret) = split.retarder_torque_nm {
+                wanted = self.map.for_torque(t_ret, omega);
+            }
+        }
         let current = wanted.min(cap).max(0.0);
         // The PID's output is clamped to the ceiling before it becomes a current: it is limited
         // when it asked for more.
@@ -274,6 +368,8 @@ impl<A: Actuation> ControlUnit<A> {
             derate_factor: f,
             limited: wanted > cap + 1e-12 || pid_limited,
             set_speed_m_s: set_speed,
+            engine_brake_command,
+            oil_derate_factor: f_oil,
         };
         self.command
     }

@@ -278,7 +278,11 @@ pub fn resolve(input: &Value, stem: &str, loader: &dyn Loader) -> Result<Resolve
         if !p.applies(&sc) {
             if v.is_some() {
                 let w = p.when.map_or("", |w| w.text);
-                r.warn(p.key, format!("not used: it applies only when {w}"));
+                if p.when.is_some_and(|w| w.refused) {
+                    r.err(p.key, format!("it applies only when {w}"));
+                } else {
+                    r.warn(p.key, format!("not used: it applies only when {w}"));
+                }
             }
             // The model still holds the default (what a tool reading it gets), quietly.
             if p.alias_of.is_none() && p.when.is_some_and(|w| w.keeps_default) {
@@ -537,6 +541,10 @@ fn list_ok(key: &str, xs: &[f64], l: &super::spec::List, sc: &Scenario, issues: 
     }
     if ok && l.order == Order::StrictlyDecreasing && xs.windows(2).any(|w| w[1] >= w[0]) {
         issues.push(Issue::new(key, "expected strictly decreasing values (first gear first)"));
+        ok = false;
+    }
+    if ok && l.order == Order::StrictlyIncreasing && xs.windows(2).any(|w| w[1] <= w[0]) {
+        issues.push(Issue::new(key, "expected strictly increasing values"));
         ok = false;
     }
     ok

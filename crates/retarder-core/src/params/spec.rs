@@ -37,6 +37,9 @@ pub struct When {
     /// field of a level's component; not a field of a mode's variant, whose setter would
     /// switch the mode).
     pub keeps_default: bool,
+    /// Whether giving it where it is not used is an error rather than a warning (it names
+    /// a part that is not fitted: a blending strategy without an engine brake).
+    pub refused: bool,
 }
 
 /// One bound of a range.
@@ -198,6 +201,8 @@ pub enum Order {
     Any,
     /// Strictly decreasing (gear ratios, first gear first).
     StrictlyDecreasing,
+    /// Strictly increasing (a table's abscissae).
+    StrictlyIncreasing,
 }
 
 /// Number parameter.
@@ -372,13 +377,20 @@ pub struct Param {
 impl Param {
     /// Only used when `text` holds (a mode's variant).
     pub const fn when(mut self, test: fn(&Scenario) -> bool, text: &'static str) -> Self {
-        self.when = Some(When { test, text, keeps_default: false });
+        self.when = Some(When { test, text, keeps_default: false, refused: false });
+        self
+    }
+
+    /// Only meaningful when `text` holds, and refused elsewhere (it would name a part that
+    /// is not fitted); the model holds the default.
+    pub const fn only_with(mut self, test: fn(&Scenario) -> bool, text: &'static str) -> Self {
+        self.when = Some(When { test, text, keeps_default: true, refused: true });
         self
     }
 
     /// Only used at some levels; elsewhere the model still holds the default.
     pub const fn at_level(mut self, test: fn(&Scenario) -> bool, text: &'static str) -> Self {
-        self.when = Some(When { test, text, keeps_default: true });
+        self.when = Some(When { test, text, keeps_default: true, refused: false });
         self
     }
 
@@ -424,7 +436,11 @@ impl Param {
             Kind::Choice(c) => c.options.iter().map(|o| format!("\"{o}\"")).collect::<Vec<_>>().join(", "),
             Kind::List(l) => {
                 let n = l.len.map_or("one or more".to_string(), |n| n.to_string());
-                let order = if l.order == Order::StrictlyDecreasing { ", strictly decreasing" } else { "" };
+                let order = match l.order {
+                    Order::StrictlyDecreasing => ", strictly decreasing",
+                    Order::StrictlyIncreasing => ", strictly increasing",
+                    Order::Any => "",
+                };
                 format!("{n} values, each {}{order}", l.item.doc())
             }
             Kind::Signal(s) => format!("a number or a signal; values {}", s.range.doc()),

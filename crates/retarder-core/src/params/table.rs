@@ -10,7 +10,9 @@ use super::spec::{
     SignalParam, Text, POSITIVE_OR_INF,
 };
 use crate::constants::{G, KMH};
+use crate::control::blending::Blending;
 use crate::control::{ControlMode, PidParams, Signal};
+use crate::engine_brake::EngineBrakeKind;
 use crate::pneumatics::PortShape;
 use crate::retarder::LambdaLaw;
 use crate::route::RouteForm;
@@ -105,6 +107,14 @@ fn full(sc: &Scenario) -> bool {
     sc.level == ModelLevel::Full
 }
 const FULL: &str = "model.level = \"full\"";
+fn lump(sc: &Scenario) -> bool {
+    full(sc) && sc.retarder_oil.lumped
+}
+const LUMP: &str = "model.level = \"full\" and retarder_oil.model = \"lump\"";
+fn eb(sc: &Scenario) -> bool {
+    full(sc) && sc.engine_brake.fitted()
+}
+const EB: &str = "model.level = \"full\" and an engine brake is fitted (engine_brake.kind)";
 fn automatic(sc: &Scenario) -> bool {
     matches!(sc.vehicle.gearbox.shift, ShiftMode::Automatic { .. })
 }
@@ -409,6 +419,46 @@ fn declare() -> Vec<Param> {
         field!(service_brakes.fade_temperature_c, "°C", V(260.0), closed(50.0, 1000.0),
             "above it the brakes fade (260 °C = 500 °F, the GSRS limit): a warning").at_level(full, FULL),
 
+        // ── the retarder's oil as a heat lump (docs/brakes.md) ───────────────────────────────
+        param("retarder_oil.model", "-", Kind::Choice(Choice {
+            options: &["none", "lump"], default: "none",
+            get: |s| if s.retarder_oil.lumped { "lump" } else { "none" },
+            set: |s, v| s.retarder_oil.lumped = v == "lump",
+        }), "none: the retarder's heat enters the coolant at once (the paper); lump: it heats the retarder's oil, which an oil-to-coolant heat exchanger cools, and the control unit protects the oil").at_level(full, FULL),
+        field!("control.oil_derate_start_c" => control.oil_protection.start_c, "°C", V(149.0), closed(20.0, 300.0),
+            "oil temperature at which the control unit starts to lower the retarder's ceiling (149 °C: Allison's retarder-out oil)").at_level(lump, LUMP),
+        field!("control.oil_derate_band_k" => control.oil_protection.band_k, "K", V(20.0), open_closed(0.0, 200.0),
+            "band over which the ceiling falls to control.oil_min_derate_factor").at_level(lump, LUMP),
+        field!("control.oil_min_derate_factor" => control.oil_protection.min_factor, "-", V(0.27), closed(0.0, 1.0),
+            "the oil protection's smallest factor (0.27: Allison's, about 27 % of the maximum)").at_level(lump, LUMP),
+        field!(retarder_oil.heat_capacity_j_k, "J/K", Computed(|s| s.retarder.oil_density_kg_m3 * s.sump.oil_volume_m3 * 2000.0 + 25e3, "ρ_oil·V_oil·2.0 kJ/(kg K) for the oil (sump.oil_volume_m3) + 25 kJ/K for the brake's housing"), POSITIVE,
+            "heat capacity of the retarder's oil with its housing, C_oil").at_level(lump, LUMP),
+        field!(retarder_oil.exchanger_conductance_w_k, "W/K", Computed(|s| s.retarder.max_power_w / (s.control.oil_protection.start_c - s.thermal.derate_start_c).max(1.0), "P_max/(oil protection start − coolant derating start): the rated power passes with both at their thresholds"), POSITIVE,
+            "conductance of the oil-to-coolant heat exchanger, UA_hx").at_level(lump, LUMP),
+
+        // ── engine brake (docs/brakes.md) ───────────────────────────────────────────────────
+        param("engine_brake.kind", "-", Kind::Choice(Choice {
+            options: &["none", "exhaust_flap", "compression_release"], default: "none",
+            get: |s| match s.engine_brake.kind { EngineBrakeKind::None => "none", EngineBrakeKind::ExhaustFlap => "exhaust_flap", EngineBrakeKind::CompressionRelease => "compression_release" },
+            set: |s, v| s.engine_brake.kind = match v { "exhaust_flap" => EngineBrakeKind::ExhaustFlap, "compression_release" => EngineBrakeKind::CompressionRelease, _ => EngineBrakeKind::None },
+        }), "the engine brake fitted: none, an exhaust flap, or a compression-release brake with its flap; it brakes the crankshaft, through the engaged gear").at_level(full, FULL),
+        param("engine_brake.speed_rpm", "rpm", Kind::List(List {
+            default: || vec![800.0, 1200.0, 1600.0, 2000.0, 2300.0], len: None, item: closed(100.0, 1e4), order: Order::StrictlyIncreasing,
+            get: |s| s.engine_brake.speed_rpm.clone(), set: |s, v| s.engine_brake.speed_rpm = v,
+        }), "engine speeds of its torque table (default: a 13-litre compression-release brake, 360 kW at 2300 rpm)").at_level(eb, EB),
+        param("engine_brake.torque_nm", "N m", Kind::List(List {
+            default: || vec![700.0, 1050.0, 1300.0, 1450.0, 1495.0], len: None, item: closed(0.0, 2e4), order: Order::Any,
+            get: |s| s.engine_brake.torque_nm.clone(), set: |s, v| s.engine_brake.torque_nm = v,
+        }), "braking torque at the crank at full stage at each speed (linear between, constant beyond the ends)").at_level(eb, EB),
+        param("engine_brake.stages", "-", Kind::List(List {
+            default: || vec![0.5, 1.0], len: None, item: open_closed(0.0, 1.0), order: Order::StrictlyIncreasing,
+            get: |s| s.engine_brake.stages.clone(), set: |s, v| s.engine_brake.stages = v,
+        }), "each stage's fraction of the full-stage torque, the last 1 (default: the flap alone, then flap and compression release)").at_level(eb, EB),
+        field!(engine_brake.time_constant_s, "s", Computed(|s| if s.engine_brake.kind == EngineBrakeKind::ExhaustFlap { 0.4 } else { 0.15 }, "0.4 for an exhaust flap (its back pressure builds up), 0.15 for a compression-release brake"), closed(0.0, 60.0),
+            "time constant of its response to a stage change, τ").at_level(eb, EB),
+        field!(engine_brake.coolant_heat_share, "-", V(0.15), closed(0.0, 1.0),
+            "share φ of its braking power that heats the coolant; the rest leaves with the exhaust").at_level(eb, EB),
+
         // ── initial state ───────────────────────────────────────────────────────────────────
         field!(initial.speed_m_s, "m/s", V(50.0 * KMH), closed(0.0, 85.0), "initial speed v(0)"),
         num("initial.speed_km_h", "km/h", Absent("initial.speed_m_s"), closed(0.0, 300.0), |s| Some(s.initial.speed_m_s / KMH), |s, v| s.initial.speed_m_s = v * KMH,
@@ -422,6 +472,8 @@ fn declare() -> Vec<Param> {
         field!(initial.coolant_temperature_c, "°C", V(85.0), closed(-40.0, 150.0),
             "coolant temperature at t = 0 (a warm engine)").at_level(full, FULL),
         field!(initial.service_brake_temperature_c, "°C", Computed(|s| s.thermal.ambient_temperature_c, "thermal.ambient_temperature_c"), closed(-60.0, 800.0), "service-brake temperature at t = 0").at_level(full, FULL),
+        field!("initial.retarder_oil_temperature_c" => retarder_oil.initial_temperature_c, "°C", Computed(|s| s.initial.coolant_temperature_c, "initial.coolant_temperature_c"), closed(-40.0, 300.0),
+            "the retarder's oil temperature at t = 0").at_level(lump, LUMP),
 
         // ── control unit (physics §6) ───────────────────────────────────────────────────────
         field!(control.max_current_a, "A", Computed(|s| s.valve.max_current_a.min(1.0), "1 (at most valve.max_current_a)"), Range { lo: Bound::Excl(0.0), ..CURRENT },
@@ -486,6 +538,11 @@ fn declare() -> Vec<Param> {
         field!(control.sample_time_s, "s", Computed(|s| s.simulation.duration_s.min(0.1), "0.1 (at most the duration)"), SAMPLE_TIME,
             "the control unit's sample time at the full level, and at the vehicle level under a stage schedule (constant-speed mode samples at control.pid.sample_time_s)")
             .at_level(|s| !cs(s) && (full(s) || s.level == ModelLevel::Vehicle && s.control.stage_schedule.is_some()), "model.level = \"full\" outside constant-speed mode, or a stage schedule"),
+        param("control.blending", "-", Kind::Choice(Choice {
+            options: &["engine_brake_first", "retarder_first", "proportional"], default: "engine_brake_first",
+            get: |s| match s.control.blending { Blending::EngineBrakeFirst => "engine_brake_first", Blending::RetarderFirst => "retarder_first", Blending::Proportional => "proportional" },
+            set: |s, v| s.control.blending = match v { "retarder_first" => Blending::RetarderFirst, "proportional" => Blending::Proportional, _ => Blending::EngineBrakeFirst },
+        }), "how the demand is shared between the engine brake and the retarder (docs/brakes.md)").only_with(eb, EB),
         param("control.speed_limits", "m, km/h", Kind::Custom(custom::SPEED_LIMITS),
             "speed limits of route pieces { distance_m = […], speed_km_h = […] }: the set speed is at most the limit in force").when(cs, "control.mode = \"constant_speed\""),
 
@@ -569,6 +626,14 @@ pub fn rules() -> &'static [Rule] {
                 }
                 ShiftMode::Fixed { .. } => None,
             }
+        }},
+        Rule { key: "engine_brake.torque_nm", doc: "the engine brake's torque table has one torque per speed", test: |s| {
+            (eb(s) && s.engine_brake.torque_nm.len() != s.engine_brake.speed_rpm.len()).then(|| format!(
+                "expected {} values, one per engine_brake.speed_rpm, got {}", s.engine_brake.speed_rpm.len(), s.engine_brake.torque_nm.len()))
+        }},
+        Rule { key: "engine_brake.stages", doc: "the engine brake's last stage is its full stage (1)", test: |s| {
+            (eb(s) && s.engine_brake.stages.last().is_some_and(|&l| l != 1.0)).then(|| format!(
+                "expected the last stage to be 1 (the full stage the torque table gives), got {}", s.engine_brake.stages.last().copied().unwrap_or_default()))
         }},
         Rule { key: "control.set_speed_m_s", doc: "constant speed from a standstill needs a set speed (the default is the initial speed)", test: |s| {
             (set_speed(s).is_some_and(|v| v <= 0.0)).then(|| "the vehicle starts at rest, so the constant-speed function has no speed to memorise: give control.set_speed_km_h (or control.set_speed_m_s)".into())

@@ -39,6 +39,22 @@ pub struct ThermalFigures {
     /// Retarder power the coolant takes for ever without derating: the open radiator at the
     /// derating temperature less the engine's heat [W].
     pub sustained_power_w: f64,
+    /// The retarder's oil (absent without an oil lump, `retarder_oil.model = "none"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub retarder_oil: Option<OilFigures>,
+}
+
+/// The retarder's oil and its protection (docs/brakes.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, JsonSchema)]
+pub struct OilFigures {
+    /// Highest oil temperature [°C].
+    pub peak_temperature_c: f64,
+    /// When the oil protection first lowered the retarder's ceiling [s] (null: never).
+    pub protection_start_time_s: Option<f64>,
+    /// Where it first did [m] (null: never).
+    pub protection_start_distance_m: Option<f64>,
+    /// The lowest oil derate factor of the run [-].
+    pub min_derate_factor: f64,
 }
 
 /// The service brakes' heat.
@@ -68,7 +84,7 @@ pub struct ResponseFigures {
 }
 
 /// Shares of the gravity work (plus the kinetic energy given up) [-].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct EnergyShares {
     /// Retarder [-].
     pub retarder: f64,
@@ -82,9 +98,13 @@ pub struct EnergyShares {
     pub service_brakes: f64,
     /// Final drive [-].
     pub final_drive: f64,
-    /// The driveline part composed into the run (sim::part; absent without one) [-].
+    /// The driveline part composed into the run (sim::part; absent without one; all its
+    /// members together) [-].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub part: Option<f64>,
+    /// Each member of the driveline part by its name (`engine_brake`; absent without a part) [-].
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub by_part: std::collections::BTreeMap<String, f64>,
 }
 
 /// Everything `summary.json` reports for a full-level run.
@@ -134,6 +154,8 @@ struct Cols {
     v: usize,
     derate: usize,
     coolant: usize,
+    /// The oil's temperature and derate factor (with an oil lump).
+    oil: Option<(usize, usize)>,
     brake_t: usize,
     service: usize,
     vset: usize,
@@ -160,6 +182,8 @@ pub struct ChainFigures<'a> {
     time_above: f64,
     /// The brake demand of the last row.
     last_demand: f64,
+    /// The oil's figures so far (with an oil lump).
+    oil: Option<OilFigures>,
 }
 
 impl<'a> ChainFigures<'a> {
@@ -180,6 +204,7 @@ impl<'a> ChainFigures<'a> {
             prev_above: None,
             time_above: 0.0,
             last_demand: 0.0,
+            oil: None,
         }
     }
 }
@@ -202,7 +227,19 @@ impl RowSink for ChainFigures<'_> {
             service: i("service_brake_force_n"),
             vset: i("set_speed_km_h"),
             demand: i("brake_demand"),
+            oil: columns
+                .iter()
+                .position(|c| *c == "retarder_oil_temperature_c")
+                .zip(columns.iter().position(|c| *c == "oil_derate_factor")),
         };
+        if self.c.oil.is_some() {
+            self.oil = Some(OilFigures {
+                peak_temperature_c: f64::NEG_INFINITY,
+                protection_start_time_s: None,
+                protection_start_distance_m: None,
+                min_derate_factor: 1.0,
+            });
+        }
         Ok(())
     }
 
@@ -229,6 +266,14 @@ impl RowSink for ChainFigures<'_> {
             self.time_above += t - t0;
         }
         self.last_demand = r[c.demand];
+        if let (Some((ti, fi)), Some(o)) = (c.oil, self.oil.as_mut()) {
+            o.peak_temperature_c = o.peak_temperature_c.max(r[ti]);
+            if r[fi] < 1.0 && o.protection_start_time_s.is_none() {
+                o.protection_start_time_s = Some(t);
+                o.protection_start_distance_m = Some(x);
+            }
+            o.min_derate_factor = o.min_derate_factor.min(r[fi]);
+        }
         let margin = self.sc.driver.margin_m_s / KMH;
         self.prev_above = Some((t, self.constant_speed && v > r[c.vset] + margin));
         Ok(())
@@ -236,7 +281,7 @@ impl RowSink for ChainFigures<'_> {
 }
 
 /// The final values of a full-level run that its summary uses.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct FinalState {
     /// The vehicle's cumulative energies.
     pub energy: super::vehicle_level::Energies,
@@ -248,6 +293,10 @@ pub struct FinalState {
     pub heat_engine_j: f64,
     /// The driveline part's energy audit (`None` without a part).
     pub part: Option<super::part::Audit>,
+    /// Each member's audit by its name (empty without a part).
+    pub named_parts: Vec<(String, super::part::Audit)>,
+    /// Whether the retarder's heat entered the coolant at once (no part took it: no oil lump).
+    pub retarder_heat_to_coolant: bool,
 }
 
 /// Summarises a full-level run from its accumulated figures.
@@ -287,9 +336,12 @@ pub fn summarize<const L: usize>(
         .max(fin.heat_engine_j.abs())
         .max(part_heat.map_or(0.0, f64::abs))
         .max(1.0);
+    // The retarder's heat is the coolant's own source unless its oil took it (the oil's
+    // exchanger heat is then the part's).
+    let direct = if fin.retarder_heat_to_coolant { e_ret } else { 0.0 };
     let sources = match part_heat {
-        Some(q) => e_ret + fin.heat_engine_j + q,
-        None => e_ret + fin.heat_engine_j,
+        Some(q) => direct + fin.heat_engine_j + q,
+        None => direct + fin.heat_engine_j,
     };
     let thermal = ThermalFigures {
         derating_start_time_s: f.derating_start.map(|d| d.0),
@@ -302,6 +354,7 @@ pub fn summarize<const L: usize>(
         part_heat_j: part_heat,
         heat_balance_relative_residual: (sources - stored - fin.heat_radiator_j).abs() / scale,
         sustained_power_w: th.sustained_power_w(),
+        retarder_oil: f.oil,
     };
     let service_brakes = BrakeHeatFigures {
         peak_temperature_c: f.brake_t_max,
@@ -319,6 +372,7 @@ pub fn summarize<const L: usize>(
         service_brakes: e.service_j / total,
         final_drive: e.final_drive_j / total,
         part: e.part_j.map(|w| w / total),
+        by_part: fin.named_parts.iter().map(|(n, a)| (n.clone(), a.shaft_work_j / total)).collect(),
     };
     let brake_response = brake_response(sc);
     let mut vehicle = vehicle;
@@ -375,6 +429,12 @@ fn verdict_class(s: &FullSummary) -> VerdictClass {
 /// The one-line verdict; `last_demand` is the brake demand at the end of the run.
 pub fn verdict(sc: &Scenario, s: &FullSummary, last_demand: f64) -> String {
     let km = |x: f64| format!("km {:.1}", x / 1000.0);
+    // What holds the speed: the retarder, or with an engine brake both endurance brakes.
+    let (alone, released) = if sc.engine_brake.fitted() {
+        ("the retarder and the engine brake", "endurance brakes released")
+    } else {
+        ("the retarder alone", "retarder released")
+    };
     let whole = match s.vehicle.end_reason {
         super::EndReason::RouteEnd => "for the whole route".to_string(),
         super::EndReason::Duration => format!("for the whole {:.0} s simulated", s.vehicle.end_time_s),
@@ -393,16 +453,18 @@ pub fn verdict(sc: &Scenario, s: &FullSummary, last_demand: f64) -> String {
                 )
             } else if s.time_above_limit_s > 0.0 {
                 format!(
-                    "cannot hold {set:.0} km/h on the retarder alone: up to {:.1} km/h at {}",
+                    "cannot hold {set:.0} km/h on {alone}: up to {:.1} km/h at {}",
                     s.vehicle.max_speed_km_h,
                     km(s.max_speed_distance_m)
                 )
             } else if hold.settling_time_s.is_some() {
-                format!("holds {set:.0} km/h on the retarder alone {whole}")
+                format!("holds {set:.0} km/h on {alone} {whole}")
             } else if never_reaches(s) {
                 let why = if last_demand <= 0.0 {
-                    "with the retarder released, the drag of the empty brake (λ_0) and of the engine, the air and the \
-                     rolling resistance brake harder than the slope drives"
+                    &format!(
+                        "with the {released}, the drag of the empty brake (λ_0) and of the engine, the air and the \
+                         rolling resistance brake harder than the slope drives"
+                    )
                 } else {
                     "the retarder brakes too hard"
                 };
@@ -411,7 +473,7 @@ pub fn verdict(sc: &Scenario, s: &FullSummary, last_demand: f64) -> String {
                     s.vehicle.min_speed_km_h
                 )
             } else {
-                format!("stays below {:.0} km/h on the retarder alone {whole}", set + sc.driver.margin_m_s / KMH)
+                format!("stays below {:.0} km/h on {alone} {whole}", set + sc.driver.margin_m_s / KMH)
             }
         }
         _ => {
@@ -457,6 +519,15 @@ pub fn verdict(sc: &Scenario, s: &FullSummary, last_demand: f64) -> String {
             "; the coolant derates the retarder from {} (down to {:.0} %)",
             km(x),
             100.0 * s.thermal.min_derate_factor
+        ));
+    }
+    if let Some(OilFigures { protection_start_time_s: Some(t), peak_temperature_c, min_derate_factor, .. }) =
+        s.thermal.retarder_oil
+    {
+        line.push_str(&format!(
+            "; the retarder's oil reaches {peak_temperature_c:.0} °C and its protection lowers the retarder from {t:.0} s \
+             (down to {:.0} %)",
+            100.0 * min_derate_factor
         ));
     }
     line

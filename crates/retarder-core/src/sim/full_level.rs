@@ -34,7 +34,8 @@ use super::vehicle_level::{
     SampleClock, VehicleBalance, VehicleState,
 };
 use super::{EndReason, Progress, SimError};
-use crate::control::unit::ControlUnit;
+use crate::control::blending::EngineBrakeLaw;
+use crate::control::unit::{Command, ControlUnit, Sensed};
 use crate::control::Driver;
 use crate::real::{c, Real};
 use crate::scenario::{Checked, Scenario, ScenarioRef};
@@ -165,6 +166,24 @@ pub struct FullSystem<'a, P: DrivelinePart = NoPart, const L: usize = N> {
     atol: [f64; L],
 }
 
+/// What a part sees at time `t` in `gear` at speed `v`, propshaft speed `omega`, coolant
+/// temperature `t_cool` and retarder power `p_ret` under the control unit's command `cmd`.
+#[allow(clippy::too_many_arguments)]
+fn port_of<D: Real>(sc: &Scenario, gear: usize, t: f64, v: D, omega: D, t_cool: D, p_ret: D, cmd: &Command) -> Port<D> {
+    Port {
+        time_s: t,
+        speed_m_s: v,
+        propshaft_speed_rad_s: omega,
+        gear,
+        gear_ratio: sc.vehicle.gearbox.ratio(gear).unwrap_or(0.0),
+        coolant_temperature_k: t_cool,
+        ambient_temperature_c: sc.thermal.ambient_temperature_c,
+        engine_brake_command: cmd.engine_brake_command,
+        retarder_power_w: p_ret,
+        oil_derate_factor: cmd.oil_derate_factor,
+    }
+}
+
 /// Event slots: the vehicle's, the actuator's, the thermostat's two corners.
 mod ev {
     pub const ACTUATOR0: usize = super::vehicle_level::EVENTS;
@@ -196,9 +215,24 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             grade_override_percent: None,
             service_force_n: 0.0,
         };
-        let mut unit = ControlUnit::new(&sc.control, sc.static_map(), Some(&sc.thermal));
+        let law = sc
+            .engine_brake
+            .fitted()
+            .then(|| EngineBrakeLaw { stages: sc.engine_brake.stages.clone(), blending: sc.control.blending });
+        let oil = sc.retarder_oil.lumped.then_some(sc.control.oil_protection);
+        let mut unit = ControlUnit::new(&sc.control, sc.static_map(), Some(&sc.thermal))
+            .with_engine_brake(law)
+            .with_oil_protection(oil);
         let t_cool = sc.initial.coolant_temperature_c + ZERO_C_K;
-        let i0 = unit.sample(0.0, sc.initial.distance_m, sc.initial.speed_m_s, omega0, t_cool).current_a;
+        let v0 = sc.initial.speed_m_s;
+        let p0 = part.initial_state();
+        let port0 = port_of(sc, mode.gear, 0.0, v0, omega0, t_cool, 0.0, &unit.command);
+        let sensed = Sensed {
+            coolant_temperature_k: t_cool,
+            oil_temperature_k: part.oil_temperature_k(&p0),
+            engine_brake_capacity_nm: part.capacity(&port0),
+        };
+        let i0 = unit.sample_with(0.0, sc.initial.distance_m, v0, omega0, &sensed).current_a;
         let a0 = actuator.initial_state(i0);
         let e0 = actuator.evaluate_with(i0, omega0, &a0);
         actuator.settle_modes(&e0, &a0);
@@ -225,6 +259,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             part_integrals: part.initial_integrals(),
         };
         let balance = VehicleBalance::new(sc);
+        let atol = atol_scale(&part);
         let sys = Self {
             sc: held.clone(),
             balance,
@@ -239,7 +274,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             shifts: 0,
             events: vec![],
             names: FullState::<f64, P>::state_names(),
-            atol: atol_scale(&part),
+            atol,
         };
         (sys, x0)
     }
@@ -251,7 +286,14 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         let sc = &*self.sc;
         let st = FullState::<f64, P>::unpack(y);
         let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
-        let cmd = self.unit.sample(t, st.distance_m, st.speed_m_s, omega, st.coolant_temperature_k);
+        let port =
+            port_of(sc, self.mode.gear, t, st.speed_m_s, omega, st.coolant_temperature_k, 0.0, &self.unit.command);
+        let sensed = Sensed {
+            coolant_temperature_k: st.coolant_temperature_k,
+            oil_temperature_k: self.part.oil_temperature_k(&st.part),
+            engine_brake_capacity_nm: self.part.capacity(&port),
+        };
+        let cmd = self.unit.sample_with(t, st.distance_m, st.speed_m_s, omega, &sensed);
         // The coil current jumped: the actuator's modes follow.
         let e = self.evaluate(t, &st);
         self.actuator.resettle(&e.actuator, &st.actuator);
@@ -276,24 +318,19 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         let act = self.actuator.evaluate_with(self.unit.command.current_a, rotor, &st.actuator);
         let t_ret = sc.retarder.torque_of(st.actuator.filling, omega);
         let th = &sc.thermal;
-        let gear = self.mode.gear;
-        let port = Port {
-            time_s: t,
-            speed_m_s: v,
-            propshaft_speed_rad_s: omega,
-            gear,
-            gear_ratio: sc.vehicle.gearbox.ratio(gear).unwrap_or(0.0),
-            coolant_temperature_k: st.coolant_temperature_k,
-            ambient_temperature_c: th.ambient_temperature_c,
-        };
+        let p_ret = t_ret * omega;
+        let port = port_of(sc, self.mode.gear, t, v, omega, st.coolant_temperature_k, p_ret, &self.unit.command);
         let pe = self.part.evaluate(&port, &st.part);
         let t_part = pe.load.propshaft_torque_nm;
         let veh = self.balance.at(sc, &self.mode, st.distance_m.re(), v, t_ret, t_part);
         let f = &veh.forces;
-        let p_ret = t_ret * omega;
         let radiator = th.radiator_heat(st.coolant_temperature_k);
-        let dt_cool =
-            (p_ret + th.engine_heat_w + pe.load.coolant_heat_w - radiator) * (1.0 / th.coolant_heat_capacity_j_k);
+        // The retarder's heat enters the coolant at once, unless a part (its oil) takes it.
+        let dt_cool = if P::TAKES_RETARDER_HEAT {
+            (pe.load.coolant_heat_w + th.engine_heat_w - radiator) * (1.0 / th.coolant_heat_capacity_j_k)
+        } else {
+            (p_ret + th.engine_heat_w + pe.load.coolant_heat_w - radiator) * (1.0 / th.coolant_heat_capacity_j_k)
+        };
         let b = &sc.service_brakes;
         let cooling = b.cooling(st.service_brake_temperature_k, v, th.ambient_temperature_c);
         let dt_brake = (f.service_n * v - cooling) * (1.0 / b.heat_capacity_j_k);
@@ -571,6 +608,8 @@ pub fn simulate_with<P: DrivelinePart + 'static, const L: usize>(
         heat_radiator_j: fin.heat_radiator_j,
         heat_engine_j: fin.heat_engine_j,
         part: P::FITTED.then(|| sys.part.audit(&fin.part_integrals)),
+        named_parts: sys.part.named_audits(&fin.part_integrals),
+        retarder_heat_to_coolant: !P::TAKES_RETARDER_HEAT,
     };
     let summary = super::chain_summary::summarize(
         sc,

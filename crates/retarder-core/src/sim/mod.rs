@@ -6,6 +6,7 @@
 
 pub mod actuator;
 pub mod chain_summary;
+pub mod engine_brake_part;
 pub mod envelope;
 pub mod full_level;
 pub mod hybrid;
@@ -13,6 +14,7 @@ pub mod layout;
 pub mod part;
 pub mod report;
 pub mod response;
+pub mod retarder_oil_part;
 pub mod series;
 pub mod sink;
 pub mod summary;
@@ -156,9 +158,27 @@ pub fn run_checked_into(
         ModelLevel::Valve | ModelLevel::Brake => {
             valve_level::simulate_checked(scenario, progress, sink).map(LevelResult::Valve)
         }
+        // The composition follows the scenario: the engine brake and the retarder's oil are
+        // parts only when fitted, so a chain without them has exactly the paper's states.
         ModelLevel::Full => {
-            full_level::simulate_with::<part::NoPart, { full_level::N }>(scenario, part::NoPart, progress, sink)
-                .map(|r| LevelResult::Full(Box::new(r)))
+            use engine_brake_part::EngineBrake;
+            use full_level::{simulate_with, states_with};
+            use retarder_oil_part::RetarderOil;
+            let sc = scenario;
+            match (EngineBrake::of(&sc.engine_brake), RetarderOil::of(&sc.retarder_oil)) {
+                (None, None) => simulate_with::<part::NoPart, { full_level::N }>(sc, part::NoPart, progress, sink),
+                (Some(eb), None) => {
+                    simulate_with::<EngineBrake, { states_with::<EngineBrake>() }>(sc, eb, progress, sink)
+                }
+                (None, Some(oil)) => {
+                    simulate_with::<RetarderOil, { states_with::<RetarderOil>() }>(sc, oil, progress, sink)
+                }
+                (Some(eb), Some(oil)) => simulate_with::<
+                    (EngineBrake, RetarderOil),
+                    { states_with::<(EngineBrake, RetarderOil)>() },
+                >(sc, (eb, oil), progress, sink),
+            }
         }
+        .map(|r| LevelResult::Full(Box::new(r))),
     }
 }

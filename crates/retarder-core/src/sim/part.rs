@@ -53,6 +53,14 @@ pub struct Port<D> {
     pub coolant_temperature_k: D,
     /// Ambient air temperature [°C].
     pub ambient_temperature_c: f64,
+    /// The control unit's command to the engine brake: the fraction of its full-stage torque
+    /// (a stage's, 0 when off) [-], held between samples.
+    pub engine_brake_command: f64,
+    /// The retarder's braking power P_ret = T_ret·ω_p [W].
+    pub retarder_power_w: D,
+    /// The control unit's oil derate factor f_oil, held between samples (1 without an oil
+    /// protection) [-].
+    pub oil_derate_factor: f64,
 }
 
 /// A part's load on the composition at one instant.
@@ -85,7 +93,7 @@ pub struct Audit {
 }
 
 /// A component on the driveline (see the module's documentation for the contract).
-pub trait DrivelinePart: Copy + Debug + PartialEq {
+pub trait DrivelinePart: Clone + Debug + PartialEq {
     /// Its continuous state (step-controlled: temperatures, lags), generic over the number.
     type State<T: Copy + Debug + PartialEq>: Layout<T> + Copy + Debug + PartialEq;
     /// Its diagnostic integrals (energies, heats: passive, outside the step control; no rate
@@ -97,6 +105,12 @@ pub trait DrivelinePart: Copy + Debug + PartialEq {
     const FITTED: bool = true;
     /// The number of its event functions.
     const EVENTS: usize = 0;
+    /// Whether it brakes the driveline (its level columns then start with its torque and
+    /// power); a part that only carries heat (the retarder's oil) does not.
+    const BRAKES: bool = true;
+    /// Whether it takes the retarder's heat `P_ret` (the retarder's oil): the level then does
+    /// not put `P_ret` into the coolant, the part passes on what it gives the coolant.
+    const TAKES_RETARDER_HEAT: bool = false;
     /// Its state at t = 0.
     fn initial_state(&self) -> Self::State<f64>;
     /// Its integrals at t = 0 (zero).
@@ -111,6 +125,24 @@ pub trait DrivelinePart: Copy + Debug + PartialEq {
     ) -> Evaluation<D, Self::State<D>, Self::Integrals<D>>;
     /// Its energy audit from its integrals.
     fn audit(&self, integrals: &Self::Integrals<f64>) -> Audit;
+    /// Its audit under its name (the prefix without its trailing `_`), one entry per member
+    /// of a composition of parts that brakes: what the summary's energy shares name.
+    fn named_audits(&self, integrals: &Self::Integrals<f64>) -> Vec<(String, Audit)> {
+        if !Self::FITTED || !Self::BRAKES {
+            return vec![];
+        }
+        vec![(Self::PREFIX.trim_end_matches('_').to_string(), self.audit(integrals))]
+    }
+    /// The retarder's oil temperature it senses in state `st` [K] (`None`: it has no oil).
+    fn oil_temperature_k(&self, _st: &Self::State<f64>) -> Option<f64> {
+        None
+    }
+    /// The braking torque at the propeller shaft it could give at `port` at full command
+    /// [N m]: an endurance brake the control unit blends with the retarder (the engine brake)
+    /// says so here; a passive part has none (0).
+    fn capacity(&self, _port: &Port<f64>) -> f64 {
+        0.0
+    }
     /// Its own output columns (name with unit), after the level's columns of it (its torque,
     /// power, coolant heat, states and integrals); they depend on its type only.
     fn columns() -> Vec<String> {
@@ -134,8 +166,9 @@ pub trait DrivelinePart: Copy + Debug + PartialEq {
         if !Self::FITTED {
             return vec![];
         }
-        let mut names: Vec<String> =
-            ["torque_nm", "power_w", "coolant_heat_w"].iter().map(|n| format!("{}{n}", Self::PREFIX)).collect();
+        let loads: &[&str] =
+            if Self::BRAKES { &["torque_nm", "power_w", "coolant_heat_w"] } else { &["coolant_heat_w"] };
+        let mut names: Vec<String> = loads.iter().map(|n| format!("{}{n}", Self::PREFIX)).collect();
         <Self::State<f64> as Layout<f64>>::names("", Self::PREFIX, &mut names);
         <Self::Integrals<f64> as Layout<f64>>::names("", Self::PREFIX, &mut names);
         names.extend(Self::columns());
@@ -148,7 +181,10 @@ pub trait DrivelinePart: Copy + Debug + PartialEq {
         }
         let load = self.evaluate(port, st).load;
         let torque = load.propshaft_torque_nm;
-        out.extend_from_slice(&[torque, torque * port.propshaft_speed_rad_s, load.coolant_heat_w]);
+        if Self::BRAKES {
+            out.extend_from_slice(&[torque, torque * port.propshaft_speed_rad_s]);
+        }
+        out.push(load.coolant_heat_w);
         let (ns, ni) = (<Self::State<f64> as Layout<f64>>::LEN, <Self::Integrals<f64> as Layout<f64>>::LEN);
         let at = out.len();
         out.resize(at + ns + ni, 0.0);
@@ -240,13 +276,21 @@ impl PartEnergy<f64> {
 macro_rules! pair_state {
     ($(#[$meta:meta])* $name:ident, $assoc:ident) => {
         $(#[$meta])*
-        #[derive(Clone, Copy, PartialEq)]
+        #[derive(PartialEq)]
         pub struct $name<A: DrivelinePart, B: DrivelinePart, T: Copy + Debug + PartialEq> {
             /// The first part's.
             pub a: A::$assoc<T>,
             /// The second part's.
             pub b: B::$assoc<T>,
         }
+
+        // By hand: a derive would ask the parts themselves to be `Copy`; their states are.
+        impl<A: DrivelinePart, B: DrivelinePart, T: Copy + Debug + PartialEq> Clone for $name<A, B, T> {
+            fn clone(&self) -> Self {
+                *self
+            }
+        }
+        impl<A: DrivelinePart, B: DrivelinePart, T: Copy + Debug + PartialEq> Copy for $name<A, B, T> {}
 
         impl<A: DrivelinePart, B: DrivelinePart, T: Copy + Debug + PartialEq> Debug for $name<A, B, T> {
             fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -298,6 +342,10 @@ impl<A: DrivelinePart, B: DrivelinePart> DrivelinePart for (A, B) {
     const PREFIX: &'static str = "";
     const FITTED: bool = A::FITTED || B::FITTED;
     const EVENTS: usize = A::EVENTS + B::EVENTS;
+    const TAKES_RETARDER_HEAT: bool = {
+        assert!(!(A::TAKES_RETARDER_HEAT && B::TAKES_RETARDER_HEAT), "only one part may take the retarder's heat");
+        A::TAKES_RETARDER_HEAT || B::TAKES_RETARDER_HEAT
+    };
 
     fn initial_state(&self) -> Self::State<f64> {
         PairState { a: self.0.initial_state(), b: self.1.initial_state() }
@@ -326,6 +374,17 @@ impl<A: DrivelinePart, B: DrivelinePart> DrivelinePart for (A, B) {
     fn audit(&self, int: &Self::Integrals<f64>) -> Audit {
         let (a, b) = (self.0.audit(&int.a), self.1.audit(&int.b));
         Audit { shaft_work_j: a.shaft_work_j + b.shaft_work_j, coolant_heat_j: a.coolant_heat_j + b.coolant_heat_j }
+    }
+    fn oil_temperature_k(&self, st: &Self::State<f64>) -> Option<f64> {
+        self.0.oil_temperature_k(&st.a).or_else(|| self.1.oil_temperature_k(&st.b))
+    }
+    fn named_audits(&self, int: &Self::Integrals<f64>) -> Vec<(String, Audit)> {
+        let mut a = self.0.named_audits(&int.a);
+        a.extend(self.1.named_audits(&int.b));
+        a
+    }
+    fn capacity(&self, port: &Port<f64>) -> f64 {
+        self.0.capacity(port) + self.1.capacity(port)
     }
     fn events(&self, port: &Port<f64>, st: &Self::State<f64>, g: &mut [f64]) {
         let (ga, gb) = g.split_at_mut(A::EVENTS);

@@ -137,6 +137,15 @@ pub fn full_report(r: &super::full_level::FullRunResult, wall_s: f64) -> String 
         v.max_retarder_power_w / 1000.0,
         100.0 * s.energy_shares.retarder
     );
+    if !s.energy_shares.by_part.is_empty() {
+        let parts: Vec<String> = s
+            .energy_shares
+            .by_part
+            .iter()
+            .map(|(name, share)| format!("{} {:.0} %", name.replace('_', " "), 100.0 * share))
+            .collect();
+        let _ = writeln!(out, "  also: {} of the energy", parts.join(", "));
+    }
     let th = &s.thermal;
     let derate = match (th.derating_start_time_s, th.derating_start_distance_m) {
         (Some(t), Some(x)) => {
@@ -151,6 +160,13 @@ pub fn full_report(r: &super::full_level::FullRunResult, wall_s: f64) -> String 
         th.sustained_power_w / 1000.0,
         th.heat_balance_relative_residual
     );
+    if let Some(o) = &th.retarder_oil {
+        let from = match o.protection_start_time_s {
+            Some(t) => format!("its protection from {t:.0} s, down to {:.0} %", 100.0 * o.min_derate_factor),
+            None => "no oil protection".into(),
+        };
+        let _ = writeln!(out, "  retarder oil peak {:.1} °C, {from}", o.peak_temperature_c);
+    }
     let b = &s.service_brakes;
     let _ = writeln!(
         out,

@@ -8,14 +8,18 @@
 //! C_b·dT_b/dt = P_service − (h_0 + h_1·v)·(T_b − T_amb)
 //! ```
 //! All of the retarder's braking power goes through the oil–water heat exchanger into the
-//! coolant (one lump); the radiator behind the thermostat rejects it. The thermostat's opening
+//! coolant (one lump), unless the retarder's oil is a lump of its own ([`retarder_oil`]:
+//! `P_ret` heats the oil, the exchanger passes `Q_hx` on); the radiator behind the thermostat
+//! rejects it. The thermostat's opening
 //! is piecewise linear: its two corners are solver events. The service brakes are one lump per
 //! vehicle, cooled by the air stream; above the fade temperature (260 °C, 500 °F) they fade.
 
 pub mod coolant;
+pub mod retarder_oil;
 pub mod service_brakes;
 
 pub use coolant::ThermalParams;
+pub use retarder_oil::{OilProtection, RetarderOilParams};
 pub use service_brakes::BrakeHeatParams;
 
 /// 0 °C in kelvin.

@@ -1,0 +1,252 @@
+//! The endurance brakes beside the retarder (docs/brakes.md): the engine brake and its
+//! blending, and the retarder's oil lump with its protection, against the figures published
+//! for such trucks (examples/truck-intarder-engine-brake.toml, truck-vr3250-oil-heat.toml) and
+//! against their own laws: a first-order response, the torque through the gear and none in
+//! neutral, the oil's heat balance and exchanger law, energy and heat in the closures, the
+//! blending strategies' order, and refused bad input.
+
+use retarder_core::sim::full_level::FullRunResult;
+use retarder_core::sim::{run_level, LevelResult};
+use retarder_io::validate::load_scenario;
+use std::path::PathBuf;
+
+fn example() -> PathBuf {
+    named("truck-intarder-engine-brake")
+}
+
+fn named(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"))
+}
+
+fn run(sets: &[&str]) -> FullRunResult {
+    run_file(&example(), sets)
+}
+
+fn run_file(file: &std::path::Path, sets: &[&str]) -> FullRunResult {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let loaded = load_scenario(file, &sets).unwrap_or_else(|e| panic!("{e}"));
+    match run_level(&loaded.scenario, &mut |_| {}).expect("the run") {
+        LevelResult::Full(r) => *r,
+        _ => panic!("the example is a full-level run"),
+    }
+}
+
+/// The value of column `name` at the first row at or after `t`.
+fn at(r: &FullRunResult, name: &str, t: f64) -> f64 {
+    let time = r.series.column("time_s");
+    let i = time.iter().position(|&x| x >= t - 1e-9).expect("a row at t");
+    r.series.column(name)[i]
+}
+
+/// ZF Intarder in a DAF truck: at most 500 kW; DAF MX-13 engine brake: 360 kW. Held in 10th
+/// gear at 83 km/h (2300 rpm) down 11 %, both at full stage.
+#[test]
+fn the_published_powers_of_retarder_and_engine_brake() {
+    let r = run(&[]);
+    let s = &r.summary;
+    // The retarder is power-limited here (ω_p = 151 rad/s > 500 kW/4000 N m = 125 rad/s):
+    // 500 kW within 5 %. The valve's friction band (±8.6 kPa of sump pressure at the overlap's
+    // edge, docs/chain.md) holds the filling slightly below the static map's, so the chain
+    // gives 96 % of the limit the control unit aims at.
+    for t in [2.0, 10.0, 19.0] {
+        let p = at(&r, "retarder_power_w", t);
+        assert!((p - 500e3).abs() < 0.05 * 500e3, "retarder {p} W at {t} s");
+        assert!(p <= 500e3 * (1.0 + 1e-6), "above the rating: {p} W");
+    }
+    // The engine brake's 360 kW at 2300 rpm (our table, placed at the top of the braking
+    // range): where the engine passes 2300 rpm, within 2 % (its response has settled, r = 1).
+    let rpm = r.series.column("engine_speed_rpm");
+    let i = rpm.iter().position(|&n| n < 2300.0).expect("the engine slows through 2300 rpm");
+    let p_eb = r.series.column("engine_brake_power_w")[i];
+    assert!((p_eb - 360e3).abs() < 0.02 * 360e3, "engine brake {p_eb} W at {} rpm", rpm[i]);
+    // Nothing derates in these 20 s, and the closures hold with the engine brake fitted.
+    assert_eq!(s.thermal.min_derate_factor, 1.0);
+    assert!(s.vehicle.energy.relative_residual < 1e-6, "{}", s.vehicle.energy.relative_residual);
+    assert!(s.thermal.heat_balance_relative_residual < 1e-6, "{}", s.thermal.heat_balance_relative_residual);
+}
+
+/// ZF Intarder: "4000 N m, available within 1 s". At 60 km/h (ω_p = 109 rad/s, below the
+/// power limit's corner) the full stage from an empty circuit reaches 90 % of the rated torque
+/// within 1 s (measured: 0.9 s), and holds it within 5 % (96 %: the valve's friction band, as
+/// above); the brake's own apply time at its nominal speed is under 1 s too.
+#[test]
+fn the_rated_torque_within_one_second() {
+    let r = run(&["initial.speed_km_h=60", "simulation.duration_s=6"]);
+    let time = r.series.column("time_s");
+    let torque = r.series.column("retarder_torque_nm");
+    let t90 = time.iter().zip(&torque).find(|(_, &q)| q >= 0.9 * 4000.0).map(|(&t, _)| t).expect("reaches 3600 N m");
+    assert!(t90 <= 1.0, "90 % of 4000 N m after {t90} s");
+    let held = at(&r, "retarder_torque_nm", 5.0);
+    assert!((held - 4000.0).abs() < 0.05 * 4000.0 && held <= 4000.0, "{held} N m");
+    let apply = r.summary.brake_response.apply_time_s.expect("an apply time");
+    assert!(apply < 1.0, "{apply} s");
+}
+
+/// The engine brake's laws, from the rows: `T_P = G·r·T_eb(n_e)` (the default table), the
+/// response `r = 1 − exp(−t/τ)` after the full stage is commanded at t = 0 (τ = 0.15 s), its
+/// own balance `E = Q_cool + Q_exhaust` with `Q_cool = φ·E` (φ = 0.15), and its share of the
+/// energy in the summary recomputed from its column.
+#[test]
+fn the_engine_brake_follows_its_laws() {
+    let r = run(&["simulation.duration_s=3", "simulation.output_interval_s=0.01"]);
+    let col = |n: &str| r.series.column(n);
+    let (time, rpm, resp, crank, shaft) = (
+        col("time_s"),
+        col("engine_speed_rpm"),
+        col("engine_brake_response"),
+        col("engine_brake_crank_torque_nm"),
+        col("engine_brake_torque_nm"),
+    );
+    let table = |n: f64| {
+        let (x, y) = ([800.0, 1200.0, 1600.0, 2000.0, 2300.0], [700.0, 1050.0, 1300.0, 1450.0, 1495.0]);
+        if n >= x[4] {
+            return y[4];
+        }
+        let k = x.iter().rposition(|&v| v <= n).unwrap();
+        y[k] + (n - x[k]) * (y[k + 1] - y[k]) / (x[k + 1] - x[k])
+    };
+    for i in 0..time.len() {
+        assert!((crank[i] - resp[i] * table(rpm[i])).abs() < 1e-9 * 1500.0, "crank torque at {} s", time[i]);
+        assert!((shaft[i] - 1.6 * crank[i]).abs() < 1e-9 * 2400.0, "through the 10th gear at {} s", time[i]);
+        let exact = 1.0 - (-time[i] / 0.15).exp();
+        assert!((resp[i] - exact).abs() < 2e-4, "response {} against {exact} at {} s", resp[i], time[i]);
+    }
+    let last = time.len() - 1;
+    let (e, q_cool, q_exh) = (
+        col("engine_brake_energy_j")[last],
+        col("engine_brake_coolant_heat_j")[last],
+        col("engine_brake_exhaust_heat_j")[last],
+    );
+    assert!((e - q_cool - q_exh).abs() < 1e-9 * e, "{e} {q_cool} {q_exh}");
+    assert!((q_cool - 0.15 * e).abs() < 1e-9 * e);
+    let en = &r.summary.vehicle.energy;
+    let total = (en.gravity_j - en.kinetic_change_j).abs();
+    let share = r.summary.energy_shares.by_part["engine_brake"];
+    assert!((share - e / total).abs() < 1e-12, "{share} against {}", e / total);
+}
+
+/// In neutral the engine brake cannot brake: no torque, and engine brake first leaves all of
+/// the demand to the retarder (which then brakes as without an engine brake).
+#[test]
+fn no_engine_brake_in_neutral() {
+    let r = run(&["vehicle.gearbox.gear=0", "simulation.duration_s=4"]);
+    assert!(r.series.column("engine_brake_torque_nm").iter().all(|&t| t == 0.0));
+    assert_eq!(r.summary.energy_shares.by_part["engine_brake"], 0.0);
+    let none = run(&["vehicle.gearbox.gear=0", "simulation.duration_s=4", "engine_brake.kind=none"]);
+    let (a, b) = (r.series.column("retarder_torque_nm"), none.series.column("retarder_torque_nm"));
+    let last = a.len() - 1;
+    assert!((a[last] - b[last]).abs() < 1e-6 * b[last], "{} against {}", a[last], b[last]);
+}
+
+/// Holding 70 km/h down 7 % in 10th gear (1940 rpm; about 400 kW for the endurance brakes),
+/// engine brake first gives the engine brake the larger share of the energy and the retarder
+/// the smaller (measured: 54 % and 22 %), retarder first the other way round (12 % and 65 %,
+/// and the coolant derates the retarder); both hold the speed within 1 km/h.
+#[test]
+fn the_blending_strategies_share_in_their_order() {
+    let hold = |blending: &str| {
+        let b = format!("control.blending={blending}");
+        let r = run(&[
+            "control.mode=constant_speed",
+            "control.set_speed_km_h=70",
+            "initial.speed_km_h=70",
+            "route.segments=[{length_m=3000, grade_percent=-7}]",
+            "simulation.duration_s=90",
+            &b,
+        ]);
+        let v = r.series.column("speed_km_h");
+        let settled = &v[v.len() / 2..];
+        let band = settled.iter().fold(0.0_f64, |m, &x| m.max((x - 70.0).abs()));
+        assert!(band < 1.0, "{blending}: {band} km/h off");
+        (r.summary.energy_shares.by_part["engine_brake"], r.summary.energy_shares.retarder)
+    };
+    let (eb_first, ret_in_eb_first) = hold("engine_brake_first");
+    let (eb_in_ret_first, ret_first) = hold("retarder_first");
+    assert!(eb_first > eb_in_ret_first + 0.1, "{eb_first} against {eb_in_ret_first}");
+    assert!(ret_first > ret_in_eb_first + 0.1, "{ret_first} against {ret_in_eb_first}");
+}
+
+/// Impossible combinations are refused with the key path.
+#[test]
+fn bad_engine_brake_input_is_refused() {
+    let refused = |sets: &[&str], key: &str, says: &str| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let e = load_scenario(&example(), &sets).err().unwrap_or_else(|| panic!("{sets:?} accepted")).to_string();
+        assert!(e.contains(key) && e.contains(says), "{sets:?}: {e}");
+    };
+    refused(&["engine_brake.speed_rpm=[1000, 900, 2000]"], "engine_brake.speed_rpm", "strictly increasing");
+    refused(&["engine_brake.torque_nm=[1000, 1200]"], "engine_brake.torque_nm", "one per engine_brake.speed_rpm");
+    refused(&["engine_brake.stages=[0.5, 0.8]"], "engine_brake.stages", "the last stage to be 1");
+    refused(
+        &["engine_brake.kind=none", "control.blending=retarder_first"],
+        "control.blending",
+        "an engine brake is fitted",
+    );
+}
+
+/// Volvo VR3250 on an FH12 at 40 t with its exhaust brake, 90 km/h (Commercial Motor, 1 July
+/// 1999): about 600 kW for about 20 s on cool oil, then about 400 kW as the oil and coolant heat.
+/// Within 15 % at 10 s and at 120 s (the oil's heat capacity and the exchanger's conductance
+/// are not published: the example's header says how they were chosen). Measured: 581 kW at
+/// 10 s, above 540 kW until 18 s, 422 kW at 120 s.
+#[test]
+fn the_vr3250_peak_on_cool_oil_and_its_sustained_power() {
+    let r = run_file(&named("truck-vr3250-oil-heat"), &[]);
+    let p10 = at(&r, "retarder_power_w", 10.0);
+    let p120 = at(&r, "retarder_power_w", 120.0);
+    assert!((p10 - 600e3).abs() < 0.15 * 600e3, "{p10} W at 10 s");
+    assert!((p120 - 400e3).abs() < 0.15 * 400e3, "{p120} W at 120 s");
+    // The peak lasts "about 20 s": at least 90 % of 600 kW from 3 s to 15 s, then it falls.
+    for t in [3.0, 8.0, 15.0] {
+        assert!(at(&r, "retarder_power_w", t) > 0.9 * 600e3, "{} W at {t} s", at(&r, "retarder_power_w", t));
+    }
+    assert!(at(&r, "retarder_power_w", 30.0) < 0.8 * 600e3);
+    // What ends the peak is the oil, not the coolant: the oil protection lowers the ceiling
+    // from about 16 s, while the coolant stays below its derating's 95 °C.
+    let oil = r.summary.thermal.retarder_oil.expect("the oil's figures");
+    let start = oil.protection_start_time_s.expect("the oil protection acts");
+    assert!((10.0..25.0).contains(&start), "{start} s");
+    assert!(r.summary.thermal.peak_coolant_temperature_c < 95.0);
+    assert!(r.summary.thermal.heat_balance_relative_residual < 1e-6);
+    assert!(r.summary.vehicle.energy.relative_residual < 1e-6);
+}
+
+/// The oil lump's laws, from the rows: the exchanger's heat is `UA·(T_oil − T_cool)` in every
+/// row (6.5 kW/K), the oil's balance `C_oil·(T_oil(t) − T_oil(0)) = ∫P_ret − ∫Q_hx` holds to
+/// the integration error, the recorded ∫P_ret is the vehicle's retarder work, its protection's
+/// factor is `1 − 0.73·clamp((T_oil − 149 °C)/20 K, 0, 1)` of the oil at the last sample
+/// (within the oil's change over the 0.1 s sample time), and once steady the retarder brakes
+/// with what the exchanger carries away. The oil's figures in the summary are the columns'.
+#[test]
+fn the_retarder_oil_follows_its_laws() {
+    let r = run_file(&named("truck-vr3250-oil-heat"), &[]);
+    let col = |n: &str| r.series.column(n);
+    let (t_oil, t_cool, q_hx, f_oil, p_ret) = (
+        col("retarder_oil_temperature_c"),
+        col("coolant_temperature_c"),
+        col("retarder_oil_coolant_heat_w"),
+        col("oil_derate_factor"),
+        col("retarder_power_w"),
+    );
+    let (e_in, e_out) = (col("retarder_oil_retarder_heat_j"), col("retarder_oil_exchanger_heat_j"));
+    // The balance's residual is the integration's (Newton stops at its tolerance): measured as
+    // the summary's closures are, against the run's largest heat (measured: 1.2e-7).
+    let scale = e_in[e_in.len() - 1];
+    for i in 0..t_oil.len() {
+        assert!((q_hx[i] - 6.5e3 * (t_oil[i] - t_cool[i])).abs() < 1e-6 * 6.5e3 * 100.0, "row {i}");
+        let stored = 65e3 * (t_oil[i] - t_oil[0]);
+        assert!((stored - (e_in[i] - e_out[i])).abs() < 1e-6 * scale, "row {i}: {stored} {}", e_in[i] - e_out[i]);
+        let f = 1.0 - 0.73 * ((t_oil[i] - 149.0) / 20.0).clamp(0.0, 1.0);
+        assert!((f_oil[i] - f).abs() < 0.01, "row {i}: {} against {f}", f_oil[i]);
+    }
+    let last = t_oil.len() - 1;
+    let e_ret = r.summary.vehicle.energy.retarder_j;
+    assert!((e_in[last] - e_ret).abs() < 1e-6 * e_ret, "{} against {e_ret}", e_in[last]);
+    assert!((p_ret[last] - q_hx[last]).abs() < 0.01 * p_ret[last], "{} against {}", p_ret[last], q_hx[last]);
+    let oil = r.summary.thermal.retarder_oil.expect("the oil's figures");
+    assert_eq!(oil.peak_temperature_c, t_oil.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+    assert_eq!(oil.min_derate_factor, f_oil.iter().copied().fold(1.0, f64::min));
+    let time = col("time_s");
+    let first = time[f_oil.iter().position(|&f| f < 1.0).expect("the protection acts")];
+    assert_eq!(oil.protection_start_time_s, Some(first));
+}
