@@ -115,6 +115,35 @@ pub(crate) fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     ys[i] + w * (ys[i + 1] - ys[i])
 }
 
+/// Where the retarder sits in the driveline (`retarder.mounting`, docs/brakes.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+#[serde(tag = "mounting", rename_all = "snake_case")]
+pub enum Mounting {
+    /// On the propeller shaft, behind the gearbox (the paper's): the rotor turns at ω_p in
+    /// every gear and in neutral.
+    #[default]
+    Secondary,
+    /// On the gearbox input, at engine speed through a step-up gear: the rotor turns at
+    /// `G·s·ω_p`, its torque reaches the propeller shaft multiplied by `G·s`, and it cannot
+    /// brake with the driveline open (neutral).
+    Primary {
+        /// Rotor speed per engine speed s [-] (`retarder.step_up_ratio`).
+        step_up_ratio: f64,
+    },
+}
+
+/// The retarder's working fluid (`retarder.fluid`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Fluid {
+    /// Oil, cooled through an oil-to-coolant heat exchanger (the paper's).
+    #[default]
+    Oil,
+    /// The engine's coolant itself (a water retarder): its heat enters the coolant at once,
+    /// no exchanger between.
+    Coolant,
+}
+
 /// Parameters of one hydrodynamic retarder (docs/physics.md §2).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RetarderParams {
@@ -129,9 +158,23 @@ pub struct RetarderParams {
     /// Maximum braking power the control unit allows [W]; infinite when not given
     /// (`retarder.max_power_w`).
     pub max_power_w: f64,
+    /// Where it sits: on the propeller shaft or the gearbox input (`retarder.mounting`).
+    pub mounting: Mounting,
+    /// Its working fluid (`retarder.fluid`).
+    pub fluid: Fluid,
 }
 
 impl RetarderParams {
+    /// Rotor speed per propeller-shaft speed k [-] with the engaged gear's ratio `gear_ratio`
+    /// (`None`: neutral): 1 on the propeller shaft, `G·s` on the gearbox input (0 in neutral).
+    /// The rotor turns at `k·ω_p`; its torque reaches the propeller shaft as `k·T`.
+    pub fn rotor_ratio(&self, gear_ratio: Option<f64>) -> f64 {
+        match self.mounting {
+            Mounting::Secondary => 1.0,
+            Mounting::Primary { step_up_ratio } => gear_ratio.map_or(0.0, |g| g * step_up_ratio),
+        }
+    }
+
     /// The paper's smaller brake, D = 0.250 m rated 2000 N m, with this brake's other
     /// parameters (of the paper's brake: `Scenario::default().retarder.paper_small()`).
     pub fn paper_small(&self) -> Self {

@@ -192,6 +192,8 @@ impl Scenario {
                 lambda: crate::retarder::LambdaLaw::Linear { lambda0: 0.0, lambda1: 0.0 },
                 max_torque_nm: 0.0,
                 max_power_w: 0.0,
+                mounting: crate::retarder::Mounting::Secondary,
+                fluid: crate::retarder::Fluid::Oil,
             },
             road: Road { adhesion: 0.0 },
             valve: ValveParams {

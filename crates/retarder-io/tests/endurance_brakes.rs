@@ -250,3 +250,70 @@ fn the_retarder_oil_follows_its_laws() {
     let first = time[f_oil.iter().position(|&f| f < 1.0).expect("the protection acts")];
     assert_eq!(oil.protection_start_time_s, Some(first));
 }
+
+/// Voith SWR water retarder (manufacturer's data): 750 kW together with the engine brake, and
+/// 20–30 % more continuous braking power than the oil retarder VR 115 H of the same 3500 N m.
+/// The oil retarder is this truck with retarder.fluid = "oil" and the oil lump that reproduced
+/// the VR3250's figures (65 kJ/K, 6.5 kW/K). Measured: 729 kW at 10 s; after 600 s 545 against
+/// 427 kW, 1.28 times.
+#[test]
+fn the_water_retarders_peak_and_its_gain_over_an_oil_retarder() {
+    let file = named("truck-water-retarder");
+    let water = run_file(&file, &[]);
+    let both = at(&water, "retarder_power_w", 10.0) + at(&water, "engine_brake_power_w", 10.0);
+    assert!((both - 750e3).abs() < 0.05 * 750e3, "{both} W");
+    let oil = run_file(
+        &file,
+        &[
+            "retarder.fluid=oil",
+            "retarder_oil.model=lump",
+            "retarder_oil.heat_capacity_j_k=65e3",
+            "retarder_oil.exchanger_conductance_w_k=6.5e3",
+        ],
+    );
+    let last = |r: &FullRunResult| *r.series.column("retarder_power_w").last().expect("rows");
+    let gain = last(&water) / last(&oil);
+    assert!((1.2..=1.3).contains(&gain), "{gain}: {} against {} W", last(&water), last(&oil));
+    // The water retarder's heat enters the coolant at once: no oil columns, and its coolant
+    // balance closes with P_ret as the source.
+    assert!(water.series.index("retarder_oil_temperature_c").is_none());
+    assert!(water.summary.thermal.heat_balance_relative_residual < 1e-6);
+}
+
+/// A primary retarder turns at `k·ω_p` with `k = G·s` and brakes the propeller shaft with
+/// `k·T(p, k·ω_p)` (the coach's 0.24 m rotor, s = 1.6, λ = 0.0005 + 0.0733·p, ρ = 850): row by
+/// row, in whichever gear the automatic gearbox holds.
+#[test]
+fn a_primary_retarder_brakes_through_the_gear() {
+    let r = run_file(&named("coach-primary-retarder"), &["simulation.duration_s=200"]);
+    let col = |n: &str| r.series.column(n);
+    let (gear, w_p, p, torque) = (col("gear"), col("propshaft_speed_rad_s"), col("filling"), col("retarder_torque_nm"));
+    let ratios = [3.51, 1.9, 1.43, 1.0, 0.74, 0.64];
+    let scale = 850.0 * 0.24_f64.powi(5);
+    let mut gears = std::collections::BTreeSet::new();
+    for i in 0..gear.len() {
+        let k = ratios[gear[i] as usize - 1] * 1.6;
+        let w = k * w_p[i];
+        let expected = k * (0.0005 + 0.0733 * p[i]) * scale * w * w;
+        assert!((torque[i] - expected).abs() < 1e-9 * expected.max(1.0), "row {i}: {} against {expected}", torque[i]);
+        gears.insert(gear[i] as usize);
+    }
+    assert!(!gears.is_empty());
+}
+
+/// Water retarders have no oil, primary retarders need a gear: refused with the key.
+#[test]
+fn impossible_retarders_are_refused() {
+    let refused = |file: &str, sets: &[&str], key: &str, says: &str| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let e = load_scenario(&named(file), &sets).err().unwrap_or_else(|| panic!("{sets:?} accepted")).to_string();
+        assert!(e.contains(key) && e.contains(says), "{sets:?}: {e}");
+    };
+    refused("truck-water-retarder", &["retarder_oil.model=lump"], "retarder_oil.model", "no oil");
+    refused(
+        "coach-primary-retarder",
+        &["vehicle.gearbox.mode=fixed", "vehicle.gearbox.gear=0"],
+        "retarder.mounting",
+        "never brakes",
+    );
+}

@@ -30,6 +30,22 @@ fn descent(grade: f64) -> f64 {
 
 /// Computes and writes the chart of `base` from 5 km/h to `max_km_h` into `out_dir`.
 pub fn capability(base: &Scenario, max_km_h: f64, out_dir: &Path) -> Result<CapabilityOutput> {
+    // The chart is the secondary retarder's alone on the coolant's sustained power; what it
+    // would need of the other brakes is not in it yet (docs/brakes.md, "Not yet in the model").
+    let unsupported = [
+        (base.engine_brake.fitted(), "engine_brake.kind: an engine brake"),
+        (base.retarder_oil.lumped, "retarder_oil.model: the retarder's oil lump"),
+        (
+            base.retarder.mounting != retarder_core::retarder::Mounting::Secondary,
+            "retarder.mounting: a primary retarder",
+        ),
+    ];
+    if let Some((_, what)) = unsupported.iter().find(|(yes, _)| *yes) {
+        anyhow::bail!(
+            "{what} is not in the retarding chart yet (it charts a secondary retarder on the coolant's sustained \
+             power); simulate the descent instead (retarder simulate), or chart the scenario without it"
+        );
+    }
     let speeds: Vec<f64> =
         (1..).map(|k| 2.5 * k as f64).take_while(|&s| s <= max_km_h + 1e-9).map(|s| s * KMH).collect();
     let rows = chart(base, &speeds);

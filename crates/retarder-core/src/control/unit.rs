@@ -231,6 +231,10 @@ pub struct Sensed {
     pub oil_temperature_k: Option<f64>,
     /// What the engine brake can give now at the propeller shaft [N m] (0 without one).
     pub engine_brake_capacity_nm: f64,
+    /// The retarder's rotor speed per propeller-shaft speed k (1 on the propeller shaft;
+    /// `G·s` on the gearbox input, 0 in neutral): its torque reaches the propeller shaft as
+    /// k·T, the unit of the blending.
+    pub rotor_ratio: f64,
 }
 
 /// The control unit: its parameters, what it knows of the actuator (its [`Actuation`]: the
@@ -294,10 +298,16 @@ impl<A: Actuation> ControlUnit<A> {
         self.pid.as_ref().is_some_and(|p| p.limited)
     }
 
-    /// One sample at time `t`, distance `x`, speed `v`, rotor speed `omega`, coolant
+    /// One sample at time `t`, distance `x`, speed `v`, the retarder's rotor speed `omega`, coolant
     /// temperature `t_cool_k` [K], without an engine brake to blend with.
     pub fn sample(&mut self, t: f64, x: f64, v: f64, omega: f64, t_cool_k: f64) -> Command {
-        self.sample_with(t, x, v, omega, &Sensed { coolant_temperature_k: t_cool_k, ..Sensed::default() })
+        self.sample_with(
+            t,
+            x,
+            v,
+            omega,
+            &Sensed { coolant_temperature_k: t_cool_k, rotor_ratio: 1.0, ..Sensed::default() },
+        )
     }
 
     /// One sample (as [`Self::sample`]) with what the unit senses besides: the engine brake's
@@ -351,10 +361,13 @@ impl<A: Actuation> ControlUnit<A> {
         let mut engine_brake_command = 0.0;
         let mut wanted = wanted;
         if let (Some(law), false) = (&self.engine_brake, open_loop) {
-            let split = law.split(demand, self.map.torque_at(ceiling, omega), c_eb, self.command.engine_brake_command);
+            // In propeller-shaft torques: the retarder's rotor torque times k.
+            let k = sensed.rotor_ratio;
+            let split =
+                law.split(demand, k * self.map.torque_at(ceiling, omega), c_eb, self.command.engine_brake_command);
             engine_brake_command = split.engine_brake;
             if let Some(t_ret) = split.retarder_torque_nm {
-                wanted = self.map.for_torque(t_ret, omega);
+                wanted = if k > 0.0 { self.map.for_torque(t_ret / k, omega) } else { 0.0 };
             }
         }
         let current = wanted.min(cap).max(0.0);

@@ -21,11 +21,12 @@
 //! p = 0.99 at 67.8 rad/s), and any other brake gets the same proportion between its valve's
 //! pressure and its dynamic pressure at the speed where it reaches its rating.
 
-use crate::constants::KMH;
+use crate::constants::{KMH, RPM_PER_RAD_S};
 use crate::oil::{CircuitParams, SumpParams};
 use crate::params::Value;
-use crate::retarder::RetarderParams;
+use crate::retarder::{Mounting, RetarderParams};
 use crate::scenario::{ModelLevel, Scenario};
+use crate::vehicle::ShiftMode;
 use std::sync::LazyLock;
 
 /// The key of c_din.
@@ -183,7 +184,24 @@ pub fn top_rotor_speed(sc: &Scenario) -> Option<f64> {
         ModelLevel::Full | ModelLevel::Vehicle => {
             let set = sc.control.mode.set_speed_m_s().unwrap_or(0.0);
             let v = sc.initial.speed_m_s.max(set).max(sc.driver.target_speed_m_s.unwrap_or(0.0));
-            Some(sc.vehicle.propshaft_speed(v + 10.0 * KMH))
+            let w_p = sc.vehicle.propshaft_speed(v + 10.0 * KMH);
+            Some(match sc.retarder.mounting {
+                Mounting::Secondary => w_p,
+                // On the gearbox input: the engine's speed times the step-up; an automatic
+                // gearbox keeps the engine below its upshift speed except in the top gear.
+                Mounting::Primary { step_up_ratio } => {
+                    let g = &sc.vehicle.gearbox;
+                    let engine = match g.shift {
+                        ShiftMode::Fixed { gear } => g.ratio(gear).unwrap_or(0.0) * w_p,
+                        ShiftMode::Automatic { upshift_rpm, .. } => {
+                            let first = g.ratios.first().copied().unwrap_or(0.0) * w_p;
+                            let top = g.ratios.last().copied().unwrap_or(0.0) * w_p;
+                            first.min(upshift_rpm / RPM_PER_RAD_S).max(top)
+                        }
+                    };
+                    step_up_ratio * engine
+                }
+            })
         }
         ModelLevel::Valve => None,
     }
@@ -202,8 +220,8 @@ pub fn unreachable_rating_warning(sc: &Scenario) -> Option<String> {
     }
     let r = &sc.retarder;
     let p_max = sc.circuit.max_filling(&sc.sump);
-    let speed = |w: f64| match sc.level {
-        ModelLevel::Brake => format!("{w:.0} rad/s"),
+    let speed = |w: f64| match (sc.level, sc.retarder.mounting) {
+        (ModelLevel::Brake, _) | (_, Mounting::Primary { .. }) => format!("rotor {w:.0} rad/s"),
         _ => format!("{:.0} km/h (propshaft {w:.0} rad/s)", sc.vehicle.speed_from_propshaft(w) / KMH),
     };
     Some(format!(
@@ -230,7 +248,7 @@ pub fn shortfall_warning(sc: &Scenario) -> Option<String> {
     let speeds = |w0: f64, w1: f64| {
         let rad = if (w1 - w0).abs() < 0.05 { format!("{w0:.0} rad/s") } else { format!("{w0:.0}–{w1:.0} rad/s") };
         match sc.level {
-            ModelLevel::Full => {
+            ModelLevel::Full if sc.retarder.mounting == Mounting::Secondary => {
                 let kmh = |w: f64| sc.vehicle.speed_from_propshaft(w) / KMH;
                 format!("{:.0}–{:.0} km/h (propshaft {rad})", kmh(w0), kmh(w1))
             }
@@ -238,7 +256,9 @@ pub fn shortfall_warning(sc: &Scenario) -> Option<String> {
         }
     };
     let at = match sc.level {
-        ModelLevel::Full => format!("{:.0} km/h", sc.vehicle.speed_from_propshaft(s.worst_rad_s) / KMH),
+        ModelLevel::Full if sc.retarder.mounting == Mounting::Secondary => {
+            format!("{:.0} km/h", sc.vehicle.speed_from_propshaft(s.worst_rad_s) / KMH)
+        }
         _ => format!("{:.0} rad/s", s.worst_rad_s),
     };
     Some(format!(

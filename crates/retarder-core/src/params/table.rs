@@ -14,7 +14,7 @@ use crate::control::blending::Blending;
 use crate::control::{ControlMode, PidParams, Signal};
 use crate::engine_brake::EngineBrakeKind;
 use crate::pneumatics::PortShape;
-use crate::retarder::LambdaLaw;
+use crate::retarder::{Fluid, LambdaLaw, Mounting};
 use crate::route::RouteForm;
 use crate::scenario::{ModelLevel, Scenario};
 use crate::solver::Method;
@@ -243,8 +243,13 @@ fn declare() -> Vec<Param> {
         // ── retarder (physics §2) and its working circuit (§5) ──────────────────────────────
         field!(retarder.rotor_diameter_m, "m", V(0.32), closed(0.05, 2.0),
             "rotor profile diameter D (the paper's second brake: 0.25 with max_torque_nm = 2000)"),
-        field!(retarder.oil_density_kg_m3, "kg/m³", V(850.0), closed(500.0, 1500.0),
-            "oil density ρ_oil"),
+        param("retarder.fluid", "-", Kind::Choice(Choice {
+            options: &["oil", "coolant"], default: "oil",
+            get: |s| match s.retarder.fluid { Fluid::Oil => "oil", Fluid::Coolant => "coolant" },
+            set: |s, v| s.retarder.fluid = if v == "coolant" { Fluid::Coolant } else { Fluid::Oil },
+        }), "the working fluid: oil (cooled through an oil-to-coolant heat exchanger) or the engine's coolant itself (a water retarder: its heat enters the coolant at once)"),
+        field!(retarder.oil_density_kg_m3, "kg/m³", Computed(|s| if s.retarder.fluid == Fluid::Coolant { 1050.0 } else { 850.0 }, "850 (oil); 1050 for a water retarder (a water–glycol coolant)"), closed(500.0, 1500.0),
+            "density of the working fluid ρ (the oil's, or the coolant's in a water retarder)"),
         param("retarder.lambda_table", "-", Kind::Custom(custom::LAMBDA_TABLE),
             "instead of lambda0/lambda1: λ(p) by linear interpolation in { filling = [0, …, 1], lambda = […] }"),
         num("retarder.lambda0", "-", V(0.025), closed(0.0, 5.0),
@@ -259,6 +264,15 @@ fn declare() -> Vec<Param> {
             "rated torque T_max: the control unit keeps T ≤ min(T_max, P_max/ω_p)"),
         field!(retarder.max_power_w, "W", V(f64::INFINITY), POSITIVE_OR_INF,
             "rated power P_max"),
+        param("retarder.mounting", "-", Kind::Choice(Choice {
+            options: &["secondary", "primary"], default: "secondary",
+            get: |s| match s.retarder.mounting { Mounting::Secondary => "secondary", Mounting::Primary { .. } => "primary" },
+            set: |s, v| s.retarder.mounting = if v == "primary" { Mounting::Primary { step_up_ratio: 1.0 } } else { Mounting::Secondary },
+        }), "where it sits: secondary on the propeller shaft (the paper), or primary on the gearbox input, turning at engine speed times the step-up ratio, braking through the gear and not in neutral (full and vehicle levels)"),
+        num("retarder.step_up_ratio", "-", V(1.0), open_closed(0.0, 10.0),
+            |s| match s.retarder.mounting { Mounting::Primary { step_up_ratio } => Some(step_up_ratio), _ => None },
+            |s, v| if let Mounting::Primary { step_up_ratio } = &mut s.retarder.mounting { *step_up_ratio = v },
+            "a primary retarder's rotor speed per engine speed, s").when(|s| matches!(s.retarder.mounting, Mounting::Primary { .. }), "retarder.mounting = \"primary\""),
         field!("retarder.circuit_volume_m3" => circuit.circuit_volume_m3, "m³", V(2.2e-3), closed(1e-5, 0.1),
             "oil in the full working circuit V_wc (brake level)"),
         field!("retarder.entry_area_m2" => circuit.entry_area_m2, "m²", V(740e-6), closed(1e-7, 0.01),
@@ -626,6 +640,12 @@ pub fn rules() -> &'static [Rule] {
                 }
                 ShiftMode::Fixed { .. } => None,
             }
+        }},
+        Rule { key: "retarder_oil.model", doc: "a water retarder (retarder.fluid = \"coolant\") has no oil to lump", test: |s| {
+            (s.retarder_oil.lumped && s.retarder.fluid == Fluid::Coolant).then(|| "expected \"none\": a water retarder's working fluid is the coolant itself, so its heat enters the coolant at once and there is no oil or oil-to-coolant exchanger (retarder.fluid = \"coolant\")".into())
+        }},
+        Rule { key: "retarder.mounting", doc: "a primary retarder brakes through the gearbox: not in a fixed neutral", test: |s| {
+            (matches!(s.retarder.mounting, Mounting::Primary { .. }) && matches!(s.vehicle.gearbox.shift, ShiftMode::Fixed { gear: 0 })).then(|| "a primary retarder sits on the gearbox input and brakes through the gear; with vehicle.gearbox.gear = 0 (neutral) the driveline is open and it never brakes: engage a gear, or use \"secondary\"".into())
         }},
         Rule { key: "engine_brake.torque_nm", doc: "the engine brake's torque table has one torque per speed", test: |s| {
             (eb(s) && s.engine_brake.torque_nm.len() != s.engine_brake.speed_rpm.len()).then(|| format!(

@@ -227,14 +227,16 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         let v0 = sc.initial.speed_m_s;
         let p0 = part.initial_state();
         let port0 = port_of(sc, mode.gear, 0.0, v0, omega0, t_cool, 0.0, &unit.command);
+        let k0 = sc.retarder.rotor_ratio(sc.vehicle.gearbox.ratio(mode.gear));
         let sensed = Sensed {
             coolant_temperature_k: t_cool,
             oil_temperature_k: part.oil_temperature_k(&p0),
             engine_brake_capacity_nm: part.capacity(&port0),
+            rotor_ratio: k0,
         };
-        let i0 = unit.sample_with(0.0, sc.initial.distance_m, v0, omega0, &sensed).current_a;
+        let i0 = unit.sample_with(0.0, sc.initial.distance_m, v0, omega0 * k0, &sensed).current_a;
         let a0 = actuator.initial_state(i0);
-        let e0 = actuator.evaluate_with(i0, omega0, &a0);
+        let e0 = actuator.evaluate_with(i0, (omega0 * k0).max(0.0), &a0);
         actuator.settle_modes(&e0, &a0);
         // The first sample happened at the start; the clock's next is one period on.
         let mut unit_clock = SampleClock::new(Some(unit.sample_time_s()));
@@ -288,12 +290,14 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
         let port =
             port_of(sc, self.mode.gear, t, st.speed_m_s, omega, st.coolant_temperature_k, 0.0, &self.unit.command);
+        let k = self.rotor_ratio();
         let sensed = Sensed {
             coolant_temperature_k: st.coolant_temperature_k,
             oil_temperature_k: self.part.oil_temperature_k(&st.part),
             engine_brake_capacity_nm: self.part.capacity(&port),
+            rotor_ratio: k,
         };
-        let cmd = self.unit.sample_with(t, st.distance_m, st.speed_m_s, omega, &sensed);
+        let cmd = self.unit.sample_with(t, st.distance_m, st.speed_m_s, omega * k, &sensed);
         // The coil current jumped: the actuator's modes follow.
         let e = self.evaluate(t, &st);
         self.actuator.resettle(&e.actuator, &st.actuator);
@@ -302,6 +306,13 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
                 d.threshold_m_s = vset + d.params.margin_m_s;
             }
         }
+    }
+
+    /// The retarder's rotor speed per propeller-shaft speed in the engaged gear (1 on the
+    /// propeller shaft).
+    fn rotor_ratio(&self) -> f64 {
+        let sc = &*self.sc;
+        sc.retarder.rotor_ratio(sc.vehicle.gearbox.ratio(self.mode.gear))
     }
 
     /// The scenario it simulates.
@@ -314,9 +325,13 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         let sc = &*self.sc;
         let v = st.speed_m_s;
         let omega = self.balance.propshaft_speed(v);
-        let rotor = if omega.re() < 0.0 { c(0.0) } else { omega };
+        // The rotor turns at k·ω_p (k = 1 on the propeller shaft, G·s on the gearbox input);
+        // its torque reaches the propeller shaft as k·T.
+        let k = self.rotor_ratio();
+        let w_rotor = omega * k;
+        let rotor = if w_rotor.re() < 0.0 { c(0.0) } else { w_rotor };
         let act = self.actuator.evaluate_with(self.unit.command.current_a, rotor, &st.actuator);
-        let t_ret = sc.retarder.torque_of(st.actuator.filling, omega);
+        let t_ret = sc.retarder.torque_of(st.actuator.filling, w_rotor) * k;
         let th = &sc.thermal;
         let p_ret = t_ret * omega;
         let port = port_of(sc, self.mode.gear, t, v, omega, st.coolant_temperature_k, p_ret, &self.unit.command);

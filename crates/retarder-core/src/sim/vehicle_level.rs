@@ -269,7 +269,11 @@ impl<'a> VehicleSystem<'a> {
             None => self.mode.held_demand,
         }
         .clamp(0.0, 1.0);
-        let (filling, t_ret) = sc.retarder.limited(demand, omega);
+        // The rotor turns at k·ω_p (1 on the propeller shaft, G·s on the gearbox input); its
+        // torque reaches the propeller shaft as k·T.
+        let k = sc.retarder.rotor_ratio(sc.vehicle.gearbox.ratio(self.mode.gear));
+        let (filling, t_rotor) = sc.retarder.limited(demand, omega * k);
+        let t_ret = t_rotor * k;
         let b = self.balance.at(sc, &self.mode, st.distance_m, st.speed_m_s, t_ret, 0.0);
         Evaluation {
             grade_percent: b.grade_percent,
@@ -594,7 +598,8 @@ impl Model<N> for VehicleSystem<'_> {
         if self.unit_clock.take_if_due(t) {
             let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
             // No coolant at this level: no derating.
-            let cmd = self.unit.sample(t, st.distance_m, st.speed_m_s, omega, f64::NAN);
+            let k = self.sc.retarder.rotor_ratio(self.sc.vehicle.gearbox.ratio(self.mode.gear));
+            let cmd = self.unit.sample(t, st.distance_m, st.speed_m_s, omega * k, f64::NAN);
             self.mode.held_demand = cmd.demand;
             // A lower speed limit of the route piece lowers the set speed, and the driver's
             // threshold with it (as at the full level).
