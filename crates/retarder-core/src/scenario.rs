@@ -183,6 +183,7 @@ impl Scenario {
                     drag_c0_nm: 0.0,
                     drag_c1_nm_s_rad: 0.0,
                     max_engine_rpm: 0.0,
+                    braking_downshift: false,
                 },
             },
             ambient: Ambient { air_density_kg_m3: 0.0, wind_speed_m_s: 0.0, pressure_pa: 0.0 },

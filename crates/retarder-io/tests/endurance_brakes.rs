@@ -317,3 +317,48 @@ fn impossible_retarders_are_refused() {
         "never brakes",
     );
 }
+
+/// The braking downshift: slowing down 8 % on both brakes with an automatic gearbox (upshift
+/// 1900 rpm, downshift 1000 rpm), the gearbox holds, at every row after the first sample, the
+/// lowest gear that keeps the engine at most at 1900 rpm (one sample's lag allowed: the gear
+/// is the braking gear at the speed 0.1 s earlier, or the one below it), so the engine brakes
+/// harder than without the rule, where the engine falls to 1000 rpm before each downshift.
+#[test]
+fn a_braking_downshift_holds_the_lowest_gear_below_the_upshift_speed() {
+    let sets = |on: &'static str| {
+        vec![
+            "vehicle.gearbox.mode=automatic",
+            "vehicle.gearbox.upshift_rpm=1900",
+            "vehicle.gearbox.downshift_rpm=1000",
+            "route.segments=[{length_m=3000, grade_percent=-8}]",
+            "simulation.duration_s=30",
+            on,
+        ]
+    };
+    let with = run(&sets("vehicle.gearbox.braking_downshift=true"));
+    let without = run(&sets("vehicle.gearbox.braking_downshift=false"));
+    let ratios = [14.93, 11.67, 9.02, 7.08, 5.64, 4.4, 3.39, 2.65, 2.05, 1.6, 1.28, 1.0];
+    let (time, gear, w_p) =
+        (with.series.column("time_s"), with.series.column("gear"), with.series.column("propshaft_speed_rad_s"));
+    let braking_gear =
+        |w: f64| (1..=12).find(|&g| ratios[g - 1] * w * 60.0 / (2.0 * std::f64::consts::PI) <= 1900.0).unwrap_or(12);
+    let mut lowered = 0;
+    for i in 1..time.len() {
+        if time[i] < 0.2 {
+            continue;
+        }
+        let g = gear[i] as usize;
+        let lag = time.iter().rposition(|&t| t <= time[i] - 0.1).unwrap_or(i);
+        let (now, before) = (braking_gear(w_p[i]), braking_gear(w_p[lag]));
+        assert!(
+            g == now || g == before || g + 1 == before,
+            "{} s: gear {g}, braking gear {now} ({before} 0.1 s before)",
+            time[i]
+        );
+        lowered += usize::from(g < gear[0] as usize);
+    }
+    assert!(lowered > 0, "never shifted down");
+    let e = |r: &FullRunResult| *r.series.column("engine_brake_energy_j").last().unwrap();
+    assert!(e(&with) > 1.05 * e(&without), "{} against {}", e(&with), e(&without));
+    assert!(with.summary.vehicle.gear_shifts > without.summary.vehicle.gear_shifts);
+}

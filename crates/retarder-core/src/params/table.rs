@@ -224,6 +224,8 @@ fn declare() -> Vec<Param> {
             |s| match s.vehicle.gearbox.shift { ShiftMode::Automatic { downshift_rpm, .. } => Some(downshift_rpm), _ => None },
             |s, v| if let ShiftMode::Automatic { downshift_rpm, .. } = &mut s.vehicle.gearbox.shift { *downshift_rpm = v },
             "shift down below it; must be below upshift_rpm·G(n+1)/G(n) for every step, or the gearbox would hunt").when(automatic, "vehicle.gearbox.mode = \"automatic\""),
+        param("vehicle.gearbox.braking_downshift", "-", Kind::Flag(Flag { default: true, get: |s| s.vehicle.gearbox.braking_downshift, set: |s, v| s.vehicle.gearbox.braking_downshift = v }),
+            "while a brake that acts through the gear (an engine brake, a primary retarder) is applied, shift down at the control unit's samples to the lowest gear that keeps the engine at most at upshift_rpm (full level; docs/brakes.md)").when(automatic, "vehicle.gearbox.mode = \"automatic\""),
         field!(vehicle.gearbox.drag_c0_nm, "N m", V(20.0), closed(0.0, 1e4),
             "engine drag T_drag = G·(c_0 + c_1·ω_p) (eq 12), in gear only: c_0"),
         field!(vehicle.gearbox.drag_c1_nm_s_rad, "N m s/rad", V(1.52), closed(0.0, 1e3),

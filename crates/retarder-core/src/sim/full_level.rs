@@ -30,8 +30,8 @@ use super::layout::Layout;
 use super::part::{self, DrivelinePart, NoPart, Port};
 use super::sink::{RowSink, Tee};
 use super::vehicle_level::{
-    self, kinetic_energy, vehicle_direction, vehicle_events, vehicle_fire, Energies, Evaluation, EventRecord, Mode,
-    SampleClock, VehicleBalance, VehicleState,
+    self, kinetic_energy, vehicle_direction, vehicle_events, vehicle_fire, Energies, Evaluation, EventKind,
+    EventRecord, Mode, SampleClock, VehicleBalance, VehicleState,
 };
 use super::{EndReason, Progress, SimError};
 use crate::control::blending::EngineBrakeLaw;
@@ -288,6 +288,20 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         let sc = &*self.sc;
         let st = FullState::<f64, P>::unpack(y);
         let omega = sc.vehicle.propshaft_speed(st.speed_m_s);
+        // A braking downshift (docs/brakes.md): while a brake acting through the gear brakes
+        // (the engine brake was commanded, or a primary retarder asked for), an automatic
+        // gearbox takes the lowest gear that keeps the engine at most at its upshift speed.
+        let last = self.unit.command;
+        let primary = sc.retarder.mounting != crate::retarder::Mounting::Secondary;
+        if last.engine_brake_command > 0.0 || (primary && last.demand > 0.0) {
+            let g = sc.vehicle.gearbox.braking_gear(self.mode.gear, omega);
+            if g != self.mode.gear {
+                self.mode.gear = g;
+                self.shifts += 1;
+                let kind = EventKind::Shift { to_gear: g };
+                self.events.push(EventRecord { time_s: t, distance_m: st.distance_m, kind });
+            }
+        }
         let port =
             port_of(sc, self.mode.gear, t, st.speed_m_s, omega, st.coolant_temperature_k, 0.0, &self.unit.command);
         let k = self.rotor_ratio();

@@ -42,6 +42,10 @@ pub struct GearboxParams {
     /// The engine's highest allowed speed [rpm] (`vehicle.gearbox.max_engine_rpm`; the
     /// retarding chart uses a gear only below it).
     pub max_engine_rpm: f64,
+    /// Whether an automatic gearbox shifts down to brake (`vehicle.gearbox.braking_downshift`):
+    /// while a brake that acts through the gear (an engine brake, a primary retarder) is
+    /// applied, it takes the lowest gear that keeps the engine at most at its upshift speed.
+    pub braking_downshift: bool,
 }
 
 impl GearboxParams {
@@ -79,6 +83,16 @@ impl GearboxParams {
         self.ratio(gear).map_or(0.0, |g| g * omega_p * RPM_PER_RAD_S)
     }
 
+    /// The gear to brake in at propshaft speed `omega_p`, engaged in `gear` (docs/brakes.md):
+    /// in automatic mode with `braking_downshift`, the lowest gear whose engine speed stays at
+    /// most at the upshift speed when that is lower than `gear`; `gear` otherwise.
+    pub fn braking_gear(&self, gear: usize, omega_p: f64) -> usize {
+        match self.shift {
+            ShiftMode::Automatic { .. } if self.braking_downshift && gear > 1 => self.initial_gear(omega_p).min(gear),
+            _ => gear,
+        }
+    }
+
     /// Initial gear at propshaft speed `omega_p`: the fixed gear, or in automatic mode the
     /// lowest gear whose engine speed does not exceed the upshift speed.
     pub fn initial_gear(&self, omega_p: f64) -> usize {
@@ -114,5 +128,19 @@ mod tests {
         assert_eq!(g.initial_gear(50.0), 1);
         // ω_p = 100 rad/s: gear 1 3352, gear 2 1814 → gear 2.
         assert_eq!(g.initial_gear(100.0), 2);
+    }
+
+    #[test]
+    fn a_braking_downshift_keeps_the_engine_below_its_upshift_speed() {
+        let g = GearboxParams {
+            shift: ShiftMode::Automatic { upshift_rpm: 2100.0, downshift_rpm: 1000.0 },
+            braking_downshift: true,
+            ..crate::scenario::Scenario::default().vehicle.gearbox
+        };
+        // ω_p = 100 rad/s in 4th (ratio 1.0, 955 rpm): 2nd turns the engine at 1814 rpm
+        // (≤ 2100), 1st at 3352: brake in 2nd. Never up: from 2nd it stays in 2nd.
+        assert_eq!(g.braking_gear(4, 100.0), 2);
+        assert_eq!(g.braking_gear(2, 100.0), 2);
+        assert_eq!(GearboxParams { braking_downshift: false, ..g.clone() }.braking_gear(4, 100.0), 4);
     }
 }
