@@ -223,7 +223,7 @@ pub struct Command {
 }
 
 /// What the control unit senses at a sample besides the speeds.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sensed {
     /// Coolant temperature [K] (in the coolant's return pipe).
     pub coolant_temperature_k: f64,
@@ -235,6 +235,14 @@ pub struct Sensed {
     /// `G·s` on the gearbox input, 0 in neutral): its torque reaches the propeller shaft as
     /// k·T, the unit of the blending.
     pub rotor_ratio: f64,
+}
+
+impl Default for Sensed {
+    /// The coolant's temperature for the caller to set, no oil, no engine brake, the
+    /// retarder on the propeller shaft (k = 1).
+    fn default() -> Self {
+        Self { coolant_temperature_k: 0.0, oil_temperature_k: None, engine_brake_capacity_nm: 0.0, rotor_ratio: 1.0 }
+    }
 }
 
 /// The control unit: its parameters, what it knows of the actuator (its [`Actuation`]: the
@@ -301,13 +309,7 @@ impl<A: Actuation> ControlUnit<A> {
     /// One sample at time `t`, distance `x`, speed `v`, the retarder's rotor speed `omega`, coolant
     /// temperature `t_cool_k` [K], without an engine brake to blend with.
     pub fn sample(&mut self, t: f64, x: f64, v: f64, omega: f64, t_cool_k: f64) -> Command {
-        self.sample_with(
-            t,
-            x,
-            v,
-            omega,
-            &Sensed { coolant_temperature_k: t_cool_k, rotor_ratio: 1.0, ..Sensed::default() },
-        )
+        self.sample_with(t, x, v, omega, &Sensed { coolant_temperature_k: t_cool_k, ..Sensed::default() })
     }
 
     /// One sample (as [`Self::sample`]) with what the unit senses besides: the engine brake's
