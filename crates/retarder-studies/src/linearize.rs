@@ -297,6 +297,12 @@ pub fn linearize_at(sc: &Scenario, at: &[(String, f64)], tau_c: f64, out_dir: &P
     if sc.level != ModelLevel::Vehicle {
         bail!("linearize works on the vehicle, valve and brake levels");
     }
+    if sc.retarder.mounting != retarder_core::retarder::Mounting::Secondary {
+        bail!(
+            "retarder.mounting: the vehicle's linear model (paper eq 13) is a secondary retarder's; a primary \
+             retarder's is not in it yet (simulate the run instead)"
+        );
+    }
     let pl = plant(sc);
     let (w, p, g) = match at.iter().find(|(k, _)| k == "time_s") {
         // The state a run reaches at that time (not necessarily a steady state).
