@@ -22,9 +22,19 @@ fn run(sets: &[&str]) -> FullRunResult {
     run_file(&example(), sets)
 }
 
+fn strings(sets: &[&str]) -> Vec<String> {
+    sets.iter().map(|s| s.to_string()).collect()
+}
+
+/// Asserts that example `file` with `sets` is refused, the error naming `key` and saying `says`.
+fn refused(file: &str, sets: &[&str], key: &str, says: &str) {
+    let e =
+        load_scenario(&named(file), &strings(sets)).err().unwrap_or_else(|| panic!("{sets:?} accepted")).to_string();
+    assert!(e.contains(key) && e.contains(says), "{sets:?}: {e}");
+}
+
 fn run_file(file: &std::path::Path, sets: &[&str]) -> FullRunResult {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let loaded = load_scenario(file, &sets).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = load_scenario(file, &strings(sets)).unwrap_or_else(|e| panic!("{e}"));
     match run_level(&loaded.scenario, &mut |_| {}).expect("the run") {
         LevelResult::Full(r) => *r,
         _ => panic!("the example is a full-level run"),
@@ -169,11 +179,7 @@ fn the_blending_strategies_share_in_their_order() {
 /// Impossible combinations are refused with the key path.
 #[test]
 fn bad_engine_brake_input_is_refused() {
-    let refused = |sets: &[&str], key: &str, says: &str| {
-        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-        let e = load_scenario(&example(), &sets).err().unwrap_or_else(|| panic!("{sets:?} accepted")).to_string();
-        assert!(e.contains(key) && e.contains(says), "{sets:?}: {e}");
-    };
+    let refused = |sets: &[&str], key: &str, says: &str| refused("truck-intarder-engine-brake", sets, key, says);
     refused(&["engine_brake.speed_rpm=[1000, 900, 2000]"], "engine_brake.speed_rpm", "strictly increasing");
     refused(&["engine_brake.torque_nm=[1000, 1200]"], "engine_brake.torque_nm", "one per engine_brake.speed_rpm");
     refused(&["engine_brake.stages=[0.5, 0.8]"], "engine_brake.stages", "the last stage to be 1");
@@ -247,8 +253,9 @@ fn the_retarder_oil_follows_its_laws() {
     assert_eq!(oil.peak_temperature_c, t_oil.iter().copied().fold(f64::NEG_INFINITY, f64::max));
     assert_eq!(oil.min_derate_factor, f_oil.iter().copied().fold(1.0, f64::min));
     let time = col("time_s");
-    let first = time[f_oil.iter().position(|&f| f < 1.0).expect("the protection acts")];
-    assert_eq!(oil.protection_start_time_s, Some(first));
+    let i = f_oil.iter().position(|&f| f < 1.0).expect("the protection acts");
+    assert_eq!(oil.protection_start_time_s, Some(time[i]));
+    assert_eq!(oil.protection_start_distance_m, Some(col("distance_m")[i]));
 }
 
 /// Voith SWR water retarder (manufacturer's data): 750 kW together with the engine brake, and
@@ -304,11 +311,6 @@ fn a_primary_retarder_brakes_through_the_gear() {
 /// Water retarders have no oil, primary retarders need a gear: refused with the key.
 #[test]
 fn impossible_retarders_are_refused() {
-    let refused = |file: &str, sets: &[&str], key: &str, says: &str| {
-        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-        let e = load_scenario(&named(file), &sets).err().unwrap_or_else(|| panic!("{sets:?} accepted")).to_string();
-        assert!(e.contains(key) && e.contains(says), "{sets:?}: {e}");
-    };
     refused("truck-water-retarder", &["retarder_oil.model=lump"], "retarder_oil.model", "no oil");
     refused(
         "coach-primary-retarder",
