@@ -55,7 +55,8 @@ def test_static_and_capability_tables_equal_the_files(cli, tmp_path, examples):
     # and on the coach above ~50 km/h a less steep one (its 500 kW retarder against the
     # coolant's 294 kW); the paper's bus at i_fd = 1 is below both limits everywhere.
     for c in (cap.tables["capability"], retarder.capability(str(examples / "coach-full-pass.toml")).tables["capability"]):
-        assert (c["sustained_descent_percent"] <= c["short_term_descent_percent"] + 1e-12).all()
+        assert (c["sustained_descent_percent"] <= c["one_minute_descent_percent"] + 1e-12).all()
+        assert (c["one_minute_descent_percent"] <= c["short_term_descent_percent"] + 1e-12).all()
         assert (c["short_term_descent_percent"] > 0).all()
     assert (c["sustained_descent_percent"] < c["short_term_descent_percent"] - 0.5).any()
 

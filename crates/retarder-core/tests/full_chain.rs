@@ -115,7 +115,8 @@ fn lead_in(grade: f64) -> Value {
 fn the_capability_chart_predicts_holding_and_service_braking() {
     let probe = coach(&cs(60.0));
     let row = &chart(&probe, &[60.0 * KMH])[0];
-    let (short, sustained) = row.gears[3].expect("gear 4 at 60 km/h");
+    let held = row.gears[3].expect("gear 4 at 60 km/h").grade_percent;
+    let (short, sustained) = (held.short_term, held.sustained);
     // Grades are negative: the sustained line is the less steep one.
     assert!(short < -2.0 && sustained < -2.0 && sustained > short, "chart {row:?}");
     let cases = [

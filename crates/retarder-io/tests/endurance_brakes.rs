@@ -364,3 +364,55 @@ fn a_braking_downshift_holds_the_lowest_gear_below_the_upshift_speed() {
     assert!(e(&with) > 1.05 * e(&without), "{} against {}", e(&with), e(&without));
     assert!(with.summary.vehicle.gear_shifts > without.summary.vehicle.gear_shifts);
 }
+
+/// The retarding chart of every brake (retarder_core::capability) against the published
+/// figures and the runs. VR3250 at 90 km/h: short term 600 kW (its limit), sustained about
+/// 400 kW (Commercial Motor), within 15 %; the run's power after 120 s, its protections in
+/// their bands, is at least the chart's sustained power (which is held without any derating)
+/// and the chart's 1 min lies between. The chart's transient against the run: the largest
+/// power held from the initial temperatures until the run's oil protection starts equals the
+/// run's mean retarder power over that time, within 3 %. The engine brake's chart torque in
+/// the held gear is the run's at full stage. A primary retarder gives nothing in neutral.
+/// Measured: 600, 380 (1 min) and 373 kW (sustained); the run 422 kW at 120 s; held 564 kW for
+/// the run's 16 s against its mean 554 kW.
+#[test]
+fn the_capability_chart_of_every_brake_against_published_figures_and_runs() {
+    use retarder_core::capability::{chart, heat::HeatPath};
+    let file = named("truck-vr3250-oil-heat");
+    let sc = load_scenario(&file, &[]).expect("the example").scenario;
+    let row = &chart(&sc, &[90.0 / 3.6])[0];
+    let omega = row.propshaft_speed_rad_s;
+    let kw = |t: f64| t * omega;
+    let neutral = row.neutral.retarder_torque_nm;
+    let (short, minute, sustained) = (kw(neutral.short_term), kw(neutral.one_minute), kw(neutral.sustained));
+    assert!((short - 600e3).abs() < 1e-6 * 600e3, "{short} W short term");
+    assert!((sustained - 400e3).abs() < 0.15 * 400e3, "{sustained} W sustained");
+    assert!(sustained <= minute && minute <= short, "{sustained} ≤ {minute} ≤ {short}");
+    let r = run_file(&file, &[]);
+    let p120 = at(&r, "retarder_power_w", 120.0);
+    assert!(p120 >= sustained && p120 < 1.15 * sustained, "{p120} W run at 120 s against {sustained} W");
+    // The transient: the run brakes at its ceiling until its oil protection starts at t_s.
+    let t_s = r.summary.thermal.retarder_oil.and_then(|o| o.protection_start_time_s).expect("the protection acts");
+    let time = r.series.column("time_s");
+    let (p, q) =
+        (r.series.column("retarder_power_w").to_vec(), r.series.column("engine_brake_coolant_heat_w").to_vec());
+    let n = time.iter().position(|&t| t >= t_s).expect("rows to t_s");
+    let mean = |y: &[f64]| (1..=n).map(|k| 0.5 * (y[k] + y[k - 1]) * (time[k] - time[k - 1])).sum::<f64>() / time[n];
+    let (p_mean, q_mean) = (mean(&p), mean(&q));
+    let held = HeatPath::of(&sc).held_power(1e9, q_mean, Some(time[n]));
+    assert!((held - p_mean).abs() < 0.03 * p_mean, "held {held} W for {} s against the run's {p_mean} W", time[n]);
+    // The engine brake in the held 11th gear: the chart's torque is the run's at full stage.
+    let eb = row.gears[10].expect("11th gear at 90 km/h").engine_brake_torque_nm;
+    let (torque, response) = (r.series.column("engine_brake_torque_nm"), r.series.column("engine_brake_response"));
+    let (v, k) = (r.series.column("speed_km_h"), response.iter().position(|&x| x > 0.999).expect("full stage"));
+    // Both engine speeds are at the table's top (2300 rpm, 600 N m at the crank, held beyond).
+    assert!((torque[k] - eb).abs() < 0.02 * eb, "{} N m at {} km/h in the run against {eb} N m", torque[k], v[k]);
+    // A primary retarder in neutral brakes nothing; in gear its torque is k·T(k·ω_p).
+    let coach = load_scenario(&named("coach-primary-retarder"), &[]).expect("the example").scenario;
+    let row = &chart(&coach, &[60.0 / 3.6])[0];
+    assert_eq!(row.neutral.retarder_torque_nm.short_term, 0.0);
+    let (g, case) = row.best_gear().expect("a gear at 60 km/h");
+    let k = coach.retarder.rotor_ratio(coach.vehicle.gearbox.ratio(g));
+    let t = k * retarder_core::capability::short_term_torque(&coach, k * row.propshaft_speed_rad_s);
+    assert_eq!(case.retarder_torque_nm.short_term, t);
+}
