@@ -253,6 +253,7 @@ impl Scenario {
                 stage_schedule: None,
                 speed_limits: vec![],
                 blending: crate::control::blending::Blending::EngineBrakeFirst,
+                stage_reference: crate::control::StageReference::Current,
                 oil_protection: crate::thermal::OilProtection { start_c: 0.0, band_k: 0.0, min_factor: 0.0 },
             },
             driver: DriverParams {

@@ -312,6 +312,21 @@ fn a_primary_retarder_brakes_through_the_gear() {
 #[test]
 fn impossible_retarders_are_refused() {
     refused("truck-water-retarder", &["retarder_oil.model=lump"], "retarder_oil.model", "no oil");
+    // Every other key of the oil and its protection, though only unused without a lump.
+    for key in [
+        "retarder_oil.heat_capacity_j_k=6e4",
+        "retarder_oil.exchanger_conductance_w_k=5e3",
+        "initial.retarder_oil_temperature_c=60",
+        "control.oil_derate_start_c=140",
+        "control.oil_derate_band_k=10",
+        "control.oil_min_derate_factor=0.3",
+    ] {
+        refused("truck-water-retarder", &[key], key.split('=').next().unwrap(), "a water retarder has no oil");
+    }
+    // On an oil retarder without a lump the same keys are only unused (a warning).
+    let oil = load_scenario(&named("truck-intarder-engine-brake"), &strings(&["retarder_oil.heat_capacity_j_k=6e4"]));
+    let warnings = oil.expect("accepted").warnings;
+    assert!(warnings.iter().any(|w| w.to_string().contains("retarder_oil.heat_capacity_j_k")), "{warnings:?}");
     refused(
         "coach-primary-retarder",
         &["vehicle.gearbox.mode=fixed", "vehicle.gearbox.gear=0"],
@@ -415,4 +430,56 @@ fn the_capability_chart_of_every_brake_against_published_figures_and_runs() {
     let k = coach.retarder.rotor_ratio(coach.vehicle.gearbox.ratio(g));
     let t = k * retarder_core::capability::short_term_torque(&coach, k * row.propshaft_speed_rad_s);
     assert_eq!(case.retarder_torque_nm.short_term, t);
+}
+
+/// DAF's retarder stages, "about 40 %, 80 % and 100 % of the maximum": the lever of three
+/// (control.stage_demands = [0.4, 0.8, 1.0], the example's) without the engine brake, at
+/// 83 km/h where the retarder is power-limited (500 kW): each stage's power after 5 s is its
+/// share of the full stage's, within 0.03 (the valve's friction band is a fixed ±8.6 kPa of
+/// sump pressure, so the smaller fillings are off by more of themselves). Measured: 0.404 and
+/// 0.799. As a share of the coil current (the paper's stage switch) the first stage gives
+/// more than half (0.4 A fills the brake to λ(0.4)/λ(p_max) of its ceiling). A fourth stage
+/// is refused.
+#[test]
+fn the_daf_lever_of_three_stages() {
+    let power_with = |sets: &[&str]| {
+        let all: Vec<&str> = ["engine_brake.kind=none"].into_iter().chain(sets.iter().copied()).collect();
+        at(&run(&all), "retarder_power_w", 5.0)
+    };
+    let power = |stage: &str| power_with(&[stage]);
+    let full = power("control.stage=3");
+    for (stage, share) in [("control.stage=1", 0.4), ("control.stage=2", 0.8)] {
+        let got = power(stage) / full;
+        assert!((got - share).abs() < 0.03, "{stage}: {got} of the full stage's {full} W");
+    }
+    let by_current = power_with(&["control.stage=1", "control.stage_reference=current"]) / full;
+    assert!(by_current > 0.5, "{by_current}");
+    refused("truck-intarder-engine-brake", &["control.stage=4"], "control.stage", "from 0 to 3");
+}
+
+/// Scania R4100 (manufacturer's data): 4100 N m; the earlier model 3500 N m. At full stage
+/// from 70 km/h (ω_p ≥ 100 rad/s throughout, where a full circuit exceeds the rating) the
+/// torque reaches 90 % of the rating within 1 s and holds within 5 % of it until the coolant
+/// derates the brake (the valve's friction band keeps the chain 4 % under, docs/brakes.md);
+/// the same truck rated 3500 N m holds 3500. No warning that the rating is out of reach; the
+/// energy and heat closures below 1e-6 with the retarder, its oil lump and the exhaust brake.
+#[test]
+fn the_scania_r4100_reaches_its_rating() {
+    let file = named("truck-scania-r4100");
+    let loaded = load_scenario(&file, &[]).expect("the example");
+    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+    for rating in [4100.0, 3500.0] {
+        let r = run_file(&file, &[&format!("retarder.max_torque_nm={rating}")]);
+        let col = |n: &str| r.series.column(n);
+        let (t, torque, w, f) =
+            (col("time_s"), col("retarder_torque_nm"), col("propshaft_speed_rad_s"), col("derate_factor"));
+        let reach = (0..t.len()).find(|&k| torque[k] >= 0.9 * rating).map(|k| t[k]).expect("reaches 90 %");
+        assert!(reach <= 1.0, "{rating} N m: 90 % after {reach} s");
+        for k in (0..t.len()).filter(|&k| t[k] >= 2.0 && f[k] == 1.0) {
+            assert!(w[k] >= 100.0, "row {k}: {} rad/s", w[k]);
+            assert!((torque[k] - rating).abs() < 0.05 * rating, "{rating} N m: {} N m at {} s", torque[k], t[k]);
+        }
+        assert!(r.summary.thermal.heat_balance_relative_residual < 1e-6);
+        assert!(r.summary.vehicle.energy.relative_residual < 1e-6);
+    }
 }

@@ -134,7 +134,15 @@ fn gearbox_hunting_is_rejected() {
 #[test]
 fn stage_mode_needs_a_stage_in_range() {
     let e = err("[control]\nmode = \"stage\"\nstage = 6\n");
-    assert!(e.contains("control.stage: expected an integer from 0 to 5, got 6"), "{e}");
+    assert!(
+        e.contains("control.stage: expected an integer from 0 to 5 (the number of control.stage_demands), got 6"),
+        "{e}"
+    );
+    // A lever of three: its stage 4 does not exist, in the schedule neither.
+    let e = err("[control]\nmode = \"stage\"\nstage_demands = [0.4, 0.8, 1.0]\nstage = 4\n");
+    assert!(e.contains("expected an integer from 0 to 3"), "{e}");
+    let e = err("[model]\nlevel = \"full\"\n[control]\nmode = \"stage\"\nstage_demands = [0.4, 0.8, 1.0]\nstage_schedule = { time_s = [0, 10], stage = [1, 4] }\n");
+    assert!(e.contains("control.stage_schedule.stage[1]") && e.contains("from 0 (off) to 3"), "{e}");
 }
 
 const VALVE: &str = "[model]\nlevel = \"valve\"\n[control]\nmode = \"current\"\ncurrent_a = 0.5\n";

@@ -28,11 +28,11 @@ pub enum ControlMode {
         /// Demand over time [-], values in [0, 1].
         demand: Signal,
     },
-    /// The retarder stage switch (`control.stage`, 0 = off, 1…5).
+    /// The retarder stage switch (`control.stage`, 0 = off, 1…N).
     Stage {
         /// Selected stage.
         stage: usize,
-        /// Demand of each stage 1…5 (`control.stage_demands`, default k/5).
+        /// Demand of each stage 1…N (`control.stage_demands`, default five stages of k/5).
         demands: Vec<f64>,
     },
     /// The coil current is a signal of time (`control.current_a`; valve and brake levels).
@@ -60,6 +60,18 @@ impl ControlMode {
     }
 }
 
+/// What a stage's demand `u_k` is a share of (`control.stage_reference`, docs/control.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StageReference {
+    /// Of the coil current: `i = u_k·i_max` (the paper's stage switch).
+    #[default]
+    Current,
+    /// Of the retarder's torque at its ceiling at the sample: `T = u_k·T(i_full(ω), ω)`
+    /// (retarder control units' torque steps: DAF's "40, 80 and 100 % of the maximum").
+    Torque,
+}
+
 /// Control-unit parameters (`control.*`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ControlParams {
@@ -76,6 +88,8 @@ pub struct ControlParams {
     /// Speed limits of route pieces: `(from distance [m], limit [m/s])`, in order; the set
     /// speed is at most the limit in force (`control.speed_limits`; constant-speed mode).
     pub speed_limits: Vec<(f64, f64)>,
+    /// What a stage's demand is a share of (`control.stage_reference`; stage mode).
+    pub stage_reference: StageReference,
     /// How the demand is shared with an engine brake (`control.blending`; full level, with an
     /// engine brake).
     pub blending: blending::Blending,

@@ -26,6 +26,7 @@
 
 use super::blending::{Blending, EngineBrakeLaw};
 use super::pid::Pid;
+use super::StageReference;
 use super::{ControlMode, ControlParams, Signal};
 use crate::oil::StaticMap;
 use crate::retarder::RetarderParams;
@@ -335,7 +336,15 @@ impl<A: Actuation> ControlUnit<A> {
             ControlMode::Stage { stage, demands } => {
                 let k = control.stage_schedule.as_ref().map_or(*stage, |s| s.stage(t, x));
                 let u = if k == 0 { 0.0 } else { demands[k - 1] };
-                (u, u * i_max, None, false)
+                let wanted = match control.stage_reference {
+                    StageReference::Current => u * i_max,
+                    // A share of the torque at the undiminished ceiling; the derating caps it.
+                    StageReference::Torque if u > 0.0 => {
+                        self.map.for_torque(u * self.map.torque_at(i_full, omega), omega).min(i_full)
+                    }
+                    StageReference::Torque => 0.0,
+                };
+                (u, wanted, None, false)
             }
             ControlMode::ConstantSpeed { set_speed_m_s, .. } => {
                 let vset = set_speed_at(*set_speed_m_s, &control.speed_limits, x);

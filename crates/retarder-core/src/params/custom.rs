@@ -513,7 +513,15 @@ fn ordered_from_zero(key: &str, name: &str, at: &[f64]) -> Vec<Issue> {
     }
 }
 
-fn schedule_issues(s: &StageSchedule) -> Vec<Issue> {
+/// The lever's number of stages: the length of `control.stage_demands` (5 outside stage mode).
+fn lever_stages(sc: &Scenario) -> usize {
+    match &sc.control.mode {
+        crate::control::ControlMode::Stage { demands, .. } => demands.len(),
+        _ => 5,
+    }
+}
+
+fn schedule_issues(s: &StageSchedule, n: usize) -> Vec<Issue> {
     let key = "control.stage_schedule";
     let (name, at, stage) = match s {
         StageSchedule::Time { at, stage } => ("time_s", at, stage),
@@ -527,8 +535,11 @@ fn schedule_issues(s: &StageSchedule) -> Vec<Issue> {
         ));
     }
     for (i, &k) in stage.iter().enumerate() {
-        if k > 5 {
-            out.push(Issue::new(format!("{key}.stage[{i}]"), format!("expected a stage from 0 (off) to 5, got {k}")));
+        if k > n {
+            out.push(Issue::new(
+                format!("{key}.stage[{i}]"),
+                format!("expected a stage from 0 (off) to {n} (the number of control.stage_demands), got {k}"),
+            ));
         }
     }
     out
@@ -537,7 +548,7 @@ fn schedule_issues(s: &StageSchedule) -> Vec<Issue> {
 /// `control.stage_schedule`.
 pub const STAGE_SCHEDULE: Custom = Custom {
     default: "none: control.stage throughout",
-    rule: "times or distances from 0, strictly increasing; stages 0 to 5",
+    rule: "times or distances from 0, strictly increasing; stages from 0 to the number of control.stage_demands",
     required: None,
     read: |v, r, sc| {
         let key = "control.stage_schedule";
@@ -554,14 +565,18 @@ pub const STAGE_SCHEDULE: Custom = Custom {
         let (Some(at), Some(stages)) = (column(key, t, name, r), column(key, t, "stage", r)) else { return };
         let mut stage = Vec::with_capacity(stages.len());
         for (i, &k) in stages.iter().enumerate() {
-            if k.fract() != 0.0 || !(0.0..=5.0).contains(&k) {
-                r.err(&format!("{key}.stage[{i}]"), format!("expected a stage from 0 (off) to 5, got {k}"));
+            if k.fract() != 0.0 || !(0.0..=lever_stages(sc) as f64).contains(&k) {
+                let n = lever_stages(sc);
+                r.err(
+                    &format!("{key}.stage[{i}]"),
+                    format!("expected a stage from 0 (off) to {n} (the number of control.stage_demands), got {k}"),
+                );
                 return;
             }
             stage.push(k as usize);
         }
         let s = if by_time { StageSchedule::Time { at, stage } } else { StageSchedule::Distance { at, stage } };
-        let issues = schedule_issues(&s);
+        let issues = schedule_issues(&s, lever_stages(sc));
         if issues.is_empty() {
             sc.control.stage_schedule = Some(s);
         }
@@ -581,7 +596,7 @@ pub const STAGE_SCHEDULE: Custom = Custom {
     },
     check: |sc, out| {
         if let Some(s) = &sc.control.stage_schedule {
-            out.extend(schedule_issues(s));
+            out.extend(schedule_issues(s, lever_stages(sc)));
         }
     },
     fields: &["time_s", "distance_m", "stage"],

@@ -18,6 +18,9 @@ pub fn reference() -> String {
             if let Some(w) = p.when {
                 meaning.push_str(&format!(" (only when {})", w.text));
             }
+            if let Some(no) = p.refused_where {
+                meaning.push_str(&format!("; refused where {}", no.text));
+            }
             if let Some(a) = p.alias_of {
                 meaning.push_str(&format!("; instead of `{a}`"));
             }

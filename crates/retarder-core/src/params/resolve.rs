@@ -275,6 +275,10 @@ pub fn resolve(input: &Value, stem: &str, loader: &dyn Loader) -> Result<Resolve
             }
             continue;
         }
+        if let Some(no) = p.refused_where.filter(|no| v.is_some() && (no.test)(&sc)) {
+            r.err(p.key, format!("expected no such key where {}", no.text));
+            continue;
+        }
         if !p.applies(&sc) {
             if v.is_some() {
                 let w = p.when.map_or("", |w| w.text);

@@ -372,6 +372,10 @@ pub struct Param {
     pub kind: Kind,
     /// Added to a range error: why the range is what it is.
     pub hint: Option<&'static str>,
+    /// Refused wherever this holds, even where the parameter would otherwise be only unused:
+    /// the part it describes cannot exist in that scenario (an oil key of a water retarder).
+    /// `text` says why.
+    pub refused_where: Option<When>,
 }
 
 impl Param {
@@ -385,6 +389,12 @@ impl Param {
     /// is not fitted); the model holds the default.
     pub const fn only_with(mut self, test: fn(&Scenario) -> bool, text: &'static str) -> Self {
         self.when = Some(When { test, text, keeps_default: true, refused: true });
+        self
+    }
+
+    /// Refused, with `text` as the reason, wherever `test` holds.
+    pub const fn refused_where(mut self, test: fn(&Scenario) -> bool, text: &'static str) -> Self {
+        self.refused_where = Some(When { test, text, keeps_default: true, refused: true });
         self
     }
 
@@ -460,12 +470,21 @@ pub const fn num(
     set: fn(&mut Scenario, f64),
     doc: &'static str,
 ) -> Param {
-    Param { key, unit, doc, when: None, alias_of: None, kind: Kind::Num(Num { default, range, get, set }), hint: None }
+    Param {
+        key,
+        unit,
+        doc,
+        when: None,
+        alias_of: None,
+        kind: Kind::Num(Num { default, range, get, set }),
+        hint: None,
+        refused_where: None,
+    }
 }
 
 /// Declares a parameter of another kind.
 pub const fn param(key: &'static str, unit: &'static str, kind: Kind, doc: &'static str) -> Param {
-    Param { key, unit, doc, when: None, alias_of: None, kind, hint: None }
+    Param { key, unit, doc, when: None, alias_of: None, kind, hint: None, refused_where: None }
 }
 
 #[cfg(test)]

@@ -11,6 +11,7 @@ use super::spec::{
 };
 use crate::constants::{G, KMH};
 use crate::control::blending::Blending;
+use crate::control::StageReference;
 use crate::control::{ControlMode, PidParams, Signal};
 use crate::engine_brake::EngineBrakeKind;
 use crate::pneumatics::PortShape;
@@ -111,6 +112,23 @@ fn lump(sc: &Scenario) -> bool {
     full(sc) && sc.retarder_oil.lumped
 }
 const LUMP: &str = "model.level = \"full\" and retarder_oil.model = \"lump\"";
+
+/// The retarder's rated power for its exchanger [W]: `P_max`, or without one (infinite) the
+/// rated torque at the run's top rotor speed (params/rating.rs), what the brake can give.
+fn rated_power_w(sc: &Scenario) -> f64 {
+    let p = sc.retarder.max_power_w;
+    if p.is_finite() {
+        return p;
+    }
+    let w_top = super::rating::top_rotor_speed(sc).unwrap_or(0.0);
+    sc.retarder.max_torque_nm * w_top
+}
+
+/// A water retarder: its working fluid is the coolant, there is no oil.
+fn water(sc: &Scenario) -> bool {
+    sc.retarder.fluid == Fluid::Coolant
+}
+const NO_OIL: &str = "retarder.fluid = \"coolant\" (a water retarder has no oil and no oil-to-coolant exchanger: its heat enters the coolant at once)";
 fn eb(sc: &Scenario) -> bool {
     full(sc) && sc.engine_brake.fitted()
 }
@@ -435,23 +453,6 @@ fn declare() -> Vec<Param> {
         field!(service_brakes.fade_temperature_c, "°C", V(260.0), closed(50.0, 1000.0),
             "above it the brakes fade (260 °C = 500 °F, the GSRS limit): a warning").at_level(full, FULL),
 
-        // ── the retarder's oil as a heat lump (docs/brakes.md) ───────────────────────────────
-        param("retarder_oil.model", "-", Kind::Choice(Choice {
-            options: &["none", "lump"], default: "none",
-            get: |s| if s.retarder_oil.lumped { "lump" } else { "none" },
-            set: |s, v| s.retarder_oil.lumped = v == "lump",
-        }), "none: the retarder's heat enters the coolant at once (the paper); lump: it heats the retarder's oil, which an oil-to-coolant heat exchanger cools, and the control unit protects the oil").at_level(full, FULL),
-        field!("control.oil_derate_start_c" => control.oil_protection.start_c, "°C", V(149.0), closed(20.0, 300.0),
-            "oil temperature at which the control unit starts to lower the retarder's ceiling (149 °C: Allison's retarder-out oil)").at_level(lump, LUMP),
-        field!("control.oil_derate_band_k" => control.oil_protection.band_k, "K", V(20.0), open_closed(0.0, 200.0),
-            "band over which the ceiling falls to control.oil_min_derate_factor").at_level(lump, LUMP),
-        field!("control.oil_min_derate_factor" => control.oil_protection.min_factor, "-", V(0.27), closed(0.0, 1.0),
-            "the oil protection's smallest factor (0.27: Allison's, about 27 % of the maximum)").at_level(lump, LUMP),
-        field!(retarder_oil.heat_capacity_j_k, "J/K", Computed(|s| s.retarder.oil_density_kg_m3 * s.sump.oil_volume_m3 * 2000.0 + 25e3, "ρ_oil·V_oil·2.0 kJ/(kg K) for the oil (sump.oil_volume_m3) + 25 kJ/K for the brake's housing"), POSITIVE,
-            "heat capacity of the retarder's oil with its housing, C_oil").at_level(lump, LUMP),
-        field!(retarder_oil.exchanger_conductance_w_k, "W/K", Computed(|s| s.retarder.max_power_w / (s.control.oil_protection.start_c - s.thermal.derate_start_c).max(1.0), "P_max/(oil protection start − coolant derating start): the rated power passes with both at their thresholds"), POSITIVE,
-            "conductance of the oil-to-coolant heat exchanger, UA_hx").at_level(lump, LUMP),
-
         // ── engine brake (docs/brakes.md) ───────────────────────────────────────────────────
         param("engine_brake.kind", "-", Kind::Choice(Choice {
             options: &["none", "exhaust_flap", "compression_release"], default: "none",
@@ -488,8 +489,6 @@ fn declare() -> Vec<Param> {
         field!(initial.coolant_temperature_c, "°C", V(85.0), closed(-40.0, 150.0),
             "coolant temperature at t = 0 (a warm engine)").at_level(full, FULL),
         field!(initial.service_brake_temperature_c, "°C", Computed(|s| s.thermal.ambient_temperature_c, "thermal.ambient_temperature_c"), closed(-60.0, 800.0), "service-brake temperature at t = 0").at_level(full, FULL),
-        field!("initial.retarder_oil_temperature_c" => retarder_oil.initial_temperature_c, "°C", Computed(|s| s.initial.coolant_temperature_c, "initial.coolant_temperature_c"), closed(-40.0, 300.0),
-            "the retarder's oil temperature at t = 0").at_level(lump, LUMP),
 
         // ── control unit (physics §6) ───────────────────────────────────────────────────────
         field!(control.max_current_a, "A", Computed(|s| s.valve.max_current_a.min(1.0), "1 (at most valve.max_current_a)"), Range { lo: Bound::Excl(0.0), ..CURRENT },
@@ -514,16 +513,21 @@ fn declare() -> Vec<Param> {
             get: |s| match &s.control.mode { ControlMode::Filling { demand } => Some(demand), _ => None },
             set: |s, v| if let ControlMode::Filling { demand } = &mut s.control.mode { *demand = v },
         }), "the brake demand u (= the filling at the vehicle level)").when(|s| matches!(s.control.mode, ControlMode::Filling { .. }), "control.mode = \"filling\""),
-        param("control.stage", "-", Kind::Int(Int {
-            default: Required("control.mode = \"stage\" needs control.stage (0 = off, 1 to 5) or control.stage_schedule"), lo: 0, hi: (|_| 5, "5"),
-            get: |s| match s.control.mode { ControlMode::Stage { stage, .. } => stage as i64, _ => 0 },
-            set: |s, v| if let ControlMode::Stage { stage, .. } = &mut s.control.mode { *stage = v as usize },
-        }), "the selected stage: 0 = off, 1 to 5").when(|s| matches!(s.control.mode, ControlMode::Stage { .. }), "control.mode = \"stage\""),
         param("control.stage_demands", "-", Kind::List(List {
-            default: crate::control::default_stage_demands, len: Some(5), item: closed(0.0, 1.0), order: Order::Any,
+            default: crate::control::default_stage_demands, len: None, item: closed(0.0, 1.0), order: Order::Any,
             get: |s| match &s.control.mode { ControlMode::Stage { demands, .. } => demands.clone(), _ => vec![] },
             set: |s, v| if let ControlMode::Stage { demands, .. } = &mut s.control.mode { *demands = v },
-        }), "the demand of each stage 1 to 5").when(|s| matches!(s.control.mode, ControlMode::Stage { .. }), "control.mode = \"stage\""),
+        }), "the demand of each stage of the lever, 1 to N (N: how many are given; DAF's three: [0.4, 0.8, 1.0])").when(|s| matches!(s.control.mode, ControlMode::Stage { .. }), "control.mode = \"stage\""),
+        param("control.stage_reference", "-", Kind::Choice(Choice {
+            options: &["current", "torque"], default: "current",
+            get: |s| match s.control.stage_reference { StageReference::Current => "current", StageReference::Torque => "torque" },
+            set: |s, v| s.control.stage_reference = if v == "torque" { StageReference::Torque } else { StageReference::Current },
+        }), "what a stage's demand is a share of: the coil current (the paper's stage switch) or the retarder's torque at its ceiling (retarder control units' torque steps, DAF's 40/80/100 %)").at_level(|s| matches!(s.control.mode, ControlMode::Stage { .. }), "control.mode = \"stage\""),
+        param("control.stage", "-", Kind::Int(Int {
+            default: Required("control.mode = \"stage\" needs control.stage (0 = off, 1 to the number of control.stage_demands) or control.stage_schedule"), lo: 0, hi: (|s| match &s.control.mode { ControlMode::Stage { demands, .. } => demands.len() as i64, _ => 5 }, "the number of control.stage_demands"),
+            get: |s| match s.control.mode { ControlMode::Stage { stage, .. } => stage as i64, _ => 0 },
+            set: |s, v| if let ControlMode::Stage { stage, .. } = &mut s.control.mode { *stage = v as usize },
+        }), "the selected stage: 0 = off, 1 to the number of control.stage_demands").when(|s| matches!(s.control.mode, ControlMode::Stage { .. }), "control.mode = \"stage\""),
         num("control.set_speed_m_s", "m/s", Computed(|s| s.initial.speed_m_s, "the initial speed"), SPEED_M_S, set_speed, set_set_speed,
             "the speed to hold (\"memorised when engaged\")").when(cs, "control.mode = \"constant_speed\""),
         num("control.set_speed_km_h", "km/h", Absent("control.set_speed_m_s"), SPEED_KM_H, |s| set_speed(s).map(|v| v / KMH), |s, v| set_set_speed(s, v * KMH),
@@ -578,6 +582,26 @@ fn declare() -> Vec<Param> {
         field!(driver.max_force_n, "N", Computed(|s| 0.6 * s.vehicle.mass_kg * G, "0.6·m·g"), POSITIVE,
             "largest service-brake force"),
         field!(driver.sample_time_s, "s", Computed(|s| s.simulation.duration_s.min(0.1), "0.1 (at most the duration)"), SAMPLE_TIME, "the driver's sample time"),
+
+        // ── the retarder's oil as a heat lump (docs/brakes.md); after the control unit and the
+        //    driver: the exchanger's default needs the run's top speed ──────────────────────────
+        param("retarder_oil.model", "-", Kind::Choice(Choice {
+            options: &["none", "lump"], default: "none",
+            get: |s| if s.retarder_oil.lumped { "lump" } else { "none" },
+            set: |s, v| s.retarder_oil.lumped = v == "lump",
+        }), "none: the retarder's heat enters the coolant at once (the paper); lump: it heats the retarder's oil, which an oil-to-coolant heat exchanger cools, and the control unit protects the oil").at_level(full, FULL),
+        field!("control.oil_derate_start_c" => control.oil_protection.start_c, "°C", V(149.0), closed(20.0, 300.0),
+            "oil temperature at which the control unit starts to lower the retarder's ceiling (149 °C: Allison's retarder-out oil)").at_level(lump, LUMP).refused_where(water, NO_OIL),
+        field!("control.oil_derate_band_k" => control.oil_protection.band_k, "K", V(20.0), open_closed(0.0, 200.0),
+            "band over which the ceiling falls to control.oil_min_derate_factor").at_level(lump, LUMP).refused_where(water, NO_OIL),
+        field!("control.oil_min_derate_factor" => control.oil_protection.min_factor, "-", V(0.27), closed(0.0, 1.0),
+            "the oil protection's smallest factor (0.27: Allison's, about 27 % of the maximum)").at_level(lump, LUMP).refused_where(water, NO_OIL),
+        field!(retarder_oil.heat_capacity_j_k, "J/K", Computed(|s| s.retarder.oil_density_kg_m3 * s.sump.oil_volume_m3 * 2000.0 + 25e3, "ρ_oil·V_oil·2.0 kJ/(kg K) for the oil (sump.oil_volume_m3) + 25 kJ/K for the brake's housing"), POSITIVE,
+            "heat capacity of the retarder's oil with its housing, C_oil").at_level(lump, LUMP).refused_where(water, NO_OIL),
+        field!(retarder_oil.exchanger_conductance_w_k, "W/K", Computed(|s| rated_power_w(s) / (s.control.oil_protection.start_c - s.thermal.derate_start_c).max(1.0), "P_r/(oil protection start − coolant derating start): the rated power passes with both at their thresholds; P_r = retarder.max_power_w, or without one the rated torque at the run's top rotor speed"), POSITIVE,
+            "conductance of the oil-to-coolant heat exchanger, UA_hx").at_level(lump, LUMP).refused_where(water, NO_OIL),
+        field!("initial.retarder_oil_temperature_c" => retarder_oil.initial_temperature_c, "°C", Computed(|s| s.initial.coolant_temperature_c, "initial.coolant_temperature_c"), closed(-40.0, 300.0),
+            "the retarder's oil temperature at t = 0").at_level(lump, LUMP).refused_where(water, NO_OIL),
 
         // ── brake level ─────────────────────────────────────────────────────────────────────
         param("brake.rotor_speed_rad_s", "rad/s", Kind::Signal(SignalParam {
