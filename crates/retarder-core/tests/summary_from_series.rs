@@ -153,9 +153,11 @@ fn vehicle_figures(sc: &Scenario, s: &TimeSeries, e: &mut Expected) {
     }
     e.num("/energy/final_drive_j", fd);
     e.num("/energy/kinetic_change_j", dk);
-    let residual = g - (dk + r + d + a + ro + se + fd);
+    // The parts' work at the propeller shaft: the engine brake's (the oil lump does none).
+    let pw = s.index("engine_brake_energy_j").map_or(0.0, |_| last(&c("engine_brake_energy_j")));
+    let residual = g - (dk + r + d + a + ro + se + fd + pw);
     e.near("/energy/residual_j", residual, 1e-6);
-    let scale = g.abs().max(dk.abs() + r.abs() + d.abs() + a.abs() + ro.abs() + se.abs());
+    let scale = g.abs().max(dk.abs() + r.abs() + d.abs() + a.abs() + ro.abs() + se.abs() + pw.abs());
     e.near("/energy/relative_residual", residual.abs() / scale, 1e-6);
     e.num("/energy/retarder_share", r / g);
     // The constant-speed figures: the first row after the last one outside ±0.5 km/h.
@@ -199,21 +201,11 @@ fn hard_coach() -> Scenario {
     support::coach(&keys)
 }
 
-#[test]
-fn the_whole_chains_summary_is_its_rows() {
-    let sc = hard_coach();
-    let r = run_level(&sc, &mut |_| {}).expect("run");
-    let s = r.series();
-    let summary = r.summary_json();
+/// The whole chain's figures, with its parts' where the run has them (the engine brake's work
+/// and coolant heat, the oil lump's exchanger heat and protection).
+fn chain_figures(sc: &Scenario, s: &TimeSeries, e: &mut Expected) {
+    vehicle_figures(sc, s, e);
     let c = |n: &str| s.column(n);
-    // A run that tests something: each of these happens in it.
-    let limited = c("torque_limited");
-    assert!(limited.iter().any(|&l| l > 0.5) && limited.iter().any(|&l| l < 0.5), "the limit binds at times");
-    assert!(c("derate_factor").iter().any(|&d| d < 1.0), "the coolant derates");
-    assert!(max(&c("service_brake_temperature_c")) > sc.service_brakes.fade_temperature_c, "the brakes fade");
-
-    let mut e = Expected::default();
-    vehicle_figures(&sc, s, &mut e);
     let (t, x, v) = (c("time_s"), c("distance_m"), c("speed_km_h"));
     let n = t.len();
     let (derate, cool, tb, fs, vset) = (
@@ -234,9 +226,28 @@ fn the_whole_chains_summary_is_its_rows() {
     let (e_rad, e_eng) = (last(&c("heat_radiator_j")), last(&c("heat_engine_j")));
     e.num("/thermal/retarder_heat_j", e_ret);
     e.num("/thermal/radiator_heat_j", e_rad);
+    // The parts' heat into the coolant: the engine brake's share and the oil's exchanger; with
+    // an oil lump the retarder's heat reaches the coolant only through it.
+    let col_last = |n: &str| s.index(n).map(|_| last(&c(n)));
+    let (q_eb, q_hx) = (col_last("engine_brake_coolant_heat_j"), col_last("retarder_oil_exchanger_heat_j"));
+    let part_heat = (q_eb.is_some() || q_hx.is_some()).then(|| q_eb.unwrap_or(0.0) + q_hx.unwrap_or(0.0));
+    if let Some(q) = part_heat {
+        e.num("/thermal/part_heat_j", q);
+    }
+    let direct = if q_hx.is_some() { 0.0 } else { e_ret };
     let stored = sc.thermal.coolant_heat_capacity_j_k * (last(&cool) - cool[0]);
-    let scale = e_ret.abs().max(e_rad.abs()).max(stored.abs()).max(e_eng.abs()).max(1.0);
-    e.near("/thermal/heat_balance_relative_residual", (e_ret + e_eng - stored - e_rad).abs() / scale, 1e-6);
+    let scale =
+        e_ret.abs().max(e_rad.abs()).max(stored.abs()).max(e_eng.abs()).max(part_heat.unwrap_or(0.0).abs()).max(1.0);
+    let sources = direct + e_eng + part_heat.unwrap_or(0.0);
+    e.near("/thermal/heat_balance_relative_residual", (sources - stored - e_rad).abs() / scale, 1e-6);
+    if s.index("retarder_oil_temperature_c").is_some() {
+        let (t_oil, f_oil) = (c("retarder_oil_temperature_c"), c("oil_derate_factor"));
+        e.num("/thermal/retarder_oil/peak_temperature_c", max(&t_oil));
+        e.num("/thermal/retarder_oil/min_derate_factor", min(&f_oil).min(1.0));
+        let i_oil = first(&|i| f_oil[i] < 1.0);
+        e.opt("/thermal/retarder_oil/protection_start_time_s", i_oil.map(|i| t[i]));
+        e.opt("/thermal/retarder_oil/protection_start_distance_m", i_oil.map(|i| x[i]));
+    }
     e.num("/service_brakes/peak_temperature_c", max(&tb));
     e.flag("/service_brakes/fade_warning", max(&tb) > sc.service_brakes.fade_temperature_c);
     e.opt(
@@ -255,6 +266,11 @@ fn the_whole_chains_summary_is_its_rows() {
     ] {
         e.num(&format!("/energy_shares/{k}"), last(&c(&format!("energy_{col}_j"))) / total);
     }
+    if let Some(w) = col_last("engine_brake_energy_j") {
+        e.num("/energy_shares/by_part/engine_brake", w / total);
+        e.num("/energy_shares/part", w / total);
+        e.num("/energy/part_j", w);
+    }
     let i_vmax = (0..n).find(|&i| v[i] == max(&v)).unwrap();
     e.num("/max_speed_distance_m", x[i_vmax]);
     let margin = sc.driver.margin_m_s / KMH;
@@ -266,7 +282,58 @@ fn the_whole_chains_summary_is_its_rows() {
         sc.thermal.radiator_conductance_w_k * (sc.thermal.derate_start_c - sc.thermal.ambient_temperature_c)
             - sc.thermal.engine_heat_w,
     );
+}
+
+#[test]
+fn the_whole_chains_summary_is_its_rows() {
+    let sc = hard_coach();
+    let r = run_level(&sc, &mut |_| {}).expect("run");
+    let s = r.series();
+    let summary = r.summary_json();
+    let c = |n: &str| s.column(n);
+    // A run that tests something: each of these happens in it.
+    let limited = c("torque_limited");
+    assert!(limited.iter().any(|&l| l > 0.5) && limited.iter().any(|&l| l < 0.5), "the limit binds at times");
+    assert!(c("derate_factor").iter().any(|&d| d < 1.0), "the coolant derates");
+    assert!(max(&c("service_brake_temperature_c")) > sc.service_brakes.fade_temperature_c, "the brakes fade");
+
+    let mut e = Expected::default();
+    chain_figures(&sc, s, &mut e);
     e.check(&summary, &["/solver/", "/wall_time_s", "/real_time_factor", "/brake_response/"]);
+}
+
+/// The hard coach with every endurance brake: a compression-release engine brake blended
+/// with the retarder, and the retarder's oil as a lump behind a small exchanger (3 kW/K) with
+/// its protection from 115 °C, so that it acts beside the coolant's derating.
+#[test]
+fn the_endurance_brakes_summary_is_its_rows() {
+    let mut keys = support::constant_speed(60.0);
+    keys.extend([
+        ("initial.coolant_temperature_c", Value::Num(94.0)),
+        ("thermal.engine_heat_w", Value::Num(150e3)),
+        ("retarder.max_torque_nm", Value::Num(1800.0)),
+        ("service_brakes.heat_capacity_j_k", Value::Num(60e3)),
+        ("simulation.output_interval_s", Value::Num(0.2)),
+        ("route.segments", Value::Array(vec![support::piece(1500.0, -4.0), support::piece(3000.0, -12.0)])),
+        ("engine_brake.kind", Value::Str("compression_release".into())),
+        ("retarder_oil.model", Value::Str("lump".into())),
+        ("retarder_oil.exchanger_conductance_w_k", Value::Num(3e3)),
+        ("control.oil_derate_start_c", Value::Num(115.0)),
+    ]);
+    let sc = support::coach(&keys);
+    let r = run_level(&sc, &mut |_| {}).expect("run");
+    let s = r.series();
+    let c = |n: &str| s.column(n);
+    assert!(max(&c("engine_brake_power_w")) > 0.0, "the engine brake brakes");
+    assert!(min(&c("oil_derate_factor")) < 1.0, "the oil protection acts");
+    let mut e = Expected::default();
+    chain_figures(&sc, s, &mut e);
+    e.num(
+        "/thermal/sustained_power_w",
+        sc.thermal.radiator_conductance_w_k * (sc.thermal.derate_start_c - sc.thermal.ambient_temperature_c)
+            - sc.thermal.engine_heat_w,
+    );
+    e.check(&r.summary_json(), &["/solver/", "/wall_time_s", "/real_time_factor", "/brake_response/"]);
 }
 
 #[test]
