@@ -216,6 +216,11 @@ impl Scenario {
                 max_stroke_m: 0.0,
                 discharge_coefficient: 0.0,
                 supply_pressure_gauge_pa: 0.0,
+                dither: crate::pneumatics::dither::Dither {
+                    amplitude_a: 0.0,
+                    frequency_hz: 0.0,
+                    model: crate::pneumatics::dither::DitherModel::Averaged,
+                },
             },
             air: Air { gas_constant_j_kg_k: 0.0, heat_capacity_ratio: 0.0, temperature_k: 0.0, laminar_ratio: 0.0 },
             chamber: ChamberCoefficients {

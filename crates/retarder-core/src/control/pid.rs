@@ -11,6 +11,9 @@
 //! output is saturated and the error would push it further, so the loop recovers without
 //! overshoot when the slope eases. The integral is also kept within `[0, u_max]`.
 //!
+//! With a dead band δ (`control.pid.dead_band_m_s`) the error is `e_δ = sign(e)·max(|e| − δ, 0)`
+//! in all three terms: within ±δ of the set speed the output holds at the integral.
+//!
 //! Units: `K_p` [1/(m/s)], `K_i` [1/m], `K_d` [s/m]; the demand is dimensionless.
 
 use crate::retarder::RetarderParams;
@@ -37,6 +40,9 @@ pub struct PidParams {
     /// The closed-loop time constant τ_c the default gains are tuned for [s]
     /// (`control.pid.closed_loop_time_constant_s`; no effect on gains that are given).
     pub closed_loop_time_constant_s: f64,
+    /// Dead band δ on the speed error [m/s] (`control.pid.dead_band_m_s`): the PID acts on
+    /// `e_δ = sign(e)·max(|e| − δ, 0)`, so within ±δ of the set speed its output holds.
+    pub dead_band_m_s: f64,
 }
 
 impl PidParams {
@@ -60,7 +66,14 @@ impl PidParams {
         let b =
             veh.final_drive_ratio * dt_dp / (veh.final_drive_efficiency * veh.wheel_radius_m * veh.equivalent_mass());
         let kp = if b > 0.0 { 1.0 / (b * tau_c) } else { 0.0 };
-        Self { kp, ki: kp / (4.0 * tau_c), kd: 0.0, sample_time_s, closed_loop_time_constant_s: tau_c }
+        Self {
+            kp,
+            ki: kp / (4.0 * tau_c),
+            kd: 0.0,
+            sample_time_s,
+            closed_loop_time_constant_s: tau_c,
+            dead_band_m_s: 0.0,
+        }
     }
 }
 
@@ -87,6 +100,9 @@ impl Pid {
     /// One sample: error `e` [m/s], output limit `u_max` → demand in [0, u_max].
     pub fn update(&mut self, error: f64, u_max: f64) -> f64 {
         let p = &self.params;
+        // The dead band: the error past ±δ (continuous at the band's edges).
+        let error =
+            if p.dead_band_m_s > 0.0 { error.signum() * (error.abs() - p.dead_band_m_s).max(0.0) } else { error };
         let de = self.last_error.map_or(0.0, |e0| (error - e0) / p.sample_time_s);
         self.last_error = Some(error);
         let raw = p.kp * error + self.integral + p.kd * de;
@@ -122,17 +138,52 @@ mod tests {
 
     #[test]
     fn integral_stops_while_saturated() {
-        let mut pid =
-            Pid::new(PidParams { kp: 1.0, ki: 1.0, kd: 0.0, sample_time_s: 0.1, closed_loop_time_constant_s: 3.0 });
+        let mut pid = Pid::new(PidParams {
+            kp: 1.0,
+            ki: 1.0,
+            kd: 0.0,
+            sample_time_s: 0.1,
+            closed_loop_time_constant_s: 3.0,
+            dead_band_m_s: 0.0,
+        });
         for _ in 0..100 {
             assert_eq!(pid.update(5.0, 1.0), 1.0);
         }
         // Saturated from the first sample (kp·e = 5 > 1): the integral never grew.
         assert_eq!(pid.integral, 0.0);
         // Unsaturated: I grows by ki·Ts·e per sample.
-        let mut pid =
-            Pid::new(PidParams { kp: 0.1, ki: 1.0, kd: 0.0, sample_time_s: 0.1, closed_loop_time_constant_s: 3.0 });
+        let mut pid = Pid::new(PidParams {
+            kp: 0.1,
+            ki: 1.0,
+            kd: 0.0,
+            sample_time_s: 0.1,
+            closed_loop_time_constant_s: 3.0,
+            dead_band_m_s: 0.0,
+        });
         pid.update(0.5, 1.0);
         assert!((pid.integral - 0.05).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_dead_band_holds_the_output_inside_and_shifts_the_error_outside() {
+        let params = PidParams {
+            kp: 2.0,
+            ki: 0.5,
+            kd: 0.0,
+            sample_time_s: 0.1,
+            closed_loop_time_constant_s: 3.0,
+            dead_band_m_s: 0.1,
+        };
+        let mut pid = Pid::new(params);
+        pid.integral = 0.3;
+        // Inside ±0.1 m/s: u = I, and I does not move.
+        for e in [0.09, -0.05, 0.0, 0.1] {
+            assert_eq!(pid.update(e, 1.0), 0.3, "e = {e}");
+            assert_eq!(pid.integral, 0.3);
+        }
+        // Outside: e_δ = 0.15 − 0.1 = 0.05: u = 2·0.05 + 0.3 = 0.4, I += 0.5·0.1·0.05.
+        assert!((pid.update(0.15, 1.0) - 0.4).abs() < 1e-12);
+        assert!((pid.integral - 0.3025).abs() < 1e-12);
+        assert!((pid.update(-0.2, 1.0) - (2.0 * -0.1 + 0.3025)).abs() < 1e-12);
     }
 }

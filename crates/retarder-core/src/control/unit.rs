@@ -154,7 +154,14 @@ pub fn chain_simc(
     let b = veh.final_drive_ratio * dt_du / (veh.final_drive_efficiency * veh.wheel_radius_m * veh.equivalent_mass());
     let t = tau_c + CHAIN_DELAY_S;
     let kp = if b > 0.0 && b.is_finite() { 1.0 / (b * t) } else { 0.0 };
-    super::PidParams { kp, ki: kp / (4.0 * t), kd: 0.0, sample_time_s, closed_loop_time_constant_s: tau_c }
+    super::PidParams {
+        kp,
+        ki: kp / (4.0 * t),
+        kd: 0.0,
+        sample_time_s,
+        closed_loop_time_constant_s: tau_c,
+        dead_band_m_s: 0.0,
+    }
 }
 
 /// When the stage changes (`control.stage_schedule`).

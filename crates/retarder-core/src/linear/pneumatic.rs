@@ -16,7 +16,6 @@
 use super::state_space::{Named, StateSpace};
 use crate::control::{ControlMode, Signal};
 use crate::oil::clamp::OilClamp;
-use crate::pneumatics::spool::SpoolMode;
 use crate::scenario::{ModelLevel, Scenario};
 use crate::sim::valve_level::{simulate, ValveState, ValveSystem, N};
 use crate::sim::SimError;
@@ -105,11 +104,7 @@ pub fn linearize_at_time(sc: &Scenario, t: f64) -> Result<StateSpace, SimError> 
         c.push((0..n).map(|l| if Some(l) == idx("filling") { dt_dp } else { 0.0 }).collect());
     }
     let d = vec![vec![0.0]; outputs.len()];
-    let spool = match r.final_spool {
-        SpoolMode::Stuck => 0.0,
-        SpoolMode::Sliding(s) => s,
-        SpoolMode::AtStop(s) => 2.0 * s,
-    };
+    let spool = r.final_spool.code();
     let oil = match r.final_oil {
         OilClamp::Free => 0.0,
         OilClamp::AtMax => 1.0,

@@ -14,6 +14,7 @@ use crate::control::blending::Blending;
 use crate::control::StageReference;
 use crate::control::{ControlMode, PidParams, Signal};
 use crate::engine_brake::EngineBrakeKind;
+use crate::pneumatics::dither::DitherModel;
 use crate::pneumatics::PortShape;
 use crate::retarder::{Fluid, LambdaLaw, Mounting};
 use crate::route::RouteForm;
@@ -90,6 +91,7 @@ fn simc(sc: &Scenario) -> PidParams {
         kd: 0.0,
         sample_time_s: 0.1,
         closed_loop_time_constant_s: 3.0,
+        dead_band_m_s: 0.0,
     });
     let v = set_speed(sc).unwrap_or(1.0).max(0.1);
     if full(sc) {
@@ -122,6 +124,52 @@ fn rated_power_w(sc: &Scenario) -> f64 {
     }
     let w_top = super::rating::top_rotor_speed(sc).unwrap_or(0.0);
     sc.retarder.max_torque_nm * w_top
+}
+
+/// Where the dither does not do what its keys suggest (pneumatics::dither).
+fn dither_warning(s: &Scenario) -> Option<String> {
+    let v = &s.valve;
+    let d = &v.dither;
+    if !d.on() || s.level == ModelLevel::Vehicle {
+        return None;
+    }
+    let f_d = v.dither_force_n();
+    let sliding = 4.0 * v.coulomb_friction_n / std::f64::consts::PI;
+    if f_d <= sliding {
+        return Some(format!(
+            "the dither's force at the spool, K_fc·i_d/√(1 + (ω_d·τ_c)²) = {f_d:.3e} N, does not exceed 4/π of the friction \
+             valve.coulomb_friction_n = {} N: it does not keep the spool sliding, and the spool sticks as without it",
+            v.coulomb_friction_n
+        ));
+    }
+    if d.model == DitherModel::Averaged && f_d < 3.0 * v.coulomb_friction_n {
+        return Some(format!(
+            "the dither's force at the spool ({f_d:.3e} N) is less than three times the friction ({} N): its averaged effect \
+             is an approximation here (at 2.3 times, pressures off the resolved dither's by half the friction's band); raise \
+             valve.dither_amplitude_a or check with valve.dither_model = \"resolved\"",
+            v.coulomb_friction_n
+        ));
+    }
+    if d.model == DitherModel::Resolved {
+        return None;
+    }
+    let w_n = (2.0 * v.spring_rate_n_m / v.spool_mass_kg).sqrt().max(v.viscous_friction_n_s_m / v.spool_mass_kg);
+    if d.omega() < 5.0 * w_n {
+        return Some(format!(
+            "the dither's {} Hz are not fast against the spool's own dynamics ({:.0} Hz): its averaged effect on the \
+             friction is an approximation here; raise valve.dither_frequency_hz or check with valve.dither_model = \"resolved\"",
+            d.frequency_hz,
+            w_n / (2.0 * std::f64::consts::PI)
+        ));
+    }
+    let ripple = v.dither_velocity_m_s() / d.omega();
+    let overlap = v.ports.opening_position();
+    (overlap > 0.0 && ripple > 0.1 * overlap).then(|| {
+        format!(
+        "the dither moves the spool by ±{ripple:.2e} m, more than a tenth of the port's overlap ({overlap:.2e} m): it \
+         opens the ports within each period, which its averaged effect on the friction does not include"
+    )
+    })
 }
 
 /// A water retarder: its working fluid is the coolant, there is no oil.
@@ -386,6 +434,15 @@ fn declare() -> Vec<Param> {
             "discharge coefficient C_f of the ports"),
         field!(valve.supply_pressure_gauge_pa, "Pa", V(8e5), open_closed(0.0, 5e6),
             "reservoir pressure P_s, gauge").hint("the supply must be above atmospheric: a gauge pressure > 0"),
+        field!("valve.dither_amplitude_a" => valve.dither.amplitude_a, "A", V(0.0), closed(0.0, 50.0),
+            "amplitude i_d of the coil driver's dither, a current oscillation that breaks the spool's stiction; 0 = none (docs/physics.md §4)"),
+        field!("valve.dither_frequency_hz" => valve.dither.frequency_hz, "Hz", V(200.0), open_closed(0.0, 1e5),
+            "the dither's frequency f_d"),
+        param("valve.dither_model", "-", Kind::Choice(Choice {
+            options: &["averaged", "resolved"], default: "averaged",
+            get: |s| match s.valve.dither.model { DitherModel::Averaged => "averaged", DitherModel::Resolved => "resolved" },
+            set: |s, v| s.valve.dither.model = if v == "resolved" { DitherModel::Resolved } else { DitherModel::Averaged },
+        }), "averaged: its mean effect on the spool's friction (the default); resolved: the current's oscillation itself, in time (valve and brake levels; a check of the averaging)"),
         field!("valve.chamber_volume_m3" => chamber_volume_m3, "m³", Computed(|s| s.sump.air_volume(s.sump.full_level()), "the sump's air space with the circuit empty"), POSITIVE, "fixed chamber volume at the valve level"),
 
         // ── route (physics §8) ──────────────────────────────────────────────────────────────
@@ -503,7 +560,7 @@ fn declare() -> Vec<Param> {
             get: |s| match s.control.mode { ControlMode::Filling { .. } => "filling", ControlMode::Stage { .. } => "stage", ControlMode::ConstantSpeed { .. } => "constant_speed", ControlMode::Current { .. } => "current" },
             set: |s, v| s.control.mode = match v {
                 "stage" => ControlMode::Stage { stage: 0, demands: vec![] },
-                "constant_speed" => ControlMode::ConstantSpeed { set_speed_m_s: 0.0, pid: PidParams { kp: 0.0, ki: 0.0, kd: 0.0, sample_time_s: 0.1, closed_loop_time_constant_s: 3.0 } },
+                "constant_speed" => ControlMode::ConstantSpeed { set_speed_m_s: 0.0, pid: PidParams { kp: 0.0, ki: 0.0, kd: 0.0, sample_time_s: 0.1, closed_loop_time_constant_s: 3.0, dead_band_m_s: 0.0 } },
                 "current" => ControlMode::Current { current: Signal::Constant(0.0) },
                 _ => ControlMode::Filling { demand: Signal::Constant(0.0) },
             },
@@ -547,6 +604,12 @@ fn declare() -> Vec<Param> {
         num("control.pid.kd", "s/m", V(0.0), closed(0.0, 1e4),
             |s| pid(s).map(|p| p.kd), |s, v| if let Some(p) = pid_mut(s) { p.kd = v },
             "derivative gain K_d").when(cs, "control.mode = \"constant_speed\""),
+        num("control.pid.dead_band_m_s", "m/s", V(0.0), closed(0.0, 10.0),
+            |s| pid(s).map(|p| p.dead_band_m_s), |s, v| if let Some(p) = pid_mut(s) { p.dead_band_m_s = v },
+            "dead band δ on the speed error: the PID acts on the error past ±δ, so within it the command holds (docs/control.md)").when(cs, "control.mode = \"constant_speed\""),
+        num("control.pid.dead_band_km_h", "km/h", Absent("control.pid.dead_band_m_s"), closed(0.0, 36.0),
+            |s| pid(s).map(|p| p.dead_band_m_s / KMH), |s, v| if let Some(p) = pid_mut(s) { p.dead_band_m_s = v * KMH },
+            "the dead band in km/h").alias("control.pid.dead_band_m_s").when(cs, "control.mode = \"constant_speed\""),
         param("control.current_a", "A", Kind::Signal(SignalParam {
             default: Required("control.mode = \"current\" needs control.current_a (a number or a signal)"), range: CURRENT,
             get: |s| match &s.control.mode { ControlMode::Current { current } => Some(current), _ => None },
@@ -667,6 +730,9 @@ pub fn rules() -> &'static [Rule] {
                 ShiftMode::Fixed { .. } => None,
             }
         }},
+        Rule { key: "valve.dither_model", doc: "a resolved dither only at the valve and brake levels", test: |s| {
+            (s.valve.dither.on() && s.valve.dither.model == DitherModel::Resolved && matches!(s.level, ModelLevel::Full | ModelLevel::Vehicle)).then(|| "expected \"averaged\" at this level: a resolved dither (hundreds of hertz, thousands of stick-slip events a second) is a check of the averaging at the valve and brake levels".into())
+        }},
         Rule { key: "retarder_oil.model", doc: "a water retarder (retarder.fluid = \"coolant\") has no oil to lump", test: |s| {
             (s.retarder_oil.lumped && s.retarder.fluid == Fluid::Coolant).then(|| "expected \"none\": a water retarder's working fluid is the coolant itself, so its heat enters the coolant at once and there is no oil or oil-to-coolant exchanger (retarder.fluid = \"coolant\")".into())
         }},
@@ -707,6 +773,10 @@ pub fn rules() -> &'static [Rule] {
 /// Remarks that do not stop a run.
 pub fn warning_rules() -> &'static [Rule] {
     &[Rule {
+        key: "valve.dither_amplitude_a",
+        doc: "a dither keeps the spool sliding (its force at the spool exceeds 4/π of valve.coulomb_friction_n) and its averaged model holds (that force at least three times the friction, its frequency at least 5 times the spool's natural frequency and damping rate, its position ripple under a tenth of the port's overlap)",
+        test: dither_warning,
+    }, Rule {
         key: crate::params::rating::KEY,
         doc: "at full current the brake reaches its torque limit min(T_max, P_max/ω) (within 3 %) at every speed of the run where a full circuit would: from 0 to 10 km/h above the highest of the initial, set and driver's target speeds (the brake level: the rotor speed signal's highest)",
         test: crate::params::rating::shortfall_warning,

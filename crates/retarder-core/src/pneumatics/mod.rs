@@ -4,8 +4,10 @@
 //! - [`ports`]: the valve's port area over spool position (eq 22), variants as functions
 //! - [`valve`]: the spool's parameters and force balance (eq 19)
 //! - [`chamber`]: the chamber's pressure equation (eq 18)
+//! - [`dither`]: the coil driver's dither, resolved or by its averaged friction
 
 pub mod chamber;
+pub mod dither;
 pub mod orifice;
 pub mod ports;
 pub mod spool;

@@ -5,7 +5,10 @@
 //!   ±F_coulomb; it slips when |F_drive| reaches F_coulomb;
 //! - **sliding** in direction s: `M_s·v̇ = F_drive − c_s·v − s·F_coulomb`; it sticks when the
 //!   velocity passes through zero with |F_drive| ≤ F_coulomb, or turns round;
-//! - **at a stop** on side s (x = s·x_max): held until the net force pulls it away.
+//! - **at a stop** on side s (x = s·x_max): held until the net force pulls it away;
+//! - **riding the dither** (an averaged dither, pneumatics::dither): never stuck,
+//!   `M_s·v̇ = F_drive − c_s·v − F̄(v)` with the averaged friction `F̄`; the kinks of `F̄` at
+//!   `|v| = V_d` and the end stops are its events.
 //!
 //! The port edges, where the area law has a kink in slope or curvature, are events too.
 
@@ -22,6 +25,8 @@ pub enum SpoolMode {
     Sliding(f64),
     /// Against the end stop on this side (+1 or −1).
     AtStop(f64),
+    /// Moving on the dither's averaged friction (no stiction).
+    Dithered,
 }
 
 /// Number of event slots the spool uses.
@@ -52,13 +57,16 @@ impl SpoolMode {
             SpoolMode::Stuck => 0.0,
             SpoolMode::Sliding(s) => s,
             SpoolMode::AtStop(s) => 2.0 * s,
+            SpoolMode::Dithered => 3.0,
         }
     }
 
     /// The mode that holds at zero velocity: stuck if the driving force is within the
     /// friction, else sliding in its direction.
     pub fn at_rest(drive: f64, valve: &ValveParams) -> Self {
-        if drive.abs() <= valve.coulomb_friction_n {
+        if valve.averaged_dither().is_some() {
+            SpoolMode::Dithered
+        } else if drive.abs() <= valve.coulomb_friction_n {
             SpoolMode::Stuck
         } else {
             SpoolMode::Sliding(drive.signum())
@@ -73,7 +81,22 @@ impl SpoolMode {
                 (drive - v * valve.viscous_friction_n_s_m - c::<D>(s * valve.coulomb_friction_n))
                     * (1.0 / valve.spool_mass_kg),
             ),
+            SpoolMode::Dithered => {
+                let v_d = valve.averaged_dither().unwrap_or(f64::INFINITY);
+                let friction = super::dither::averaged_friction(v, valve.coulomb_friction_n, v_d);
+                (v, (drive - v * valve.viscous_friction_n_s_m - friction) * (1.0 / valve.spool_mass_kg))
+            }
             SpoolMode::Stuck | SpoolMode::AtStop(_) => (c(0.0), c(0.0)),
+        }
+    }
+
+    /// The friction that holds a spool at a stop: none under an averaged dither (it rides
+    /// off as soon as the net force pulls it away), `F_c` otherwise.
+    fn holding_friction(valve: &ValveParams) -> f64 {
+        if valve.averaged_dither().is_some() {
+            0.0
+        } else {
+            valve.coulomb_friction_n
         }
     }
 
@@ -100,7 +123,19 @@ impl SpoolMode {
                 g[slot::SLIP_UP] = drive - fc - F_EPS;
                 g[slot::SLIP_DOWN] = -drive - fc - F_EPS;
             }
-            SpoolMode::AtStop(s) => g[slot::SLIP_UP] = -s * drive - fc - F_EPS,
+            SpoolMode::AtStop(s) => g[slot::SLIP_UP] = -s * drive - Self::holding_friction(valve) - F_EPS,
+            // Riding the dither: the stops (slots 0 and 1, rising), the friction's kinks where
+            // |v| leaves V_d (slot 2, falling) and returns inside it (slot 3, rising).
+            SpoolMode::Dithered => {
+                let v_d = valve.averaged_dither().unwrap_or(f64::INFINITY);
+                g[slot::SLIP_UP] = x - valve.max_stroke_m;
+                g[slot::SLIP_DOWN] = -x - valve.max_stroke_m;
+                g[slot::VELOCITY_ZERO] = v_d - v.abs();
+                g[slot::END_STOP] = v_d - v.abs();
+                for (k, edge) in edges.iter().enumerate() {
+                    g[slot::EDGE0 + k] = x - edge;
+                }
+            }
             SpoolMode::Sliding(s) => {
                 g[slot::VELOCITY_ZERO] = s * v + v_band.max(V_EPS);
                 g[slot::END_STOP] = s * x - valve.max_stroke_m;
@@ -126,7 +161,18 @@ impl SpoolMode {
         match (self, i) {
             (SpoolMode::Stuck, slot::SLIP_UP) => SpoolMode::Sliding(1.0),
             (SpoolMode::Stuck, slot::SLIP_DOWN) => SpoolMode::Sliding(-1.0),
+            (SpoolMode::AtStop(_), slot::SLIP_UP) if valve.averaged_dither().is_some() => SpoolMode::Dithered,
             (SpoolMode::AtStop(s), slot::SLIP_UP) => SpoolMode::Sliding(-s),
+            (SpoolMode::Dithered, slot::SLIP_UP | slot::SLIP_DOWN) => {
+                let s = if i == slot::SLIP_UP { 1.0 } else { -1.0 };
+                *x = s * valve.max_stroke_m;
+                *v = 0.0;
+                if -s * drive > 0.0 {
+                    SpoolMode::Dithered
+                } else {
+                    SpoolMode::AtStop(s)
+                }
+            }
             (SpoolMode::Sliding(_), slot::VELOCITY_ZERO) => {
                 *v = 0.0;
                 SpoolMode::at_rest(drive, valve)

@@ -47,9 +47,46 @@ pub struct ValveParams {
     pub discharge_coefficient: f64,
     /// Supply (reservoir) gauge pressure [Pa] (`valve.supply_pressure_gauge_pa`).
     pub supply_pressure_gauge_pa: f64,
+    /// The coil driver's dither (`valve.dither_*`).
+    pub dither: super::dither::Dither,
 }
 
 impl ValveParams {
+    /// The dither's force amplitude at the spool, `F_d = K_fc·i_d/√(1 + (ω_d·τ_c)²)` [N]
+    /// (pneumatics::dither).
+    pub fn dither_force_n(&self) -> f64 {
+        let d = &self.dither;
+        self.coil_force_n_a * d.amplitude_a / (1.0 + (d.omega() * self.coil_time_constant_s).powi(2)).sqrt()
+    }
+
+    /// The spool's velocity amplitude under the dither [m/s]: the linear response of eq 19
+    /// with the friction's first harmonic, an equivalent damping `4F_c/(π·V_d)` (its
+    /// describing function), so that `V_d² ·X² + (c_s·V_d + a)² = F_d²` with
+    /// `X = M_s·ω_d − 2k_s/ω_d`, `a = 4F_c/π`:
+    /// `V_d = (−a·c_s + √(a²c_s² − (X² + c_s²)(a² − F_d²)))/(X² + c_s²)`; 0 when `F_d ≤ a`
+    /// (the friction stops the spool within each period).
+    pub fn dither_velocity_m_s(&self) -> f64 {
+        let w = self.dither.omega();
+        let x = self.spool_mass_kg * w - 2.0 * self.spring_rate_n_m / w;
+        let (c, f_d) = (self.viscous_friction_n_s_m, self.dither_force_n());
+        let a = 4.0 * self.coulomb_friction_n / std::f64::consts::PI;
+        if f_d <= a {
+            return 0.0;
+        }
+        let z2 = x * x + c * c;
+        (-a * c + (a * a * c * c - z2 * (a * a - f_d * f_d)).sqrt()) / z2
+    }
+
+    /// `Some(V_d)` when the averaged dither replaces the spool's stiction: a dither on,
+    /// averaged, strong enough to keep the spool sliding through each period
+    /// (`F_d > 4F_c/π`); `None` otherwise (no dither, resolved, or too weak: the Karnopp
+    /// friction then holds).
+    pub fn averaged_dither(&self) -> Option<f64> {
+        let d = &self.dither;
+        let v_d = self.dither_velocity_m_s();
+        (d.on() && d.model == super::dither::DitherModel::Averaged && v_d > 0.0).then_some(v_d)
+    }
+
     /// The forces on the spool other than friction and damping [N]: coil, springs, pressure
     /// feedback, at position `x`, current `i`, chamber gauge pressure `p_gauge`.
     pub fn driving_force<D: Real>(&self, x: D, current: D, p_gauge: D) -> D {

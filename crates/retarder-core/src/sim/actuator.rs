@@ -197,6 +197,9 @@ impl<'a> Actuator<'a> {
         let before = self.spool;
         self.spool = match self.spool {
             SpoolMode::Stuck if drive.abs() > fc => SpoolMode::Sliding(drive.signum()),
+            SpoolMode::AtStop(s) if self.sc.valve.averaged_dither().is_some() && -s * drive > 0.0 => {
+                SpoolMode::Dithered
+            }
             SpoolMode::AtStop(s) if -s * drive > fc => SpoolMode::Sliding(-s),
             m => m,
         };

@@ -97,7 +97,9 @@ impl<'a> ValveSystem<'a> {
 
     /// Evaluates the model at `(t, y)` with the inputs from its signals.
     pub fn evaluate<D: Real>(&self, t: f64, st: &ValveState<D>) -> ValveEval<D> {
-        let i = self.current_override_a.unwrap_or_else(|| self.current.value(t));
+        // A resolved dither rides on the commanded current (pneumatics::dither).
+        let dither = self.actuator.scenario().valve.dither.current_at(t);
+        let i = self.current_override_a.unwrap_or_else(|| self.current.value(t)) + dither;
         let omega = self.rotor_speed_override_rad_s.unwrap_or_else(|| self.actuator.scenario().rotor_speed.value(t));
         self.actuator.evaluate_with(i, c(omega.max(0.0)), st)
     }
