@@ -11,9 +11,14 @@ import retarder
 VARY = {"vehicle.mass_kg": [12000, 18000], "control.set_speed_km_h": "40:50:3"}
 
 
+def _absent(x):
+    # A figure the run does not have: an empty cell in sweep.csv, None or NaN in the table.
+    return x is None or (isinstance(x, (float, np.floating)) and math.isnan(x))
+
+
 def _close(a, b):
-    if isinstance(a, float) and isinstance(b, float) and math.isnan(a):
-        return math.isnan(b)
+    if _absent(a) or _absent(b):
+        return _absent(a) and _absent(b)
     return a == b
 
 

@@ -183,6 +183,34 @@ fn vehicle_figures(sc: &Scenario, s: &TimeSeries, e: &mut Expected) {
             "/speed_hold/mean_error_after_settling_km_h",
             settle.map(|i| if i + 1 < n { time_mean(&t[i..], &err[i..]) } else { err[i] }),
         );
+        // The coil current's ripple: 10 s windows on the grid from 0 that hold the speed within
+        // the band and brake in every row; in each, the range of the current about its
+        // least-squares line; the median over them.
+        let ripple = s.index("coil_current_a").and_then(|_| {
+            let i_c = c("coil_current_a");
+            let mut windows: BTreeMap<i64, Vec<usize>> = BTreeMap::new();
+            (0..n).for_each(|k| windows.entry((t[k] / 10.0).floor() as i64).or_default().push(k));
+            let mut r: Vec<f64> = windows
+                .values()
+                .filter(|rows| rows.len() >= 3 && rows.iter().all(|&k| i_c[k] > 0.0 && err[k].abs() <= band + 1e-9))
+                .map(|rows| {
+                    let m = rows.len() as f64;
+                    let mt = rows.iter().map(|&k| t[k]).sum::<f64>() / m;
+                    let mi = rows.iter().map(|&k| i_c[k]).sum::<f64>() / m;
+                    let sxx: f64 = rows.iter().map(|&k| (t[k] - mt).powi(2)).sum();
+                    let b = rows.iter().map(|&k| (t[k] - mt) * (i_c[k] - mi)).sum::<f64>() / sxx;
+                    let res: Vec<f64> = rows.iter().map(|&k| i_c[k] - mi - b * (t[k] - mt)).collect();
+                    max(&res) - min(&res)
+                })
+                .collect();
+            r.sort_by(f64::total_cmp);
+            let m = r.len();
+            (m > 0).then(|| if m % 2 == 1 { r[m / 2] } else { 0.5 * (r[m / 2 - 1] + r[m / 2]) })
+        });
+        match ripple {
+            Some(x) => e.near("/speed_hold/current_ripple_a", x, 1e-6),
+            None => e.opt("/speed_hold/current_ripple_a", None),
+        }
     }
 }
 
@@ -296,6 +324,7 @@ fn the_whole_chains_summary_is_its_rows() {
     assert!(limited.iter().any(|&l| l > 0.5) && limited.iter().any(|&l| l < 0.5), "the limit binds at times");
     assert!(c("derate_factor").iter().any(|&d| d < 1.0), "the coolant derates");
     assert!(max(&c("service_brake_temperature_c")) > sc.service_brakes.fade_temperature_c, "the brakes fade");
+    assert!(summary["speed_hold"]["current_ripple_a"].is_number(), "windows that hold the speed and brake");
 
     let mut e = Expected::default();
     chain_figures(&sc, s, &mut e);

@@ -458,7 +458,14 @@ pub fn verdict(sc: &Scenario, s: &FullSummary, last_demand: f64) -> String {
                     km(s.max_speed_distance_m)
                 )
             } else if hold.settling_time_s.is_some() {
-                format!("holds {set:.0} km/h on {alone} {whole}")
+                let cycle = match (hold.current_ripple_a, hold.max_error_after_settling_km_h) {
+                    (Some(r), Some(e)) if r > super::ripple::LIMIT_CYCLE_A => format!(
+                        ", but the coil current swings by {r:.3} A about its trend (the speed within ±{e:.2} km/h): \
+                         a limit cycle, or a grade that changes within seconds"
+                    ),
+                    _ => String::new(),
+                };
+                format!("holds {set:.0} km/h on {alone} {whole}{cycle}")
             } else if never_reaches(s) {
                 let why = if last_demand <= 0.0 {
                     &format!(

@@ -15,6 +15,7 @@ pub mod part;
 pub mod report;
 pub mod response;
 pub mod retarder_oil_part;
+pub mod ripple;
 pub mod series;
 pub mod sink;
 pub mod summary;

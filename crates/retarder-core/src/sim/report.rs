@@ -229,8 +229,12 @@ pub fn vehicle_report(r: &RunResult, wall_s: f64) -> String {
         let _ = match (h.settling_time_s, h.max_error_after_settling_km_h) {
             (Some(t), Some(e)) => writeln!(
                 out,
-                "  constant speed {:.1} km/h: within ±{:.1} km/h after {:.0} s (max error then {:.2} km/h)",
-                h.set_speed_km_h, h.band_km_h, t, e
+                "  constant speed {:.1} km/h: within ±{:.1} km/h after {:.0} s (max error then {:.2} km/h){}",
+                h.set_speed_km_h,
+                h.band_km_h,
+                t,
+                e,
+                h.current_ripple_a.map_or(String::new(), |r| format!("; coil current ripple {r:.3} A"))
             ),
             _ => writeln!(
                 out,

@@ -44,6 +44,10 @@ pub struct SpeedHold {
     /// Mean v − v_set from settling to the end, the offset the function holds [km/h]
     /// (None: never settles).
     pub mean_error_after_settling_km_h: Option<f64>,
+    /// The coil current's ripple while the speed is held [A]: the median, over the 10 s
+    /// windows that stay within the band and brake throughout, of the current's range about
+    /// its linear trend (sim::ripple; the full level; None without such a window).
+    pub current_ripple_a: Option<f64>,
 }
 
 /// Energy balance at the end of the run [J].
@@ -252,8 +256,9 @@ impl HoldTracker {
         mean.push(t, err);
     }
 
-    fn figures(&self) -> SpeedHold {
+    fn figures(&self, ripple: Option<&super::ripple::RippleTracker>) -> SpeedHold {
         SpeedHold {
+            current_ripple_a: ripple.and_then(|r| r.median()),
             set_speed_m_s: self.set_speed_m_s,
             set_speed_km_h: self.set_speed_m_s / KMH,
             band_km_h: SPEED_BAND_M_S / KMH,
@@ -278,6 +283,8 @@ struct Cols {
     mu: usize,
     service: usize,
     engine: usize,
+    /// The coil current's column (the full level).
+    current: Option<usize>,
 }
 
 /// The vehicle's figures of merit, accumulated row by row (a [`RowSink`]): memory does not
@@ -309,6 +316,7 @@ pub struct VehicleFigures<'a> {
     intervals: Vec<AdhesionInterval>,
     open: Option<AdhesionInterval>,
     hold: Option<HoldTracker>,
+    ripple: Option<super::ripple::RippleTracker>,
 }
 
 impl<'a> VehicleFigures<'a> {
@@ -337,6 +345,7 @@ impl<'a> VehicleFigures<'a> {
             intervals: Vec::new(),
             open: None,
             hold: set_speed_m_s.map(|v| HoldTracker { set_speed_m_s: v, max_error: 0.0, settled: None }),
+            ripple: None,
         }
     }
 }
@@ -355,7 +364,11 @@ impl RowSink for VehicleFigures<'_> {
             mu: i("adhesion_used"),
             service: i("service_brake_force_n"),
             engine: i("engine_speed_rpm"),
+            current: columns.iter().position(|c| *c == "coil_current_a"),
         };
+        if self.hold.is_some() && self.c.current.is_some() {
+            self.ripple = Some(super::ripple::RippleTracker::default());
+        }
         Ok(())
     }
 
@@ -402,7 +415,11 @@ impl RowSink for VehicleFigures<'_> {
         }
         if let Some(h) = self.hold.as_mut() {
             let vset = crate::control::unit::set_speed_at(h.set_speed_m_s, &self.sc.control.speed_limits, x);
-            h.push(t, v * KMH - vset);
+            let err = v * KMH - vset;
+            h.push(t, err);
+            if let (Some(rt), Some(ci)) = (self.ripple.as_mut(), c.current) {
+                rt.push(t, r[ci], err.abs() <= SPEED_BAND_M_S);
+            }
         }
         Ok(())
     }
@@ -449,7 +466,7 @@ pub fn summarize(inp: &SummaryInput<'_>, f: &VehicleFigures<'_>) -> RunSummary {
         max_adhesion_used: f.mu_max,
         road_adhesion: sc.road.adhesion,
         adhesion_exceeded: intervals,
-        speed_hold: f.hold.map(|h| h.figures()),
+        speed_hold: f.hold.map(|h| h.figures(f.ripple.as_ref())),
         energy: energy_balance(&inp.final_energy, inp.final_kinetic_j - inp.initial_kinetic_j, inp.part_work_j),
         solver: inp.stats,
         output_rows: f.rows,
