@@ -55,7 +55,7 @@ fn the_published_powers_of_retarder_and_engine_brake() {
     let r = run(&[]);
     let s = &r.summary;
     // The retarder is power-limited here (ω_p = 151 rad/s > 500 kW/4000 N m = 125 rad/s):
-    // 500 kW within 5 %. The valve's friction band (±8.6 kPa of sump pressure at the overlap's
+    // 500 kW within 5 %. The valve's static band (±8.6 kPa of sump pressure at the overlap's
     // edge, docs/chain.md) holds the filling slightly below the static map's, so the chain
     // gives 96 % of the limit the control unit aims at.
     for t in [2.0, 10.0, 19.0] {
@@ -77,7 +77,7 @@ fn the_published_powers_of_retarder_and_engine_brake() {
 
 /// ZF Intarder: "4000 N m, available within 1 s". At 60 km/h (ω_p = 109 rad/s, below the
 /// power limit's corner) the full stage from an empty circuit reaches 90 % of the rated torque
-/// within 1 s (measured: 0.9 s), and holds it within 5 % (96 %: the valve's friction band, as
+/// within 1 s (measured: 0.9 s), and holds it within 5 % (96 %: the valve's static band, as
 /// above); the brake's own apply time at its nominal speed is under 1 s too.
 #[test]
 fn the_rated_torque_within_one_second() {
@@ -435,7 +435,7 @@ fn the_capability_chart_of_every_brake_against_published_figures_and_runs() {
 /// DAF's retarder stages, "about 40 %, 80 % and 100 % of the maximum": the lever of three
 /// (control.stage_demands = [0.4, 0.8, 1.0], the example's) without the engine brake, at
 /// 83 km/h where the retarder is power-limited (500 kW): each stage's power after 5 s is its
-/// share of the full stage's, within 0.03 (the valve's friction band is a fixed ±8.6 kPa of
+/// share of the full stage's, within 0.03 (the valve's static band is a fixed ±8.6 kPa of
 /// sump pressure, so the smaller fillings are off by more of themselves). Measured: 0.404 and
 /// 0.799. As a share of the coil current (the paper's stage switch) the first stage gives
 /// more than half (0.4 A fills the brake to λ(0.4)/λ(p_max) of its ceiling). A fourth stage
@@ -460,7 +460,7 @@ fn the_daf_lever_of_three_stages() {
 /// Scania R4100 (manufacturer's data): 4100 N m; the earlier model 3500 N m. At full stage
 /// from 70 km/h (ω_p ≥ 100 rad/s throughout, where a full circuit exceeds the rating) the
 /// torque reaches 90 % of the rating within 1 s and holds within 5 % of it until the coolant
-/// derates the brake (the valve's friction band keeps the chain 4 % under, docs/brakes.md);
+/// derates the brake (the valve's static band keeps the chain 4 % under, docs/brakes.md);
 /// the same truck rated 3500 N m holds 3500. No warning that the rating is out of reach; the
 /// energy and heat closures below 1e-6 with the retarder, its oil lump and the exhaust brake.
 #[test]
