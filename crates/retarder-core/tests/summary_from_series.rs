@@ -217,6 +217,11 @@ fn vehicle_figures(sc: &Scenario, s: &TimeSeries, e: &mut Expected) {
 /// The coach holding 60 km/h on −4 % then −12 % with 150 kW of engine heat and the torque
 /// limited to 1800 N m: the limit binds, the coolant derates, the service brakes help and fade.
 fn hard_coach() -> Scenario {
+    support::coach(&hard_coach_keys())
+}
+
+/// The keys of [`hard_coach`].
+fn hard_coach_keys() -> Vec<(&'static str, Value)> {
     let mut keys = support::constant_speed(60.0);
     keys.extend([
         ("initial.coolant_temperature_c", Value::Num(94.0)),
@@ -226,7 +231,7 @@ fn hard_coach() -> Scenario {
         ("simulation.output_interval_s", Value::Num(0.2)),
         ("route.segments", Value::Array(vec![support::piece(1500.0, -4.0), support::piece(3000.0, -12.0)])),
     ]);
-    support::coach(&keys)
+    keys
 }
 
 /// The whole chain's figures, with its parts' where the run has them (the engine brake's work
@@ -294,6 +299,13 @@ fn chain_figures(sc: &Scenario, s: &TimeSeries, e: &mut Expected) {
     ] {
         e.num(&format!("/energy_shares/{k}"), last(&c(&format!("energy_{col}_j"))) / total);
     }
+    // The sustained power is the radiator's at the derating start, less the engine's heat:
+    // parameters.
+    e.num(
+        "/thermal/sustained_power_w",
+        sc.thermal.radiator_conductance_w_k * (sc.thermal.derate_start_c - sc.thermal.ambient_temperature_c)
+            - sc.thermal.engine_heat_w,
+    );
     if let Some(w) = col_last("engine_brake_energy_j") {
         e.num("/energy_shares/by_part/engine_brake", w / total);
         e.num("/energy_shares/part", w / total);
@@ -303,13 +315,7 @@ fn chain_figures(sc: &Scenario, s: &TimeSeries, e: &mut Expected) {
     e.num("/max_speed_distance_m", x[i_vmax]);
     let margin = sc.driver.margin_m_s / KMH;
     e.num("/time_above_limit_s", (1..n).filter(|&i| v[i - 1] > vset[i - 1] + margin).map(|i| t[i] - t[i - 1]).sum());
-    // The brake's response is a brake-level run of its own (tested with that level below); the
-    // sustained power is the radiator's, a parameter.
-    e.num(
-        "/thermal/sustained_power_w",
-        sc.thermal.radiator_conductance_w_k * (sc.thermal.derate_start_c - sc.thermal.ambient_temperature_c)
-            - sc.thermal.engine_heat_w,
-    );
+    // The brake's response is a brake-level run of its own (tested with that level below).
 }
 
 #[test]
@@ -336,14 +342,8 @@ fn the_whole_chains_summary_is_its_rows() {
 /// its protection from 115 °C, so that it acts beside the coolant's derating.
 #[test]
 fn the_endurance_brakes_summary_is_its_rows() {
-    let mut keys = support::constant_speed(60.0);
+    let mut keys = hard_coach_keys();
     keys.extend([
-        ("initial.coolant_temperature_c", Value::Num(94.0)),
-        ("thermal.engine_heat_w", Value::Num(150e3)),
-        ("retarder.max_torque_nm", Value::Num(1800.0)),
-        ("service_brakes.heat_capacity_j_k", Value::Num(60e3)),
-        ("simulation.output_interval_s", Value::Num(0.2)),
-        ("route.segments", Value::Array(vec![support::piece(1500.0, -4.0), support::piece(3000.0, -12.0)])),
         ("engine_brake.kind", Value::Str("compression_release".into())),
         ("retarder_oil.model", Value::Str("lump".into())),
         ("retarder_oil.exchanger_conductance_w_k", Value::Num(3e3)),
@@ -357,11 +357,6 @@ fn the_endurance_brakes_summary_is_its_rows() {
     assert!(min(&c("oil_derate_factor")) < 1.0, "the oil protection acts");
     let mut e = Expected::default();
     chain_figures(&sc, s, &mut e);
-    e.num(
-        "/thermal/sustained_power_w",
-        sc.thermal.radiator_conductance_w_k * (sc.thermal.derate_start_c - sc.thermal.ambient_temperature_c)
-            - sc.thermal.engine_heat_w,
-    );
     e.check(&r.summary_json(), &["/solver/", "/wall_time_s", "/real_time_factor", "/brake_response/"]);
 }
 

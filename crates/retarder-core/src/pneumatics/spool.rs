@@ -25,8 +25,9 @@ pub enum SpoolMode {
     Sliding(f64),
     /// Against the end stop on this side (+1 or −1).
     AtStop(f64),
-    /// Moving on the dither's averaged friction (no stiction).
-    Dithered,
+    /// Moving on the dither's averaged friction (no stiction), with the dither's velocity
+    /// amplitude V_d [m/s] (formed once, at the mode's start).
+    Dithered(f64),
 }
 
 /// Number of event slots the spool uses.
@@ -57,15 +58,15 @@ impl SpoolMode {
             SpoolMode::Stuck => 0.0,
             SpoolMode::Sliding(s) => s,
             SpoolMode::AtStop(s) => 2.0 * s,
-            SpoolMode::Dithered => 3.0,
+            SpoolMode::Dithered(_) => 3.0,
         }
     }
 
     /// The mode that holds at zero velocity: stuck if the driving force is within the
     /// friction, else sliding in its direction.
     pub fn at_rest(drive: f64, valve: &ValveParams) -> Self {
-        if valve.averaged_dither().is_some() {
-            SpoolMode::Dithered
+        if let Some(v_d) = valve.averaged_dither() {
+            SpoolMode::Dithered(v_d)
         } else if drive.abs() <= valve.coulomb_friction_n {
             SpoolMode::Stuck
         } else {
@@ -81,8 +82,7 @@ impl SpoolMode {
                 (drive - v * valve.viscous_friction_n_s_m - c::<D>(s * valve.coulomb_friction_n))
                     * (1.0 / valve.spool_mass_kg),
             ),
-            SpoolMode::Dithered => {
-                let v_d = valve.averaged_dither().unwrap_or(f64::INFINITY);
+            SpoolMode::Dithered(v_d) => {
                 let friction = super::dither::averaged_friction(v, valve.coulomb_friction_n, v_d);
                 (v, (drive - v * valve.viscous_friction_n_s_m - friction) * (1.0 / valve.spool_mass_kg))
             }
@@ -92,12 +92,17 @@ impl SpoolMode {
 
     /// The friction that holds a spool at a stop: none under an averaged dither (it rides
     /// off as soon as the net force pulls it away), `F_c` otherwise.
-    fn holding_friction(valve: &ValveParams) -> f64 {
+    pub fn holding_friction(valve: &ValveParams) -> f64 {
         if valve.averaged_dither().is_some() {
             0.0
         } else {
             valve.coulomb_friction_n
         }
+    }
+
+    /// The mode of a spool leaving the stop on side `s`: riding the dither, or sliding away.
+    pub fn leaving_stop(s: f64, valve: &ValveParams) -> Self {
+        valve.averaged_dither().map_or(SpoolMode::Sliding(-s), SpoolMode::Dithered)
     }
 
     /// Writes the event functions to `g[..EVENTS]` (−1 in unused slots). A sliding spool
@@ -126,8 +131,7 @@ impl SpoolMode {
             SpoolMode::AtStop(s) => g[slot::SLIP_UP] = -s * drive - Self::holding_friction(valve) - F_EPS,
             // Riding the dither: the stops (slots 0 and 1, rising), the friction's kinks where
             // |v| leaves V_d (slot 2, falling) and returns inside it (slot 3, rising).
-            SpoolMode::Dithered => {
-                let v_d = valve.averaged_dither().unwrap_or(f64::INFINITY);
+            SpoolMode::Dithered(v_d) => {
                 g[slot::SLIP_UP] = x - valve.max_stroke_m;
                 g[slot::SLIP_DOWN] = -x - valve.max_stroke_m;
                 g[slot::VELOCITY_ZERO] = v_d - v.abs();
@@ -161,14 +165,13 @@ impl SpoolMode {
         match (self, i) {
             (SpoolMode::Stuck, slot::SLIP_UP) => SpoolMode::Sliding(1.0),
             (SpoolMode::Stuck, slot::SLIP_DOWN) => SpoolMode::Sliding(-1.0),
-            (SpoolMode::AtStop(_), slot::SLIP_UP) if valve.averaged_dither().is_some() => SpoolMode::Dithered,
-            (SpoolMode::AtStop(s), slot::SLIP_UP) => SpoolMode::Sliding(-s),
-            (SpoolMode::Dithered, slot::SLIP_UP | slot::SLIP_DOWN) => {
+            (SpoolMode::AtStop(s), slot::SLIP_UP) => Self::leaving_stop(s, valve),
+            (SpoolMode::Dithered(v_d), slot::SLIP_UP | slot::SLIP_DOWN) => {
                 let s = if i == slot::SLIP_UP { 1.0 } else { -1.0 };
                 *x = s * valve.max_stroke_m;
                 *v = 0.0;
                 if -s * drive > 0.0 {
-                    SpoolMode::Dithered
+                    SpoolMode::Dithered(v_d)
                 } else {
                     SpoolMode::AtStop(s)
                 }

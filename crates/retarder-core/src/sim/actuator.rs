@@ -197,10 +197,9 @@ impl<'a> Actuator<'a> {
         let before = self.spool;
         self.spool = match self.spool {
             SpoolMode::Stuck if drive.abs() > fc => SpoolMode::Sliding(drive.signum()),
-            SpoolMode::AtStop(s) if self.sc.valve.averaged_dither().is_some() && -s * drive > 0.0 => {
-                SpoolMode::Dithered
+            SpoolMode::AtStop(s) if -s * drive > SpoolMode::holding_friction(&self.sc.valve) => {
+                SpoolMode::leaving_stop(s, &self.sc.valve)
             }
-            SpoolMode::AtStop(s) if -s * drive > fc => SpoolMode::Sliding(-s),
             m => m,
         };
         self.spool_switches += u64::from(self.spool != before);
