@@ -393,6 +393,7 @@ impl Scenario {
             feedback_area_m2: self.valve.feedback_area_m2,
             supply_pressure_gauge_pa: self.valve.supply_pressure_gauge_pa,
             max_current_a: self.control.max_current_a,
+            droop_pa: self.valve.apply_droop_pa(),
             sump: self.sump,
             circuit: self.circuit,
             retarder: self.retarder.clone(),

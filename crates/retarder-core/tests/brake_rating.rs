@@ -36,24 +36,44 @@ fn truck(extra: &[(&str, Value)]) -> (Scenario, Vec<String>) {
     scenario(&keys)
 }
 
-/// The paper's brake keeps its c_din = 15 bit for bit: the derived default is 15·Π/Π_paper.
+/// The paper's brake behind the default regulating valve: c_din = 15 stands for "2 bar hold
+/// p = 0.99 at ω_N", and the derived default keeps that proportion at the pressure the valve
+/// really holds at full current (docs/physics.md §4 "The regulator's droop", §5a):
+/// c_din = 15·N(p_y,max)/N(2 bar), N(p_y) = (1 + a)·p_y − ρg·(H_1 − H) + a·ρg·(h(p_max) − H_1),
+/// a = (740/290)² = 6.5113, ρg = 8335.65, h(1) = (2.5e-3 − 2.2e-3)/0.03 = 0.01 m:
+/// N(2 bar) = 7.5113·200 000 − 1 750.5 − 6.5113·8335.65·0.30 = 1 484 226;
+/// with the default dither the spool slides, so the droop is the springs' alone,
+/// Δp_d = 2·100·0.5e-3/1.39e-5 = 7 194.2 Pa, N(192 805.8) = 1 484 226 − 7.5113·7 194.2
+/// = 1 430 188; c_din = 15·0.963592 = 14.4539 (without the dither, Δp_d = (0.1 − 0.02)/1.39e-5
+/// = 5 755.4 Pa: N = 1 440 995, c_din = 14.5631).
 #[test]
-fn the_papers_brake_keeps_its_coefficient() {
-    assert_eq!(Scenario::default().circuit.dynamic_pressure_coefficient, 15.0);
+fn the_papers_brake_keeps_its_proportion_at_the_valves_real_pressure() {
     let (sc, _) = scenario(&[("model.level", Value::Str("full".into()))]);
-    assert_eq!(sc.circuit.dynamic_pressure_coefficient, 15.0);
+    let c = sc.circuit.dynamic_pressure_coefficient;
+    assert!((c - 14.4539).abs() < 2e-4, "c_din {c}");
+    assert_eq!(Scenario::default().circuit.dynamic_pressure_coefficient, c);
+    let (plain, _) =
+        scenario(&[("model.level", Value::Str("full".into())), ("valve.dither_amplitude_a", Value::Num(0.0))]);
+    let c = plain.circuit.dynamic_pressure_coefficient;
+    assert!((c - 14.5631).abs() < 2e-4, "c_din without the dither {c}");
+    // Given, the paper's 15 is kept.
+    let (given, _) = scenario(&[
+        ("model.level", Value::Str("full".into())),
+        ("retarder.dynamic_pressure_coefficient", Value::Num(15.0)),
+    ]);
+    assert_eq!(given.circuit.dynamic_pressure_coefficient, 15.0);
 }
 
 /// With the paper's sump, valve and circuit, Π = (the pressure terms)/(ρ·(D/2)²·ω_N²·p_max)
-/// scales as 1/ω_N², so the truck's c_din is 15·(ω_N,paper/ω_N,truck)²:
+/// scales as 1/ω_N², so the truck's c_din is 14.4539·(ω_N,paper/ω_N,truck)²:
 /// ω_N,paper = √(4000/(0.305·850·0.32⁵)) = √(4000/0.86990) = 67.810 rad/s,
 /// ω_N,truck = √(3200/(0.1125·850·0.32⁵)) = √(3200/0.32086) = 99.865 rad/s,
-/// c_din = 15·(67.810/99.865)² = 6.9160.
+/// c_din = 14.4539·(67.810/99.865)² = 6.6642.
 #[test]
 fn the_derived_coefficient_scales_with_the_rated_speed() {
     let (sc, warnings) = truck(&[]);
     let c = sc.circuit.dynamic_pressure_coefficient;
-    assert!((c - 6.9160).abs() < 5e-4, "c_din {c}");
+    assert!((c - 6.6642).abs() < 5e-4, "c_din {c}");
     assert_eq!(c, derived_dynamic_pressure_coefficient(&sc));
     assert!(warnings.iter().all(|w| !w.contains("cannot reach")), "{warnings:?}");
     // A coefficient given is kept.
@@ -79,11 +99,11 @@ fn a_rated_truck_reaches_its_rating_at_full_current() {
 }
 
 /// With the paper's c_din = 15 the truck's valve cannot fill its circuit: at ω_N the static
-/// filling at p_y = K_fc·i/A_fb = 2.78/1.39e-5 = 2.000 bar is
+/// filling at p_y = K_fc·i/A_fb − Δp_d = 2.000 bar − 7 194.2 Pa = 192 805.8 Pa is
 /// p = ((1+a)·p_y + a·ρg·(h₀ − H_1) − ρg·(H_1 − H))/(K·ω² + a·ρg·V_wc/(l·b)),
 /// a = (740/290)² = 6.5113, ρg = 8335.7, h₀ = 2.5e-3/0.03 = 0.08333 m, K = 15·850·0.16² = 326.4:
-/// p = (1 502 259 − 12 303 − 1 750.5)/(326.4·9973.1 + 3 980.2) = 1 488 206/3 259 188 = 0.4566,
-/// T = (5e-4 + 0.112·0.4566)·2.8521·9973.1 = 1469 N m against 3200 (46 %). The warning says so,
+/// p = (1 448 220 − 12 303 − 1 750.5)/(326.4·9973.1 + 3 980.2) = 1 434 167/3 259 188 = 0.4400,
+/// T = (5e-4 + 0.112·0.4400)·2.8521·9973.1 = 1416 N m against 3200 (44 %). The warning says so,
 /// names the speeds (ω_N = 99.9 rad/s is 99.865·0.485/3.08·3.6 = 56.6 km/h; the check goes to
 /// 60 + 10 km/h) and the keys.
 #[test]
@@ -91,11 +111,11 @@ fn the_papers_coefficient_on_the_truck_warns_with_the_speeds_and_the_keys() {
     let (sc, warnings) = truck(&[("retarder.dynamic_pressure_coefficient", Value::Num(15.0))]);
     let s = FullCurrentMap::of(&sc).shortfall(sc.vehicle.propshaft_speed(70.0 / 3.6)).expect("a shortfall");
     assert!((s.from_rad_s - 99.865).abs() < 1e-3, "{s:?}");
-    assert!((s.worst_filling - 0.4566).abs() < 5e-4, "{s:?}");
-    assert!((s.worst_torque_nm - 1469.0).abs() < 1.0, "{s:?}");
+    assert!((s.worst_filling - 0.4400).abs() < 5e-4, "{s:?}");
+    assert!((s.worst_torque_nm - 1416.0).abs() < 1.0, "{s:?}");
     assert_eq!(s.worst_limit_nm, 3200.0);
     let w = warnings.iter().find(|w| w.contains("cannot reach its torque limit")).expect("a warning");
-    for part in ["57–70 km/h", "1469 N m", "3200 N m", "0.46", "c_din = 15", "6.92", "valve.feedback_area_m2"] {
+    for part in ["57–70 km/h", "1416 N m", "3200 N m", "0.44", "c_din = 15", "6.66", "valve.feedback_area_m2"] {
         assert!(w.contains(part), "{part:?} not in {w}");
     }
     assert_eq!(shortfall_warning(&sc).as_deref(), Some(w.split_once(": ").unwrap().1));

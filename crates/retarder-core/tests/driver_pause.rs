@@ -43,6 +43,8 @@ fn rows_in_pieces<const N: usize, M: Model<N>, I: Integrator<N>>(
 
 fn valve_step(level: ModelLevel) -> Scenario {
     let mut sc = Scenario { level, name: "valve step".into(), ..Scenario::default() };
+    // The paper's coil driver: the spool sticks, slides and meets its stops (no dither).
+    sc.valve.dither = retarder_core::pneumatics::dither::Dither::OFF;
     sc.control.mode = ControlMode::Current { current: Signal::Step { time_s: 0.5, before: 0.0, after: 0.8 } };
     sc.simulation.duration_s = 3.0;
     sc.simulation.output_interval_s = 0.002;

@@ -157,7 +157,7 @@ fn the_capability_chart_predicts_holding_and_service_braking() {
 /// With a slowly varying demand the valve and oil dynamics (a second) are fast against the
 /// vehicle's (minutes). With a valve without hysteresis (zero lap, no friction) the full level
 /// in filling mode follows the filling-input level: speed within 3 % after the first 30 s.
-/// The default valve has a static hysteresis: in its overlap (|x| ≤ p_w − R_h = 0.5 mm) the
+/// The valve without its dither has a static hysteresis: in its overlap (|x| ≤ p_w − R_h = 0.5 mm) the
 /// centring springs and the friction hold the sump pressure anywhere within
 /// `|p_y − K_fc·i/A_fb| ≤ (2k_s·|x| + F_c)/A_fb` (8.6 kPa at the overlap's edge, against 30 to
 /// 60 kPa here) while the spool sticks: the open-loop filling is off by up to 0.08, which
@@ -198,7 +198,8 @@ fn the_full_level_approaches_the_filling_input_level() {
     let p = a.series.column("filling");
     assert!(p.iter().copied().fold(0.0, f64::max) > 0.6, "the chain moved the filling");
 
-    let sc = with(&[]);
+    // The Karnopp spool: no dither (the default's dither keeps it sliding, mode 3).
+    let sc = with(&[("valve.dither_amplitude_a", Value::Num(0.0))]);
     let (a, gap) = worst_speed_gap(&sc);
     let v = &sc.valve;
     let s = &a.series;

@@ -137,6 +137,8 @@ fn air_mass_is_conserved() {
 #[test]
 fn stiction_holds_the_spool() {
     let mut sc = valve(Signal::Constant(0.9 * 0.02 / 2.78), 10.0);
+    // The Karnopp stiction: no dither (the default's keeps the spool sliding).
+    sc.valve.dither = retarder_core::pneumatics::dither::Dither::OFF;
     sc.simulation.output_interval_s = 0.01;
     let r = run(&sc);
     let x = r.series.column("spool_position_m");

@@ -261,26 +261,39 @@ fn default_pid_holds_50_kmh_on_minus_1_2_percent() {
 /// brake cannot hold 50 km/h on −1.6 %, so the speed rises and the filling sits at 1.
 #[test]
 fn small_brake_saturates_without_windup() {
-    let mut sc = Scenario::default();
-    sc.retarder = retarder_core::scenario::Scenario::default().retarder.paper_small();
-    sc.route = Route::from_segments(&[(3000.0, -1.6), (3000.0, 0.5)], 0.0);
-    sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 50.0 * KMH, pid: simc(&sc) };
-    // The retarder alone: the driver keeps off the service brakes.
-    sc.driver.service_brakes = false;
-    sc.simulation.duration_s = 2000.0;
-    let r = quiet(&sc);
-    let v = r.series.column("speed_km_h");
-    let x = r.series.column("distance_m");
-    let p = r.series.column("brake_demand");
-    let i_end_descent = x.iter().position(|&d| d >= 3000.0).unwrap();
-    assert!(v[i_end_descent] > 51.0, "speed must rise beyond the set speed on the descent");
-    assert!((p[i_end_descent - 1] - 1.0).abs() < 1e-12);
+    use retarder_core::control::AntiWindup;
+    // The release time: from the speed falling back below the set speed on the climb to the
+    // demand dropping below 0.6.
+    let release = |aw: AntiWindup| {
+        let mut sc = Scenario::default();
+        sc.retarder = retarder_core::scenario::Scenario::default().retarder.paper_small();
+        sc.route = Route::from_segments(&[(3000.0, -1.6), (3000.0, 0.5)], 0.0);
+        let pid = retarder_core::control::PidParams { anti_windup: aw, ..simc(&sc) };
+        sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 50.0 * KMH, pid };
+        // The retarder alone: the driver keeps off the service brakes.
+        sc.driver.service_brakes = false;
+        sc.simulation.duration_s = 2000.0;
+        let r = quiet(&sc);
+        let v = r.series.column("speed_km_h");
+        let x = r.series.column("distance_m");
+        let p = r.series.column("brake_demand");
+        let i_end_descent = x.iter().position(|&d| d >= 3000.0).unwrap();
+        assert!(v[i_end_descent] > 51.0, "speed must rise beyond the set speed on the descent");
+        assert!((p[i_end_descent - 1] - 1.0).abs() < 1e-12);
+        let t = r.series.column("time_s");
+        let i_below = (i_end_descent..v.len()).find(|&i| v[i] < 50.0).expect("speed falls back");
+        let i_release = (i_below..p.len()).find(|&i| p[i] < 0.6).map_or(f64::INFINITY, |i| t[i]);
+        i_release - t[i_below]
+    };
     // On the climb the speed falls back; once it is below the set speed the demand must drop
-    // within a few seconds. A wound-up integral would keep braking for a long time.
-    let t = r.series.column("time_s");
-    let i_below = (i_end_descent..v.len()).find(|&i| v[i] < 50.0).expect("speed falls back");
-    let i_release = (i_below..p.len()).find(|&i| p[i] < 0.6).expect("demand released");
-    assert!(t[i_release] - t[i_below] < 5.0, "release took {} s", t[i_release] - t[i_below]);
+    // within a few seconds, with either anti-windup. Without one, the integral has summed the
+    // whole descent's error (minutes at several km/h) and keeps braking far longer.
+    let conditional = release(AntiWindup::Conditional);
+    assert!(conditional < 5.0, "release took {conditional} s");
+    let tracking = release(AntiWindup::BackCalculation { tracking_time_s: 1.0 });
+    assert!(tracking < 5.0, "release took {tracking} s with back-calculation");
+    let none = release(AntiWindup::None);
+    assert!(none > 10.0 * conditional.max(1.0), "without anti-windup the release took only {none} s");
 }
 
 /// Upshifts happen when the engine speed reaches the upshift speed (events, not samples).

@@ -55,12 +55,12 @@ fn the_published_powers_of_retarder_and_engine_brake() {
     let r = run(&[]);
     let s = &r.summary;
     // The retarder is power-limited here (ω_p = 151 rad/s > 500 kW/4000 N m = 125 rad/s):
-    // 500 kW within 5 %. The valve's static band (±8.6 kPa of sump pressure at the overlap's
-    // edge, docs/chain.md) holds the filling slightly below the static map's, so the chain
-    // gives 96 % of the limit the control unit aims at.
+    // 500 kW within 2 %. The control unit's static map takes the regulator's droop (the spool
+    // at the supply port's edge, docs/physics.md §4), so its ceiling current gives the limit;
+    // without the droop in the map the chain gave 96 % of it.
     for t in [2.0, 10.0, 19.0] {
         let p = at(&r, "retarder_power_w", t);
-        assert!((p - 500e3).abs() < 0.05 * 500e3, "retarder {p} W at {t} s");
+        assert!((p - 500e3).abs() < 0.02 * 500e3, "retarder {p} W at {t} s");
         assert!(p <= 500e3 * (1.0 + 1e-6), "above the rating: {p} W");
     }
     // The engine brake's 360 kW at 2300 rpm (our table, placed at the top of the braking
@@ -77,8 +77,9 @@ fn the_published_powers_of_retarder_and_engine_brake() {
 
 /// ZF Intarder: "4000 N m, available within 1 s". At 60 km/h (ω_p = 109 rad/s, below the
 /// power limit's corner) the full stage from an empty circuit reaches 90 % of the rated torque
-/// within 1 s (measured: 0.9 s), and holds it within 5 % (96 %: the valve's static band, as
-/// above); the brake's own apply time at its nominal speed is under 1 s too.
+/// within 1 s (measured: 0.8 s), and holds it within 3 % (98 %: the spool stays past the
+/// port's edge while the chamber still draws air); the brake's own apply time at its nominal
+/// speed is under 1 s too.
 #[test]
 fn the_rated_torque_within_one_second() {
     let r = run(&["initial.speed_km_h=60", "simulation.duration_s=6"]);
@@ -87,7 +88,7 @@ fn the_rated_torque_within_one_second() {
     let t90 = time.iter().zip(&torque).find(|(_, &q)| q >= 0.9 * 4000.0).map(|(&t, _)| t).expect("reaches 3600 N m");
     assert!(t90 <= 1.0, "90 % of 4000 N m after {t90} s");
     let held = at(&r, "retarder_torque_nm", 5.0);
-    assert!((held - 4000.0).abs() < 0.05 * 4000.0 && held <= 4000.0, "{held} N m");
+    assert!((held - 4000.0).abs() < 0.03 * 4000.0 && held <= 4000.0, "{held} N m");
     let apply = r.summary.brake_response.apply_time_s.expect("an apply time");
     assert!(apply < 1.0, "{apply} s");
 }
@@ -388,8 +389,7 @@ fn a_braking_downshift_holds_the_lowest_gear_below_the_upshift_speed() {
 /// power held from the initial temperatures until the run's oil protection starts equals the
 /// run's mean retarder power over that time, within 3 %. The engine brake's chart torque in
 /// the held gear is the run's at full stage. A primary retarder gives nothing in neutral.
-/// Measured: 600, 380 (1 min) and 373 kW (sustained); the run 422 kW at 120 s; held 564 kW for
-/// the run's 16 s against its mean 554 kW.
+/// Measured: 600, 380 (1 min) and 373 kW (sustained); the run 424 kW at 120 s.
 #[test]
 fn the_capability_chart_of_every_brake_against_published_figures_and_runs() {
     use retarder_core::capability::{chart, heat::HeatPath};
@@ -459,7 +459,7 @@ fn the_daf_lever_of_three_stages() {
 
 /// Scania R4100 (manufacturer's data): 4100 N m; the earlier model 3500 N m. At full stage
 /// from 70 km/h (ω_p ≥ 100 rad/s throughout, where a full circuit exceeds the rating) the
-/// torque reaches 90 % of the rating within 1 s and holds within 5 % of it until the coolant
+/// torque reaches 90 % of the rating within 1 s and holds within 3 % of it until the coolant
 /// derates the brake (the valve's static band keeps the chain 4 % under, docs/brakes.md);
 /// the same truck rated 3500 N m holds 3500. No warning that the rating is out of reach; the
 /// energy and heat closures below 1e-6 with the retarder, its oil lump and the exhaust brake.
@@ -477,7 +477,7 @@ fn the_scania_r4100_reaches_its_rating() {
         assert!(reach <= 1.0, "{rating} N m: 90 % after {reach} s");
         for k in (0..t.len()).filter(|&k| t[k] >= 2.0 && f[k] == 1.0) {
             assert!(w[k] >= 100.0, "row {k}: {} rad/s", w[k]);
-            assert!((torque[k] - rating).abs() < 0.05 * rating, "{rating} N m: {} N m at {} s", torque[k], t[k]);
+            assert!((torque[k] - rating).abs() < 0.03 * rating, "{rating} N m: {} N m at {} s", torque[k], t[k]);
         }
         assert!(r.summary.thermal.heat_balance_relative_residual < 1e-6);
         assert!(r.summary.vehicle.energy.relative_residual < 1e-6);

@@ -95,7 +95,7 @@ pub fn short_term_torque(sc: &Scenario, omega: f64) -> f64 {
     let r = &sc.retarder;
     let map = sc.static_map();
     let i_max = sc.control.max_current_a;
-    let (p_y, _) = sc.valve.reachable_pressure(i_max);
+    let p_y = map.full_current_sump_pressure();
     let p = if sc.valve.feedback_area_m2 > 0.0 && map.current_for_pressure(p_y) <= i_max + 1e-12 {
         map.filling_at_pressure(p_y, omega)
     } else {

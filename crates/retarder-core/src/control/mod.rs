@@ -15,7 +15,7 @@ pub mod signal;
 pub mod unit;
 
 pub use driver::{Driver, DriverParams};
-pub use pid::{Pid, PidParams};
+pub use pid::{AntiWindup, Pid, PidParams};
 use serde::Serialize;
 pub use signal::Signal;
 

@@ -7,9 +7,19 @@
 //! u_k = K_p·e_k + I_k + K_d·(e_k − e_{k−1})/T_s            (derivative on the error)
 //! I_{k+1} = I_k + K_i·T_s·e_k     only if u_k is not saturated in the direction of e_k
 //! ```
-//! Anti-windup is conditional integration (clamping): the integral stops growing while the
-//! output is saturated and the error would push it further, so the loop recovers without
-//! overshoot when the slope eases. The integral is also kept within `[0, u_max]`.
+//! The output's ceiling `u_max` is the control unit's `f(T)·i_full(ω)/i_max` (the torque limit
+//! and the derating, docs/control.md). Anti-windup against it (`control.pid.anti_windup`):
+//!
+//! - **conditional** (the default; clamping): the integral stops growing while the output is
+//!   saturated and the error would push it further, and is kept within `[0, u_max]`, so the
+//!   loop recovers without overshoot when the slope eases;
+//! - **back-calculation** (Åström and Hägglund's tracking): the integral is pulled towards the
+//!   value that puts the output on its limit, with the tracking time T_t
+//!   (`control.pid.tracking_time_s`, default T_i = K_p/K_i), discretised exactly so that any
+//!   T_t > 0 is stable:
+//!   `I_{k+1} = I_k + K_i·T_s·e_k + (1 − exp(−T_s/T_t))·(u_k − ũ_k)`, ũ_k the unsaturated output;
+//!   held at a limit, `I → u_max − K_p·e + K_i·T_s·e/(1 − exp(−T_s/T_t))`;
+//! - **none**: `I_{k+1} = I_k + K_i·T_s·e_k` always (the integral winds up; for comparison).
 //!
 //! With a dead band δ (`control.pid.dead_band_m_s`) the error is `e_δ = sign(e)·max(|e| − δ, 0)`
 //! in all three terms: within ±δ of the set speed the output holds at the integral.
@@ -43,9 +53,39 @@ pub struct PidParams {
     /// Dead band δ on the speed error [m/s] (`control.pid.dead_band_m_s`): the PID acts on
     /// `e_δ = sign(e)·max(|e| − δ, 0)`, so within ±δ of the set speed its output holds.
     pub dead_band_m_s: f64,
+    /// Anti-windup against the output's ceiling (`control.pid.anti_windup`).
+    pub anti_windup: AntiWindup,
+}
+
+/// How the integral is kept from winding up against the output's limits (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum AntiWindup {
+    /// Conditional integration, the integral within `[0, u_max]`.
+    Conditional,
+    /// Back-calculation with tracking time T_t [s] (`control.pid.tracking_time_s`).
+    BackCalculation {
+        /// Tracking time T_t [s].
+        tracking_time_s: f64,
+    },
+    /// None: the integral sums every error.
+    None,
 }
 
 impl PidParams {
+    /// Gains with the defaults of the rest: τ_c 3 s, no dead band, conditional anti-windup.
+    pub fn with_gains(kp: f64, ki: f64, kd: f64, sample_time_s: f64) -> Self {
+        Self {
+            kp,
+            ki,
+            kd,
+            sample_time_s,
+            closed_loop_time_constant_s: DEFAULT_CLOSED_LOOP_TIME_CONSTANT_S,
+            dead_band_m_s: 0.0,
+            anti_windup: AntiWindup::Conditional,
+        }
+    }
+
     /// Default gains by the SIMC rule (Skogestad 2003) for the speed loop at `v_set`.
     ///
     /// Near a steady descent the speed loop is nearly an integrator: the plant's own time
@@ -66,14 +106,7 @@ impl PidParams {
         let b =
             veh.final_drive_ratio * dt_dp / (veh.final_drive_efficiency * veh.wheel_radius_m * veh.equivalent_mass());
         let kp = if b > 0.0 { 1.0 / (b * tau_c) } else { 0.0 };
-        Self {
-            kp,
-            ki: kp / (4.0 * tau_c),
-            kd: 0.0,
-            sample_time_s,
-            closed_loop_time_constant_s: tau_c,
-            dead_band_m_s: 0.0,
-        }
+        Self { closed_loop_time_constant_s: tau_c, ..Self::with_gains(kp, kp / (4.0 * tau_c), 0.0, sample_time_s) }
     }
 }
 
@@ -108,10 +141,20 @@ impl Pid {
         let raw = p.kp * error + self.integral + p.kd * de;
         let u = raw.clamp(0.0, u_max);
         self.limited = raw > u_max && u_max < 1.0;
-        let saturated_high = raw >= u_max && error > 0.0;
-        let saturated_low = raw <= 0.0 && error < 0.0;
-        if !(saturated_high || saturated_low) {
-            self.integral = (self.integral + p.ki * p.sample_time_s * error).clamp(0.0, u_max);
+        let step = p.ki * p.sample_time_s * error;
+        match p.anti_windup {
+            AntiWindup::Conditional => {
+                let saturated_high = raw >= u_max && error > 0.0;
+                let saturated_low = raw <= 0.0 && error < 0.0;
+                if !(saturated_high || saturated_low) {
+                    self.integral = (self.integral + step).clamp(0.0, u_max);
+                }
+            }
+            AntiWindup::BackCalculation { tracking_time_s } => {
+                let pull = -(-p.sample_time_s / tracking_time_s).exp_m1();
+                self.integral += step + pull * (u - raw);
+            }
+            AntiWindup::None => self.integral += step,
         }
         u
     }
@@ -138,42 +181,21 @@ mod tests {
 
     #[test]
     fn integral_stops_while_saturated() {
-        let mut pid = Pid::new(PidParams {
-            kp: 1.0,
-            ki: 1.0,
-            kd: 0.0,
-            sample_time_s: 0.1,
-            closed_loop_time_constant_s: 3.0,
-            dead_band_m_s: 0.0,
-        });
+        let mut pid = Pid::new(PidParams::with_gains(1.0, 1.0, 0.0, 0.1));
         for _ in 0..100 {
             assert_eq!(pid.update(5.0, 1.0), 1.0);
         }
         // Saturated from the first sample (kp·e = 5 > 1): the integral never grew.
         assert_eq!(pid.integral, 0.0);
         // Unsaturated: I grows by ki·Ts·e per sample.
-        let mut pid = Pid::new(PidParams {
-            kp: 0.1,
-            ki: 1.0,
-            kd: 0.0,
-            sample_time_s: 0.1,
-            closed_loop_time_constant_s: 3.0,
-            dead_band_m_s: 0.0,
-        });
+        let mut pid = Pid::new(PidParams::with_gains(0.1, 1.0, 0.0, 0.1));
         pid.update(0.5, 1.0);
         assert!((pid.integral - 0.05).abs() < 1e-15);
     }
 
     #[test]
     fn the_dead_band_holds_the_output_inside_and_shifts_the_error_outside() {
-        let params = PidParams {
-            kp: 2.0,
-            ki: 0.5,
-            kd: 0.0,
-            sample_time_s: 0.1,
-            closed_loop_time_constant_s: 3.0,
-            dead_band_m_s: 0.1,
-        };
+        let params = PidParams { dead_band_m_s: 0.1, ..PidParams::with_gains(2.0, 0.5, 0.0, 0.1) };
         let mut pid = Pid::new(params);
         pid.integral = 0.3;
         // Inside ±0.1 m/s: u = I, and I does not move.
@@ -185,5 +207,33 @@ mod tests {
         assert!((pid.update(0.15, 1.0) - 0.4).abs() < 1e-12);
         assert!((pid.integral - 0.3025).abs() < 1e-12);
         assert!((pid.update(-0.2, 1.0) - (2.0 * -0.1 + 0.3025)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_three_anti_windups_against_a_held_limit() {
+        // K_p = 0.5, K_i = 1, T_s = 0.1, e = 1 held with u_max = 0.6 for 200 samples, then
+        // e = −0.2 (the slope eases).
+        let run = |aw: AntiWindup| {
+            let mut pid = Pid::new(PidParams { anti_windup: aw, ..PidParams::with_gains(0.5, 1.0, 0.0, 0.1) });
+            // The first sample: u = K_p·e + 0 = 0.5, below the limit; then on it.
+            for k in 0..200 {
+                assert_eq!(pid.update(1.0, 0.6), if k == 0 { 0.5 } else { 0.6 });
+            }
+            let held = pid.integral;
+            (held, pid.update(-0.2, 0.6))
+        };
+        // Conditional: I grows by 0.1 a sample until u = 0.5 + I reaches 0.6 (I = 0.1 after
+        // one sample), then stops: I = 0.1; at e = −0.2, u = −0.1 + 0.1 = 0.
+        let (i, u) = run(AntiWindup::Conditional);
+        assert!((i - 0.1).abs() < 1e-12 && u.abs() < 1e-12, "{i} {u}");
+        // None: I = 200·0.1 = 20; at e = −0.2 the output stays on its limit.
+        let (i, u) = run(AntiWindup::None);
+        assert!((i - 20.0).abs() < 1e-9 && u == 0.6, "{i} {u}");
+        // Back-calculation, T_t = 1 s: a = 1 − e^(−0.1) = 0.095163; the fixed point of
+        // I ← I + 0.1 + a·(0.6 − 0.5 − I) is I* = 0.1 + 0.1/a = 1.150833 (reached to 1e-9 after
+        // 200 samples: (1 − a)^200 = 2e-9); at e = −0.2: u = min(−0.1 + 1.1508, 0.6) = 0.6 still.
+        let (i, u) = run(AntiWindup::BackCalculation { tracking_time_s: 1.0 });
+        let a = 1.0 - (-0.1f64).exp();
+        assert!((i - (0.1 + 0.1 / a)).abs() < 1e-8 && u == 0.6, "{i} {u}");
     }
 }

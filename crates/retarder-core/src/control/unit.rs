@@ -133,10 +133,8 @@ pub fn chain_simc(
 ) -> super::PidParams {
     let omega = veh.propshaft_speed(v_set);
     let i_max = map.max_current_a;
-    let torque = |u: f64| {
-        let p_y = u * i_max * map.coil_force_n_a / map.feedback_area_m2.max(1e-12);
-        map.retarder.torque(map.filling_at_pressure(p_y, omega), omega)
-    };
+    let torque =
+        |u: f64| map.retarder.torque(map.filling_at_pressure(map.sump_pressure_for_current(u * i_max), omega), omega);
     // The demand range that moves the torque: up to where the filling saturates or the torque
     // reaches its limit (the paper's bus, i_fd = 1, fills completely at a tenth of the current).
     let top = torque(1.0).min(map.retarder.torque_limit(omega));
@@ -155,12 +153,8 @@ pub fn chain_simc(
     let t = tau_c + CHAIN_DELAY_S;
     let kp = if b > 0.0 && b.is_finite() { 1.0 / (b * t) } else { 0.0 };
     super::PidParams {
-        kp,
-        ki: kp / (4.0 * t),
-        kd: 0.0,
-        sample_time_s,
         closed_loop_time_constant_s: tau_c,
-        dead_band_m_s: 0.0,
+        ..super::PidParams::with_gains(kp, kp / (4.0 * t), 0.0, sample_time_s)
     }
 }
 
@@ -440,7 +434,8 @@ mod tests {
         let w = 1.5 * sc.retarder.speed_for_torque(1.0, 4000.0);
         let i = map.full_current(w);
         assert!(i > 0.0 && i < sc.control.max_current_a, "{i}");
-        let p_y = i * sc.valve.coil_force_n_a / sc.valve.feedback_area_m2;
+        // The apply's side of the valve: p_y = K_fc·i/A_fb − Δp_d (docs/physics.md §4).
+        let p_y = i * sc.valve.coil_force_n_a / sc.valve.feedback_area_m2 - sc.valve.apply_droop_pa();
         let r = &sc.retarder;
         let p = sc.circuit.static_filling(&sc.sump, r.oil_density_kg_m3, r.rotor_diameter_m, p_y, w);
         assert!((r.torque(p, w) - 4000.0).abs() < 1e-6 * 4000.0, "{}", r.torque(p, w));

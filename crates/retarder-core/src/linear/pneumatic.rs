@@ -149,6 +149,9 @@ mod tests {
         sc.control.mode = ControlMode::Current {
             current: Signal::Sine { offset: 0.5, amplitude: 0.5, omega_rad_s: 10.0, phase_rad: 0.0 },
         };
+        // The Karnopp friction's sliding mode: no dither (the default's averaged dither keeps
+        // the spool in its own mode, 3).
+        sc.valve.dither = crate::pneumatics::dither::Dither::OFF;
         // At 0.6 s the large sine keeps the spool moving.
         let ss = linearize_at_time(&sc, 0.6).unwrap();
         let mode = ss.operating_point.iter().find(|(k, _)| k == "spool_mode").unwrap().1;

@@ -136,7 +136,9 @@ mod tests {
 
     #[test]
     fn static_maps_are_inverse_and_balance_the_flows() {
-        let (c, s) = (crate::scenario::Scenario::default().circuit, crate::scenario::Scenario::default().sump);
+        let (mut c, s) = (crate::scenario::Scenario::default().circuit, crate::scenario::Scenario::default().sump);
+        // The paper's c_din (the default is derived, docs/physics.md §5a).
+        c.dynamic_pressure_coefficient = 15.0;
         for &(p, w) in &[(0.3, 40.0), (0.7, 67.8), (1.0, 67.8)] {
             let py = c.static_sump_pressure(&s, 850.0, 0.32, p, w);
             assert!((c.static_filling(&s, 850.0, 0.32, py, w) - p).abs() < 1e-12);

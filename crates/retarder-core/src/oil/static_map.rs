@@ -2,10 +2,17 @@
 //! filling ↔ torque at a rotor speed, with every rate at zero,
 //!
 //! ```text
-//! p_y = K_fc·i/A_fb                  the valve's regulation at its dead band's centre (§4)
+//! p_y = K_fc·i/A_fb − Δp_d           the valve's regulation at the end of an apply (§4)
 //! p   = static filling at p_y, ω     the circuit's balance dp/dt = 0 (§5)
 //! T   = λ(p)·ρ·ω²·D⁵                 the torque law (§2)
 //! ```
+//! `Δp_d` is the regulator's droop ([`crate::pneumatics::ValveParams::apply_droop_pa`]): an
+//! apply ends when the rising pressure has pushed the spool back to the supply port's edge
+//! `x_o`, where the centring springs take `2k_s·x_o` of the coil's force and the friction,
+//! sliding towards the centre, helps hold it open by `F_c` (none under a dither that keeps the
+//! spool sliding): `Δp_d = (2k_s·x_o − F_c)/A_fb`. The static map is the apply's side of the
+//! valve's band, where the control unit works when it brakes harder or holds.
+//!
 //! This is what the control unit knows of the actuator (it commands a current for a filling
 //! or a torque) and what the brake's rating check and the retarding chart use. It holds only
 //! the parameters these laws read: the valve's coil and feedback, the sump, the circuit and
@@ -25,6 +32,9 @@ pub struct StaticMap {
     pub supply_pressure_gauge_pa: f64,
     /// The largest current the control unit commands i_max [A].
     pub max_current_a: f64,
+    /// The regulator's droop at the end of an apply Δp_d [Pa] (module docs; 0 for a balanced
+    /// valve).
+    pub droop_pa: f64,
     /// The sump.
     pub sump: SumpParams,
     /// The working circuit.
@@ -34,21 +44,25 @@ pub struct StaticMap {
 }
 
 impl StaticMap {
-    /// The sump gauge pressure the valve regulates at current `i`, `K_fc·i/A_fb` [Pa] (a
-    /// balanced valve: the supply's).
+    /// The sump gauge pressure the valve regulates at current `i`, `max(K_fc·i/A_fb − Δp_d, 0)`
+    /// [Pa] (a balanced valve: the supply's).
     pub fn sump_pressure_for_current(&self, i: f64) -> f64 {
         if self.feedback_area_m2 > 0.0 {
-            i * self.coil_force_n_a / self.feedback_area_m2
+            (i * self.coil_force_n_a / self.feedback_area_m2 - self.droop_pa).max(0.0)
         } else {
             self.supply_pressure_gauge_pa
         }
     }
 
-    /// The current that sets sump gauge pressure `p_y`, `p_y·A_fb/K_fc` [A]; a balanced valve
+    /// The current that sets sump gauge pressure `p_y`, `(p_y + Δp_d)·A_fb/K_fc` [A] (0 for
+    /// `p_y ≤ 0`: no current is needed to keep the sump at the atmosphere's); a balanced valve
     /// has no such relation and gets the full current.
     pub fn current_for_pressure(&self, p_y: f64) -> f64 {
         if self.feedback_area_m2 > 0.0 {
-            p_y * self.feedback_area_m2 / self.coil_force_n_a
+            if p_y <= 0.0 {
+                return 0.0;
+            }
+            (p_y + self.droop_pa) * self.feedback_area_m2 / self.coil_force_n_a
         } else {
             self.max_current_a
         }
@@ -103,10 +117,10 @@ impl StaticMap {
         }
     }
 
-    /// The sump gauge pressure at full current, `min(K_fc·i_max/A_fb, P_s)` [Pa].
+    /// The sump gauge pressure at full current, `min(K_fc·i_max/A_fb − Δp_d, P_s)` [Pa].
     pub fn full_current_sump_pressure(&self) -> f64 {
         let regulated = if self.feedback_area_m2 > 0.0 {
-            self.coil_force_n_a * self.max_current_a / self.feedback_area_m2
+            self.sump_pressure_for_current(self.max_current_a)
         } else {
             f64::INFINITY
         };

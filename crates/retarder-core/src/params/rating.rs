@@ -167,7 +167,14 @@ pub fn derived_dynamic_pressure_coefficient(sc: &Scenario) -> f64 {
         let mut input = Value::table();
         input.set_path(KEY, Value::Num(PAPER_DYNAMIC_PRESSURE_COEFFICIENT));
         let paper = crate::params::resolve(&input, "paper", &crate::params::NoFiles).ok()?.scenario;
-        FullCurrentMap::of(&paper).filling_coefficient()
+        // At the paper's nominal 2 bar (its balanced valve has no droop): the paper's
+        // statement that this pressure holds p = 0.99 at ω_N is what c_din = 15 stands for.
+        let map = paper.static_map();
+        let nominal = FullCurrentMap {
+            sump_pressure_pa: map.full_current_sump_pressure() + map.droop_pa,
+            ..FullCurrentMap::of(&paper)
+        };
+        nominal.filling_coefficient()
     });
     match (FullCurrentMap::of(sc).filling_coefficient(), *PI_PAPER) {
         (Some(pi), Some(p0)) => PAPER_DYNAMIC_PRESSURE_COEFFICIENT * (pi / p0),

@@ -12,7 +12,7 @@ use super::spec::{
 use crate::constants::{G, KMH};
 use crate::control::blending::Blending;
 use crate::control::StageReference;
-use crate::control::{ControlMode, PidParams, Signal};
+use crate::control::{AntiWindup, ControlMode, PidParams, Signal};
 use crate::engine_brake::EngineBrakeKind;
 use crate::pneumatics::dither::DitherModel;
 use crate::pneumatics::PortShape;
@@ -85,14 +85,7 @@ fn set_set_speed(sc: &mut Scenario, v: f64) {
 }
 /// The SIMC gains at the set speed with the τ_c and sample time resolved so far.
 fn simc(sc: &Scenario) -> PidParams {
-    let p = pid(sc).copied().unwrap_or(PidParams {
-        kp: 0.0,
-        ki: 0.0,
-        kd: 0.0,
-        sample_time_s: 0.1,
-        closed_loop_time_constant_s: 3.0,
-        dead_band_m_s: 0.0,
-    });
+    let p = pid(sc).copied().unwrap_or(PidParams::with_gains(0.0, 0.0, 0.0, 0.1));
     let v = set_speed(sc).unwrap_or(1.0).max(0.1);
     if full(sc) {
         crate::control::unit::chain_simc(
@@ -434,8 +427,8 @@ fn declare() -> Vec<Param> {
             "discharge coefficient C_f of the ports"),
         field!(valve.supply_pressure_gauge_pa, "Pa", V(8e5), open_closed(0.0, 5e6),
             "reservoir pressure P_s, gauge").hint("the supply must be above atmospheric: a gauge pressure > 0"),
-        field!("valve.dither_amplitude_a" => valve.dither.amplitude_a, "A", V(0.0), closed(0.0, 50.0),
-            "amplitude i_d of the coil driver's dither, a current oscillation that breaks the spool's stiction; 0 = none (docs/physics.md §4)"),
+        field!("valve.dither_amplitude_a" => valve.dither.amplitude_a, "A", V(0.05), closed(0.0, 50.0),
+            "amplitude i_d of the coil driver's dither, a current oscillation that breaks the spool's stiction (default 2.5 % of the coil's 2 A rating: seven times the friction at the spool, docs/physics.md §4); 0 = none, the paper's driver"),
         field!("valve.dither_frequency_hz" => valve.dither.frequency_hz, "Hz", V(200.0), open_closed(0.0, 1e5),
             "the dither's frequency f_d"),
         param("valve.dither_model", "-", Kind::Choice(Choice {
@@ -560,7 +553,7 @@ fn declare() -> Vec<Param> {
             get: |s| match s.control.mode { ControlMode::Filling { .. } => "filling", ControlMode::Stage { .. } => "stage", ControlMode::ConstantSpeed { .. } => "constant_speed", ControlMode::Current { .. } => "current" },
             set: |s, v| s.control.mode = match v {
                 "stage" => ControlMode::Stage { stage: 0, demands: vec![] },
-                "constant_speed" => ControlMode::ConstantSpeed { set_speed_m_s: 0.0, pid: PidParams { kp: 0.0, ki: 0.0, kd: 0.0, sample_time_s: 0.1, closed_loop_time_constant_s: 3.0, dead_band_m_s: 0.0 } },
+                "constant_speed" => ControlMode::ConstantSpeed { set_speed_m_s: 0.0, pid: PidParams::with_gains(0.0, 0.0, 0.0, 0.1) },
                 "current" => ControlMode::Current { current: Signal::Constant(0.0) },
                 _ => ControlMode::Filling { demand: Signal::Constant(0.0) },
             },
@@ -610,6 +603,15 @@ fn declare() -> Vec<Param> {
         num("control.pid.dead_band_km_h", "km/h", Absent("control.pid.dead_band_m_s"), closed(0.0, 36.0),
             |s| pid(s).map(|p| p.dead_band_m_s / KMH), |s, v| if let Some(p) = pid_mut(s) { p.dead_band_m_s = v * KMH },
             "the dead band in km/h").alias("control.pid.dead_band_m_s").when(cs, "control.mode = \"constant_speed\""),
+        param("control.pid.anti_windup", "-", Kind::Choice(Choice {
+            options: &["conditional", "back_calculation", "none"], default: "conditional",
+            get: |s| match pid(s).map(|p| p.anti_windup) { Some(AntiWindup::BackCalculation { .. }) => "back_calculation", Some(AntiWindup::None) => "none", _ => "conditional" },
+            set: |s, v| if let Some(p) = pid_mut(s) { p.anti_windup = match v { "back_calculation" => AntiWindup::BackCalculation { tracking_time_s: 0.0 }, "none" => AntiWindup::None, _ => AntiWindup::Conditional } },
+        }), "how the integral is kept from winding up against the ceiling f(T)·i_full: conditional integration (clamping), back-calculation with a tracking time, or none (docs/control.md)").when(cs, "control.mode = \"constant_speed\""),
+        num("control.pid.tracking_time_s", "s", Computed(|s| pid(s).map_or(1.0, |p| if p.ki > 0.0 { p.kp / p.ki } else { p.sample_time_s }), "T_i = K_p/K_i (T_s without integral action)"), open_closed(0.0, 1e4),
+            |s| match pid(s).map(|p| p.anti_windup) { Some(AntiWindup::BackCalculation { tracking_time_s }) => Some(tracking_time_s), _ => None },
+            |s, v| if let Some(PidParams { anti_windup: AntiWindup::BackCalculation { tracking_time_s }, .. }) = pid_mut(s) { *tracking_time_s = v },
+            "the back-calculation's tracking time T_t: the integral follows the output's limit with this time constant").when(|s| matches!(pid(s).map(|p| p.anti_windup), Some(AntiWindup::BackCalculation { .. })), "control.pid.anti_windup = \"back_calculation\""),
         param("control.current_a", "A", Kind::Signal(SignalParam {
             default: Required("control.mode = \"current\" needs control.current_a (a number or a signal)"), range: CURRENT,
             get: |s| match &s.control.mode { ControlMode::Current { current } => Some(current), _ => None },

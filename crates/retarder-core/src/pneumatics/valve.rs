@@ -87,6 +87,21 @@ impl ValveParams {
         (d.on() && d.model == super::dither::DitherModel::Averaged && v_d > 0.0).then_some(v_d)
     }
 
+    /// The regulator's droop at the end of an apply, `Δp_d = (2k_s·x_o − F_s)/A_fb` [Pa]
+    /// (docs/physics.md §4, "The regulator's droop"): the rising pressure pushes the spool
+    /// back to the supply port's edge `x_o`, where the springs take `2k_s·x_o` of the coil's
+    /// force, and the friction of the spool sliding towards the centre helps hold it open by
+    /// `F_s = F_c` (0 under a dither that keeps it sliding, `V_d > 0`). 0 for a balanced valve.
+    pub fn apply_droop_pa(&self) -> f64 {
+        if self.feedback_area_m2 <= 0.0 {
+            return 0.0;
+        }
+        let x_o = self.ports.opening_position().max(0.0);
+        let sliding = self.dither.on() && self.dither_velocity_m_s() > 0.0;
+        let f_s = if sliding { 0.0 } else { self.coulomb_friction_n };
+        (2.0 * self.spring_rate_n_m * x_o - f_s) / self.feedback_area_m2
+    }
+
     /// The forces on the spool other than friction and damping [N]: coil, springs, pressure
     /// feedback, at position `x`, current `i`, chamber gauge pressure `p_gauge`.
     pub fn driving_force<D: Real>(&self, x: D, current: D, p_gauge: D) -> D {
