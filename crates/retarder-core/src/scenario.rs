@@ -260,6 +260,7 @@ impl Scenario {
                 blending: crate::control::blending::Blending::EngineBrakeFirst,
                 stage_reference: crate::control::StageReference::Current,
                 oil_protection: crate::thermal::OilProtection { start_c: 0.0, band_k: 0.0, min_factor: 0.0 },
+                overlap_compensation: false,
             },
             driver: DriverParams {
                 service_brakes: false,

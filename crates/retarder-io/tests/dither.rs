@@ -84,3 +84,31 @@ fn the_dither_ends_the_trucks_limit_cycle() {
     assert!(on < 0.005, "with the dither the current swings by {on} A");
     assert!(speed < 0.05, "{speed} km/h off the set speed");
 }
+
+/// What the dither leaves, the overlap's play (control::overlap): to turn from filling to
+/// emptying the spool crosses the overlap, `4k_s·x_o/K_fc = 4·100·0.5e-3/2.78 = 0.072 A` of
+/// coil current in which the sump pressure holds. The coach on the pass
+/// (examples/coach-full-pass.toml), whose grade changes every 50 m, turns many times a minute:
+/// without the driver's jump across the play the integral sweeps it at each turn, the current
+/// ripple (speed_hold.current_ripple_a) is above the verdict's 0.02 A (measured 0.029 A) and
+/// the speed's median error on the last 250 s 0.145 km/h; with it, below (0.010 A) and
+/// 0.095 km/h. On the truck's constant grade the jump starts no cycle (ripple below 0.005 A,
+/// measured 0).
+#[test]
+fn the_jump_across_the_overlap_follows_the_pass() {
+    let hold = |name: &str, sets: &[&str]| {
+        let LevelResult::Full(r) = run(name, sets) else { panic!("a full-level run") };
+        let (t, v) = (r.series.column("time_s"), r.series.column("speed_km_h"));
+        let mut late: Vec<f64> = (0..t.len()).filter(|&k| t[k] >= 600.0).map(|k| (v[k] - 60.0).abs()).collect();
+        late.sort_by(f64::total_cmp);
+        let median = late.get(late.len() / 2).copied().unwrap_or(f64::NAN);
+        (r.summary.vehicle.speed_hold.as_ref().expect("a speed hold").current_ripple_a.expect("held windows"), median)
+    };
+    let (ripple_off, median_off) = hold("coach-full-pass", &["control.overlap_compensation=false"]);
+    let (ripple_on, median_on) = hold("coach-full-pass", &[]);
+    assert!(ripple_off > 0.02, "without the jump the coach's current ripple is {ripple_off} A");
+    assert!(ripple_on < 0.02, "with the jump the coach's current ripple is {ripple_on} A");
+    assert!(median_on < 0.8 * median_off, "median speed error {median_on} against {median_off} km/h");
+    let (truck, _) = hold("truck-40t-full", &[]);
+    assert!(truck < 0.005, "the truck's ripple with the jump: {truck} A");
+}

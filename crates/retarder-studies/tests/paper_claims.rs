@@ -60,12 +60,19 @@ fn fig_2_9_and_2_10_large_brake_holds_small_brake_runs_out() {
             assert!(num(k, "max_speed_km_h") > 51.0, "{name}");
         }
         assert!((num(2, "max_speed_km_h") - num(3, "max_speed_km_h")).abs() < 0.1, "{name}");
-        // The whole chain hunts: the valve's pressure hysteresis (±8.6 kPa, a large part of
+        // On the constant slope (2.9) the valve's pressure hysteresis (±8.6 kPa, a large part of
         // the 0.1 A that fills this brake at ω_p = 25 rad/s) under the PID's integral action
-        // makes a limit cycle, which the filling input does not have.
+        // made the whole chain hunt (0.35 km/h); the valve driver's dither and its jump across
+        // the overlap (docs/control.md) leave under 0.1 km/h of it (measured 0.04 km/h). On the
+        // sine slope (2.10) the chain's delay under the paper's slow PI (τ_c = 3 s) swings the
+        // speed more than the filling input does (measured 1.48 against 0.46 km/h).
         let (swing_filling, swing_chain) =
             (num(0, "speed_swing_after_400_s_km_h"), num(1, "speed_swing_after_400_s_km_h"));
-        assert!(swing_chain > swing_filling + 0.1, "{name}: swing {swing_chain} vs {swing_filling}");
+        if name == "paper-fig-2.9" {
+            assert!(swing_chain < swing_filling + 0.1, "{name}: swing {swing_chain} vs {swing_filling}");
+        } else {
+            assert!(swing_chain > swing_filling + 0.1, "{name}: swing {swing_chain} vs {swing_filling}");
+        }
     }
     // On the constant slope the hunting stays inside the ±0.5 km/h band.
     let f = findings("paper-fig-2.9");

@@ -10,6 +10,7 @@
 
 pub mod blending;
 pub mod driver;
+pub mod overlap;
 pub mod pid;
 pub mod signal;
 pub mod unit;
@@ -95,6 +96,9 @@ pub struct ControlParams {
     pub blending: blending::Blending,
     /// The oil-temperature protection (`control.oil_derate_*`; full level, with an oil lump).
     pub oil_protection: crate::thermal::OilProtection,
+    /// Whether the valve driver jumps across the valve's overlap when the command turns
+    /// (`control.overlap_compensation`; full level, control::overlap).
+    pub overlap_compensation: bool,
 }
 
 /// The default demand of each retarder stage: stage k gives u = k/5 (docs/physics.md §6).

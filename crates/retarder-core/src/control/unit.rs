@@ -48,6 +48,11 @@ pub trait Actuation: Clone + Debug {
     /// The command for retarder torque `torque` at `omega` (statically; 0 for a torque the
     /// empty brake already gives, the full scale for one beyond a full circuit).
     fn for_torque(&self, torque: f64, omega: f64) -> f64;
+    /// The half-width of the actuator's play in its command, between the ends of an apply and
+    /// of a release (control::overlap) [A]; 0: none.
+    fn play_half_width(&self) -> f64 {
+        0.0
+    }
 }
 
 /// The filling for retarder torque `torque` at `omega`, in [0, 1] (the inverse of λ).
@@ -77,6 +82,13 @@ impl Actuation for StaticMap {
             return 0.0;
         }
         self.current_for_filling(filling_for_torque(&self.retarder, torque, omega), omega).min(self.max_current_a)
+    }
+    fn play_half_width(&self) -> f64 {
+        if self.feedback_area_m2 > 0.0 {
+            (self.droop_pa * self.feedback_area_m2 / self.coil_force_n_a).max(0.0)
+        } else {
+            0.0
+        }
     }
 }
 
@@ -258,6 +270,8 @@ pub struct ControlUnit<A: Actuation = StaticMap> {
     engine_brake: Option<EngineBrakeLaw>,
     oil_protection: Option<OilProtection>,
     pid: Option<Pid>,
+    /// The driver's jump across the valve's overlap (`control.overlap_compensation`).
+    overlap: super::overlap::OverlapCompensation,
     /// The last command.
     pub command: Command,
     /// A brake demand in [0, 1] from outside (a co-simulation host's lever or stage switch)
@@ -274,8 +288,10 @@ impl<A: Actuation> ControlUnit<A> {
             ControlMode::ConstantSpeed { pid, .. } => Some(Pid::new(*pid)),
             _ => None,
         };
+        let w = if params.overlap_compensation { map.play_half_width() } else { 0.0 };
         Self {
             params: params.clone(),
+            overlap: super::overlap::OverlapCompensation::new(w),
             map,
             derating: derating.copied(),
             engine_brake: None,
@@ -383,6 +399,10 @@ impl<A: Actuation> ControlUnit<A> {
             }
         }
         let current = wanted.min(cap).max(0.0);
+        // Across the valve's overlap when the PID's command turns (its feedback takes what the
+        // jump leaves; a stage or filling command is held and does not turn).
+        let pid_loop = self.demand_override.is_none() && matches!(control.mode, ControlMode::ConstantSpeed { .. });
+        let current = if pid_loop { self.overlap.current(current) } else { current };
         // The PID's output is clamped to the ceiling before it becomes a current: it is limited
         // when it asked for more.
         let pid_limited = self.demand_override.is_none() && self.pid.as_ref().is_some_and(|p| p.limited);

@@ -623,6 +623,9 @@ fn declare() -> Vec<Param> {
         field!(control.sample_time_s, "s", Computed(|s| s.simulation.duration_s.min(0.1), "0.1 (at most the duration)"), SAMPLE_TIME,
             "the control unit's sample time at the full level, and at the vehicle level under a stage schedule (constant-speed mode samples at control.pid.sample_time_s)")
             .at_level(|s| !cs(s) && (full(s) || s.level == ModelLevel::Vehicle && s.control.stage_schedule.is_some()), "model.level = \"full\" outside constant-speed mode, or a stage schedule"),
+        param("control.overlap_compensation", "-", Kind::Flag(Flag { default: true, get: |s| s.control.overlap_compensation, set: |s, v| s.control.overlap_compensation = v }),
+            "whether the valve driver jumps across the valve's overlap when the PID's command turns (0.9·2Δp_d·A_fb/K_fc down when it falls, back when it rises), so the sump pressure follows the command both ways (docs/control.md)")
+            .at_level(|s| full(s) && cs(s), "model.level = \"full\" and control.mode = \"constant_speed\""),
         param("control.blending", "-", Kind::Choice(Choice {
             options: &["engine_brake_first", "retarder_first", "proportional"], default: "engine_brake_first",
             get: |s| match s.control.blending { Blending::EngineBrakeFirst => "engine_brake_first", Blending::RetarderFirst => "retarder_first", Blending::Proportional => "proportional" },
