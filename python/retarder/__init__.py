@@ -36,6 +36,7 @@ __all__ = [
     "static",
     "linearize",
     "capability",
+    "wss",
     "valve_curve",
     "sweep",
     "Result",
@@ -360,6 +361,36 @@ def capability(
     """The retarding chart (``retarder capability``): the steepest descent held at each speed,
     short term and sustained, per gear; ``tables["capability"]``."""
     return _tool("capability", scenario, out, {"max_speed_km_h": max_speed_km_h}, overrides, kw)[0]
+
+
+def wss(
+    scenario: ScenarioLike = None,
+    *,
+    grade_percent: Optional[float] = None,
+    length_km: Optional[float] = None,
+    masses_kg: Optional[Sequence[float]] = None,
+    method: str = "vehicle",
+    speed_limit_km_h: float = 130.0,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    overrides: Optional[Mapping[str, Any]] = None,
+    **kw: Any,
+) -> Any:
+    """Weight-specific speeds of a descent (``retarder wss``, docs/wss.md): one row per mass
+    with ``max_safe_speed_km_h``, ``posted_speed_km_h``, ``posted_speed_mph``,
+    ``brake_temperature_c``, ``limit_temperature_c``, ``retarder_share`` and more, as a
+    DataFrame (a dict of arrays without pandas). The descent is ``grade_percent`` over
+    ``length_km`` (both, or neither: the scenario's route); ``method`` is ``"vehicle"`` (the
+    scenario's vehicle and endurance brakes with the GSRS brake law) or ``"gsrs"`` (GSRS's
+    published procedure)."""
+    options: Dict[str, Any] = {"method": method, "speed_limit_km_h": speed_limit_km_h}
+    if grade_percent is not None:
+        options["grade_percent"] = float(grade_percent)
+    if length_km is not None:
+        options["length_km"] = float(length_km)
+    if masses_kg is not None:
+        options["masses_kg"] = [float(m) for m in masses_kg]
+    result = _tool("wss", scenario, out, options, overrides, kw)[0]
+    return result.tables["wss"]
 
 
 def valve_curve(

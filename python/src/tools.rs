@@ -29,10 +29,10 @@ fn number(options: &Value, key: &str, default: f64) -> PyResult<f64> {
     }
 }
 
-/// Runs tool `tool` (`static`, `linearize`, `capability`, `valve_curve`, `study`) into
+/// Runs tool `tool` (`static`, `linearize`, `capability`, `valve_curve`, `study`, `wss`) into
 /// `out_dir` (a folder the tool creates, or one it wrote before): `(report, folder)`.
 /// `options` is JSON: `max_speed_km_h`; `at` (an object), `tau_c`, `tolerance`, `paper_set`;
-/// `name`.
+/// `name`; `grade_percent`, `length_km`, `masses_kg` (an array), `method`, `speed_limit_km_h`.
 #[pyfunction]
 pub fn run_tool(
     py: Python<'_>,
@@ -107,6 +107,37 @@ pub fn run_tool(
             }
             interrupt::run(py, |_| retarder_studies::run(&name, dir))?
                 .map(|o| (serde_json::to_string(&o.findings).unwrap_or_default(), o.dir))
+                .map_err(|e| (false, e))
+        }
+        "wss" => {
+            let limit = number(&options, "speed_limit_km_h", 130.0)?;
+            if !(limit > 5.0 && limit <= 300.0) {
+                return Err(input(format!("speed_limit_km_h: expected a speed in (5, 300] km/h, got {limit}")));
+            }
+            let opt = |k: &str| options.get(k).and_then(Value::as_f64);
+            let method = match options.get("method").and_then(Value::as_str).unwrap_or("vehicle") {
+                "gsrs" => retarder_core::wss::Method::Gsrs,
+                "vehicle" => retarder_core::wss::Method::Vehicle,
+                m => return Err(input(format!("method: expected \"vehicle\" or \"gsrs\", got \"{m}\""))),
+            };
+            let masses: Vec<f64> = match options.get("masses_kg").and_then(Value::as_array) {
+                Some(a) if !a.is_empty() => a
+                    .iter()
+                    .map(|v| v.as_f64().ok_or_else(|| input(format!("masses_kg: expected numbers, got {v}"))))
+                    .collect::<PyResult<_>>()?,
+                _ => [0.5, 0.625, 0.75, 0.875, 1.0].iter().map(|f| f * sc.vehicle.mass_kg).collect(),
+            };
+            // Each mass through the scenario's checks (a mass out of range: ScenarioError).
+            let mut scenarios = Vec::with_capacity(masses.len());
+            for m in &masses {
+                let mut with = sets.clone();
+                with.push(format!("vehicle.mass_kg={m}"));
+                scenarios.push(base(py, &src, &with)?.0);
+            }
+            let stretches = retarder_studies::wss::stretches(&sc, opt("grade_percent"), opt("length_km"))
+                .map_err(|e| input(format!("{e:#}")))?;
+            interrupt::run(py, |_| retarder_studies::wss::wss(&sc.name, &scenarios, &stretches, method, limit, dir))?
+                .map(|o| (o.report, o.dir))
                 .map_err(|e| (false, e))
         }
         t => return Err(input(format!("unknown tool '{t}'"))),

@@ -72,3 +72,24 @@ def test_a_study_gives_its_findings(cli, tmp_path):
     assert s.summary["empty_bus_slower_than_laden_at_every_filling"] is True
     assert len(s.summary["runs"]) == 3  # the large brake laden and empty, the small one laden
     assert s.tables
+
+
+def test_wss_is_the_command_lines_table(cli, tmp_path, examples):
+    # GSRS's published example: 80 000 lb (36 287 kg) on 6 % for 5 miles is safe up to 55.55 mph
+    # (T(L) + T_e = 500 °F there; by hand in crates/retarder-core/src/wss.rs), posted 55 mph.
+    t = retarder.wss(grade_percent=6, length_km=8.04672, masses_kg=[20000, 36287.39], method="gsrs")
+    assert isinstance(t, pd.DataFrame)
+    assert list(t["mass_kg"]) == [20000, 36287.39]
+    heavy = t.iloc[1]
+    assert heavy["max_safe_speed_km_h"] / 1.609344 == pytest.approx(55.554, abs=0.01)
+    assert heavy["posted_speed_mph"] == 55 and heavy["posted_speed_km_h"] == 80
+    assert heavy["brake_temperature_c"] + heavy["emergency_stop_k"] == pytest.approx(heavy["limit_temperature_c"], abs=1e-3)
+    cli("wss", "--grade-percent", "6", "--length-km", "8.04672", "--masses-kg", "20000,36287.39", "--method", "gsrs", "--out", tmp_path / "w")
+    pd.testing.assert_frame_equal(t, pd.read_csv(tmp_path / "w" / "wss.csv"))
+    # The vehicle's own brakes: the retarder never lowers the safe speed.
+    v = retarder.wss(examples / "truck-vr3250-oil-heat.toml", grade_percent=7, length_km=10, masses_kg=[30000, 40000])
+    assert (v["max_safe_speed_km_h"] >= v["max_safe_speed_without_retarder_km_h"] - 1e-9).all()
+    # A mass out of vehicle.mass_kg's range is refused with the key.
+    with pytest.raises(retarder.ScenarioError) as e:
+        retarder.wss(grade_percent=6, length_km=8, masses_kg=[-5])
+    assert "vehicle.mass_kg" in str(e.value)

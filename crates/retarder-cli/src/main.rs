@@ -142,6 +142,36 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
+    /// Weight-specific speeds of a descent (GSRS): for each mass the highest safe constant speed,
+    /// the brakes' temperature at the bottom and the posted speed (docs/wss.md).
+    Wss {
+        /// Scenario whose vehicle (and route) to use (default: the paper's bus).
+        file: Option<PathBuf>,
+        /// The descent's grade [%] (its magnitude: a downgrade), with --length-km; default: the
+        /// scenario's route.
+        #[arg(long, allow_hyphen_values = true)]
+        grade_percent: Option<f64>,
+        /// The descent's length [km], with --grade-percent.
+        #[arg(long)]
+        length_km: Option<f64>,
+        /// The masses [kg], comma-separated (default: 50, 62.5, 75, 87.5 and 100 % of
+        /// vehicle.mass_kg).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        masses_kg: Vec<f64>,
+        /// "vehicle": the scenario's vehicle and endurance brakes with the GSRS brake law;
+        /// "gsrs": GSRS's published procedure (its drag and engine brake).
+        #[arg(long, default_value = "vehicle", value_parser = ["vehicle", "gsrs"])]
+        method: String,
+        /// The road's speed limit [km/h]: the highest speed the table gives.
+        #[arg(long, default_value_t = 130.0)]
+        speed_limit_km_h: f64,
+        /// Output folder (default: out/wss-<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scenario key (as for simulate).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
     /// Linear models: at an operating point (two of speed, filling, grade; the third is the
     /// steady state) with Bode data, margins, steps and PID tuning, or the paper's eight.
     Linearize {
@@ -327,6 +357,58 @@ fn capability(file: Option<&std::path::Path>, max_km_h: f64, out: Option<PathBuf
     report(retarder_studies::capability::capability(&base, max_km_h, &dir).map(|o| (o.report, o.dir)), EXIT_RUN)
 }
 
+/// What `retarder wss` is asked.
+struct WssArgs {
+    grade_percent: Option<f64>,
+    length_km: Option<f64>,
+    masses_kg: Vec<f64>,
+    method: String,
+    speed_limit_km_h: f64,
+}
+
+/// `retarder wss`.
+fn wss(file: Option<&std::path::Path>, a: WssArgs, out: Option<PathBuf>, sets: &[String]) -> Result<(), u8> {
+    use retarder_core::wss::Method;
+    if !(a.speed_limit_km_h.is_finite() && a.speed_limit_km_h > 5.0 && a.speed_limit_km_h <= 300.0) {
+        eprintln!("error: --speed-limit-km-h: expected a speed in (5, 300] km/h, got {}", a.speed_limit_km_h);
+        return Err(EXIT_INPUT);
+    }
+    let (base, inputs) = valve_curve::base_scenario(file, sets)?;
+    let masses = if a.masses_kg.is_empty() {
+        [0.5, 0.625, 0.75, 0.875, 1.0].iter().map(|f| f * base.vehicle.mass_kg).collect()
+    } else {
+        a.masses_kg
+    };
+    // Each mass through the scenario's own checks: a mass out of vehicle.mass_kg's range is
+    // refused with the key, and the defaults derived from the mass follow it.
+    let mut scenarios = Vec::with_capacity(masses.len());
+    for m in &masses {
+        let mut with = sets.to_vec();
+        with.push(format!("vehicle.mass_kg={m}"));
+        let sc = match file {
+            Some(f) => crate::simulate::load(f, &with),
+            None => crate::simulate::load_defaults(&with),
+        }
+        .inspect_err(|_| eprintln!("error: --masses-kg: the mass {m} kg is refused as vehicle.mass_kg (above)"))?;
+        scenarios.push(sc.scenario);
+    }
+    let stretches = match retarder_studies::wss::stretches(&base, a.grade_percent, a.length_km) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            return Err(EXIT_INPUT);
+        }
+    };
+    let method = if a.method == "gsrs" { Method::Gsrs } else { Method::Vehicle };
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(format!("wss-{}", base.name)));
+    check_out(&dir, &inputs)?;
+    report(
+        retarder_studies::wss::wss(&base.name, &scenarios, &stretches, method, a.speed_limit_km_h, &dir)
+            .map(|o| (o.report, o.dir)),
+        EXIT_RUN,
+    )
+}
+
 /// `retarder schema NAME`.
 fn schema(name: &str) -> Result<(), u8> {
     let level = name.strip_prefix("summary-").unwrap_or("");
@@ -400,6 +482,9 @@ fn main() -> ExitCode {
         Command::Study { name, list, all, out } => study::run(name.as_deref(), list, all, out),
         Command::Schema { name } => schema(&name),
         Command::Fmu { file, out, sets, quiet } => fmu::run(&file, out, &sets, quiet),
+        Command::Wss { file, grade_percent, length_km, masses_kg, method, speed_limit_km_h, out, sets } => {
+            wss(file.as_deref(), WssArgs { grade_percent, length_km, masses_kg, method, speed_limit_km_h }, out, &sets)
+        }
         Command::Capability { file, max_speed_km_h, out, sets } => {
             capability(file.as_deref(), max_speed_km_h, out, &sets)
         }

@@ -663,3 +663,46 @@ fn a_closed_standard_output_ends_quietly() {
         assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
     }
 }
+
+/// `retarder wss`: a mass out of vehicle.mass_kg's range, or half a descent, is refused with
+/// exit code 2 and the key, and nothing is written; a good call writes the table, its summary,
+/// the sign and the report.
+#[test]
+fn wss_refuses_what_it_cannot_rate_and_writes_its_table() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("w");
+    let o = tmp.path().to_str().unwrap();
+    let bad = run(
+        &["wss", "--grade-percent", "6", "--length-km", "8", "--masses-kg", "20000,-5", "--out", out.to_str().unwrap()],
+        tmp.path(),
+    );
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    assert!(stderr(&bad).contains("vehicle.mass_kg") && stderr(&bad).contains("--masses-kg"), "{}", stderr(&bad));
+    let half = run(&["wss", "--grade-percent", "6", "--out", out.to_str().unwrap()], tmp.path());
+    assert_eq!(half.status.code(), Some(2), "{}", stderr(&half));
+    assert!(stderr(&half).contains("--length-km"), "{}", stderr(&half));
+    assert!(!out.exists(), "nothing written in {o}");
+    let good = run(
+        &["wss", "--grade-percent", "6", "--length-km", "8", "--method", "gsrs", "--out", out.to_str().unwrap()],
+        tmp.path(),
+    );
+    assert!(good.status.success(), "{}", stderr(&good));
+    for f in ["wss.csv", "wss.json", "wss_sign.png", "wss_sign.svg", "report.html"] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    let csv = std::fs::read_to_string(out.join("wss.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for c in [
+        "mass_kg",
+        "max_safe_speed_km_h",
+        "posted_speed_km_h",
+        "posted_speed_mph",
+        "brake_temperature_c",
+        "limit_temperature_c",
+        "retarder_share",
+    ] {
+        assert!(header.contains(&c), "{c} not in {header:?}");
+    }
+    // The paper's bus at 50 … 100 % of its mass: five rows.
+    assert_eq!(csv.lines().count(), 6);
+}

@@ -48,3 +48,4 @@ pub mod sim;
 pub mod solver;
 pub mod thermal;
 pub mod vehicle;
+pub mod wss;

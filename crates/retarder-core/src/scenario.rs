@@ -308,6 +308,8 @@ impl Scenario {
                 cooling_w_k: 0.0,
                 cooling_speed_w_s_k_m: 0.0,
                 fade_temperature_c: 0.0,
+                model: crate::thermal::BrakeModel::Lumped,
+                gsrs: crate::thermal::gsrs::GsrsLaw::PUBLISHED,
             },
             engine_brake: crate::engine_brake::EngineBrakeParams {
                 kind: crate::engine_brake::EngineBrakeKind::None,

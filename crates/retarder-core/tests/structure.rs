@@ -92,7 +92,7 @@ fn no_component_reaches_into_the_scenario_and_the_core_has_no_unsafe() {
     let (_, texts) = graph();
     for (file, text) in &texts {
         let component =
-            !["scenario.rs", "params/", "sim/", "linear/", "capability/"].iter().any(|p| file.starts_with(p));
+            !["scenario.rs", "params/", "sim/", "linear/", "capability/", "wss.rs"].iter().any(|p| file.starts_with(p));
         if component {
             assert!(!text.contains("Scenario"), "{file} names the Scenario outside its tests");
         }

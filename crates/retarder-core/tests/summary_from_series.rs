@@ -227,7 +227,10 @@ fn hard_coach_keys() -> Vec<(&'static str, Value)> {
         ("initial.coolant_temperature_c", Value::Num(94.0)),
         ("thermal.engine_heat_w", Value::Num(150e3)),
         ("retarder.max_torque_nm", Value::Num(1800.0)),
+        // Small brakes, poorly cooled, so that they fade.
         ("service_brakes.heat_capacity_j_k", Value::Num(60e3)),
+        ("service_brakes.cooling_w_k", Value::Num(40.0)),
+        ("service_brakes.cooling_speed_w_s_k_m", Value::Num(12.0)),
         ("simulation.output_interval_s", Value::Num(0.2)),
         ("route.segments", Value::Array(vec![support::piece(1500.0, -4.0), support::piece(3000.0, -12.0)])),
     ]);

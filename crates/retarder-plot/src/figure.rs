@@ -11,6 +11,14 @@ use thiserror::Error;
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
+/// Registers the embedded font once (every drawing calls it first).
+pub(crate) fn register() {
+    REGISTER.call_once(|| {
+        // The font is compiled in; it always parses.
+        let _ = register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
 /// Line colours, in order (Tableau 10, readable on white, then the lighter half of Tableau 20):
 /// twenty before a colour repeats.
 const PALETTE: [RGBColor; 20] = [
@@ -443,7 +451,7 @@ fn padded_opt(r: Option<(f64, f64)>) -> (f64, f64) {
 }
 
 /// Writes an 8-bit RGB image as a PNG file.
-fn write_png(path: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<(), png::EncodingError> {
+pub(crate) fn write_png(path: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<(), png::EncodingError> {
     let file = std::io::BufWriter::new(std::fs::File::create(path)?);
     let mut enc = png::Encoder::new(file, w, h);
     enc.set_color(png::ColorType::Rgb);
@@ -457,10 +465,7 @@ fn write_png(path: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<(), png::Encodin
 
 /// Writes `stem.png` and `stem.svg`; returns the paths.
 pub fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    REGISTER.call_once(|| {
-        // The font is compiled in; it always parses.
-        let _ = register_font("sans-serif", FontStyle::Normal, FONT);
-    });
+    register();
     let h = 150 + fig.panels.iter().map(panel_height).sum::<u32>().max(190);
     let w = 860 + legend_width(fig);
     let png = stem.with_extension("png");

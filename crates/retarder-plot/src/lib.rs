@@ -7,9 +7,11 @@
 #![forbid(unsafe_code)]
 
 pub mod figure;
+pub mod sign;
 pub mod timeseries;
 
 pub use figure::{save, Figure, Panel, PlotError, Series};
+pub use sign::{save_sign, Sign};
 pub use timeseries::{distance_figure, time_figure, valve_figure};
 
 /// The figures of a run, with their file stems: the one place that knows which figures each

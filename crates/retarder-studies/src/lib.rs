@@ -14,6 +14,7 @@ mod paper_ch2;
 mod runner;
 pub mod sweep;
 pub mod valve;
+pub mod wss;
 
 pub use runner::{Study, StudyOutput};
 

@@ -106,11 +106,66 @@ impl HeatPath {
     /// of at most 0.1 s and half the lumps' shortest time constant, with the temperatures
     /// checked after every step).
     fn held_for(&self, p: f64, q: f64, d: f64) -> bool {
-        let th = &self.thermal;
+        let limit_oil = self.oil.map(|(_, pr)| pr.start_c + ZERO_C_K);
+        let within = |l: &Lumps| l.coolant_k <= self.coolant_limit_k() && limit_oil.is_none_or(|lim| l.oil_k <= lim);
+        let mut lumps = Lumps::start(self);
+        if !within(&lumps) {
+            return false;
+        }
+        let steps = (d / lumps.max_step_s()).ceil().max(1.0) as usize;
+        let h = d / steps as f64;
+        for _ in 0..steps {
+            lumps.step(p, q, h);
+            if !within(&lumps) {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// The heat path's state in a transient under the control unit's derating (`retarder wss`):
+/// the coolant and the oil from the initial temperatures.
+#[derive(Debug, Clone, Copy)]
+pub struct Lumps {
+    path: HeatPath,
+    /// Coolant temperature [K].
+    pub coolant_k: f64,
+    /// Oil temperature [K] (the coolant's without an oil lump).
+    pub oil_k: f64,
+}
+
+impl Lumps {
+    /// The lumps at the initial temperatures of `path`.
+    pub fn start(path: &HeatPath) -> Self {
+        let oil0 = path.oil.map_or(path.coolant0_k, |(o, _)| o.initial_temperature_c + ZERO_C_K);
+        Lumps { path: *path, coolant_k: path.coolant0_k, oil_k: oil0 }
+    }
+
+    /// The control unit's ceiling factor now, `min(f(T_cool), f_oil(T_oil))` [-].
+    pub fn factor(&self) -> f64 {
+        let f = self.path.thermal.derate_factor(self.coolant_k);
+        match &self.path.oil {
+            Some((_, protection)) => f.min(protection.factor(self.oil_k)),
+            None => f,
+        }
+    }
+
+    /// The largest step that keeps the classical Runge–Kutta step accurate: 0.1 s and half the
+    /// lumps' shortest time constant [s].
+    pub fn max_step_s(&self) -> f64 {
+        let th = &self.path.thermal;
+        let tau_oil =
+            self.path.oil.as_ref().map_or(f64::INFINITY, |(o, _)| o.heat_capacity_j_k / o.exchanger_conductance_w_k);
+        MAX_STEP_S.min(0.5 * (th.coolant_heat_capacity_j_k / th.radiator_conductance_w_k).min(tau_oil))
+    }
+
+    /// Advances by `h` s with retarder power `p` and other heat `q` into the coolant, both held
+    /// (classical Runge–Kutta).
+    pub fn step(&mut self, p: f64, q: f64, h: f64) {
+        let th = self.path.thermal;
         let c_cool = th.coolant_heat_capacity_j_k;
-        let oil = self.oil.map(|(o, pr)| (o, pr.start_c + ZERO_C_K));
-        let tau_oil = oil.as_ref().map_or(f64::INFINITY, |(o, _)| o.heat_capacity_j_k / o.exchanger_conductance_w_k);
-        let h_max = MAX_STEP_S.min(0.5 * (c_cool / th.radiator_conductance_w_k).min(tau_oil));
+        let oil = self.path.oil;
         let rate = |x: [f64; 2]| -> [f64; 2] {
             let [t_cool, t_oil] = x;
             match &oil {
@@ -121,29 +176,15 @@ impl HeatPath {
                 }
             }
         };
-        let within = |x: [f64; 2]| x[0] <= self.coolant_limit_k() && oil.as_ref().is_none_or(|(_, lim)| x[1] <= *lim);
-        let oil0 = self.oil.map_or(0.0, |(o, _)| o.initial_temperature_c + ZERO_C_K);
-        let mut x = [self.coolant0_k, oil0];
-        if !within(x) {
-            return false;
-        }
-        let steps = (d / h_max).ceil().max(1.0) as usize;
-        let h = d / steps as f64;
         let add = |x: [f64; 2], k: [f64; 2], s: f64| [x[0] + s * k[0], x[1] + s * k[1]];
-        for _ in 0..steps {
-            let k1 = rate(x);
-            let k2 = rate(add(x, k1, 0.5 * h));
-            let k3 = rate(add(x, k2, 0.5 * h));
-            let k4 = rate(add(x, k3, h));
-            x = [
-                x[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-                x[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-            ];
-            if !within(x) {
-                return false;
-            }
-        }
-        true
+        let x = [self.coolant_k, self.oil_k];
+        let k1 = rate(x);
+        let k2 = rate(add(x, k1, 0.5 * h));
+        let k3 = rate(add(x, k2, 0.5 * h));
+        let k4 = rate(add(x, k3, h));
+        self.coolant_k = x[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]);
+        self.oil_k =
+            if oil.is_some() { x[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]) } else { self.coolant_k };
     }
 }
 

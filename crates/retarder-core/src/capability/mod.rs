@@ -104,27 +104,31 @@ pub fn short_term_torque(sc: &Scenario, omega: f64) -> f64 {
     r.torque(p, omega).min(r.torque_limit(omega))
 }
 
+/// The acceleration [m/s²] at speed `v` on `grade` [%] with `torque` [N m] braking the propeller
+/// shaft (drag and brakes) and the service brakes off: the force balance (V1).
+pub fn acceleration(sc: &Scenario, v: f64, grade: f64, torque: f64) -> f64 {
+    let th = (grade / 100.0f64).atan();
+    longitudinal(
+        &sc.vehicle,
+        &sc.ambient,
+        &LongitudinalInput {
+            speed_m_s: v,
+            sin_theta: th.sin(),
+            cos_theta: th.cos(),
+            propshaft_torque_nm: torque,
+            service_force_n: 0.0,
+        },
+    )
+    .accel_m_s2
+}
+
 /// The steady grade [%] at speed `v` with the brakes' torque `t_ret` at the propeller shaft
 /// (retarder and engine brake) in gear `gear` (0: neutral), the engine's drag added.
 pub fn steady_grade(sc: &Scenario, v: f64, t_ret: f64, gear: usize) -> f64 {
     let veh = &sc.vehicle;
     let omega = veh.propshaft_speed(v);
     let t_drag = veh.gearbox.drag_torque(gear, omega, veh.propshaft_speed(veh.regularisation_speed_m_s));
-    let accel = |grade: f64| {
-        let th = (grade / 100.0f64).atan();
-        longitudinal(
-            veh,
-            &sc.ambient,
-            &LongitudinalInput {
-                speed_m_s: v,
-                sin_theta: th.sin(),
-                cos_theta: th.cos(),
-                propshaft_torque_nm: t_drag + t_ret,
-                service_force_n: 0.0,
-            },
-        )
-        .accel_m_s2
-    };
+    let accel = |grade: f64| acceleration(sc, v, grade, t_drag + t_ret);
     // a(grade) falls as the grade rises: find a = 0 in [−50, 10] %.
     let (mut lo, mut hi) = (-50.0, 10.0);
     if accel(lo) <= 0.0 {

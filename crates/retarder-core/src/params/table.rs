@@ -20,6 +20,8 @@ use crate::retarder::{Fluid, LambdaLaw, Mounting};
 use crate::route::RouteForm;
 use crate::scenario::{ModelLevel, Scenario};
 use crate::solver::Method;
+use crate::thermal::gsrs::GsrsLaw;
+use crate::thermal::BrakeModel;
 use crate::vehicle::{RollingLoad, ShiftMode};
 use std::sync::LazyLock;
 
@@ -99,6 +101,10 @@ fn simc(sc: &Scenario) -> PidParams {
         PidParams::simc(&sc.vehicle, &sc.retarder, v, p.closed_loop_time_constant_s, p.sample_time_s)
     }
 }
+fn gsrs(sc: &Scenario) -> bool {
+    full(sc) && sc.service_brakes.model == BrakeModel::Gsrs
+}
+const GSRS: &str = "model.level = \"full\" and service_brakes.model = \"gsrs\"";
 fn full(sc: &Scenario) -> bool {
     sc.level == ModelLevel::Full
 }
@@ -494,14 +500,31 @@ fn declare() -> Vec<Param> {
             "the ceiling's smallest fraction, f_min").at_level(full, FULL),
         field!(thermal.coolant_boiling_c, "°C", V(120.0), closed(50.0, 200.0),
             "boiling point of the coolant under the radiator cap's pressure (a water–glycol mix under a 1 bar cap: about 120 °C): a run above it is flagged").at_level(full, FULL),
-        field!(service_brakes.heat_capacity_j_k, "J/K", V(240e3), closed(1e3, 1e7),
-            "heat capacity of all drums or discs, C_b").at_level(full, FULL),
-        field!(service_brakes.cooling_w_k, "W/K", V(40.0), closed(0.0, 1e5),
-            "their cooling at standstill, h_0").at_level(full, FULL),
-        field!(service_brakes.cooling_speed_w_s_k_m, "W s/(K m)", V(12.0), closed(0.0, 1e4),
-            "their cooling per speed, h_1 in (h_0 + h_1·v)·(T_b − T_amb)").at_level(full, FULL),
+        field!(service_brakes.heat_capacity_j_k, "J/K", V(600e3), closed(1e3, 1e7),
+            "heat capacity of all drums or discs, C_b (600 kJ/K: the GSRS law's C = 1/(K1·K2) at 60 km/h, docs/wss.md)").at_level(full, FULL),
+        field!(service_brakes.cooling_w_k, "W/K", V(215.0), closed(0.0, 1e5),
+            "their cooling at standstill, h_0 (215 W/K: GSRS's 1/K2 at V = 0)").at_level(full, FULL),
+        field!(service_brakes.cooling_speed_w_s_k_m, "W s/(K m)", V(23.4), closed(0.0, 1e4),
+            "their cooling per speed, h_1 in (h_0 + h_1·v)·(T_b − T_amb) (23.4: GSRS's 1/K2 grows by 0.0078 hp/°F per mph)").at_level(full, FULL),
         field!(service_brakes.fade_temperature_c, "°C", V(260.0), closed(50.0, 1000.0),
             "above it the brakes fade (260 °C = 500 °F, the GSRS limit): a warning").at_level(full, FULL),
+        param("service_brakes.model", "-", Kind::Choice(Choice {
+            options: &["lumped", "gsrs"], default: "lumped",
+            get: |s| match s.service_brakes.model { BrakeModel::Lumped => "lumped", BrakeModel::Gsrs => "gsrs" },
+            set: |s, v| s.service_brakes.model = if v == "gsrs" { BrakeModel::Gsrs } else { BrakeModel::Lumped },
+        }), "the service brakes' temperature law: one lump (heat_capacity_j_k, cooling_*) or the FHWA GSRS law fitted to measured truck descents, dT/dt = K1(v)/3600·(T∞ + K2(v)·P_b − T) (docs/wss.md)").at_level(full, FULL),
+        field!(service_brakes.gsrs.k1_factor, "-", V(1.5), open_closed(0.0, 100.0),
+            "GSRS: a in K1 = a·(b + c·V) [1/h], V in mph (the updated Wyoming GSRS program: 1.5)").at_level(gsrs, GSRS),
+        field!(service_brakes.gsrs.k1_intercept_per_h, "1/h", V(1.1852), closed(0.0, 100.0),
+            "GSRS: b in K1 = a·(b + c·V) (1.1852)").at_level(gsrs, GSRS),
+        field!(service_brakes.gsrs.k1_slope_per_h_mph, "1/(h mph)", V(0.0331), closed(0.0, 10.0),
+            "GSRS: c in K1 = a·(b + c·V) (0.0331)").at_level(gsrs, GSRS),
+        field!(service_brakes.gsrs.k2_intercept_hp_f, "hp/°F", V(0.1602), open_closed(0.0, 100.0),
+            "GSRS: d in K2 = 1/(d + e·V) [°F/hp] (0.1602)").at_level(gsrs, GSRS),
+        field!(service_brakes.gsrs.k2_slope_hp_f_mph, "hp/(°F mph)", V(0.0078), closed(0.0, 10.0),
+            "GSRS: e in K2 = 1/(d + e·V) (0.0078)").at_level(gsrs, GSRS),
+        field!(service_brakes.gsrs.ambient_temperature_c, "°C", V(GsrsLaw::PUBLISHED.ambient_temperature_c), closed(-60.0, 60.0),
+            "GSRS: T∞, the temperature the brakes tend to without braking (90 °F = 32.2 °C)").at_level(gsrs, GSRS),
 
         // ── engine brake (docs/brakes.md) ───────────────────────────────────────────────────
         param("engine_brake.kind", "-", Kind::Choice(Choice {

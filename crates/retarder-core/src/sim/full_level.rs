@@ -362,7 +362,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         };
         let b = &sc.service_brakes;
         let cooling = b.cooling(st.service_brake_temperature_k, v, th.ambient_temperature_c);
-        let dt_brake = (f.service_n * v - cooling) * (1.0 / b.heat_capacity_j_k);
+        let dt_brake = b.rate(st.service_brake_temperature_k, v, f.service_n * v, th.ambient_temperature_c);
         let rate = FullState {
             distance_m: v * veh.cos_theta,
             speed_m_s: f.accel_m_s2,

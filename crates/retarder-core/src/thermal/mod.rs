@@ -15,12 +15,13 @@
 //! vehicle, cooled by the air stream; above the fade temperature (260 °C, 500 °F) they fade.
 
 pub mod coolant;
+pub mod gsrs;
 pub mod retarder_oil;
 pub mod service_brakes;
 
 pub use coolant::ThermalParams;
 pub use retarder_oil::{OilProtection, RetarderOilParams};
-pub use service_brakes::BrakeHeatParams;
+pub use service_brakes::{BrakeHeatParams, BrakeModel};
 
 /// 0 °C in kelvin.
 pub const ZERO_C_K: f64 = 273.15;
