@@ -389,7 +389,7 @@ fn a_braking_downshift_holds_the_lowest_gear_below_the_upshift_speed() {
 /// power held from the initial temperatures until the run's oil protection starts equals the
 /// run's mean retarder power over that time, within 3 %. The engine brake's chart torque in
 /// the held gear is the run's at full stage. A primary retarder gives nothing in neutral.
-/// Measured: 600, 380 (1 min) and 373 kW (sustained); the run 424 kW at 120 s.
+/// Measured: 600, 380 (1 min) and 373 kW (sustained); the run 418 kW at 120 s.
 #[test]
 fn the_capability_chart_of_every_brake_against_published_figures_and_runs() {
     use retarder_core::capability::{chart, heat::HeatPath};

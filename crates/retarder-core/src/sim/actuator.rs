@@ -55,6 +55,17 @@ impl ValveState<f64> {
         filling: 1.0,
         oil_level_m: 0.1,
     };
+
+    /// The valve's scales in the whole chain (docs/numerics.md, "Tolerances"): there the valve
+    /// is the vehicle's actuator, and what the chain needs of it is the sump pressure to ten
+    /// pascals (at `simulation.atol` = 1e-6; the static band is 7 kPa, the working range 50 to
+    /// 200 kPa) and the spool to a tenth of a micron (its overlap is 500 µm, the dither's
+    /// ripple 4 µm), not the spool's path to a nanometre: the spool and the chamber's
+    /// pressure are a hundred times looser than at the valve and brake levels, where they
+    /// are the result. The coach on the pass: 3.3 times fewer steps, its speed and current
+    /// unchanged to 1e-3 of their ripple (tests/full_chain.rs).
+    pub const CHAIN_ATOL_SCALE: ValveState<f64> =
+        ValveState { spool_position_m: 1e-1, spool_velocity_m_s: 10.0, chamber_pressure_pa: 1e7, ..Self::ATOL_SCALE };
 }
 
 /// Oil-side values at one instant (brake level).

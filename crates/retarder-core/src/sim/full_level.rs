@@ -88,7 +88,7 @@ pub const fn passive<P: DrivelinePart>() -> usize {
 /// Each state's typical magnitude (its absolute tolerance is `simulation.atol` times this);
 /// infinite for the diagnostic integrals, which do not choose the steps.
 fn atol_scale<P: DrivelinePart, const L: usize>(part: &P) -> [f64; L] {
-    let a = ValveState::<f64>::ATOL_SCALE;
+    let a = ValveState::<f64>::CHAIN_ATOL_SCALE;
     let inf = f64::INFINITY;
     let part_integrals = <P::Integrals<f64> as Layout<f64>>::read(&vec![inf; <P::Integrals<f64> as Layout<f64>>::LEN]);
     FullState::<f64, P> {
