@@ -20,7 +20,7 @@
 //!
 //! The highest safe speed: from the speed limit down in steps of 2 km/h to the first safe one,
 //! then bisection to 1e-6 km/h between it and the unsafe one above. A descent that needs no
-//! braking at the limit is safe at the limit.
+//! braking at the limit is safe at the limit; one unsafe even at 1 km/h has no safe speed (0).
 
 use crate::capability::heat::{HeatPath, Lumps};
 use crate::capability::{acceleration, short_term_torque, steady_grade, IDLE_RPM};
@@ -169,6 +169,10 @@ fn descend(sc: &Scenario, method: Method, stretches: &[Stretch], v: f64, with_re
     Descent { end_c: t, stop_k, energies, gear }
 }
 
+/// The slowest speed the table rates [km/h]: a mass unsafe even there gets 0 (no safe speed);
+/// slower, a descent would take longer than a day.
+pub const SLOWEST_KM_H: f64 = 1.0;
+
 /// The limit T_lim [°C].
 pub fn limit_temperature_c() -> f64 {
     f_to_c(GsrsProcedure::PUBLISHED.limit_temperature_f)
@@ -193,10 +197,13 @@ pub fn row(sc: &Scenario, method: Method, stretches: &[Stretch], speed_limit_km_
             lo = (lo - step).max(0.0);
         }
         if lo <= 0.0 {
-            // Not safe at any speed down to 0: the root below the first step.
-            lo = 1e-3 * KMH;
+            // Unsafe down to the last step: the root lies between the slowest speed rated
+            // and it, or no speed is safe.
+            lo = SLOWEST_KM_H * KMH;
             if margin(lo) < 0.0 {
-                return finish(sc, method, stretches, lo, false, with_retarder);
+                let mut r = finish(sc, method, stretches, lo, false, with_retarder);
+                (r.max_safe_speed_km_h, r.posted_speed_km_h, r.posted_speed_mph) = (0.0, 0.0, 0.0);
+                return r;
             }
         }
         for _ in 0..60 {
@@ -273,6 +280,13 @@ mod tests {
         assert_eq!(r.retarder_share, 0.0);
         // A grade too gentle to need brakes: the speed limit (1 % : W·θ = 800 lb < the drag and
         // the engine brake at every speed).
+        // Too heavy for the grade at any speed: 0, with the brakes' temperature at 1 km/h
+        // far above the limit (800 000 lb on 30 % at 0.62 mph: HP_b = (240 000 − 459)·0.621/375
+        // − 63.3 = 333.6 hp, T∞ + K2·HP_b = 90 + 333.6/0.16505 = 2111 °F, reached within 5 miles).
+        let steep = [Stretch { length_m: 5.0 * MILE, grade_percent: -30.0 }];
+        let r = row(&truck(800_000.0), Method::Gsrs, &steep, 130.0, true);
+        assert_eq!((r.max_safe_speed_km_h, r.posted_speed_km_h, r.posted_speed_mph), (0.0, 0.0, 0.0), "{r:?}");
+        assert!(r.brake_temperature_c + r.emergency_stop_k > r.limit_temperature_c, "{r:?}");
         let gentle = [Stretch { length_m: 5.0 * MILE, grade_percent: -1.0 }];
         let r = row(&truck(80_000.0), Method::Gsrs, &gentle, 100.0, true);
         assert!(r.speed_limited && (r.max_safe_speed_km_h - 100.0).abs() < 1e-9, "{r:?}");
