@@ -125,7 +125,7 @@ pub fn run_tool(
                     .iter()
                     .map(|v| v.as_f64().ok_or_else(|| input(format!("masses_kg: expected numbers, got {v}"))))
                     .collect::<PyResult<_>>()?,
-                _ => [0.5, 0.625, 0.75, 0.875, 1.0].iter().map(|f| f * sc.vehicle.mass_kg).collect(),
+                _ => retarder_studies::wss::default_masses(&sc),
             };
             // Each mass through the scenario's checks (a mass out of range: ScenarioError).
             let mut scenarios = Vec::with_capacity(masses.len());

@@ -374,11 +374,7 @@ fn wss(file: Option<&std::path::Path>, a: WssArgs, out: Option<PathBuf>, sets: &
         return Err(EXIT_INPUT);
     }
     let (base, inputs) = valve_curve::base_scenario(file, sets)?;
-    let masses = if a.masses_kg.is_empty() {
-        [0.5, 0.625, 0.75, 0.875, 1.0].iter().map(|f| f * base.vehicle.mass_kg).collect()
-    } else {
-        a.masses_kg
-    };
+    let masses = if a.masses_kg.is_empty() { retarder_studies::wss::default_masses(&base) } else { a.masses_kg };
     // Each mass through the scenario's own checks: a mass out of vehicle.mass_kg's range is
     // refused with the key, and the defaults derived from the mass follow it.
     let mut scenarios = Vec::with_capacity(masses.len());

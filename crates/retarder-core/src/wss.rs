@@ -23,10 +23,10 @@
 //! braking at the limit is safe at the limit; one unsafe even at 1 km/h has no safe speed (0).
 
 use crate::capability::heat::{HeatPath, Lumps};
-use crate::capability::{acceleration, short_term_torque, steady_grade, IDLE_RPM};
+use crate::capability::{acceleration, capacities, steady_grade, usable_gear};
 use crate::constants::KMH;
 use crate::scenario::Scenario;
-use crate::thermal::gsrs::{c_to_f, f_to_c, GsrsProcedure, HP, LB, MPH};
+use crate::thermal::gsrs::{f_to_c, GsrsProcedure, HP, LB, MPH};
 use serde::Serialize;
 
 /// Which brake model the table follows.
@@ -92,21 +92,13 @@ struct Descent {
 /// and of the engine brake at full stage, in the gear that brakes hardest (neutral: a
 /// secondary retarder alone; a gear: its engine between idle and its top speed).
 fn endurance_brakes(sc: &Scenario, v: f64, with_retarder: bool) -> (f64, f64, usize) {
-    let veh = &sc.vehicle;
-    let omega = veh.propshaft_speed(v);
+    let omega = sc.vehicle.propshaft_speed(v);
     let case = |gear: usize| {
-        let ratio = veh.gearbox.ratio(gear);
-        let k = if with_retarder { sc.retarder.rotor_ratio(ratio) } else { 0.0 };
-        let t_eb = sc.engine_brake.capacity(ratio.unwrap_or(0.0), omega);
-        let t_cap = if k > 0.0 { k * short_term_torque(sc, k * omega) } else { 0.0 };
-        (t_cap, t_eb, gear)
+        let (t_cap, t_eb) = capacities(sc, omega, gear);
+        (if with_retarder { t_cap } else { 0.0 }, t_eb, gear)
     };
-    let usable = (1..=veh.gearbox.ratios.len()).filter(|&g| {
-        let rpm = veh.gearbox.engine_rpm(g, omega);
-        (IDLE_RPM..=veh.gearbox.max_engine_rpm).contains(&rpm)
-    });
     std::iter::once(0)
-        .chain(usable)
+        .chain((1..=sc.vehicle.gearbox.ratios.len()).filter(|&g| usable_gear(sc, g, omega)))
         .map(case)
         .max_by(|a, b| {
             let held = |c: &(f64, f64, usize)| -steady_grade(sc, v, c.0 + c.1, c.2);
@@ -240,16 +232,6 @@ fn finish(sc: &Scenario, method: Method, stretches: &[Stretch], v: f64, limited:
         speed_limited: limited,
         gear: d.gear,
     }
-}
-
-/// The brakes' temperature at the bottom [°C] at speed `v` [m/s] (for checks).
-pub fn bottom_temperature_c(sc: &Scenario, method: Method, stretches: &[Stretch], v: f64) -> f64 {
-    descend(sc, method, stretches, v, true).end_c
-}
-
-/// °F of a temperature in °C (re-exported for reports).
-pub fn fahrenheit(t_c: f64) -> f64 {
-    c_to_f(t_c)
 }
 
 #[cfg(test)]

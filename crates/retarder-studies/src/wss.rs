@@ -84,6 +84,17 @@ pub fn stretches(sc: &Scenario, grade_percent: Option<f64>, length_km: Option<f6
     }
 }
 
+/// The masses a table rates when none are given: 50, 62.5, 75, 87.5 and 100 % of the
+/// scenario's `vehicle.mass_kg` [kg].
+pub fn default_masses(sc: &Scenario) -> Vec<f64> {
+    [0.5, 0.625, 0.75, 0.875, 1.0].iter().map(|f| f * sc.vehicle.mass_kg).collect()
+}
+
+/// The descent's horizontal length [m].
+fn length_m(stretches: &[Stretch]) -> f64 {
+    stretches.iter().map(|s| s.length_m).sum()
+}
+
 /// The table: one row per scenario (each with its mass), sorted by mass.
 pub fn table(masses: &[Scenario], stretches: &[Stretch], method: Method, speed_limit_km_h: f64) -> Vec<WssTableRow> {
     let mut rows: Vec<WssTableRow> = masses
@@ -138,7 +149,7 @@ fn tonnes(m: f64) -> String {
 
 /// The sign: a band per mass, "up to" the first, then between neighbours.
 fn sign_of(name: &str, stretches: &[Stretch], method: Method, rows: &[WssTableRow]) -> Sign {
-    let length_km: f64 = stretches.iter().map(|s| s.length_m).sum::<f64>() / 1000.0;
+    let length_km = length_m(stretches) / 1000.0;
     let drop: f64 = stretches.iter().map(|s| -s.grade_percent / 100.0 * s.length_m).sum();
     let grade = 100.0 * drop / (1000.0 * length_km);
     let bands = rows
@@ -176,7 +187,6 @@ pub fn wss(
     let rows = table(masses, stretches, method, speed_limit_km_h);
     let stage = Staging::new(out_dir)?;
     std::fs::write(stage.file("wss.csv"), csv_of(&rows))?;
-    let length_m: f64 = stretches.iter().map(|s| s.length_m).sum();
     let verdict = rows
         .iter()
         .map(|r| {
@@ -199,7 +209,7 @@ pub fn wss(
         "scenario": name,
         "method": method,
         "speed_limit_km_h": speed_limit_km_h,
-        "length_m": stretches.iter().map(|s| s.length_m).sum::<f64>(),
+        "length_m": length_m(stretches),
         "rows": rows,
     });
     // summary.json for the report page (its verdict line and figures), wss.json the table.
@@ -210,7 +220,7 @@ pub fn wss(
             "scenario": name,
             "method": method,
             "speed_limit_km_h": speed_limit_km_h,
-            "length_m": length_m,
+            "length_m": length_m(stretches),
             "stretches": stretches.len(),
             "limit_temperature_c": retarder_core::wss::limit_temperature_c(),
             "initial_brake_temperature_c": retarder_core::thermal::gsrs::f_to_c(150.0),
@@ -218,7 +228,7 @@ pub fn wss(
         }),
     )?;
     save_sign(&sign_of(name, stretches, method, &rows), &stage.file("wss_sign"))?;
-    let report = terminal_table(name, method, length_m, &rows);
+    let report = terminal_table(name, method, length_m(stretches), &rows);
     retarder_io::html::write_folder_report(stage.dir(), &format!("{name}: weight-specific speeds"), "retarder wss")?;
     let dir = stage.commit()?;
     Ok(WssOutput { dir, report, rows })

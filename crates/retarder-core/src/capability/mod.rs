@@ -148,14 +148,29 @@ pub fn steady_grade(sc: &Scenario, v: f64, t_ret: f64, gear: usize) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// The brakes' short-term capacities at the propeller shaft in `gear` (0: neutral) at
+/// propeller-shaft speed `omega`: the retarder's `k·T_static(k·ω_p)` (limited) and the engine
+/// brake's full stage `G·T_eb(n_e)` [N m].
+pub fn capacities(sc: &Scenario, omega: f64, gear: usize) -> (f64, f64) {
+    let ratio = sc.vehicle.gearbox.ratio(gear);
+    let k = sc.retarder.rotor_ratio(ratio);
+    let t_eb = sc.engine_brake.capacity(ratio.unwrap_or(0.0), omega);
+    let t_cap = if k > 0.0 { k * short_term_torque(sc, k * omega) } else { 0.0 };
+    (t_cap, t_eb)
+}
+
+/// Whether `gear` (1 on) turns the engine between idle and its top speed at propeller-shaft
+/// speed `omega`: the gears the chart (and the driver) may brake in.
+pub fn usable_gear(sc: &Scenario, gear: usize, omega: f64) -> bool {
+    let g = &sc.vehicle.gearbox;
+    (IDLE_RPM..=g.max_engine_rpm).contains(&g.engine_rpm(gear, omega))
+}
+
 /// The brakes in `gear` (0: neutral) at speed `v` [m/s], their torques and grades.
 pub fn gear_case(sc: &Scenario, heat: &HeatPath, v: f64, gear: usize) -> GearCase {
     let veh = &sc.vehicle;
     let omega = veh.propshaft_speed(v);
-    let ratio = veh.gearbox.ratio(gear);
-    let k = sc.retarder.rotor_ratio(ratio);
-    let t_eb = sc.engine_brake.capacity(ratio.unwrap_or(0.0), omega);
-    let t_cap = if k > 0.0 { k * short_term_torque(sc, k * omega) } else { 0.0 };
+    let (t_cap, t_eb) = capacities(sc, omega, gear);
     let retarder = if omega > 0.0 && t_cap > 0.0 {
         let cap = t_cap * omega;
         let other = sc.engine_brake.coolant_heat_share * t_eb * omega;
@@ -184,10 +199,7 @@ pub fn chart(sc: &Scenario, speeds_m_s: &[f64]) -> Vec<ChartRow> {
         .map(|&v| {
             let omega = veh.propshaft_speed(v);
             let gears = (1..=veh.gearbox.ratios.len())
-                .map(|g| {
-                    let rpm = veh.gearbox.engine_rpm(g, omega);
-                    (IDLE_RPM..=veh.gearbox.max_engine_rpm).contains(&rpm).then(|| gear_case(sc, &heat, v, g))
-                })
+                .map(|g| usable_gear(sc, g, omega).then(|| gear_case(sc, &heat, v, g)))
                 .collect();
             ChartRow {
                 speed_km_h: v / crate::constants::KMH,
