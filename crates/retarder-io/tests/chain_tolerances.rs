@@ -1,6 +1,6 @@
 //! The whole chain's tolerances (sim::actuator::ValveState::CHAIN_ATOL_SCALE, docs/numerics.md
-//! "Tolerances"): the valve's spool and chamber pressure are a hundred times looser in the chain
-//! than at the valve level, and what the chain computes does not move.
+//! "Tolerances"): the chamber pressure is a hundred times looser in the chain than at the valve
+//! level and the spool chooses no steps, and what the chain computes does not move.
 
 use retarder_core::sim::{run_level, LevelResult};
 use retarder_io::validate::load_scenario;
@@ -19,8 +19,11 @@ fn coach(sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
 /// against a reference a hundred times tighter (1e-8): on every row the speed within
 /// 0.005 km/h, the coil current within 0.002 A (a fifth of its ripple, 0.010 A), the sump
 /// pressure within 100 Pa (the valve's static band is ±7 kPa), the retarder's torque within
-/// 2 N m. Measured over the whole pass: 5e-4 km/h, 9e-5 A, 19 Pa, 0.35 N m, with 3.3 times fewer
-/// steps than the valve level's tolerances gave (41 597 against 137 959).
+/// 2 N m. Measured on these 300 s: 8e-4 km/h, 1.2e-4 A, 26 Pa, 0.53 N m (9 306 steps against the
+/// reference's 31 634). Over the whole pass, against a reference that also weighs the spool
+/// (the former scales at 1e-8): 1.8e-3 km/h, 77 Pa, 1.5 N m, and on 99 % of the rows 1.2e-4 A;
+/// the worst current, 3.6e-3 A at 605 s, is the controller leaving zero one sample (0.1 s)
+/// earlier in the reference.
 #[test]
 fn the_chains_tolerances_leave_its_results_where_a_tighter_run_has_them() {
     let run = coach(&[]);

@@ -59,13 +59,20 @@ impl ValveState<f64> {
     /// The valve's scales in the whole chain (docs/numerics.md, "Tolerances"): there the valve
     /// is the vehicle's actuator, and what the chain needs of it is the sump pressure to ten
     /// pascals (at `simulation.atol` = 1e-6; the static band is 7 kPa, the working range 50 to
-    /// 200 kPa) and the spool to a tenth of a micron (its overlap is 500 µm, the dither's
-    /// ripple 4 µm), not the spool's path to a nanometre: the spool and the chamber's
-    /// pressure are a hundred times looser than at the valve and brake levels, where they
-    /// are the result. The coach on the pass: 3.3 times fewer steps, its speed and current
-    /// unchanged to 1e-3 of their ripple (tests/full_chain.rs).
-    pub const CHAIN_ATOL_SCALE: ValveState<f64> =
-        ValveState { spool_position_m: 1e-1, spool_velocity_m_s: 10.0, chamber_pressure_pa: 1e7, ..Self::ATOL_SCALE };
+    /// 200 kPa) and the air it lets through, not the spool's path: the chamber's pressure is a
+    /// hundred times looser than at the valve and brake levels, where it is the result, and the
+    /// spool's position and velocity choose no steps at all. The spool is the chain's fastest
+    /// part (its time constant ~12 ms against the 0.1 s samples and the chamber's 0.1–1 s); its
+    /// local error reaches the chain only through the port areas, that is through the air
+    /// masses and the pressure, which are weighed, and TR-BDF2 (L-stable) damps what it does
+    /// not resolve. The coach on the pass: 41 597 → 22 977 steps, its speed within 2e-3 km/h and
+    /// its sump pressure within 80 Pa of a run a hundred times tighter (tests/chain_tolerances.rs).
+    pub const CHAIN_ATOL_SCALE: ValveState<f64> = ValveState {
+        spool_position_m: f64::INFINITY,
+        spool_velocity_m_s: f64::INFINITY,
+        chamber_pressure_pa: 1e7,
+        ..Self::ATOL_SCALE
+    };
 }
 
 /// Oil-side values at one instant (brake level).
