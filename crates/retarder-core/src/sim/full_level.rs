@@ -25,7 +25,7 @@
 //! outside the step control).
 
 use super::actuator::{self, Actuator, ValveState};
-use super::hybrid::{self, Model};
+use super::hybrid::{self, Model, StopUpdate};
 use super::layout::Layout;
 use super::part::{self, DrivelinePart, NoPart, Port};
 use super::sink::{RowSink, Tee};
@@ -561,8 +561,12 @@ impl<P: DrivelinePart + 'static, const L: usize> Model<L> for FullSystem<'_, P, 
     }
 
     /// The control unit's and the driver's samples.
-    fn at_stop(&mut self, t: f64, y: &[f64; L]) {
+    /// The control unit's and the driver's samples: inputs (the coil current, the service-brake
+    /// force), and modes only if the unit's braking downshift changed the gear or the new
+    /// current freed the spool or the filling's clamp.
+    fn at_stop(&mut self, t: f64, y: &[f64; L]) -> StopUpdate {
         let st = FullState::<f64, P>::unpack(y);
+        let modes = (self.mode.gear, self.actuator.spool, self.actuator.oil);
         if self.unit_clock.take_if_due(t) {
             self.sample_unit(t, y);
         }
@@ -570,6 +574,11 @@ impl<P: DrivelinePart + 'static, const L: usize> Model<L> for FullSystem<'_, P, 
             if self.driver_clock.take_if_due(t) {
                 self.mode.service_force_n = d.update(st.speed_m_s);
             }
+        }
+        if modes == (self.mode.gear, self.actuator.spool, self.actuator.oil) {
+            StopUpdate::Inputs
+        } else {
+            StopUpdate::Modes
         }
     }
 

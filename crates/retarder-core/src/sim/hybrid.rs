@@ -9,11 +9,13 @@
 //!
 //! ```text
 //! loop: model.at_stop(t, y)                      sampled controllers, held between samples
+//!       (after a stop: inputs only → resume, a mode too → restart; see StopUpdate)
 //!       t_stop = min(t_end, model.next_stop(t))
 //!       integrate to t_stop or the first event(s); rows on the grid up to there
 //!       reached t_end        → end (duration)
-//!       reached a stop       → restart
+//!       reached a stop       → the restart waits for at_stop
 //!       events (in order)    → model.fire(t, y, i) each, re-checked; an end reason ends the run
+//!                              → restart
 //! ```
 //!
 //! Rows go to a [`RowSink`] as they are computed; the driver keeps none (one reused row
@@ -36,11 +38,25 @@ pub trait Model<const N: usize>: OdeSystem<N> {
     fn next_stop(&self, _t: f64) -> f64 {
         f64::INFINITY
     }
-    /// Discrete updates due at `t` (the integrator stands there): sampled controllers.
-    fn at_stop(&mut self, _t: f64, _y: &[f64; N]) {}
+    /// Discrete updates due at `t` (the integrator stands there): sampled controllers. Says
+    /// whether only inputs changed or a mode too; a model that does not know says
+    /// [`StopUpdate::Modes`] (a full restart).
+    fn at_stop(&mut self, _t: f64, _y: &[f64; N]) -> StopUpdate {
+        StopUpdate::Modes
+    }
     /// Fires event `index` at `(t, y)`: changes the mode and may move the state onto the new
     /// mode's manifold. `Some(reason)` ends the run.
     fn fire(&mut self, t: f64, y: &mut [f64; N], index: usize) -> Option<EndReason>;
+}
+
+/// What a model's updates at a time stop changed: how the integrator restarts there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopUpdate {
+    /// Inputs only (a new coil current, a new service-brake force), every mode as it was: the
+    /// integrator resumes ([`Integrator::resume`]).
+    Inputs,
+    /// A mode may have changed (a gear, the spool's friction mode): a full restart.
+    Modes,
 }
 
 /// What a run of the driver produced.
@@ -135,6 +151,9 @@ pub struct Driver<const N: usize, I: Integrator<N>> {
     pending: Option<Pending>,
     /// The last accepted step, for states between its ends.
     last: Option<I::Step>,
+    /// Whether the integrator stands at a time stop it has not restarted at yet: the model's
+    /// updates there say how ([`StopUpdate`]).
+    restart_due: bool,
 }
 
 impl<const N: usize, I: Integrator<N>> Driver<N, I> {
@@ -158,6 +177,7 @@ impl<const N: usize, I: Integrator<N>> Driver<N, I> {
             phase: Phase::AtStop,
             pending: None,
             last: None,
+            restart_due: false,
         })
     }
 
@@ -192,6 +212,7 @@ impl<const N: usize, I: Integrator<N>> Driver<N, I> {
         let y = self.state_at(t);
         self.pending = None;
         self.last = None;
+        self.restart_due = false;
         self.solver.reset(t, y);
         self.phase = Phase::AtStop;
     }
@@ -228,7 +249,14 @@ impl<const N: usize, I: Integrator<N>> Driver<N, I> {
             let t_stop = match self.phase {
                 Phase::AtStop => {
                     let t = self.solver.now();
-                    model.at_stop(t, self.solver.current());
+                    let update = model.at_stop(t, self.solver.current());
+                    if std::mem::take(&mut self.restart_due) {
+                        let y = *self.solver.current();
+                        match update {
+                            StopUpdate::Inputs => self.solver.resume(t, y),
+                            StopUpdate::Modes => self.solver.reset(t, y),
+                        }
+                    }
                     let t_stop = self.t_end.min(model.next_stop(t));
                     self.phase = Phase::Stepping(t_stop);
                     t_stop
@@ -283,7 +311,7 @@ impl<const N: usize, I: Integrator<N>> Driver<N, I> {
             self.phase = Phase::Ended(EndReason::Duration);
         } else {
             self.last = None;
-            self.solver.reset(t, *self.solver.current());
+            self.restart_due = true;
             self.phase = Phase::AtStop;
         }
     }

@@ -21,7 +21,7 @@
 //! end of the piece, end of the route, standstill, up- and downshift. Time stops: controller
 //! samples, the demand signal's breakpoints, the run's duration.
 
-use super::hybrid::{self, Model};
+use super::hybrid::{self, Model, StopUpdate};
 use super::sink::{RowSink, Tee};
 use super::summary::{summarize, SummaryInput, VehicleFigures};
 use super::{EndReason, Progress, RunResult, SimError, TimeSeries};
@@ -592,7 +592,8 @@ impl Model<N> for VehicleSystem<'_> {
     }
 
     /// The control unit and the driver's service brakes, at their samples.
-    fn at_stop(&mut self, t: f64, y: &[f64; N]) {
+    /// Inputs only: the held demand and the service-brake force (the gear shifts at events).
+    fn at_stop(&mut self, t: f64, y: &[f64; N]) -> StopUpdate {
         let sc = self.sc;
         let st = VehicleState::unpack(y);
         if self.unit_clock.take_if_due(t) {
@@ -614,6 +615,7 @@ impl Model<N> for VehicleSystem<'_> {
                 self.mode.service_force_n = d.update(st.speed_m_s);
             }
         }
+        StopUpdate::Inputs
     }
 
     fn fire(&mut self, t: f64, y: &mut [f64; N], index: usize) -> Option<EndReason> {

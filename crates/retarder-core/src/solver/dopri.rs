@@ -134,6 +134,11 @@ impl<const N: usize> Dopri5<N> {
         }
     }
 
+    /// Restarts after the inputs jumped: as [`Self::restart`].
+    pub fn resume(&mut self, t: f64, y: [f64; N]) {
+        self.restart(t, y);
+    }
+
     /// Restarts at `(t, y)` after a discrete change: the stored derivative is dropped, the
     /// step size is kept.
     pub fn restart(&mut self, t: f64, y: [f64; N]) {

@@ -99,6 +99,11 @@ pub trait Integrator<const N: usize>: Sized {
     fn current(&self) -> &[f64; N];
     /// Restarts at `(t, y)` after a discrete change.
     fn reset(&mut self, t: f64, y: [f64; N]);
+    /// Restarts at `(t, y)` after the inputs jumped with every mode unchanged (a controller's
+    /// sample): the derivative is dropped; an implicit method may keep its Jacobian.
+    fn resume(&mut self, t: f64, y: [f64; N]) {
+        self.reset(t, y)
+    }
     /// Work counters so far.
     fn work(&self) -> SolverStats;
     /// Integrates towards `t_stop`, calling `on_step(step, t_end)` for each accepted step
@@ -187,6 +192,9 @@ macro_rules! one_step_integrator {
             }
             fn reset(&mut self, t: f64, y: [f64; N]) {
                 self.restart(t, y)
+            }
+            fn resume(&mut self, t: f64, y: [f64; N]) {
+                self.resume(t, y)
             }
             fn work(&self) -> SolverStats {
                 self.stats()

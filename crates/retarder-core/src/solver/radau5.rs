@@ -202,6 +202,11 @@ impl<const N: usize> Radau5<N> {
         }
     }
 
+    /// Restarts after the inputs jumped: as [`Self::restart`].
+    pub fn resume(&mut self, t: f64, y: [f64; N]) {
+        self.restart(t, y);
+    }
+
     /// Restarts at `(t, y)` after a discrete change.
     pub fn restart(&mut self, t: f64, y: [f64; N]) {
         self.c.restart(t, y);

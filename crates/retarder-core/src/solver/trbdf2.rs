@@ -83,6 +83,9 @@ pub struct TrBdf2<const N: usize> {
     contraction: f64,
     /// Whether the next advance starts after a restart.
     restarted: bool,
+    /// Whether the Jacobian was kept across a resumption ([`Self::resume`]) and not renewed
+    /// since.
+    resumed: bool,
 }
 
 impl<const N: usize> TrBdf2<N> {
@@ -95,6 +98,7 @@ impl<const N: usize> TrBdf2<N> {
             jac_valid: false,
             contraction: 1.0,
             restarted: false,
+            resumed: false,
             lu: Lu::empty(),
             lu_h: 0.0,
         }
@@ -106,6 +110,22 @@ impl<const N: usize> TrBdf2<N> {
         self.jac_valid = false;
         self.lu_h = 0.0;
         self.restarted = true;
+        self.resumed = false;
+    }
+
+    /// Restarts after the inputs jumped with the modes unchanged (a controller's sample): as
+    /// [`Self::restart`], but the Jacobian and its factorisation are kept until a step fails
+    /// its error test (or Newton needs more than two iterations a stage, as always). A
+    /// Jacobian is the state's, not the input's: a new coil current moves where the valve
+    /// goes, not how its rates depend on where it stands. Renewing it at the first rejection
+    /// matters: the filtered error estimate with a stale matrix rejects good steps (kept
+    /// regardless, the coach took 59 % more steps). The first step is still the restart's
+    /// local estimate: the step proposed before would be long after the current's jump, and the
+    /// diagnostic integrals, which choose no steps, lose accuracy there (docs/numerics.md).
+    pub fn resume(&mut self, t: f64, y: [f64; N]) {
+        self.c.restart(t, y);
+        self.restarted = true;
+        self.resumed = true;
     }
 
     /// Solves `z = base + h·d·f(t, z)` by simplified Newton from `z`; returns `(z, k)` with
@@ -269,10 +289,18 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
             // Keep the Jacobian while Newton converges fast with it (at most two
             // iterations a stage); a slower convergence asks for a fresh one.
             self.jac_valid = it2.max(it3) <= JACOBIAN_REUSE_ITERATIONS;
+            if !self.jac_valid {
+                self.resumed = false;
+            }
             return Ok(Attempt::Accepted);
         }
         self.c.stats.rejected_steps += 1;
         self.c.h = h * if err.is_finite() { fac.clamp(0.1, 0.9) } else { 0.1 };
+        if self.resumed {
+            // A Jacobian kept across a sample: renewed once the error test fails with it.
+            self.jac_valid = false;
+            self.resumed = false;
+        }
         Ok(Attempt::Rejected)
     }
 }
@@ -330,6 +358,40 @@ mod tests {
         // With the kept step, two rejections a sample (98 here: its error ~10³ times the
         // tolerance, then ~10²); with the restart's estimate about one (49).
         assert!(s.stats().rejected_steps < samples + samples / 4, "{:?}", s.stats());
+    }
+
+    /// The lag's samples resumed (the input jumps, the modes do not). Its Jacobian, −1/τ, does
+    /// not depend on the input: resumed, the one formed first serves until a step fails its
+    /// error test, then it is formed again (at most 1 + the rejections); restarted, one is
+    /// formed every sample. With small jumps (1e-7, no step rejected) that is 1 against 50;
+    /// with the large ones (0.8) every sample's first step is rejected, and the kept matrix
+    /// is renewed there. The response `y(t_k + s) = u + (y_k − u)·e^(−s/τ)` is exact either way.
+    #[test]
+    fn resuming_keeps_the_jacobian_until_a_step_is_rejected() {
+        let opts = SolverOptions { rtol: 1e-6, atol: 1e-8, ..crate::scenario::Scenario::default().simulation.solver };
+        let run = |resume: bool, low: f64| {
+            let mut sys = SampledLag { u: 1.0 };
+            let mut s = TrBdf2::new(0.0, [1.0], opts);
+            let (mut y_exact, samples) = (1.0f64, 50);
+            for k in 0..samples {
+                sys.u = if k % 2 == 0 { 1.0 } else { low };
+                if resume {
+                    s.resume(s.time(), *s.state());
+                } else {
+                    s.restart(s.time(), *s.state());
+                }
+                s.advance(&sys, 0.1 * (k + 1) as f64, |_, _| {}).unwrap();
+                y_exact = sys.u + (y_exact - sys.u) * (-0.1f64 / 0.01).exp();
+                let tolerance = 2e-5 * (1.0 - low) + opts.atol;
+                assert!((s.state()[0] - y_exact).abs() < tolerance, "sample {k}: {} vs {y_exact}", s.state()[0]);
+            }
+            s.stats()
+        };
+        let (resumed, restarted) = (run(true, 1.0 - 1e-7), run(false, 1.0 - 1e-7));
+        assert_eq!((resumed.rejected_steps, resumed.jacobian_evaluations), (0, 1), "{resumed:?}");
+        assert_eq!(restarted.jacobian_evaluations, 50, "{restarted:?}");
+        let large = run(true, 0.2);
+        assert!(large.jacobian_evaluations <= 1 + large.rejected_steps, "{large:?}");
     }
 
     /// Order 2: measured against the number of steps N, the global error falls like N^−2.
