@@ -35,6 +35,20 @@ const NEWTON_KAPPA: f64 = 0.03;
 /// Most Newton iterations per stage with which the Jacobian is kept for the next step.
 const JACOBIAN_REUSE_ITERATIONS: usize = 2;
 
+/// The step `h` shortened, if it does not reach the end of what is left of the segment
+/// (`rest`), to divide that evenly: `rest/⌈rest/h⌉`. The segment takes no more steps than it
+/// would (⌈rest/h⌉ is the fewest steps of at most h), no sliver is left before the segment's
+/// stop, and the controller's samples, whose segments are all one sample long, repeat the
+/// same few step sizes (0.1 s, 0.05 s, 0.033 s, …), so that a kept Jacobian keeps its
+/// factorisation too.
+fn evenly(h: f64, rest: f64) -> f64 {
+    if rest.is_finite() && h < rest {
+        rest / (rest / h * (1.0 - 1e-12)).ceil()
+    } else {
+        h
+    }
+}
+
 /// One accepted step's cubic Hermite interpolant.
 #[derive(Debug, Clone, Copy)]
 pub struct HermiteStep<const N: usize> {
@@ -75,6 +89,8 @@ pub struct TrBdf2<const N: usize> {
     /// Newton failure.
     jac: [[f64; N]; N],
     jac_valid: bool,
+    /// The segment's time stop (from `begin`).
+    t_stop: f64,
     /// The iteration matrix `I − h·d·J`, factorised in place, for the step size `lu_h` with
     /// the present Jacobian (0: to be factorised).
     lu: Lu<N>,
@@ -101,6 +117,7 @@ impl<const N: usize> TrBdf2<N> {
             resumed: false,
             lu: Lu::empty(),
             lu_h: 0.0,
+            t_stop: f64::INFINITY,
         }
     }
 
@@ -218,10 +235,12 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
     fn begin<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, t_stop: f64) {
         self.c.implicit_begin(sys, w, t_stop, 0.01, 2, self.restarted);
         self.restarted = false;
+        self.t_stop = t_stop;
     }
 
     fn attempt<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, h: f64, ne: usize) -> Result<Attempt, SolverError> {
         let (t, y, k1) = (self.c.t, self.c.y, self.c.f);
+        let h = evenly(h, self.t_stop - t);
         if !self.jac_valid {
             sys.jacobian(t, &y, &mut self.jac);
             self.c.stats.jacobian_evaluations += 1;
@@ -230,7 +249,10 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
         }
         let hd = h * D;
         let na = N - sys.passive_tail().min(N);
-        if self.lu_h != h {
+        // The factorisation of a step size within 1e-9 of this one serves (the segments'
+        // lengths, `t_stop − t`, differ in their last bits from one sample to the next).
+        let close = |a: f64| (a - h).abs() <= 1e-9 * h;
+        if !close(self.lu_h) {
             let jac = &self.jac;
             self.c.stats.lu_decompositions += 1;
             if !self.lu.factor_shifted(na, 1.0, hd, jac) {
@@ -392,6 +414,25 @@ mod tests {
         assert_eq!(restarted.jacobian_evaluations, 50, "{restarted:?}");
         let large = run(true, 0.2);
         assert!(large.jacobian_evaluations <= 1 + large.rejected_steps, "{large:?}");
+    }
+
+    /// A step that does not reach the stop divides what is left evenly: 0.1 s left and a step
+    /// of 0.09 s make two of 0.05 (not 0.09 and a sliver of 0.01), 0.04 s three of 0.0333;
+    /// never longer than the step asked for, never more steps than ⌈rest/h⌉; a step that
+    /// reaches the stop, or an unbounded segment, is left as it is.
+    #[test]
+    fn a_segment_is_divided_evenly() {
+        assert_eq!(evenly(0.09, 0.1), 0.05);
+        assert!((evenly(0.04, 0.1) - 0.1 / 3.0).abs() < 1e-15);
+        assert_eq!(evenly(0.1, 0.1), 0.1);
+        assert_eq!(evenly(0.3, 0.1), 0.3);
+        assert_eq!(evenly(0.3, f64::INFINITY), 0.3);
+        for k in 1..1000 {
+            let (h, rest) = (1e-4 * f64::from(k), 0.1);
+            let e = evenly(h, rest);
+            let n = (rest / e).round();
+            assert!(e <= h && (n * e - rest).abs() < 1e-12 && n <= (rest / h).ceil(), "{h}: {e}");
+        }
     }
 
     /// Order 2: measured against the number of steps N, the global error falls like N^−2.
