@@ -56,50 +56,6 @@ pub fn interp_of<D: Real>(xs: &[f64], ys: &[f64], x: D) -> D {
     (x - xs[i]) * slope + ys[i]
 }
 
-/// A model's rates `f(y)` written once over [`Real`], for [`ad_jacobian_vec`] (a closure
-/// cannot be generic over the number type).
-pub trait Rates<const N: usize> {
-    /// `f(y)` for any number type.
-    fn rates<D: Real>(&self, y: &[D; N]) -> [D; N];
-}
-
-/// The Jacobian `∂f/∂y` by forward-mode AD with vector duals: one pass of `f` carries the
-/// derivatives along `K` columns at once (`num_dual::DualSVec64<K>`), for the first `columns`
-/// columns (the rest are zero). The value part, and each transcendental function's value and
-/// slope, are computed once per pass instead of once per column, and a number that depends
-/// on none of the pass's columns carries no derivative at all. The same derivatives as
-/// [`ad_jacobian`]'s, by the same rules.
-pub fn ad_jacobian_vec<const N: usize, const K: usize>(
-    y: &[f64; N],
-    columns: usize,
-    f: &impl Rates<N>,
-    jac: &mut [[f64; N]; N],
-) {
-    use num_dual::{Derivative, DualSVec64};
-    let columns = columns.min(N);
-    for row in jac.iter_mut() {
-        row[columns..].iter_mut().for_each(|x| *x = 0.0);
-    }
-    for j0 in (0..columns).step_by(K) {
-        let yd: [DualSVec64<K>; N] = std::array::from_fn(|i| {
-            let x = DualSVec64::<K>::new(y[i], Derivative::none());
-            if (j0..(j0 + K).min(columns)).contains(&i) {
-                x.derivative(i - j0)
-            } else {
-                x
-            }
-        });
-        let r = f.rates(&yd);
-        for (row, ri) in jac.iter_mut().zip(&r) {
-            let width = K.min(columns - j0);
-            match &ri.eps.0 {
-                Some(d) => row[j0..j0 + width].copy_from_slice(&d.as_slice()[..width]),
-                None => row[j0..j0 + width].iter_mut().for_each(|x| *x = 0.0),
-            }
-        }
-    }
-}
-
 /// The Jacobian `∂f/∂y` of a model written once over [`Real`], by forward-mode AD: one pass
 /// of `f` with dual numbers per column, for the first `columns` columns (the rest, the
 /// columns of passive states, are zero).
@@ -118,54 +74,6 @@ pub fn ad_jacobian<const N: usize>(
         let r = f(&yd);
         for (row, ri) in jac.iter_mut().zip(&r) {
             row[j] = ri.eps;
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A map with the functions the models use (products, a power, sqrt, asin, acos, exp) and
-    /// a state on which no rate depends (the last, as the passive tail).
-    struct Sample;
-
-    impl Rates<6> for Sample {
-        fn rates<D: Real>(&self, y: &[D; 6]) -> [D; 6] {
-            let [a, b, c, d, e, _] = *y;
-            [a * a * b, (c * 0.5).asin() * a, b.exp() + c.powf(1.4), a / d, e.sqrt() * (d * 0.25).acos(), D::from(3.0)]
-        }
-    }
-
-    /// The vector-mode Jacobian against the derivatives by hand, in passes of 4 (two passes,
-    /// the second one column short) and of 8 (one), for the first five columns:
-    /// ∂(a²b) = (2ab, a²), ∂(a·asin(c/2)) = (asin(c/2), a/(2√(1 − c²/4))),
-    /// ∂(eᵇ + c^1.4) = (eᵇ, 1.4·c^0.4), ∂(a/d) = (1/d, −a/d²),
-    /// ∂(√e·acos(d/4)) = (−√e/(4√(1 − d²/16)), acos(d/4)/(2√e)); the sixth column is zero.
-    #[test]
-    fn the_vector_jacobian_is_the_derivatives_by_hand() {
-        let y = [1.3, 0.7, 0.9, 1.7, 2.2, 5.0];
-        let [a, b, c, d, e, _] = y;
-        let mut exact = [[0.0; 6]; 6];
-        exact[0][0] = 2.0 * a * b;
-        exact[0][1] = a * a;
-        exact[1][0] = (c / 2.0f64).asin();
-        exact[1][2] = a / (2.0 * (1.0 - c * c / 4.0).sqrt());
-        exact[2][1] = b.exp();
-        exact[2][2] = 1.4 * c.powf(0.4);
-        exact[3][0] = 1.0 / d;
-        exact[3][3] = -a / (d * d);
-        exact[4][3] = -e.sqrt() / (4.0 * (1.0 - d * d / 16.0).sqrt());
-        exact[4][4] = (d / 4.0f64).acos() / (2.0 * e.sqrt());
-        let mut four = [[f64::NAN; 6]; 6];
-        let mut eight = [[f64::NAN; 6]; 6];
-        ad_jacobian_vec::<6, 4>(&y, 5, &Sample, &mut four);
-        ad_jacobian_vec::<6, 8>(&y, 5, &Sample, &mut eight);
-        for (i, row) in exact.iter().enumerate() {
-            for (j, x) in row.iter().enumerate() {
-                assert!((four[i][j] - x).abs() < 1e-14, "K = 4, ({i}, {j}): {} against {x}", four[i][j]);
-                assert!((eight[i][j] - x).abs() < 1e-14, "K = 8, ({i}, {j}): {} against {x}", eight[i][j]);
-            }
         }
     }
 }

@@ -71,18 +71,6 @@ crate::named_state! {
     }
 }
 
-/// The full level's rates at time `t`, for the vector-mode Jacobian.
-struct RatesAt<'s, 'a, P: DrivelinePart, const L: usize> {
-    sys: &'s FullSystem<'a, P, L>,
-    t: f64,
-}
-
-impl<P: DrivelinePart + 'static, const L: usize> crate::real::Rates<L> for RatesAt<'_, '_, P, L> {
-    fn rates<D: Real>(&self, y: &[D; L]) -> [D; L] {
-        self.sys.evaluate(self.t, &FullState::<D, P>::unpack(y)).rate.pack()
-    }
-}
-
 /// Number of continuous states (without a part).
 pub const N: usize = <FullState<f64> as Layout<f64>>::LEN;
 
@@ -419,9 +407,12 @@ impl<P: DrivelinePart + 'static, const L: usize> OdeSystem<L> for FullSystem<'_,
     }
 
     fn jacobian(&self, t: f64, y: &[f64; L], jac: &mut [[f64; L]; L]) {
-        // Four columns a pass: 12 % less wall time on the coach's pass than one (8 and 16
-        // are slower: the derivative vectors outgrow the work they share).
-        crate::real::ad_jacobian_vec::<L, 4>(y, L - passive::<P>(), &RatesAt { sys: self, t }, jac);
+        crate::real::ad_jacobian(
+            y,
+            L - passive::<P>(),
+            |yd| self.evaluate(t, &FullState::<_, P>::unpack(yd)).rate.pack(),
+            jac,
+        );
     }
 
     fn event_count(&self) -> usize {
