@@ -221,19 +221,8 @@ mod tests {
         let v = 50.0 / 3.6;
         let g = steady_grade(&sc, v, 2000.0, 0);
         // At that grade the vehicle neither accelerates nor brakes.
-        let th = (g / 100.0f64).atan();
-        let f = longitudinal(
-            &sc.vehicle,
-            &sc.ambient,
-            &LongitudinalInput {
-                speed_m_s: v,
-                sin_theta: th.sin(),
-                cos_theta: th.cos(),
-                propshaft_torque_nm: 0.0 + 2000.0,
-                service_force_n: 0.0,
-            },
-        );
-        assert!(f.accel_m_s2.abs() < 1e-9, "{}", f.accel_m_s2);
+        let a = acceleration(&sc, v, g, 2000.0);
+        assert!(a.abs() < 1e-9, "{a}");
         // More torque holds a steeper grade; engine drag in a low gear adds to it.
         assert!(steady_grade(&sc, v, 3000.0, 0) < g);
         assert!(steady_grade(&sc, v, 2000.0, 1) < g);
