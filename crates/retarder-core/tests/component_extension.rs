@@ -256,7 +256,7 @@ fn a_part_defined_in_a_test_shows_in_the_names_the_columns_and_every_closure() {
     assert_eq!(heat, *col("shaft_drag_coolant_heat_j").last().unwrap());
     let heat_rows = trapezoid(&t, &col("shaft_drag_coolant_heat_w"));
     assert!((heat_rows - heat).abs() < 2e-3 * heat, "{heat_rows} against {heat}");
-    assert!(s.thermal.heat_balance_relative_residual < 1e-7, "{:?}", s.thermal);
+    assert!(s.thermal.heat_balance_relative_residual < 1e-10, "{:?}", s.thermal);
 
     // The part's own balance: work = coolant heat + air heat + C·ΔT_h.
     let t_h = *col("shaft_drag_temperature_k").last().unwrap();

@@ -44,7 +44,8 @@ fn energy_and_heat_close_on_a_descent_with_service_brakes() {
     let s = &r.summary;
     assert!(s.vehicle.energy.service_j > 1e6, "the service brakes must work: {:?}", s.vehicle.energy);
     assert!(s.vehicle.energy.relative_residual < 1e-6, "energy {:?}", s.vehicle.energy);
-    assert!(s.thermal.heat_balance_relative_residual < 1e-6, "heat {:?}", s.thermal);
+    // The heat balance is linear in the states: the solver keeps it to rounding (docs/numerics.md).
+    assert!(s.thermal.heat_balance_relative_residual < 1e-10, "heat {:?}", s.thermal);
     // And gravity's work is m·g·Δz of the route as driven.
     let x_end = r.series.last("distance_m").unwrap();
     let mg_dz = sc.vehicle.mass_kg * 9.80665 * (sc.route.elevation_at(0.0) - sc.route.elevation_at(x_end));

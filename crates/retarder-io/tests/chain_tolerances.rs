@@ -17,14 +17,13 @@ fn coach(sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
 
 /// The coach on the first 300 s of the pass at the default tolerances (rtol = atol = 1e-6)
 /// against a reference a hundred times tighter (1e-8). On every row the speed within
-/// 0.005 km/h, the coil current within 0.002 A (a fifth of its ripple, 0.010 A), the sump
-/// pressure within 250 Pa (the valve's static band is ±7 kPa), the retarder's torque within
-/// 5 N m; on 99 % of the rows within 0.004 km/h, 3e-4 A, 50 Pa and 1 N m. The worst rows are
-/// the onset of braking at 27 s, where the pressure rises by 10 kPa/s as the supply port opens
-/// and 100 Pa is 10 ms. Measured: every row 3.8e-3 km/h, 7.4e-4 A, 119 Pa, 2.4 N m (at 25.5–
-/// 28.5 s); 99 % of the rows 2.7e-3 km/h, 1.2e-4 A, 23 Pa, 0.46 N m; 9 628 steps against the
-/// reference's 32 161. With the spool in the step-size control and a Jacobian a sample
-/// (542699c) the worst rows of the whole pass were 5e-4 km/h, 9e-5 A, 19 Pa, 0.35 N m.
+/// 0.003 km/h, the coil current within 3e-4 A (a thirtieth of its former ripple, 0.010 A), the
+/// sump pressure within 60 Pa (the valve's static band is ±7 kPa), the retarder's torque within
+/// 1.5 N m; on 99 % of the rows within 0.002 km/h, 1e-4 A, 25 Pa and 0.4 N m. Measured
+/// (2026-12-22, a resumed sample going on with the step proposed last): every row 1.3e-3 km/h,
+/// 7.5e-5 A, 23.5 Pa, 0.55 N m (at 267–300 s); 99 % of the rows 1.2e-3 km/h, 2.8e-5 A, 10 Pa,
+/// 0.17 N m. Before, with each sample's first step from the restart's estimate (338873c), the
+/// onset of braking at 27 s was the worst: 3.8e-3 km/h, 7.4e-4 A, 119 Pa, 2.4 N m.
 #[test]
 fn the_chains_tolerances_leave_its_results_where_a_tighter_run_has_them() {
     let run = coach(&[]);
@@ -32,10 +31,10 @@ fn the_chains_tolerances_leave_its_results_where_a_tighter_run_has_them() {
     let (a, b) = (&run.series, &reference.series);
     assert_eq!(a.len(), b.len());
     for (column, every_row, most_rows) in [
-        ("speed_km_h", 0.005, 0.004),
-        ("coil_current_a", 0.002, 3e-4),
-        ("sump_pressure_gauge_pa", 250.0, 50.0),
-        ("retarder_torque_nm", 5.0, 1.0),
+        ("speed_km_h", 0.003, 0.002),
+        ("coil_current_a", 3e-4, 1e-4),
+        ("sump_pressure_gauge_pa", 60.0, 25.0),
+        ("retarder_torque_nm", 1.5, 0.4),
     ] {
         let (x, y) = (a.column(column), b.column(column));
         let mut off: Vec<f64> = x.iter().zip(&y).map(|(p, q)| (p - q).abs()).collect();

@@ -72,7 +72,9 @@ fn the_published_powers_of_retarder_and_engine_brake() {
     // Nothing derates in these 20 s, and the closures hold with the engine brake fitted.
     assert_eq!(s.thermal.min_derate_factor, 1.0);
     assert!(s.vehicle.energy.relative_residual < 1e-6, "{}", s.vehicle.energy.relative_residual);
-    assert!(s.thermal.heat_balance_relative_residual < 1e-6, "{}", s.thermal.heat_balance_relative_residual);
+    // The coolant's heat is a linear invariant of the states, kept by the solver's Newton
+    // iteration to rounding (docs/numerics.md): 1e-10, not the tolerance.
+    assert!(s.thermal.heat_balance_relative_residual < 1e-10, "{}", s.thermal.heat_balance_relative_residual);
 }
 
 /// ZF Intarder: "4000 N m, available within 1 s". At 60 km/h (ω_p = 109 rad/s, below the
@@ -214,7 +216,7 @@ fn the_vr3250_peak_on_cool_oil_and_its_sustained_power() {
     let start = oil.protection_start_time_s.expect("the oil protection acts");
     assert!((10.0..25.0).contains(&start), "{start} s");
     assert!(r.summary.thermal.peak_coolant_temperature_c < 95.0);
-    assert!(r.summary.thermal.heat_balance_relative_residual < 1e-6);
+    assert!(r.summary.thermal.heat_balance_relative_residual < 1e-10);
     assert!(r.summary.vehicle.energy.relative_residual < 1e-6);
 }
 
@@ -285,7 +287,7 @@ fn the_water_retarders_peak_and_its_gain_over_an_oil_retarder() {
     // The water retarder's heat enters the coolant at once: no oil columns, and its coolant
     // balance closes with P_ret as the source.
     assert!(water.series.index("retarder_oil_temperature_c").is_none());
-    assert!(water.summary.thermal.heat_balance_relative_residual < 1e-6);
+    assert!(water.summary.thermal.heat_balance_relative_residual < 1e-10);
 }
 
 /// A primary retarder turns at `k·ω_p` with `k = G·s` and brakes the propeller shaft with
@@ -479,7 +481,7 @@ fn the_scania_r4100_reaches_its_rating() {
             assert!(w[k] >= 100.0, "row {k}: {} rad/s", w[k]);
             assert!((torque[k] - rating).abs() < 0.03 * rating, "{rating} N m: {} N m at {} s", torque[k], t[k]);
         }
-        assert!(r.summary.thermal.heat_balance_relative_residual < 1e-6);
+        assert!(r.summary.thermal.heat_balance_relative_residual < 1e-10);
         assert!(r.summary.vehicle.energy.relative_residual < 1e-6);
     }
 }

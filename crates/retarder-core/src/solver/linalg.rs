@@ -3,11 +3,14 @@
 #![allow(clippy::needless_range_loop)]
 
 /// An LU factorisation `P·A = L·U` of the leading `n × n` block of an N×N matrix, stored in
-/// place (the rest is not used: the trailing states of a system whose rates depend on no state
-/// are solved by the caller).
+/// place **by columns** (`cols[j][i]` is the entry of row i, column j; the rest is not used:
+/// the trailing states of a system whose rates depend on no state are solved by the caller).
+/// By columns, every inner loop of the elimination and of both substitutions runs along one
+/// contiguous column (`x[j+1..n] −= x_j·L[j+1..n, j]`, `x[..j] −= x_j·U[..j, j]`), which the
+/// compiler vectorises; by rows the substitutions would stride across them.
 #[derive(Debug, Clone, Copy)]
 pub struct Lu<const N: usize> {
-    lu: [[f64; N]; N],
+    cols: [[f64; N]; N],
     /// The reciprocals of U's diagonal.
     inv: [f64; N],
     piv: [usize; N],
@@ -15,59 +18,71 @@ pub struct Lu<const N: usize> {
 }
 
 impl<const N: usize> Lu<N> {
-    /// Factorises `a`; `None` if it is singular to working precision.
+    /// Factorises `a` (given by rows); `None` if it is singular to working precision.
     pub fn new(a: [[f64; N]; N]) -> Option<Self> {
         Self::leading(a, N)
     }
 
-    /// Factorises the leading `n × n` block of `a`.
+    /// Factorises the leading `n × n` block of `a` (given by rows).
     pub fn leading(a: [[f64; N]; N], n: usize) -> Option<Self> {
-        let mut lu = Self { lu: a, inv: [0.0; N], piv: [0; N], n };
+        let mut lu = Self::empty();
+        for (j, col) in lu.cols[..n].iter_mut().enumerate() {
+            for (i, c) in col[..n].iter_mut().enumerate() {
+                *c = a[i][j];
+            }
+        }
         lu.factor_in_place(n).then_some(lu)
     }
 
     /// Storage for [`Lu::factor_shifted`], holding nothing yet.
     pub fn empty() -> Self {
-        Self { lu: [[0.0; N]; N], inv: [0.0; N], piv: [0; N], n: 0 }
+        Self { cols: [[0.0; N]; N], inv: [0.0; N], piv: [0; N], n: 0 }
     }
 
     /// Factorises, in this storage, the leading `n × n` block of the iteration matrix
     /// `d·I − s·J` of an implicit method; `false` if it is singular (the factorisation is then
-    /// not usable). The rows are filled as slices, which the compiler vectorises.
+    /// not usable).
     pub fn factor_shifted(&mut self, n: usize, d: f64, s: f64, jac: &[[f64; N]; N]) -> bool {
-        for (i, (row, jrow)) in self.lu[..n].iter_mut().zip(&jac[..n]).enumerate() {
-            for (a, j) in row[..n].iter_mut().zip(&jrow[..n]) {
-                *a = 0.0 - s * j;
+        for (j, col) in self.cols[..n].iter_mut().enumerate() {
+            for (c, jrow) in col[..n].iter_mut().zip(&jac[..n]) {
+                *c = 0.0 - s * jrow[j];
             }
-            row[i] = d - s * jrow[i];
+            col[j] += d;
         }
         self.factor_in_place(n)
     }
 
+    /// Right-looking elimination with partial pivoting, column by column.
     fn factor_in_place(&mut self, n: usize) -> bool {
         self.n = n;
-        let (a, piv, inv) = (&mut self.lu, &mut self.piv, &mut self.inv);
+        let (a, piv, inv) = (&mut self.cols, &mut self.piv, &mut self.inv);
         for k in 0..n {
-            let (p, max) = (k..n).map(|i| (i, a[i][k].abs())).fold((k, -1.0), |b, c| if c.1 > b.1 { c } else { b });
+            let col = &a[k];
+            let (p, max) = (k..n).map(|i| (i, col[i].abs())).fold((k, -1.0), |b, c| if c.1 > b.1 { c } else { b });
             if max.is_nan() || max <= 0.0 || max.is_infinite() {
                 self.n = 0;
                 return false;
             }
             piv[k] = p;
             if p != k {
-                // Only the leading block: a whole row of N would cost a call to memcpy.
-                let (upper, lower) = a.split_at_mut(p);
-                upper[k][..n].swap_with_slice(&mut lower[0][..n]);
+                for c in a[..n].iter_mut() {
+                    c.swap(k, p);
+                }
             }
-            let (top, bottom) = a.split_at_mut(k + 1);
-            let pivot_row = &top[k];
-            let r = 1.0 / pivot_row[k];
+            let (done, rest) = a.split_at_mut(k + 1);
+            let pivot_col = &mut done[k];
+            let r = 1.0 / pivot_col[k];
             inv[k] = r;
-            for row in bottom[..n - k - 1].iter_mut() {
-                let f = row[k] * r;
-                row[k] = f;
-                for (r, p) in row[k + 1..n].iter_mut().zip(&pivot_row[k + 1..n]) {
-                    *r -= f * p;
+            for l in pivot_col[k + 1..n].iter_mut() {
+                *l *= r;
+            }
+            let l = &pivot_col[k + 1..n];
+            for c in rest[..n - k - 1].iter_mut() {
+                let u = c[k];
+                if u != 0.0 {
+                    for (x, l) in c[k + 1..n].iter_mut().zip(l) {
+                        *x -= u * l;
+                    }
                 }
             }
         }
@@ -75,34 +90,36 @@ impl<const N: usize> Lu<N> {
     }
 
     /// Solves `A·x = b` for the leading block; the trailing entries of `b` are returned as
-    /// they are. Column-oriented substitution (`x_i −= l_ij·x_j` for all i below j): the updates
-    /// are independent, where row-oriented dot products would wait on one long chain of adds.
+    /// they are.
     pub fn solve(&self, b: &[f64; N]) -> [f64; N] {
         let mut x = *b;
         self.solve_in_place(&mut x);
         x
     }
 
-    /// [`Lu::solve`] in the storage of `b`, which it overwrites with `x`.
+    /// [`Lu::solve`] in the storage of `b`, which it overwrites with `x`: column-oriented
+    /// substitution, `x_i −= l_ij·x_j` for all i below j, then `x_i −= u_ij·x_j` above it.
     pub fn solve_in_place(&self, x: &mut [f64; N]) {
         let n = self.n;
         for k in 0..n {
             x.swap(k, self.piv[k]);
         }
         for j in 0..n {
-            let xj = x[j];
+            let (head, below) = x[..n].split_at_mut(j + 1);
+            let xj = head[j];
             if xj != 0.0 {
-                for i in j + 1..n {
-                    x[i] -= self.lu[i][j] * xj;
+                for (xi, l) in below.iter_mut().zip(&self.cols[j][j + 1..n]) {
+                    *xi -= l * xj;
                 }
             }
         }
         for j in (0..n).rev() {
-            x[j] *= self.inv[j];
-            let xj = x[j];
+            let (above, rest) = x[..n].split_at_mut(j);
+            rest[0] *= self.inv[j];
+            let xj = rest[0];
             if xj != 0.0 {
-                for i in 0..j {
-                    x[i] -= self.lu[i][j] * xj;
+                for (xi, u) in above.iter_mut().zip(&self.cols[j][..j]) {
+                    *xi -= u * xj;
                 }
             }
         }

@@ -420,15 +420,17 @@ pub(crate) fn restart_step<const N: usize, S: OdeSystem<N>>(
     h_kept.min((4.0 * starting_step(sys, w, t, y, f, order, stats)).max(1e-10))
 }
 
-/// `f = f(t, y)` for a (re)starting step, counted, refused if not finite.
+/// `f = f(t, y)` and the event functions `g` for a (re)starting step, counted, refused if
+/// `f` is not finite.
 pub(crate) fn derivative_at<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t: f64,
     y: &[f64; N],
     f: &mut [f64; N],
+    g: &mut [f64],
     stats: &mut SolverStats,
 ) -> Result<(), SolverError> {
-    sys.rhs(t, y, f);
+    sys.rhs_and_events(t, y, f, g);
     stats.rhs_evaluations += 1;
     if f.iter().all(|v| v.is_finite()) {
         Ok(())

@@ -134,17 +134,18 @@ where
     S: OdeSystem<N>,
     R: StepControl,
 {
+    let ne = sys.event_count();
+    let mut g0 = [0.0; MAX_EVENTS];
     let c = m.core();
-    if !c.f_valid {
-        derivative_at(sys, c.t, &c.y, &mut c.f, &mut c.stats)?;
+    // The event functions at the start, with the derivative if it is stale (one evaluation).
+    if c.f_valid {
+        sys.events(c.t, &c.y, &mut g0[..ne]);
+    } else {
+        derivative_at(sys, c.t, &c.y, &mut c.f, &mut g0[..ne], &mut c.stats)?;
         c.f_valid = true;
     }
     let w = Weights::new(sys, &c.opts);
     m.begin(sys, &w, t_stop);
-    let ne = sys.event_count();
-    let mut g0 = [0.0; MAX_EVENTS];
-    let c = m.core();
-    sys.events(c.t, &c.y, &mut g0[..ne]);
     loop {
         let c = m.core();
         if c.t >= t_stop {

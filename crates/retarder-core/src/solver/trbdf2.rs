@@ -49,6 +49,36 @@ fn evenly(h: f64, rest: f64) -> f64 {
     }
 }
 
+/// The iteration matrix `M = I − h·d·J` of a system whose trailing `N − na` states are passive
+/// (no rate depends on them: J's last columns are zero), solved by blocks:
+///
+/// ```text
+/// M = [ I − hd·J_aa   0 ]      M·x = r:   x_a = (I − hd·J_aa)⁻¹·r_a   (the LU of the leading block)
+///     [  −hd·J_pa     I ]                 x_p = r_p + hd·J_pa·x_a
+/// ```
+/// This is Newton's own matrix, not an approximation of it: the passive states (the energy and
+/// heat integrals) are corrected with the active ones, so that every linear invariant `cᵀy` of
+/// the system (`cᵀf ≡ 0`, hence `cᵀJ = 0`: the coolant's heat against the heats that feed and
+/// cool it) holds after every iteration, converged or not — `cᵀM = cᵀ`, so the iteration
+/// `z ← z + M⁻¹·(ψ + hd·f(z) − z)` gives `cᵀz = cᵀψ` (docs/numerics.md).
+struct IterationMatrix<'a, const N: usize> {
+    lu: &'a Lu<N>,
+    jac: &'a [[f64; N]; N],
+    na: usize,
+    hd: f64,
+}
+
+impl<const N: usize> IterationMatrix<'_, N> {
+    /// `x = M⁻¹·r`, in the storage of `r`.
+    fn solve_in_place(&self, x: &mut [f64; N]) {
+        self.lu.solve_in_place(x);
+        for p in self.na..N {
+            let coupling: f64 = self.jac[p][..self.na].iter().zip(&x[..self.na]).map(|(j, xa)| j * xa).sum();
+            x[p] += self.hd * coupling;
+        }
+    }
+}
+
 /// One accepted step's cubic Hermite interpolant.
 #[derive(Debug, Clone, Copy)]
 pub struct HermiteStep<const N: usize> {
@@ -136,9 +166,11 @@ impl<const N: usize> TrBdf2<N> {
     /// Jacobian is the state's, not the input's: a new coil current moves where the valve
     /// goes, not how its rates depend on where it stands. Renewing it at the first rejection
     /// matters: the filtered error estimate with a stale matrix rejects good steps (kept
-    /// regardless, the coach took 59 % more steps). The first step is still the restart's
-    /// local estimate: the step proposed before would be long after the current's jump, and the
-    /// diagnostic integrals, which choose no steps, lose accuracy there (docs/numerics.md).
+    /// regardless, the coach took 59 % more steps). The first step is the one proposed last
+    /// (divided evenly into what is left of the sample), not the restart's local estimate: on
+    /// the coach's pass 15 % fewer steps and no evaluation for the estimate. A long first step
+    /// cannot spoil the diagnostic integrals: Newton corrects them with the states
+    /// ([`IterationMatrix`]), so the heat balance holds to rounding.
     pub fn resume(&mut self, t: f64, y: [f64; N]) {
         self.c.restart(t, y);
         self.restarted = true;
@@ -158,7 +190,7 @@ impl<const N: usize> TrBdf2<N> {
         contraction: &mut f64,
         sys: &S,
         w: &Weights<N>,
-        lu: &Lu<N>,
+        m: &IterationMatrix<N>,
         t: f64,
         base: &[f64; N],
         mut z: [f64; N],
@@ -174,7 +206,7 @@ impl<const N: usize> TrBdf2<N> {
             for i in 0..N {
                 dz[i] = base[i] + hd * dz[i] - z[i];
             }
-            lu.solve_in_place(&mut dz);
+            m.solve_in_place(&mut dz);
             for i in 0..N {
                 z[i] += dz[i];
             }
@@ -233,7 +265,8 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
     }
 
     fn begin<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, t_stop: f64) {
-        self.c.implicit_begin(sys, w, t_stop, 0.01, 2, self.restarted);
+        // A resumed sample goes on with the step proposed last; a restart estimates it afresh.
+        self.c.implicit_begin(sys, w, t_stop, 0.01, 2, self.restarted && !self.resumed);
         self.restarted = false;
         self.t_stop = t_stop;
     }
@@ -264,6 +297,7 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
             self.lu_h = h;
         }
         let lu = &self.lu;
+        let m = IterationMatrix { lu, jac: &self.jac, na, hd };
         // Stage 2 (trapezoidal rule to t + γh).
         let mut base2 = y;
         let mut guess2 = y;
@@ -272,7 +306,7 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
             guess2[i] += GAMMA * h * k1[i];
         }
         let Some((_, k2, it2)) =
-            Self::newton(&mut self.c.stats, &mut self.contraction, sys, w, lu, t + GAMMA * h, &base2, guess2, hd)
+            Self::newton(&mut self.c.stats, &mut self.contraction, sys, w, &m, t + GAMMA * h, &base2, guess2, hd)
         else {
             return Ok(self.newton_failed(h));
         };
@@ -284,7 +318,7 @@ impl<const N: usize> StepMethod<N> for TrBdf2<N> {
             guess3[i] += h * (W * k1[i] + (W + D) * k2[i]);
         }
         let Some((y_new, k3, it3)) =
-            Self::newton(&mut self.c.stats, &mut self.contraction, sys, w, lu, t + h, &base3, guess3, hd)
+            Self::newton(&mut self.c.stats, &mut self.contraction, sys, w, &m, t + h, &base3, guess3, hd)
         else {
             return Ok(self.newton_failed(h));
         };
@@ -404,7 +438,9 @@ mod tests {
                 }
                 s.advance(&sys, 0.1 * (k + 1) as f64, |_, _| {}).unwrap();
                 y_exact = sys.u + (y_exact - sys.u) * (-0.1f64 / 0.01).exp();
-                let tolerance = 2e-5 * (1.0 - low) + opts.atol;
+                // 2e-5 of the jump, and one unit of the error weight (atol + rtol·|y|, |y| ≈ 1):
+                // resumed, a sample of small jumps is one step of 0.1 s, accurate to that.
+                let tolerance = 2e-5 * (1.0 - low) + opts.atol + opts.rtol;
                 assert!((s.state()[0] - y_exact).abs() < tolerance, "sample {k}: {} vs {y_exact}", s.state()[0]);
             }
             s.stats()
@@ -432,6 +468,51 @@ mod tests {
             let e = evenly(h, rest);
             let n = (rest / e).round();
             assert!(e <= h && (n * e - rest).abs() < 1e-12 && n <= (rest / h).ceil(), "{h}: {e}");
+        }
+    }
+
+    /// A body of heat capacity C heated by `q_in = P·(1 + ½·sin t)·(1 − T/T_max)` and cooled by
+    /// `q_out = k·(T − T_a)^1.3` (a radiator's law), with the two heats integrated as passive
+    /// states. `C·(T − T₀) − E_in + E_out` is a linear invariant (`cᵀf ≡ 0`): Newton's matrix
+    /// solved by blocks keeps it after every iteration, so it holds to rounding (1e-12 of the
+    /// heat moved) even at a loose tolerance whose iterations stop far from convergence.
+    /// Without the passive states' coupling `hd·J_pa·x_a` it is off by 9e-6 at rtol 1e-3.
+    struct HeatedBody;
+
+    const C_J_K: f64 = 2.0e5;
+
+    impl OdeSystem<3> for HeatedBody {
+        fn rhs(&self, t: f64, y: &[f64; 3], dy: &mut [f64; 3]) {
+            let q_in = 4.0e5 * (1.0 + 0.5 * t.sin()) * (1.0 - y[0] / 400.0);
+            let q_out = 900.0 * (y[0] - 20.0).max(0.0).powf(1.3);
+            dy[0] = (q_in - q_out) / C_J_K;
+            dy[1] = q_in;
+            dy[2] = q_out;
+        }
+        fn passive_tail(&self) -> usize {
+            2
+        }
+        fn atol_scale(&self) -> [f64; 3] {
+            [1.0, f64::INFINITY, f64::INFINITY]
+        }
+    }
+
+    #[test]
+    fn newton_keeps_a_linear_invariant_of_the_passive_integrals() {
+        for tol in [1e-3, 1e-6] {
+            let opts = SolverOptions { rtol: tol, atol: tol, ..crate::scenario::Scenario::default().simulation.solver };
+            let mut s = TrBdf2::new(0.0, [20.0, 0.0, 0.0], opts);
+            let mut worst: f64 = 0.0;
+            s.advance(&HeatedBody, 200.0, |st, te| {
+                let y = st.eval(te);
+                worst = worst.max((C_J_K * (y[0] - 20.0) - y[1] + y[2]).abs());
+            })
+            .unwrap();
+            let y = s.state();
+            assert!(y[0] > 100.0 && y[2] > 0.3 * y[1], "the body warmed and cooled: {y:?}");
+            let end = (C_J_K * (y[0] - 20.0) - y[1] + y[2]).abs() / y[1];
+            worst /= y[1];
+            assert!(end < 1e-12 && worst < 1e-12, "tolerance {tol}: {end:e} at the end, {worst:e} on the way");
         }
     }
 
