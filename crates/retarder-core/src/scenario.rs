@@ -261,6 +261,7 @@ impl Scenario {
                 stage_reference: crate::control::StageReference::Current,
                 oil_protection: crate::thermal::OilProtection { start_c: 0.0, band_k: 0.0, min_factor: 0.0 },
                 overlap_compensation: false,
+                grade_preview_s: 0.0,
             },
             driver: DriverParams {
                 service_brakes: false,

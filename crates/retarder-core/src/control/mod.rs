@@ -99,6 +99,10 @@ pub struct ControlParams {
     /// Whether the valve driver jumps across the valve's overlap when the command turns
     /// (`control.overlap_compensation`; full level, control::overlap).
     pub overlap_compensation: bool,
+    /// The route map's preview time t_p [s] (`control.grade_preview_s`; 0: off; full level,
+    /// constant-speed mode): the unit adds to the PID's demand the brakes' torque that holds
+    /// the set speed where the vehicle will be after t_p (control::unit, docs/control.md).
+    pub grade_preview_s: f64,
 }
 
 /// The default demand of each retarder stage: stage k gives u = k/5 (docs/physics.md §6).

@@ -132,13 +132,21 @@ impl Pid {
 
     /// One sample: error `e` [m/s], output limit `u_max` → demand in [0, u_max].
     pub fn update(&mut self, error: f64, u_max: f64) -> f64 {
+        self.update_with_feedforward(error, 0.0, u_max)
+    }
+
+    /// One sample with a feedforward `u_ff` added to the output: `u = u_ff + K_p·e + I + K_d·ė`
+    /// in [0, u_max]; the conditional anti-windup keeps `u_ff + I` within `[0, u_max]` (the
+    /// integral becomes the correction of the feedforward, of either sign). `u_ff = 0` is
+    /// [`Self::update`], bit for bit.
+    pub fn update_with_feedforward(&mut self, error: f64, u_ff: f64, u_max: f64) -> f64 {
         let p = &self.params;
         // The dead band: the error past ±δ (continuous at the band's edges).
         let error =
             if p.dead_band_m_s > 0.0 { error.signum() * (error.abs() - p.dead_band_m_s).max(0.0) } else { error };
         let de = self.last_error.map_or(0.0, |e0| (error - e0) / p.sample_time_s);
         self.last_error = Some(error);
-        let raw = p.kp * error + self.integral + p.kd * de;
+        let raw = u_ff + (p.kp * error + self.integral + p.kd * de);
         let u = raw.clamp(0.0, u_max);
         self.limited = raw > u_max && u_max < 1.0;
         let step = p.ki * p.sample_time_s * error;
@@ -147,7 +155,7 @@ impl Pid {
                 let saturated_high = raw >= u_max && error > 0.0;
                 let saturated_low = raw <= 0.0 && error < 0.0;
                 if !(saturated_high || saturated_low) {
-                    self.integral = (self.integral + step).clamp(0.0, u_max);
+                    self.integral = (self.integral + step).clamp(-u_ff, u_max - u_ff);
                 }
             }
             AntiWindup::BackCalculation { tracking_time_s } => {
@@ -207,6 +215,37 @@ mod tests {
         assert!((pid.update(0.15, 1.0) - 0.4).abs() < 1e-12);
         assert!((pid.integral - 0.3025).abs() < 1e-12);
         assert!((pid.update(-0.2, 1.0) - (2.0 * -0.1 + 0.3025)).abs() < 1e-12);
+    }
+
+    /// With a feedforward u_ff the output is u_ff + K_p·e + I, and the conditional
+    /// anti-windup keeps u_ff + I in [0, u_max]: the integral may go negative, down to −u_ff
+    /// (a feedforward that asks too much), and stops at u_max − u_ff.
+    #[test]
+    fn a_feedforward_adds_to_the_output_and_bounds_the_integral() {
+        let mut pid = Pid::new(PidParams::with_gains(0.5, 1.0, 0.0, 0.1));
+        // e = 0.2: u = 0.3 + 0.1 + 0 = 0.4; I += 1·0.1·0.2 = 0.02.
+        assert!((pid.update_with_feedforward(0.2, 0.3, 1.0) - 0.4).abs() < 1e-15);
+        assert!((pid.integral - 0.02).abs() < 1e-15);
+        // Integral action alone (K_p = 0), too slow for 100 samples (e = −1): I falls by 0.1 a
+        // sample and is clamped at −u_ff = −0.3, where the output u_ff + I is 0.
+        let mut pid = Pid::new(PidParams::with_gains(0.0, 1.0, 0.0, 0.1));
+        for _ in 0..100 {
+            assert!(pid.update_with_feedforward(-1.0, 0.3, 1.0) >= 0.0);
+        }
+        assert!((pid.integral + 0.3).abs() < 1e-12, "{}", pid.integral);
+        assert!(pid.update_with_feedforward(0.0, 0.3, 1.0).abs() < 1e-12);
+        // Held on the ceiling u_max = 0.5 with e = 1: I ends at u_max − u_ff = 0.2.
+        let mut pid = Pid::new(PidParams::with_gains(0.0, 1.0, 0.0, 0.1));
+        for _ in 0..100 {
+            pid.update_with_feedforward(1.0, 0.3, 0.5);
+        }
+        assert!((pid.integral - 0.2).abs() < 1e-12, "{}", pid.integral);
+        // No feedforward: update itself.
+        let (mut a, mut b) = (Pid::new(pid.params), Pid::new(pid.params));
+        for e in [0.3, -0.1, 0.05, 2.0, -3.0] {
+            assert_eq!(a.update(e, 0.7), b.update_with_feedforward(e, 0.0, 0.7));
+            assert_eq!(a.integral, b.integral);
+        }
     }
 
     #[test]

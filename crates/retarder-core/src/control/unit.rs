@@ -249,13 +249,23 @@ pub struct Sensed {
     /// `G·s` on the gearbox input, 0 in neutral): its torque reaches the propeller shaft as
     /// k·T, the unit of the blending.
     pub rotor_ratio: f64,
+    /// From the route map (`control.grade_preview_s`): the brakes' torque at the propeller
+    /// shaft [N m] that holds the set speed on the grade where the vehicle will be after the
+    /// preview time, net of the driveline's drag (positive: braking; `None`: no preview).
+    pub hold_torque_nm: Option<f64>,
 }
 
 impl Default for Sensed {
     /// The coolant's temperature for the caller to set, no oil, no engine brake, the
-    /// retarder on the propeller shaft (k = 1).
+    /// retarder on the propeller shaft (k = 1), no preview.
     fn default() -> Self {
-        Self { coolant_temperature_k: 0.0, oil_temperature_k: None, engine_brake_capacity_nm: 0.0, rotor_ratio: 1.0 }
+        Self {
+            coolant_temperature_k: 0.0,
+            oil_temperature_k: None,
+            engine_brake_capacity_nm: 0.0,
+            rotor_ratio: 1.0,
+            hold_torque_nm: None,
+        }
     }
 }
 
@@ -374,7 +384,11 @@ impl<A: Actuation> ControlUnit<A> {
                 } else {
                     0.0
                 };
-                let u = self.pid.as_mut().map_or(0.0, |p| p.update(v - vset, u_max));
+                // The rotor at the set speed (ω ∝ v): the feedforward is the set speed's, so that
+                // on a steady grade it does not move with the speed's small swings.
+                let omega_set = if v > 0.0 { omega * vset / v } else { omega };
+                let u_ff = self.feedforward(sensed, ceiling, omega_set, ordered).min(u_max);
+                let u = self.pid.as_mut().map_or(0.0, |p| p.update_with_feedforward(v - vset, u_ff, u_max));
                 (u, u * i_max, Some(vset), false)
             }
             ControlMode::Filling { demand } => {
@@ -417,6 +431,32 @@ impl<A: Actuation> ControlUnit<A> {
             oil_derate_factor: f_oil,
         };
         self.command
+    }
+}
+
+impl<A: Actuation> ControlUnit<A> {
+    /// The preview's feedforward `u_ff` [-]: the demand that gives the hold torque `T_h`
+    /// ([`Sensed::hold_torque_nm`]) at the propeller shaft. Under an ordered blending the
+    /// demand is a share of both brakes, `u_ff = T_h/(C_ret + C_eb)` (control::blending);
+    /// otherwise the retarder's current for its rotor torque `T_h/k` over the full scale,
+    /// `u_ff = i(T_h/k, ω)/i_max`. 0 without a preview or when the grade needs no brake.
+    fn feedforward(&self, sensed: &Sensed, ceiling: f64, omega: f64, ordered: bool) -> f64 {
+        let (Some(t_h), k, i_max) = (sensed.hold_torque_nm, sensed.rotor_ratio, self.map.full_scale()) else {
+            return 0.0;
+        };
+        if t_h <= 0.0 || k <= 0.0 || i_max <= 0.0 {
+            return 0.0;
+        }
+        if ordered {
+            let total = k * self.map.torque_at(ceiling, omega) + sensed.engine_brake_capacity_nm.max(0.0);
+            if total > 0.0 {
+                (t_h / total).min(1.0)
+            } else {
+                0.0
+            }
+        } else {
+            (self.map.for_torque(t_h / k, omega).min(ceiling) / i_max).max(0.0)
+        }
     }
 }
 

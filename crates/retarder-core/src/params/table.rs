@@ -649,6 +649,9 @@ fn declare() -> Vec<Param> {
         param("control.overlap_compensation", "-", Kind::Flag(Flag { default: true, get: |s| s.control.overlap_compensation, set: |s, v| s.control.overlap_compensation = v }),
             "whether the valve driver jumps across the valve's overlap when the PID's command turns (0.9·2Δp_d·A_fb/K_fc down when it falls, back when it rises), so the sump pressure follows the command both ways (docs/control.md)")
             .at_level(|s| full(s) && cs(s), "model.level = \"full\" and control.mode = \"constant_speed\""),
+        field!(control.grade_preview_s, "s", V(0.0), NON_NEGATIVE,
+            "the route map's preview time t_p: the unit adds to the PID's demand the brakes' torque that holds the set speed on the grade where the vehicle will be after t_p (a feedforward; 0: off; docs/control.md)")
+            .at_level(|s| full(s) && cs(s), "model.level = \"full\" and control.mode = \"constant_speed\""),
         param("control.blending", "-", Kind::Choice(Choice {
             options: &["engine_brake_first", "retarder_first", "proportional"], default: "engine_brake_first",
             get: |s| match s.control.blending { Blending::EngineBrakeFirst => "engine_brake_first", Blending::RetarderFirst => "retarder_first", Blending::Proportional => "proportional" },

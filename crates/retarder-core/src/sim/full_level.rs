@@ -233,6 +233,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             oil_temperature_k: part.oil_temperature_k(&p0),
             engine_brake_capacity_nm: part.capacity(&port0),
             rotor_ratio: k0,
+            hold_torque_nm: super::preview::hold_torque(sc, mode.gear, sc.initial.distance_m, v0),
         };
         let i0 = unit.sample_with(0.0, sc.initial.distance_m, v0, omega0 * k0, &sensed).current_a;
         let a0 = actuator.initial_state(i0);
@@ -310,6 +311,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             oil_temperature_k: self.part.oil_temperature_k(&st.part),
             engine_brake_capacity_nm: self.part.capacity(&port),
             rotor_ratio: k,
+            hold_torque_nm: super::preview::hold_torque(sc, self.mode.gear, st.distance_m, st.speed_m_s),
         };
         let cmd = self.unit.sample_with(t, st.distance_m, st.speed_m_s, omega * k, &sensed);
         // The coil current jumped: the actuator's modes follow.

@@ -12,6 +12,7 @@ pub mod full_level;
 pub mod hybrid;
 pub mod layout;
 pub mod part;
+pub mod preview;
 pub mod report;
 pub mod response;
 pub mod retarder_oil_part;

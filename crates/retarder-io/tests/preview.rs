@@ -1,0 +1,54 @@
+//! The route map's preview (sim::preview, docs/control.md "Preview"): the feedforward of
+//! the torque that holds the set speed ahead, against the PID alone, on the examples'
+//! grade steps.
+
+use retarder_core::sim::{run_level, LevelResult};
+use retarder_io::validate::load_scenario;
+use std::path::PathBuf;
+
+fn run(name: &str, sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let sc = load_scenario(&file, &sets).unwrap_or_else(|e| panic!("{e}")).scenario;
+    let LevelResult::Full(r) = run_level(&sc, &mut |_| {}).expect("the run") else { panic!("a full-level run") };
+    *r
+}
+
+/// The largest |v − v_set| [km/h] over the rows from `from_s` on.
+fn worst_error(r: &retarder_core::sim::full_level::FullRunResult, from_s: f64) -> f64 {
+    let (t, v, set) = (r.series.column("time_s"), r.series.column("speed_km_h"), r.series.column("set_speed_km_h"));
+    (0..t.len()).filter(|&k| t[k] >= from_s).map(|k| (v[k] - set[k]).abs()).fold(0.0, f64::max)
+}
+
+/// The 40 t truck at 60 km/h: 2 km at −3 %, 7 km at −6 %, then −2 %. At the −6 → −2 % step the
+/// brake must give back m·g·0.04 ≈ 15.7 kN (0.39 m/s² of the 40 t) and the retarder's release
+/// takes about 1.1 s: on the PID alone the truck slows by ~0.39·1.1 s ≈ 1.5 km/h before the
+/// loop catches it (measured 1.41 km/h). With the map's torque 0.5 s ahead the release starts
+/// before the step: the truck stays within 0.25 km/h of the set speed for the whole route
+/// (measured 0.19 km/h), six times better. Off (0 s), the run is the PID's, bit for bit.
+#[test]
+fn the_preview_holds_the_truck_through_its_grade_steps() {
+    let pid = run("truck-40t-full", &[]);
+    let preview = run("truck-40t-full", &["control.grade_preview_s=0.5"]);
+    let off = run("truck-40t-full", &["control.grade_preview_s=0"]);
+    let (e_pid, e_preview) = (worst_error(&pid, 0.0), worst_error(&preview, 0.0));
+    assert!(e_pid > 1.0, "the PID alone: {e_pid} km/h");
+    assert!(e_preview < 0.25, "with the preview: {e_preview} km/h");
+    assert_eq!(pid.series.column("speed_km_h"), off.series.column("speed_km_h"));
+    assert_eq!(pid.series.column("coil_current_a"), off.series.column("coil_current_a"));
+}
+
+/// The coach on the pass: the grade steps every 50 m of its profile (up to 4.6 %) are what
+/// the PID follows with an error. After it has come back to the set speed from the flatter
+/// stretch (at about 339 s) to the end of the pass the coach stays within 0.2 km/h with the
+/// map's torque 0.3 s ahead (measured from 340 s: 0.175 km/h at the −8.1 → −3.9 % step at
+/// 600 s, median 0.009; 0.06 km/h from 678 s); on the PID alone it leaves the ±0.5 km/h band
+/// at that step (1.44 km/h) and at the −4.5 → −7.1 % step at 671 s (0.77 km/h), median 0.093.
+#[test]
+fn the_preview_holds_the_coach_on_the_pass() {
+    let pid = run("coach-full-pass", &[]);
+    let preview = run("coach-full-pass", &["control.grade_preview_s=0.3"]);
+    let (e_pid, e_preview) = (worst_error(&pid, 340.0), worst_error(&preview, 340.0));
+    assert!(e_pid > 1.0, "the PID alone: {e_pid} km/h");
+    assert!(e_preview < 0.2, "with the preview: {e_preview} km/h");
+}
