@@ -52,3 +52,38 @@ fn the_preview_holds_the_coach_on_the_pass() {
     assert!(e_pid > 1.0, "the PID alone: {e_pid} km/h");
     assert!(e_preview < 0.2, "with the preview: {e_preview} km/h");
 }
+
+/// The map is exact, the mass is an estimate (`control.preview_mass_kg`): with a unit that
+/// takes the 40 t truck for 36 t or 44 t the feedforward is off by about a tenth of the grade's
+/// pull and the PID's integral takes the rest. The truck still holds within 0.3 km/h over the
+/// whole route (measured 0.26 and 0.18 km/h, with the 0.02 km/h dead band), against 1.41 km/h
+/// on the PID alone.
+#[test]
+fn the_preview_is_robust_to_a_wrong_mass() {
+    for mass in ["36000", "44000"] {
+        let r = run(
+            "truck-40t-full",
+            &[
+                "control.grade_preview_s=0.5",
+                "control.pid.dead_band_km_h=0.02",
+                &format!("control.preview_mass_kg={mass}"),
+            ],
+        );
+        let e = worst_error(&r, 0.0);
+        assert!(e < 0.3, "estimated {mass} kg: {e} km/h");
+    }
+}
+
+/// A preview longer than four times the chain's 0.5 s delay is warned about (the brake changes
+/// its torque seconds before the grade does; the coach's hold is already worse at 1 s than at
+/// 0.3 s), 2 s is not; both are accepted.
+#[test]
+fn a_long_preview_is_warned_about() {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/truck-40t-full.toml");
+    let warned = |t_p: &str| {
+        let loaded = load_scenario(&file, &[format!("control.grade_preview_s={t_p}")]).expect("accepted");
+        loaded.warnings.iter().any(|w| w.contains("control.grade_preview_s") && w.contains("before the grade does"))
+    };
+    assert!(warned("3"));
+    assert!(!warned("2"));
+}

@@ -103,6 +103,9 @@ pub struct ControlParams {
     /// constant-speed mode): the unit adds to the PID's demand the brakes' torque that holds
     /// the set speed where the vehicle will be after t_p (control::unit, docs/control.md).
     pub grade_preview_s: f64,
+    /// The vehicle's mass the preview assumes [kg] (`control.preview_mass_kg`; `None`: the
+    /// vehicle's own): the control unit's estimate.
+    pub preview_mass_kg: Option<f64>,
 }
 
 /// The default demand of each retarder stage: stage k gives u = k/5 (docs/physics.md §6).

@@ -652,6 +652,10 @@ fn declare() -> Vec<Param> {
         field!(control.grade_preview_s, "s", V(0.0), NON_NEGATIVE,
             "the route map's preview time t_p: the unit adds to the PID's demand the brakes' torque that holds the set speed on the grade where the vehicle will be after t_p (a feedforward; 0: off; docs/control.md)")
             .at_level(|s| full(s) && cs(s), "model.level = \"full\" and control.mode = \"constant_speed\""),
+        num("control.preview_mass_kg", "kg", Computed(|s| s.vehicle.mass_kg, "vehicle.mass_kg"), POSITIVE,
+            |s| Some(s.control.preview_mass_kg.unwrap_or(s.vehicle.mass_kg)), |s, v| s.control.preview_mass_kg = Some(v),
+            "the vehicle's mass the preview assumes, the control unit's estimate (its error is left to the PID's integral)")
+            .at_level(|s| full(s) && cs(s) && s.control.grade_preview_s > 0.0, "model.level = \"full\", control.mode = \"constant_speed\" and control.grade_preview_s > 0"),
         param("control.blending", "-", Kind::Choice(Choice {
             options: &["engine_brake_first", "retarder_first", "proportional"], default: "engine_brake_first",
             get: |s| match s.control.blending { Blending::EngineBrakeFirst => "engine_brake_first", Blending::RetarderFirst => "retarder_first", Blending::Proportional => "proportional" },
@@ -817,6 +821,15 @@ pub fn warning_rules() -> &'static [Rule] {
         test: |s| (s.level == ModelLevel::Full && s.initial.coolant_temperature_c > s.thermal.coolant_boiling_c).then(|| format!(
             "the coolant starts at {} °C, above its boiling point under pressure thermal.coolant_boiling_c = {} °C",
             s.initial.coolant_temperature_c, s.thermal.coolant_boiling_c)),
+    }, Rule {
+        key: "control.grade_preview_s",
+        doc: "at most four times the chain's delay (4 × 0.5 s): a longer preview changes the brake's torque seconds before the grade changes (docs/control.md, Preview)",
+        test: |s| {
+            let delay = crate::control::unit::CHAIN_DELAY_S;
+            (s.level == ModelLevel::Full && cs(s) && s.control.grade_preview_s > 4.0 * delay).then(|| format!(
+            "a preview of {} s is more than four times the chain's delay ({delay} s): the brake will change its torque about {:.1} s before the grade does, and the hold is worse than with 0.3–0.5 s",
+            s.control.grade_preview_s, s.control.grade_preview_s - delay))
+        },
     }, Rule {
         key: "retarder.circuit_volume_m3",
         doc: "a circuit larger than the oil cannot be filled",

@@ -28,6 +28,7 @@ use super::actuator::{self, Actuator, ValveState};
 use super::hybrid::{self, Model, StopUpdate};
 use super::layout::Layout;
 use super::part::{self, DrivelinePart, NoPart, Port};
+use super::preview::Preview;
 use super::sink::{RowSink, Tee};
 use super::vehicle_level::{
     self, kinetic_energy, vehicle_direction, vehicle_events, vehicle_fire, Energies, Evaluation, EventKind,
@@ -152,6 +153,8 @@ pub struct FullSystem<'a, P: DrivelinePart = NoPart, const L: usize = N> {
     pub actuator: Actuator<'a>,
     /// The control unit.
     pub unit: ControlUnit,
+    /// What the control unit knows of the road ahead (`control.grade_preview_s`).
+    preview: Option<Preview>,
     unit_clock: SampleClock,
     driver: Option<Driver>,
     driver_clock: SampleClock,
@@ -223,6 +226,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         let mut unit = ControlUnit::new(&sc.control, sc.static_map(), Some(&sc.thermal))
             .with_engine_brake(law)
             .with_oil_protection(oil);
+        let preview = Preview::of(sc);
         let t_cool = sc.initial.coolant_temperature_c + ZERO_C_K;
         let v0 = sc.initial.speed_m_s;
         let p0 = part.initial_state();
@@ -233,7 +237,9 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             oil_temperature_k: part.oil_temperature_k(&p0),
             engine_brake_capacity_nm: part.capacity(&port0),
             rotor_ratio: k0,
-            hold_torque_nm: super::preview::hold_torque(sc, mode.gear, sc.initial.distance_m, v0),
+            hold_torque_nm: preview
+                .as_ref()
+                .and_then(|p| p.hold_torque(&sc.route, mode.gear, sc.initial.distance_m, v0)),
         };
         let i0 = unit.sample_with(0.0, sc.initial.distance_m, v0, omega0 * k0, &sensed).current_a;
         let a0 = actuator.initial_state(i0);
@@ -270,6 +276,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             mode,
             actuator,
             unit,
+            preview,
             unit_clock,
             driver,
             driver_clock,
@@ -311,7 +318,10 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             oil_temperature_k: self.part.oil_temperature_k(&st.part),
             engine_brake_capacity_nm: self.part.capacity(&port),
             rotor_ratio: k,
-            hold_torque_nm: super::preview::hold_torque(sc, self.mode.gear, st.distance_m, st.speed_m_s),
+            hold_torque_nm: self
+                .preview
+                .as_ref()
+                .and_then(|p| p.hold_torque(&sc.route, self.mode.gear, st.distance_m, st.speed_m_s)),
         };
         let cmd = self.unit.sample_with(t, st.distance_m, st.speed_m_s, omega * k, &sensed);
         // The coil current jumped: the actuator's modes follow.

@@ -15,36 +15,84 @@
 //! With `t_p` about the chain's response (the filling's ~0.5 s and the speed loop's delay) the
 //! brake is already changing its torque when the grade changes under the wheels.
 
-use crate::capability::acceleration;
 use crate::control::unit::set_speed_at;
+use crate::route::Route;
 use crate::scenario::Scenario;
+use crate::vehicle::{longitudinal, Ambient, LongitudinalInput, VehicleParams};
 
 /// The propeller-shaft torque the probe of the affine force balance uses [N m].
 const PROBE_TORQUE_NM: f64 = 1000.0;
 
-/// The brakes' torque [N m] at the propeller shaft that holds the set speed `t_p` ahead of
-/// distance `x` at speed `v` in `gear`, net of the engine's drag (module docs); `None` without
-/// a preview (`control.grade_preview_s = 0`) or outside constant-speed mode.
-pub fn hold_torque(sc: &Scenario, gear: usize, x: f64, v: f64) -> Option<f64> {
-    let t_p = sc.control.grade_preview_s;
-    let set = sc.control.mode.set_speed_m_s()?;
-    if t_p <= 0.0 {
-        return None;
+/// What the control unit knows for its preview: the preview time, the set speed and its
+/// limits, and its model of the vehicle (the vehicle's own, with the mass it estimates,
+/// `control.preview_mass_kg`).
+#[derive(Debug, Clone)]
+pub struct Preview {
+    /// The preview time t_p [s].
+    pub time_s: f64,
+    /// The set speed [m/s].
+    pub set_speed_m_s: f64,
+    /// The route pieces' speed limits (`control.speed_limits`).
+    pub speed_limits: Vec<(f64, f64)>,
+    /// The unit's model of the vehicle.
+    pub vehicle: VehicleParams,
+    /// The air and wind it assumes (the scenario's).
+    pub ambient: Ambient,
+}
+
+impl Preview {
+    /// The scenario's preview; `None` without one (`control.grade_preview_s = 0`) or outside
+    /// constant-speed mode.
+    pub fn of(sc: &Scenario) -> Option<Self> {
+        let set_speed_m_s = sc.control.mode.set_speed_m_s()?;
+        let time_s = sc.control.grade_preview_s;
+        (time_s > 0.0).then(|| {
+            let mut vehicle = sc.vehicle.clone();
+            vehicle.mass_kg = sc.control.preview_mass_kg.unwrap_or(vehicle.mass_kg);
+            Self {
+                time_s,
+                set_speed_m_s,
+                speed_limits: sc.control.speed_limits.clone(),
+                vehicle,
+                ambient: sc.ambient.clone(),
+            }
+        })
     }
-    let x_p = x + v.max(0.0) * t_p;
-    let v_set = set_speed_at(set, &sc.control.speed_limits, x_p);
-    let grade = sc.route.grade_at(x_p);
-    let a0 = acceleration(sc, v_set, grade, 0.0);
-    let a1 = acceleration(sc, v_set, grade, PROBE_TORQUE_NM);
-    let veh = &sc.vehicle;
-    let t_drag =
-        veh.gearbox.drag_torque(gear, veh.propshaft_speed(v_set), veh.propshaft_speed(veh.regularisation_speed_m_s));
-    (a0 > a1).then(|| PROBE_TORQUE_NM * a0 / (a0 - a1) - t_drag)
+
+    /// The acceleration [m/s²] of the unit's model at speed `v` on `grade` [%] with `torque`
+    /// [N m] at the propeller shaft (V1).
+    fn acceleration(&self, v: f64, grade: f64, torque: f64) -> f64 {
+        let th = (grade / 100.0f64).atan();
+        let inp = LongitudinalInput {
+            speed_m_s: v,
+            sin_theta: th.sin(),
+            cos_theta: th.cos(),
+            propshaft_torque_nm: torque,
+            service_force_n: 0.0,
+        };
+        longitudinal(&self.vehicle, &self.ambient, &inp).accel_m_s2
+    }
+
+    /// The brakes' torque [N m] at the propeller shaft that holds the set speed `t_p` ahead of
+    /// distance `x` on `route` at speed `v` in `gear`, net of the engine's drag (module docs);
+    /// `None` where the model's torque does not act on it (never for a real vehicle).
+    pub fn hold_torque(&self, route: &Route, gear: usize, x: f64, v: f64) -> Option<f64> {
+        let x_p = x + v.max(0.0) * self.time_s;
+        let v_set = set_speed_at(self.set_speed_m_s, &self.speed_limits, x_p);
+        let grade = route.grade_at(x_p);
+        let a0 = self.acceleration(v_set, grade, 0.0);
+        let a1 = self.acceleration(v_set, grade, PROBE_TORQUE_NM);
+        let veh = &self.vehicle;
+        let omega_reg = veh.propshaft_speed(veh.regularisation_speed_m_s);
+        let t_drag = veh.gearbox.drag_torque(gear, veh.propshaft_speed(v_set), omega_reg);
+        (a0 > a1).then(|| PROBE_TORQUE_NM * a0 / (a0 - a1) - t_drag)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::capability::acceleration;
     use crate::control::ControlMode;
 
     /// The torque it returns holds the set speed: the force balance at v_set with T_h + T_drag
@@ -53,23 +101,27 @@ mod tests {
     #[test]
     fn the_hold_torque_is_the_force_balances_root_ahead() {
         let mut sc = Scenario::default();
-        sc.control.mode = ControlMode::ConstantSpeed {
-            set_speed_m_s: 15.0,
-            pid: crate::control::PidParams::with_gains(1.0, 0.1, 0.0, 0.1),
-        };
+        let pid = crate::control::PidParams::with_gains(1.0, 0.1, 0.0, 0.1);
+        sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 15.0, pid };
         sc.control.grade_preview_s = 2.0;
         sc.route = crate::route::Route::from_segments(&[(100.0, -2.0), (1000.0, -7.0)], 0.0);
-        let gear = 0;
+        let (gear, p) = (0, Preview::of(&sc).expect("a preview"));
         // At x = 80 m and 15 m/s the preview reaches 110 m: the −7 % piece.
-        let t = hold_torque(&sc, gear, 80.0, 15.0).expect("a preview");
+        let t = p.hold_torque(&sc.route, gear, 80.0, 15.0).expect("a torque");
         let a = acceleration(&sc, 15.0, -7.0, t);
         assert!(a.abs() < 1e-12, "{a} m/s² with {t} N m");
         // Braking is needed there: gravity's pull m·g·0.07 is more than the resistances.
         assert!(t > 0.0, "{t}");
         // At x = 50 m the preview reaches 80 m, still −2 %: less torque.
-        let t2 = hold_torque(&sc, gear, 50.0, 15.0).unwrap();
+        let t2 = p.hold_torque(&sc.route, gear, 50.0, 15.0).unwrap();
         assert!(acceleration(&sc, 15.0, -2.0, t2).abs() < 1e-12 && t2 < t);
+        // A unit that takes the vehicle for 10 % lighter asks for less: on −7 % the grade's
+        // pull and the rolling resistance scale with the mass, the air drag does not, so by
+        // more than 10 % of the torque.
+        sc.control.preview_mass_kg = Some(0.9 * sc.vehicle.mass_kg);
+        let light = Preview::of(&sc).unwrap().hold_torque(&sc.route, gear, 80.0, 15.0).unwrap();
+        assert!(light < 0.9 * t, "{light} against {t}");
         sc.control.grade_preview_s = 0.0;
-        assert_eq!(hold_torque(&sc, gear, 80.0, 15.0), None);
+        assert!(Preview::of(&sc).is_none());
     }
 }
