@@ -12,8 +12,9 @@
 //! The stage increments `Z_i = Y_i − y₀` solve `Z = h·(A ⊗ I)·F(Z)` by simplified Newton. As in
 //! RADAU5 the iteration runs on `W = (T⁻¹ ⊗ I)·Z`, T the eigenvectors of A⁻¹ (computed here from
 //! the tableau: `T⁻¹·A⁻¹·T = [γ 0 0; 0 α β; 0 −β α]`), which splits the `3n × 3n` system into
-//! a real `n × n` one with `γ/h·I − J` and a complex one with `(α − iβ)/h·I − J` (the leading,
-//! non-passive block). J is kept across steps while Newton converges in at most three
+//! a real `n × n` one with `γ/h·I − J` and a complex one with `(α − iβ)/h·I − J` (factorised
+//! for the leading, non-passive block; the passive tail's rows are solved after it, so that
+//! linear invariants hold after every iteration: [`passive_rows`]). J is kept across steps while Newton converges in at most three
 //! iterations; the factorisations are kept while h does not change (RADAU5 keeps h when the
 //! proposal is within [1, 1.2]·h).
 //!
@@ -38,6 +39,9 @@ const JACOBIAN_REUSE_ITERATIONS: usize = 3;
 #[derive(Debug, Clone, Copy)]
 struct Tableau {
     c: [f64; 3],
+    /// The Butcher matrix A (the steps use its eigenbasis; the tests check the order
+    /// conditions with it).
+    #[cfg_attr(not(test), allow(dead_code))]
     a: [[f64; 3]; 3],
     /// Real eigenvalue of A.
     gamma0: f64,
@@ -230,6 +234,34 @@ impl<const N: usize> Radau5<N> {
     }
 }
 
+/// The passive tail's rows of the transformed Newton systems (their Jacobian columns are
+/// zero, `J = [J_aa 0; J_pa 0]`), after the leading block is solved:
+///
+/// ```text
+/// (γ/h)·x₁,p − J_pa·x₁,a = r₁,p                 x₁,p = (r₁,p + J_pa·x₁,a)/(γ/h)
+/// ((α − iβ)/h)·x_p − J_pa·x_a = r_p  (complex)   x_p = (r_p + J_pa·x_a)/((α − iβ)/h)
+/// ```
+/// with `x = x₂ + i·x₃`, in the storage of the right-hand sides (`x₁` in `dw1`).
+fn passive_rows<const N: usize>(
+    jac: &[[f64; N]; N],
+    na: usize,
+    (gh, ah, bh): (f64, f64, f64),
+    dw1: &mut [f64; N],
+    r2: &mut [f64; N],
+    r3: &mut [f64; N],
+) {
+    let den = ah * ah + bh * bh;
+    for p in na..N {
+        let row = &jac[p][..na];
+        let dot = |x: &[f64; N]| -> f64 { row.iter().zip(&x[..na]).map(|(j, v)| j * v).sum() };
+        dw1[p] = (dw1[p] + dot(dw1)) / gh;
+        let (u, v) = (r2[p] + dot(r2), r3[p] + dot(r3));
+        // (u + iv)/(a − ib) = ((u·a − v·b) + i·(u·b + v·a))/(a² + b²)
+        r2[p] = (u * ah - v * bh) / den;
+        r3[p] = (u * bh + v * ah) / den;
+    }
+}
+
 impl<const N: usize> StepMethod<N> for Radau5<N> {
     type Step = RadauStep<N>;
 
@@ -254,7 +286,7 @@ impl<const N: usize> StepMethod<N> for Radau5<N> {
 
     fn attempt<S: OdeSystem<N>>(&mut self, sys: &S, w: &Weights<N>, h: f64, ne: usize) -> Result<Attempt, SolverError> {
         let na = N - sys.passive_tail().min(N);
-        let (c, a) = (self.tab.c, self.tab.a);
+        let c = self.tab.c;
         let (t, y) = (self.c.t, self.c.y);
         if !self.jac_valid {
             sys.jacobian(t, &y, &mut self.jac);
@@ -277,14 +309,15 @@ impl<const N: usize> StepMethod<N> for Radau5<N> {
                 }
             }
         }
-        // Simplified Newton on W = (T⁻¹ ⊗ I)·Z over the leading block; the passive tail
-        // from the stage rates.
+        // Simplified Newton on W = (T⁻¹ ⊗ I)·Z; the leading block through the LUs, the passive
+        // tail by its own rows of the same matrices (`passive_rows`), so that a linear
+        // invariant of the states holds after every iteration (docs/numerics.md, Closures).
         let tab = self.tab;
         let (tm, ti) = (tab.t, tab.tinv);
         let (gh, ah, bh) = (tab.gamma / h, tab.alpha / h, tab.beta / h);
         let mut wv = [[0.0; N]; 3];
         for m in 0..3 {
-            for k in 0..na {
+            for k in 0..N {
                 wv[m][k] = ti[m][0] * z[0][k] + ti[m][1] * z[1][k] + ti[m][2] * z[2][k];
             }
         }
@@ -303,29 +336,24 @@ impl<const N: usize> StepMethod<N> for Radau5<N> {
             self.c.stats.newton_iterations += 1;
             let (mut r1, mut r2, mut r3) = ([0.0; N], [0.0; N], [0.0; N]);
             for k in 0..N {
-                if k < na {
-                    let g = [0, 1, 2].map(|m| ti[m][0] * fz[0][k] + ti[m][1] * fz[1][k] + ti[m][2] * fz[2][k]);
-                    r1[k] = g[0] - gh * wv[0][k];
-                    r2[k] = g[1] - (ah * wv[1][k] + bh * wv[2][k]);
-                    r3[k] = g[2] - (ah * wv[2][k] - bh * wv[1][k]);
-                } else {
-                    for i in 0..3 {
-                        z[i][k] = h * (a[i][0] * fz[0][k] + a[i][1] * fz[1][k] + a[i][2] * fz[2][k]);
-                    }
-                }
+                let g = [0, 1, 2].map(|m| ti[m][0] * fz[0][k] + ti[m][1] * fz[1][k] + ti[m][2] * fz[2][k]);
+                r1[k] = g[0] - gh * wv[0][k];
+                r2[k] = g[1] - (ah * wv[1][k] + bh * wv[2][k]);
+                r3[k] = g[2] - (ah * wv[2][k] - bh * wv[1][k]);
             }
-            let dw1 = self.real_lu.solve(&r1);
+            let mut dw1 = self.real_lu.solve(&r1);
             self.complex_lu.solve(&mut r2, &mut r3);
+            passive_rows(&self.jac, na, (gh, ah, bh), &mut dw1, &mut r2, &mut r3);
             let mut norm: f64 = 0.0;
             for i in 0..3 {
                 let mut dz = [0.0; N];
-                for k in 0..na {
+                for k in 0..N {
                     dz[k] = tm[i][0] * dw1[k] + tm[i][1] * r2[k] + tm[i][2] * r3[k];
                     z[i][k] += dz[k];
                 }
                 norm = norm.max(w.norm(&dz, &y, &y));
             }
-            for k in 0..na {
+            for k in 0..N {
                 wv[0][k] += dw1[k];
                 wv[1][k] += r2[k];
                 wv[2][k] += r3[k];
@@ -394,8 +422,16 @@ super::one_step_integrator!(Radau5, RadauStep);
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_problems::{oscillator_error, Oscillator, Prothero};
+    use super::super::test_problems::{oscillator_error, HeatedBody, Oscillator, Prothero};
     use super::*;
+
+    /// The passive tail solved by its own rows of the Newton matrices (`passive_rows`) keeps
+    /// the heated body's linear invariant to rounding at a loose tolerance; integrated from
+    /// the last iterate's rates (before 2026-12-22) it was off by Newton's tolerance.
+    #[test]
+    fn newton_keeps_a_linear_invariant_of_the_passive_integrals() {
+        HeatedBody::assert_kept_by::<Radau5<3>>();
+    }
 
     /// The tableau: row sums are the nodes, the simplifying conditions C(3) and B(5) hold
     /// (order 5), γ₀ is an eigenvalue of A, and the embedded weights have order 3.

@@ -365,7 +365,7 @@ super::one_step_integrator!(TrBdf2, HermiteStep);
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_problems::{oscillator_error, Oscillator, Prothero};
+    use super::super::test_problems::{oscillator_error, HeatedBody, Oscillator, Prothero};
     use super::*;
 
     #[test]
@@ -471,49 +471,12 @@ mod tests {
         }
     }
 
-    /// A body of heat capacity C heated by `q_in = P·(1 + ½·sin t)·(1 − T/T_max)` and cooled by
-    /// `q_out = k·(T − T_a)^1.3` (a radiator's law), with the two heats integrated as passive
-    /// states. `C·(T − T₀) − E_in + E_out` is a linear invariant (`cᵀf ≡ 0`): Newton's matrix
-    /// solved by blocks keeps it after every iteration, so it holds to rounding (1e-12 of the
-    /// heat moved) even at a loose tolerance whose iterations stop far from convergence.
-    /// Without the passive states' coupling `hd·J_pa·x_a` it is off by 9e-6 at rtol 1e-3.
-    struct HeatedBody;
-
-    const C_J_K: f64 = 2.0e5;
-
-    impl OdeSystem<3> for HeatedBody {
-        fn rhs(&self, t: f64, y: &[f64; 3], dy: &mut [f64; 3]) {
-            let q_in = 4.0e5 * (1.0 + 0.5 * t.sin()) * (1.0 - y[0] / 400.0);
-            let q_out = 900.0 * (y[0] - 20.0).max(0.0).powf(1.3);
-            dy[0] = (q_in - q_out) / C_J_K;
-            dy[1] = q_in;
-            dy[2] = q_out;
-        }
-        fn passive_tail(&self) -> usize {
-            2
-        }
-        fn atol_scale(&self) -> [f64; 3] {
-            [1.0, f64::INFINITY, f64::INFINITY]
-        }
-    }
-
+    /// Newton's matrix solved by blocks keeps the heated body's linear invariant
+    /// ([`HeatedBody`]) to rounding at a loose tolerance; without the passive states' coupling
+    /// `hd·J_pa·x_a` it is off by 9e-6 at rtol 1e-3.
     #[test]
     fn newton_keeps_a_linear_invariant_of_the_passive_integrals() {
-        for tol in [1e-3, 1e-6] {
-            let opts = SolverOptions { rtol: tol, atol: tol, ..crate::scenario::Scenario::default().simulation.solver };
-            let mut s = TrBdf2::new(0.0, [20.0, 0.0, 0.0], opts);
-            let mut worst: f64 = 0.0;
-            s.advance(&HeatedBody, 200.0, |st, te| {
-                let y = st.eval(te);
-                worst = worst.max((C_J_K * (y[0] - 20.0) - y[1] + y[2]).abs());
-            })
-            .unwrap();
-            let y = s.state();
-            assert!(y[0] > 100.0 && y[2] > 0.3 * y[1], "the body warmed and cooled: {y:?}");
-            let end = (C_J_K * (y[0] - 20.0) - y[1] + y[2]).abs() / y[1];
-            worst /= y[1];
-            assert!(end < 1e-12 && worst < 1e-12, "tolerance {tol}: {end:e} at the end, {worst:e} on the way");
-        }
+        HeatedBody::assert_kept_by::<TrBdf2<3>>();
     }
 
     /// Order 2: measured against the number of steps N, the global error falls like N^−2.
