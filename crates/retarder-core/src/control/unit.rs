@@ -503,6 +503,31 @@ mod tests {
         assert_eq!(map.full_current(0.5 * w), sc.control.max_current_a);
     }
 
+    /// The preview's feedforward at the set speed (no error, no integral yet: the PID's output
+    /// is u_ff alone). The retarder alone: the current it commands gives the hold torque on the
+    /// static map (1500 N m at 100 rad/s, to 0.1 %). Under the engine brake first (ordered
+    /// blending) the demand is the hold torque's share of both brakes, T_h/(C_ret + C_eb).
+    #[test]
+    fn the_feedforward_asks_for_the_hold_torque() {
+        let mut sc = crate::scenario::Scenario::default();
+        let pid = crate::control::PidParams::with_gains(1.0, 0.1, 0.0, 0.1);
+        sc.control.mode = ControlMode::ConstantSpeed { set_speed_m_s: 15.0, pid };
+        sc.control.overlap_compensation = false;
+        let (omega, t_h, c_eb) = (100.0, 1500.0, 800.0);
+        let sensed = Sensed { coolant_temperature_k: 300.0, hold_torque_nm: Some(t_h), ..Sensed::default() };
+        let mut alone = ControlUnit::new(&sc.control, sc.static_map(), None);
+        let cmd = alone.sample_with(0.0, 0.0, 15.0, omega, &sensed);
+        let torque = sc.static_map().torque_at(cmd.current_a, omega);
+        assert!((torque - t_h).abs() < 1e-3 * t_h, "{} A gives {torque} N m", cmd.current_a);
+        let law = EngineBrakeLaw { stages: vec![0.5, 1.0], blending: Blending::EngineBrakeFirst };
+        let mut both = ControlUnit::new(&sc.control, sc.static_map(), None).with_engine_brake(Some(law));
+        let sensed = Sensed { engine_brake_capacity_nm: c_eb, ..sensed };
+        let cmd = both.sample_with(0.0, 0.0, 15.0, omega, &sensed);
+        let map = sc.static_map();
+        let c_ret = map.torque_at(map.ceiling(omega), omega);
+        assert!((cmd.demand - t_h / (c_ret + c_eb)).abs() < 1e-12, "{} against {}", cmd.demand, t_h / (c_ret + c_eb));
+    }
+
     #[test]
     fn schedules_and_limits_hold_from_their_start_on() {
         let s = StageSchedule::Distance { at: vec![0.0, 1000.0, 2500.0], stage: vec![1, 5, 2] };

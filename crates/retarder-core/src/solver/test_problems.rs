@@ -46,8 +46,13 @@ impl HeatedBody {
     /// tolerances 1e-3 and 1e-6.
     pub fn assert_kept_by<I: super::Integrator<3>>() {
         for tol in [1e-3, 1e-6] {
-            let opts =
-                super::SolverOptions { rtol: tol, atol: tol, ..crate::scenario::Scenario::default().simulation.solver };
+            let opts = super::SolverOptions {
+                method: super::Method::Auto,
+                rtol: tol,
+                atol: tol,
+                max_step: f64::INFINITY,
+                max_steps: 1_000_000,
+            };
             let worst = Self::worst_imbalance(&mut I::start(0.0, Self::START, opts), 200.0);
             assert!(worst < 1e-12, "tolerance {tol}: {worst:e}");
         }
