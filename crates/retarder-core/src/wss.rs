@@ -134,7 +134,7 @@ fn descend(sc: &Scenario, method: Method, stretches: &[Stretch], v: f64, with_re
     let veh = &sc.vehicle;
     let (t_cap, t_eb, gear) = endurance_brakes(sc, v, with_retarder);
     let omega = veh.propshaft_speed(v);
-    let t_drag = veh.gearbox.drag_torque(gear, omega, veh.propshaft_speed(veh.regularisation_speed_m_s));
+    let t_drag = veh.engine_drag_at(gear, v);
     let (p_cap, p_eb_cap) = (t_cap * omega, t_eb * omega);
     let mut lumps = Lumps::start(&HeatPath::of(sc));
     let h_max = lumps.max_step_s().max(1e-3);

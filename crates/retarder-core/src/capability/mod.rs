@@ -20,7 +20,7 @@
 pub mod heat;
 
 use crate::scenario::Scenario;
-use crate::vehicle::{longitudinal, LongitudinalInput};
+use crate::vehicle::acceleration_on_grade;
 use heat::{HeatPath, ONE_MINUTE_S};
 use serde::Serialize;
 
@@ -107,27 +107,13 @@ pub fn short_term_torque(sc: &Scenario, omega: f64) -> f64 {
 /// The acceleration [m/s²] at speed `v` on `grade` [%] with `torque` [N m] braking the propeller
 /// shaft (drag and brakes) and the service brakes off: the force balance (V1).
 pub fn acceleration(sc: &Scenario, v: f64, grade: f64, torque: f64) -> f64 {
-    let th = (grade / 100.0f64).atan();
-    longitudinal(
-        &sc.vehicle,
-        &sc.ambient,
-        &LongitudinalInput {
-            speed_m_s: v,
-            sin_theta: th.sin(),
-            cos_theta: th.cos(),
-            propshaft_torque_nm: torque,
-            service_force_n: 0.0,
-        },
-    )
-    .accel_m_s2
+    acceleration_on_grade(&sc.vehicle, &sc.ambient, v, grade, torque)
 }
 
 /// The steady grade [%] at speed `v` with the brakes' torque `t_ret` at the propeller shaft
 /// (retarder and engine brake) in gear `gear` (0: neutral), the engine's drag added.
 pub fn steady_grade(sc: &Scenario, v: f64, t_ret: f64, gear: usize) -> f64 {
-    let veh = &sc.vehicle;
-    let omega = veh.propshaft_speed(v);
-    let t_drag = veh.gearbox.drag_torque(gear, omega, veh.propshaft_speed(veh.regularisation_speed_m_s));
+    let t_drag = sc.vehicle.engine_drag_at(gear, v);
     let accel = |grade: f64| acceleration(sc, v, grade, t_drag + t_ret);
     // a(grade) falls as the grade rises: find a = 0 in [−50, 10] %.
     let (mut lo, mut hi) = (-50.0, 10.0);

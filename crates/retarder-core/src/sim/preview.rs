@@ -18,7 +18,7 @@
 use crate::control::unit::set_speed_at;
 use crate::route::Route;
 use crate::scenario::Scenario;
-use crate::vehicle::{longitudinal, Ambient, LongitudinalInput, VehicleParams};
+use crate::vehicle::{acceleration_on_grade, Ambient, VehicleParams};
 
 /// The propeller-shaft torque the probe of the affine force balance uses [N m].
 const PROBE_TORQUE_NM: f64 = 1000.0;
@@ -59,20 +59,6 @@ impl Preview {
         })
     }
 
-    /// The acceleration [m/s²] of the unit's model at speed `v` on `grade` [%] with `torque`
-    /// [N m] at the propeller shaft (V1).
-    fn acceleration(&self, v: f64, grade: f64, torque: f64) -> f64 {
-        let th = (grade / 100.0f64).atan();
-        let inp = LongitudinalInput {
-            speed_m_s: v,
-            sin_theta: th.sin(),
-            cos_theta: th.cos(),
-            propshaft_torque_nm: torque,
-            service_force_n: 0.0,
-        };
-        longitudinal(&self.vehicle, &self.ambient, &inp).accel_m_s2
-    }
-
     /// The brakes' torque [N m] at the propeller shaft that holds the set speed `t_p` ahead of
     /// distance `x` on `route` at speed `v` in `gear`, net of the engine's drag (module docs);
     /// `None` where the model's torque does not act on it (never for a real vehicle).
@@ -80,11 +66,9 @@ impl Preview {
         let x_p = x + v.max(0.0) * self.time_s;
         let v_set = set_speed_at(self.set_speed_m_s, &self.speed_limits, x_p);
         let grade = route.grade_at(x_p);
-        let a0 = self.acceleration(v_set, grade, 0.0);
-        let a1 = self.acceleration(v_set, grade, PROBE_TORQUE_NM);
-        let veh = &self.vehicle;
-        let omega_reg = veh.propshaft_speed(veh.regularisation_speed_m_s);
-        let t_drag = veh.gearbox.drag_torque(gear, veh.propshaft_speed(v_set), omega_reg);
+        let a = |torque: f64| acceleration_on_grade(&self.vehicle, &self.ambient, v_set, grade, torque);
+        let (a0, a1) = (a(0.0), a(PROBE_TORQUE_NM));
+        let t_drag = self.vehicle.engine_drag_at(gear, v_set);
         (a0 > a1).then(|| PROBE_TORQUE_NM * a0 / (a0 - a1) - t_drag)
     }
 }

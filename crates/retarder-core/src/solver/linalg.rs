@@ -229,6 +229,12 @@ impl<const N: usize> ComplexLu<N> {
     }
 }
 
+/// `Σ_a J[p][a]·x[a]` over the leading `na` states: row `p` of a passive state's Jacobian
+/// block `J_pa` (its columns beyond `na` are zero) times the active part of `x`.
+pub fn passive_coupling<const N: usize>(jac: &[[f64; N]; N], p: usize, na: usize, x: &[f64; N]) -> f64 {
+    jac[p][..na].iter().zip(&x[..na]).map(|(j, xa)| j * xa).sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -27,7 +27,7 @@
 // Index loops over state components and stages read like the maths (Z_i, J_pq).
 #![allow(clippy::needless_range_loop)]
 
-use super::linalg::{ComplexLu, Lu};
+use super::linalg::{passive_coupling, ComplexLu, Lu};
 use super::stepping::{Attempt, Core, StepMethod};
 use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights};
 
@@ -252,8 +252,7 @@ fn passive_rows<const N: usize>(
 ) {
     let den = ah * ah + bh * bh;
     for p in na..N {
-        let row = &jac[p][..na];
-        let dot = |x: &[f64; N]| -> f64 { row.iter().zip(&x[..na]).map(|(j, v)| j * v).sum() };
+        let dot = |x: &[f64; N]| passive_coupling(jac, p, na, x);
         dw1[p] = (dw1[p] + dot(dw1)) / gh;
         let (u, v) = (r2[p] + dot(r2), r3[p] + dot(r3));
         // (u + iv)/(a − ib) = ((u·a − v·b) + i·(u·b + v·a))/(a² + b²)

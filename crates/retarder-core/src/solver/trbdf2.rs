@@ -17,7 +17,7 @@
 // Index loops over state components read like the maths (y_i, J_ij).
 #![allow(clippy::needless_range_loop)]
 
-use super::linalg::Lu;
+use super::linalg::{passive_coupling, Lu};
 use super::stepping::{Attempt, Core, StepMethod};
 use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights};
 
@@ -73,8 +73,7 @@ impl<const N: usize> IterationMatrix<'_, N> {
     fn solve_in_place(&self, x: &mut [f64; N]) {
         self.lu.solve_in_place(x);
         for p in self.na..N {
-            let coupling: f64 = self.jac[p][..self.na].iter().zip(&x[..self.na]).map(|(j, xa)| j * xa).sum();
-            x[p] += self.hd * coupling;
+            x[p] += self.hd * passive_coupling(self.jac, p, self.na, x);
         }
     }
 }

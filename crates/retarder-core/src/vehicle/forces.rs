@@ -180,6 +180,20 @@ impl Coefficients {
     }
 }
 
+/// The acceleration [m/s²] of vehicle `veh` at speed `v` on `grade_percent` with `torque`
+/// [N m] braking the propeller shaft (drag and brakes) and the service brakes off (eq V1).
+pub fn acceleration_on_grade(veh: &VehicleParams, amb: &Ambient, v: f64, grade_percent: f64, torque: f64) -> f64 {
+    let th = (grade_percent / 100.0f64).atan();
+    let inp = LongitudinalInput {
+        speed_m_s: v,
+        sin_theta: th.sin(),
+        cos_theta: th.cos(),
+        propshaft_torque_nm: torque,
+        service_force_n: 0.0,
+    };
+    longitudinal(veh, amb, &inp).accel_m_s2
+}
+
 /// Solves eq V1 and the axle loads for one instant, for any number type (forms the
 /// [`Coefficients`] each call: for a single evaluation; a run keeps its coefficients).
 pub fn longitudinal<D: Real>(veh: &VehicleParams, amb: &Ambient, inp: &LongitudinalInput<D>) -> Forces<D> {

@@ -8,6 +8,6 @@ pub mod forces;
 pub mod gearbox;
 pub mod params;
 
-pub use forces::{longitudinal, Coefficients, Forces, LongitudinalInput};
+pub use forces::{acceleration_on_grade, longitudinal, Coefficients, Forces, LongitudinalInput};
 pub use gearbox::{GearboxParams, ShiftMode};
 pub use params::{Ambient, RollingLoad, VehicleParams};

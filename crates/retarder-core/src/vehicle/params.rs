@@ -66,6 +66,13 @@ impl VehicleParams {
         self.final_drive_ratio * speed_m_s / self.wheel_radius_m
     }
 
+    /// The engine's drag at the propeller shaft in `gear` (0: neutral) at steady speed `v`
+    /// [m/s] [N m], its sign regularised at `regularisation_speed_m_s` (eq 12).
+    pub fn engine_drag_at(&self, gear: usize, speed_m_s: f64) -> f64 {
+        let omega_reg = self.propshaft_speed(self.regularisation_speed_m_s);
+        self.gearbox.drag_torque(gear, self.propshaft_speed(speed_m_s), omega_reg)
+    }
+
     /// Vehicle speed [m/s] at a propeller-shaft speed `ω_p` [rad/s].
     pub fn speed_from_propshaft(&self, omega_p: f64) -> f64 {
         omega_p * self.wheel_radius_m / self.final_drive_ratio
