@@ -106,6 +106,10 @@ pub struct ControlParams {
     /// The vehicle's mass the preview assumes [kg] (`control.preview_mass_kg`; `None`: the
     /// vehicle's own): the control unit's estimate.
     pub preview_mass_kg: Option<f64>,
+    /// The speed band ±δ the preview may use [m/s] (`control.preview_band_km_h`; 0: none, the
+    /// grade t_p ahead): the feedforward holds the set speed on the slope of the taut string
+    /// through the band's energy tube instead (route::taut_string, docs/control.md).
+    pub preview_band_m_s: f64,
 }
 
 /// The default demand of each retarder stage: stage k gives u = k/5 (docs/physics.md §6).

@@ -105,6 +105,11 @@ fn gsrs(sc: &Scenario) -> bool {
     full(sc) && sc.service_brakes.model == BrakeModel::Gsrs
 }
 const GSRS: &str = "model.level = \"full\" and service_brakes.model = \"gsrs\"";
+/// Whether the control unit previews the route map (a preview time or a band).
+fn previewed(sc: &Scenario) -> bool {
+    sc.control.grade_preview_s > 0.0 || sc.control.preview_band_m_s > 0.0
+}
+
 fn full(sc: &Scenario) -> bool {
     sc.level == ModelLevel::Full
 }
@@ -655,7 +660,11 @@ fn declare() -> Vec<Param> {
         num("control.preview_mass_kg", "kg", Computed(|s| s.vehicle.mass_kg, "vehicle.mass_kg"), POSITIVE,
             |s| Some(s.control.preview_mass_kg.unwrap_or(s.vehicle.mass_kg)), |s, v| s.control.preview_mass_kg = Some(v),
             "the vehicle's mass the preview assumes, the control unit's estimate (its error is left to the PID's integral)")
-            .at_level(|s| full(s) && cs(s) && s.control.grade_preview_s > 0.0, "model.level = \"full\", control.mode = \"constant_speed\" and control.grade_preview_s > 0"),
+            .at_level(|s| full(s) && cs(s) && previewed(s), "model.level = \"full\", control.mode = \"constant_speed\" and a preview (control.grade_preview_s or control.preview_band_km_h > 0)"),
+        num("control.preview_band_km_h", "km/h", V(0.0), NON_NEGATIVE,
+            |s| Some(s.control.preview_band_m_s / KMH), |s, v| s.control.preview_band_m_s = v * KMH,
+            "the speed band ±δ the preview may use: the feedforward holds the set speed on the slope of the taut string through the band's energy tube about the map's profile, the braking that changes least and keeps the speed within ±δ (0: the grade control.grade_preview_s ahead; docs/control.md)")
+            .at_level(|s| full(s) && cs(s), "model.level = \"full\" and control.mode = \"constant_speed\""),
         param("control.blending", "-", Kind::Choice(Choice {
             options: &["engine_brake_first", "retarder_first", "proportional"], default: "engine_brake_first",
             get: |s| match s.control.blending { Blending::EngineBrakeFirst => "engine_brake_first", Blending::RetarderFirst => "retarder_first", Blending::Proportional => "proportional" },

@@ -18,6 +18,7 @@ pub fn slope_sin_cos(grade_percent: f64) -> (f64, f64) {
 }
 
 pub mod profile;
+pub mod taut_string;
 
 pub use profile::{smooth_elevation, steep_piece, ProfilePoint, MAX_GRADE_PERCENT};
 use serde::Serialize;

@@ -14,9 +14,14 @@
 //! the map does not know (the other drags, a wrong mass, the grade between the map's points).
 //! With `t_p` about the chain's response (the filling's ~0.5 s and the speed loop's delay) the
 //! brake is already changing its torque when the grade changes under the wheels.
+//!
+//! Within a speed band ±δ (`control.preview_band_km_h`) the grade `θ(x_p)` is replaced by the
+//! slope at `x_p` of the taut string through the energy tube `z ± v_set·δ/g`, started from the
+//! vehicle's energy height `z(x) + (v² − v_set²)/(2g)` ([`taut_string::slope_at`]): the
+//! braking that changes least and keeps the speed in the band (docs/control.md).
 
 use crate::control::unit::set_speed_at;
-use crate::route::Route;
+use crate::route::{taut_string, Route};
 use crate::scenario::Scenario;
 use crate::vehicle::{acceleration_on_grade, Ambient, VehicleParams};
 
@@ -30,6 +35,8 @@ const PROBE_TORQUE_NM: f64 = 1000.0;
 pub struct Preview {
     /// The preview time t_p [s].
     pub time_s: f64,
+    /// The speed band ±δ the feedforward may use [m/s] (0: none).
+    pub band_m_s: f64,
     /// The set speed [m/s].
     pub set_speed_m_s: f64,
     /// The route pieces' speed limits (`control.speed_limits`).
@@ -45,12 +52,13 @@ impl Preview {
     /// constant-speed mode.
     pub fn of(sc: &Scenario) -> Option<Self> {
         let set_speed_m_s = sc.control.mode.set_speed_m_s()?;
-        let time_s = sc.control.grade_preview_s;
-        (time_s > 0.0).then(|| {
+        let (time_s, band_m_s) = (sc.control.grade_preview_s, sc.control.preview_band_m_s);
+        (time_s > 0.0 || band_m_s > 0.0).then(|| {
             let mut vehicle = sc.vehicle.clone();
             vehicle.mass_kg = sc.control.preview_mass_kg.unwrap_or(vehicle.mass_kg);
             Self {
                 time_s,
+                band_m_s,
                 set_speed_m_s,
                 speed_limits: sc.control.speed_limits.clone(),
                 vehicle,
@@ -60,12 +68,20 @@ impl Preview {
     }
 
     /// The brakes' torque [N m] at the propeller shaft that holds the set speed `t_p` ahead of
-    /// distance `x` on `route` at speed `v` in `gear`, net of the engine's drag (module docs);
+    /// distance `x` on `route` at speed `v` in `gear` (on the map's grade there, or within a
+    /// band on the taut string's slope), net of the engine's drag (module docs);
     /// `None` where the model's torque does not act on it (never for a real vehicle).
     pub fn hold_torque(&self, route: &Route, gear: usize, x: f64, v: f64) -> Option<f64> {
         let x_p = x + v.max(0.0) * self.time_s;
         let v_set = set_speed_at(self.set_speed_m_s, &self.speed_limits, x_p);
-        let grade = route.grade_at(x_p);
+        let grade = if self.band_m_s > 0.0 {
+            // The energy height y = z + (v² − v_set²)/(2g) in the tube z ± v_set·δ/g.
+            let g = crate::constants::G;
+            let y = route.elevation_at(x) + (v * v - v_set * v_set) / (2.0 * g);
+            100.0 * taut_string::slope_at(route, x, y, v_set * self.band_m_s / g, x_p)
+        } else {
+            route.grade_at(x_p)
+        };
         let a = |torque: f64| acceleration_on_grade(&self.vehicle, &self.ambient, v_set, grade, torque);
         let (a0, a1) = (a(0.0), a(PROBE_TORQUE_NM));
         let t_drag = self.vehicle.engine_drag_at(gear, v_set);

@@ -1,0 +1,156 @@
+//! The taut string through a tube about a route's elevation profile (docs/control.md, "Preview
+//! within a speed band"): the path of least slope variation from a start point that stays within
+//! `±w` of the profile `z(x)`.
+//!
+//! A vehicle at speed `v` near its set speed `v_s` carries the energy height
+//! `y = z + (v² − v_s²)/(2g)`; a speed band `±δ` about `v_s` is, to first order, the tube
+//! `|y − z| ≤ w` with `w = v_s·δ/g`. A brake that holds `y` on a straight line of slope `s`
+//! brakes as it would to hold the set speed on a steady grade `s` (its force does not change);
+//! the line may bend only where the tube forces it, at one of the tube's corners. The string is
+//! the shortest such path, and among all paths in the tube the one whose slope changes least
+//! (its total variation is the least, and its slope turns from rising to falling only where the
+//! tube itself does; Grasmair 2007, "The equivalence of the taut string algorithm and
+//! BV-regularization").
+//!
+//! The construction is the funnel of a shortest path in a sleeve: from the start, the slopes
+//! to each corner ahead, `s_u = (z_j + w − y)/(x_j − x)` and `s_l = (z_j − w − y)/(x_j − x)`,
+//! narrow the lines that pass all corners so far to `[max s_l, min s_u]`; when a corner's
+//! lower slope rises above the least upper one, the string bends down at the upper corner that
+//! set it (and up at the lower one in the mirror case), and starts again from there.
+
+use super::Route;
+
+/// How far ahead the string is built [m]: on a pass the tube's corners bind every 50–300 m.
+pub const HORIZON_M: f64 = 3000.0;
+
+/// The spacing of the corners taken on a piece without an end (a sine route, the last piece)
+/// [m].
+pub const SAMPLE_M: f64 = 25.0;
+
+/// The slope `dy/dx` [-] at `x_at ≥ x` of the taut string from `(x, y)` through the tube
+/// `z(x') ± w` of `route` (module docs), built to [`HORIZON_M`] ahead; where it does not bend
+/// before the horizon, the middle of the lines that pass every corner (the horizon's point
+/// the last of them). A start outside the tube
+/// is taken at its nearer edge.
+pub fn slope_at(route: &Route, x: f64, y: f64, w: f64, x_at: f64) -> f64 {
+    let z0 = route.elevation_at(x);
+    let (mut px, mut py) = (x, y.clamp(z0 - w, z0 + w));
+    let horizon = x + HORIZON_M;
+    'segment: loop {
+        let (mut hi, mut lo) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut hi_at, mut lo_at) = ((px, py), (px, py));
+        let mut piece = route.piece_at(px);
+        let mut xj = px;
+        loop {
+            if xj >= horizon {
+                return if hi.is_finite() { 0.5 * (hi + lo) } else { route.grade_at(px) / 100.0 };
+            }
+            let end = route.piece_end(piece);
+            xj = if end.is_finite() && end > xj { end } else { xj + SAMPLE_M };
+            if end.is_finite() && end <= xj {
+                piece += 1;
+            }
+            // The horizon is the last corner: a piece that ends beyond it is cut there.
+            xj = xj.min(horizon);
+            let zj = route.elevation_at(xj);
+            let (su, sl) = ((zj + w - py) / (xj - px), (zj - w - py) / (xj - px));
+            let bend = if sl > hi {
+                Some((hi, hi_at))
+            } else if su < lo {
+                Some((lo, lo_at))
+            } else {
+                None
+            };
+            if let Some((slope, at)) = bend {
+                if at.0 >= x_at {
+                    return slope;
+                }
+                (px, py) = at;
+                continue 'segment;
+            }
+            if su < hi {
+                (hi, hi_at) = (su, (xj, zj + w));
+            }
+            if sl > lo {
+                (lo, lo_at) = (sl, (xj, zj - w));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// −8 % for 1 km, then −4 %: the profile turns up (convex, a valley's floor), so the
+    /// string cuts across above it and bends at the tube's upper corner `(1000, z(1000) + w)`.
+    /// From the profile at x = 0 its first slope is `(z(1000) + w − z(0))/1000 = −0.08 +
+    /// w/1000`: the vehicle brakes a little less on the steep part and gains speed, to shed it
+    /// on the gentle one. Beyond the bend it runs along the upper edge at −4 %, where no
+    /// corner binds it within the horizon (the middle of `[−0.04 − 2w/d, −0.04]`, d the
+    /// distance to the horizon's last corner).
+    #[test]
+    fn the_string_cuts_a_convex_corner_at_the_tubes_upper_edge() {
+        let route = Route::from_segments(&[(1000.0, -8.0), (5000.0, -4.0)], 500.0);
+        let w = 0.1;
+        let first = slope_at(&route, 0.0, 500.0, w, 0.0);
+        assert!((first - (-0.08 + w / 1000.0)).abs() < 1e-12, "{first}");
+        // The same line from any point on it, up to the bend.
+        let y = 500.0 + 400.0 * first;
+        assert!((slope_at(&route, 400.0, y, w, 400.0) - first).abs() < 1e-12);
+        assert!((slope_at(&route, 0.0, 500.0, w, 999.0) - first).abs() < 1e-12);
+        // After the bend: the upper edge's −4 %, within 2w/d (d ≥ 1 km here).
+        let after = slope_at(&route, 0.0, 500.0, w, 1500.0);
+        assert!(after <= -0.04 && after > -0.04 - 2.0 * w / 1000.0, "{after}");
+    }
+
+    /// The mirror case: −4 % then −8 %, a concave corner: the string bends at the lower corner.
+    /// A start at the tube's top (a vehicle faster than its set speed, `w` above) must shed the
+    /// whole band before the corner, `(z(1000) − w − (z(0) + w))/1000 = −0.04 − 2w/1000` (it
+    /// brakes more than the grade asks), one at the bottom runs to it level with the profile,
+    /// −0.04. A start above the tube is taken at its top edge.
+    #[test]
+    fn a_faster_start_brakes_more_before_a_steepening_grade() {
+        let route = Route::from_segments(&[(1000.0, -4.0), (5000.0, -8.0)], 500.0);
+        let w = 0.1;
+        let top = slope_at(&route, 0.0, 500.0 + w, w, 0.0);
+        assert!((top - (-0.04 - 2.0 * w / 1000.0)).abs() < 1e-12, "{top}");
+        let bottom = slope_at(&route, 0.0, 500.0 - w, w, 0.0);
+        assert!((bottom - -0.04).abs() < 1e-12, "{bottom}");
+        assert_eq!(slope_at(&route, 0.0, 500.0 + 5.0, w, 0.0), top);
+    }
+
+    /// On a straight grade nothing binds: the string is the grade itself, from the profile, to
+    /// rounding (the middle of `[g − w/d, g + w/d]`, symmetric about g).
+    #[test]
+    fn on_a_steady_grade_the_string_is_the_grade() {
+        let route = Route::from_segments(&[(100.0, -6.0), (10_000.0, -6.0)], 800.0);
+        let s = slope_at(&route, 50.0, route.elevation_at(50.0), 0.05, 50.0);
+        assert!((s - -0.06).abs() < 1e-12, "{s}");
+    }
+
+    /// The string stays in the tube: following its slope from corner to corner (the slope at
+    /// each piece, from where the string is) the path is never more than `w` off the profile,
+    /// on a profile of random grade steps every 50 m.
+    #[test]
+    fn the_string_stays_in_the_tube() {
+        let mut pieces = vec![];
+        let mut g: f64 = -6.0;
+        let mut seed = 12345u64;
+        for _ in 0..120 {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            g = (g + ((seed >> 33) as f64 / 2f64.powi(31) - 0.5) * 0.8).clamp(-9.0, -1.0);
+            pieces.push((50.0, g));
+        }
+        let route = Route::from_segments(&pieces, 1000.0);
+        let w = 0.0944;
+        let (mut x, mut y) = (0.0, 1000.0);
+        while x < 2500.0 {
+            let s = slope_at(&route, 0.0, 1000.0, w, x + 0.5);
+            x += 1.0;
+            y += s;
+            let off = (y - route.elevation_at(x)).abs();
+            assert!(off <= w + 1e-9, "{off} at {x}");
+        }
+    }
+}
