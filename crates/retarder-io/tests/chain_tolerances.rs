@@ -7,12 +7,32 @@ use retarder_io::validate::load_scenario;
 use std::path::PathBuf;
 
 fn coach(sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
-    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/coach-full-pass.toml");
+    first_300_s("coach-full-pass", sets)
+}
+
+fn first_300_s(name: &str, sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
     let mut all: Vec<String> = vec!["simulation.duration_s=300".into()];
     all.extend(sets.iter().map(|s| s.to_string()));
     let sc = load_scenario(&file, &all).unwrap_or_else(|e| panic!("{e}")).scenario;
     let LevelResult::Full(r) = run_level(&sc, &mut |_| {}).expect("the run") else { panic!("a full-level run") };
     *r
+}
+
+type Run = retarder_core::sim::full_level::FullRunResult;
+
+/// Each `(column, every row, 99 % of the rows)`: `run`'s rows within those of `reference`.
+fn assert_within(run: &Run, reference: &Run, bounds: &[(&str, f64, f64)]) {
+    let (a, b) = (&run.series, &reference.series);
+    assert_eq!(a.len(), b.len());
+    for &(column, every_row, most_rows) in bounds {
+        let (x, y) = (a.column(column), b.column(column));
+        let mut off: Vec<f64> = x.iter().zip(&y).map(|(p, q)| (p - q).abs()).collect();
+        off.sort_by(f64::total_cmp);
+        let (worst, p99) = (off[off.len() - 1], off[off.len() * 99 / 100]);
+        assert!(worst < every_row, "{column}: {worst} off the reference");
+        assert!(p99 < most_rows, "{column}: {p99} off the reference on 1 % of the rows");
+    }
 }
 
 /// The coach on the first 300 s of the pass at the default tolerances (rtol = atol = 1e-6)
@@ -28,20 +48,37 @@ fn coach(sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
 fn the_chains_tolerances_leave_its_results_where_a_tighter_run_has_them() {
     let run = coach(&[]);
     let reference = coach(&["simulation.rtol=1e-8", "simulation.atol=1e-8"]);
-    let (a, b) = (&run.series, &reference.series);
-    assert_eq!(a.len(), b.len());
-    for (column, every_row, most_rows) in [
-        ("speed_km_h", 0.003, 0.002),
-        ("coil_current_a", 3e-4, 1e-4),
-        ("sump_pressure_gauge_pa", 60.0, 25.0),
-        ("retarder_torque_nm", 1.5, 0.4),
-    ] {
-        let (x, y) = (a.column(column), b.column(column));
-        let mut off: Vec<f64> = x.iter().zip(&y).map(|(p, q)| (p - q).abs()).collect();
-        off.sort_by(f64::total_cmp);
-        let (worst, p99) = (off[off.len() - 1], off[off.len() * 99 / 100]);
-        assert!(worst < every_row, "{column}: {worst} off the reference");
-        assert!(p99 < most_rows, "{column}: {p99} off the reference on 1 % of the rows");
-    }
+    assert_within(
+        &run,
+        &reference,
+        &[
+            ("speed_km_h", 0.003, 0.002),
+            ("coil_current_a", 3e-4, 1e-4),
+            ("sump_pressure_gauge_pa", 60.0, 25.0),
+            ("retarder_torque_nm", 1.5, 0.4),
+        ],
+    );
     assert!(reference.summary.vehicle.solver.steps > 2 * run.summary.vehicle.solver.steps);
+}
+
+/// Under Radau IIA the chain weighs the spool (ValveState::CHAIN_ATOL_SCALE_RADAU): left out,
+/// its steps of a whole sample stepped over the ports' openings, and the 40 t truck's first
+/// 300 s were 11.8 kPa (sump pressure) and 102 N m off a TR-BDF2 run at rtol = atol = 1e-8, the
+/// current 0.077 A off on 1 % of the rows. Weighed: every row within 301 Pa (at the onset of the
+/// −6 % grade, 121 s) and 1.45 N m, the speed within 4.3e-4 km/h, 99 % of the currents within
+/// 9e-5 A (one row is 0.065 A off: the driver's jump across the overlap one sample apart).
+#[test]
+fn radau_in_the_chain_weighs_the_spool() {
+    let run = first_300_s("truck-40t-full", &["simulation.method=radau5"]);
+    let reference = first_300_s("truck-40t-full", &["simulation.rtol=1e-8", "simulation.atol=1e-8"]);
+    assert_within(
+        &run,
+        &reference,
+        &[
+            ("speed_km_h", 0.005, 0.002),
+            ("coil_current_a", f64::INFINITY, 1e-3),
+            ("sump_pressure_gauge_pa", 1000.0, 100.0),
+            ("retarder_torque_nm", 5.0, 1.0),
+        ],
+    );
 }

@@ -73,6 +73,22 @@ impl ValveState<f64> {
         chamber_pressure_pa: 1e7,
         ..Self::ATOL_SCALE
     };
+
+    /// The valve's scales in the chain under Radau IIA (`simulation.method = "radau5"`): the
+    /// spool weighed as at the valve level. Left out, Radau IIA's long steps (order 5, a whole
+    /// 0.1 s sample at a time) step over the ports' openings that TR-BDF2's shorter ones resolve
+    /// through the air masses: measured on the first 300 s against rtol = atol = 1e-8, the coach's
+    /// sump pressure 7.2 kPa and its torque 139 N m off at the onset of braking at 75 s, the 40 t
+    /// truck's 11.8 kPa and 102 N m; weighed, 92 Pa and 1.6 N m (docs/numerics.md, "Tolerances").
+    pub const CHAIN_ATOL_SCALE_RADAU: ValveState<f64> = ValveState { chamber_pressure_pa: 1e7, ..Self::ATOL_SCALE };
+
+    /// The chain's scales for the integrator `method` (resolved, not `auto`).
+    pub fn chain_atol_scale(method: crate::solver::Method) -> ValveState<f64> {
+        match method {
+            crate::solver::Method::Radau5 => Self::CHAIN_ATOL_SCALE_RADAU,
+            _ => Self::CHAIN_ATOL_SCALE,
+        }
+    }
 }
 
 /// Oil-side values at one instant (brake level).

@@ -72,6 +72,9 @@ crate::named_state! {
     }
 }
 
+/// The level's integrator for `simulation.method = "auto"`.
+const LEVEL_METHOD: Method = Method::TrBdf2;
+
 /// Number of continuous states (without a part).
 pub const N: usize = <FullState<f64> as Layout<f64>>::LEN;
 
@@ -88,8 +91,8 @@ pub const fn passive<P: DrivelinePart>() -> usize {
 
 /// Each state's typical magnitude (its absolute tolerance is `simulation.atol` times this);
 /// infinite for the diagnostic integrals, which do not choose the steps.
-fn atol_scale<P: DrivelinePart, const L: usize>(part: &P) -> [f64; L] {
-    let a = ValveState::<f64>::CHAIN_ATOL_SCALE;
+fn atol_scale<P: DrivelinePart, const L: usize>(part: &P, method: Method) -> [f64; L] {
+    let a = ValveState::<f64>::chain_atol_scale(method);
     let inf = f64::INFINITY;
     let part_integrals = <P::Integrals<f64> as Layout<f64>>::read(&vec![inf; <P::Integrals<f64> as Layout<f64>>::LEN]);
     FullState::<f64, P> {
@@ -268,7 +271,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             part_integrals: part.initial_integrals(),
         };
         let balance = VehicleBalance::new(sc);
-        let atol = atol_scale(&part);
+        let atol = atol_scale(&part, hybrid::method_of(&sc.simulation, LEVEL_METHOD));
         let sys = Self {
             sc: held.clone(),
             balance,
@@ -650,7 +653,7 @@ pub fn simulate_with<P: DrivelinePart + 'static, const L: usize>(
     // TR-BDF2 by default: the whole chain's steps are bound by its samples and the spool's
     // stick-slip events, not by the order; Radau IIA took 1.07 s against 0.89 s on the
     // benchmark (docs/numerics.md).
-    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, Method::TrBdf2, progress, &mut tee)?;
+    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, LEVEL_METHOD, progress, &mut tee)?;
     let fin = FullState::<f64, P>::unpack(&run.final_state);
     let end = super::chain_summary::FinalState {
         energy: fin.energy,
