@@ -10,9 +10,17 @@ fn coach(sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
     first_300_s("coach-full-pass", sets)
 }
 
+/// The examples' control unit without its map (they preview the road within a band): the PID
+/// alone, as these tests measure it: the
+/// band's dead band makes the loop's decisions at its edges a sample apart between two runs
+/// (the truck under Radau IIA 0.074 km/h off the reference with it, within the band).
+const PID_ALONE: [&str; 3] =
+    ["control.preview_band_km_h=0", "control.grade_preview_s=0", "control.pid.dead_band_km_h=0"];
+
 fn first_300_s(name: &str, sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
     let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
-    let mut all: Vec<String> = vec!["simulation.duration_s=300".into()];
+    let mut all: Vec<String> = PID_ALONE.iter().map(|s| s.to_string()).collect();
+    all.push("simulation.duration_s=300".into());
     all.extend(sets.iter().map(|s| s.to_string()));
     let sc = load_scenario(&file, &all).unwrap_or_else(|e| panic!("{e}")).scenario;
     let LevelResult::Full(r) = run_level(&sc, &mut |_| {}).expect("the run") else { panic!("a full-level run") };

@@ -10,8 +10,15 @@ fn named(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"))
 }
 
+/// The examples' control unit without its map (they preview the road within a band): the PID
+/// alone, as these tests measure it.
+const PID_ALONE: [&str; 3] =
+    ["control.preview_band_km_h=0", "control.grade_preview_s=0", "control.pid.dead_band_km_h=0"];
+
+/// The example `name` with the PID alone (for the full-level examples), then `sets`.
 fn run(name: &str, sets: &[&str]) -> LevelResult {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let pid: &[&str] = if name.contains("full") { &PID_ALONE } else { &[] };
+    let sets: Vec<String> = pid.iter().chain(sets).map(|s| s.to_string()).collect();
     let loaded = load_scenario(&named(name), &sets).unwrap_or_else(|e| panic!("{e}"));
     run_level(&loaded.scenario, &mut |_| {}).expect("the run")
 }

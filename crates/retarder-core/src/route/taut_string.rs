@@ -23,15 +23,39 @@ use super::Route;
 /// How far ahead the string is built [m]: on a pass the tube's corners bind every 50–300 m.
 pub const HORIZON_M: f64 = 3000.0;
 
-/// The spacing of the corners taken on a piece without an end (a sine route, the last piece)
-/// [m].
+/// The spacing of the corners taken on a sine route [m].
 pub const SAMPLE_M: f64 = 25.0;
+
+/// The profile's corners `(x_j, z_j)` after `x` up to `horizon`, which is the last of them: the
+/// ends of the route's segments (elevation is linear within each, the last one too), or on a
+/// sine route points [`SAMPLE_M`] apart.
+fn corners(route: &Route, x: f64, horizon: f64) -> Vec<(f64, f64)> {
+    let mut out = vec![];
+    match &route.profile {
+        super::RouteProfile::Segments { segments } => {
+            for s in &segments[route.piece_at(x)..segments.len() - 1] {
+                if s.end_m() >= horizon {
+                    break;
+                }
+                out.push((s.end_m(), s.start_elevation_m + s.grade_percent / 100.0 * s.length_m));
+            }
+        }
+        super::RouteProfile::Sine { .. } => {
+            let mut xj = x + SAMPLE_M;
+            while xj < horizon {
+                out.push((xj, route.elevation_at(xj)));
+                xj += SAMPLE_M;
+            }
+        }
+    }
+    out.push((horizon, route.elevation_at(horizon)));
+    out
+}
 
 /// The slope `dy/dx` [-] at `x_at ≥ x` of the taut string from `(x, y)` through the tube
 /// `z(x') ± w` of `route` (module docs), built to [`HORIZON_M`] ahead; where it does not bend
 /// before the horizon, the middle of the lines that pass every corner (the horizon's point
-/// the last of them). A start outside the tube
-/// is taken at its nearer edge.
+/// the last of them). A start outside the tube is taken at its nearer edge.
 pub fn slope_at(route: &Route, x: f64, y: f64, w: f64, x_at: f64) -> f64 {
     let z0 = route.elevation_at(x);
     let (mut px, mut py) = (x, y.clamp(z0 - w, z0 + w));
@@ -39,20 +63,10 @@ pub fn slope_at(route: &Route, x: f64, y: f64, w: f64, x_at: f64) -> f64 {
     'segment: loop {
         let (mut hi, mut lo) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut hi_at, mut lo_at) = ((px, py), (px, py));
-        let mut piece = route.piece_at(px);
-        let mut xj = px;
-        loop {
-            if xj >= horizon {
-                return if hi.is_finite() { 0.5 * (hi + lo) } else { route.grade_at(px) / 100.0 };
+        for (xj, zj) in corners(route, px, horizon) {
+            if xj <= px {
+                continue;
             }
-            let end = route.piece_end(piece);
-            xj = if end.is_finite() && end > xj { end } else { xj + SAMPLE_M };
-            if end.is_finite() && end <= xj {
-                piece += 1;
-            }
-            // The horizon is the last corner: a piece that ends beyond it is cut there.
-            xj = xj.min(horizon);
-            let zj = route.elevation_at(xj);
             let (su, sl) = ((zj + w - py) / (xj - px), (zj - w - py) / (xj - px));
             let bend = if sl > hi {
                 Some((hi, hi_at))
@@ -75,6 +89,7 @@ pub fn slope_at(route: &Route, x: f64, y: f64, w: f64, x_at: f64) -> f64 {
                 (lo, lo_at) = (sl, (xj, zj - w));
             }
         }
+        return if hi.is_finite() { 0.5 * (hi + lo) } else { route.grade_at(px) / 100.0 };
     }
 }
 
