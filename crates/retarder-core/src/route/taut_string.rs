@@ -15,8 +15,9 @@
 //! The construction is the funnel of a shortest path in a sleeve: from the start, the slopes
 //! to each corner ahead, `s_u = (z_j + w − y)/(x_j − x)` and `s_l = (z_j − w − y)/(x_j − x)`,
 //! narrow the lines that pass all corners so far to `[max s_l, min s_u]`; when a corner's
-//! lower slope rises above the least upper one, the string bends down at the upper corner that
-//! set it (and up at the lower one in the mirror case), and starts again from there.
+//! lower slope rises above the least upper one, the string bends at the upper corner that set
+//! it, its slope rising there (the profile turns up, a valley's floor), and in the mirror case
+//! at the lower corner, its slope falling; it starts again from the bend.
 
 use super::Route;
 
