@@ -158,15 +158,30 @@ mod tests {
             g = (g + ((seed >> 33) as f64 / 2f64.powi(31) - 0.5) * 0.8).clamp(-9.0, -1.0);
             pieces.push((50.0, g));
         }
-        let route = Route::from_segments(&pieces, 1000.0);
-        let w = 0.0944;
-        let (mut x, mut y) = (0.0, 1000.0);
+        assert_stays_in_tube(&Route::from_segments(&pieces, 1000.0), 0.0944, 0.0);
+    }
+
+    /// On a sine route the corners are points 25 m apart: between two of them the profile
+    /// bends away from its chord by at most `|z''|·25²/8` (−5 ± 2 % over 1 km: |z''| =
+    /// 0.02·2π/1000 = 1.26e-4 /m, 0.0098 m), the string's path stays in the tube within that.
+    #[test]
+    fn on_a_sine_route_the_string_stays_in_the_tube_within_the_chords_sag() {
+        let route = Route::sine(-5.0, 2.0, 1000.0, 0.0, None);
+        let sag = 0.02 * std::f64::consts::TAU / 1000.0 * SAMPLE_M * SAMPLE_M / 8.0;
+        assert_stays_in_tube(&route, 0.047, sag);
+    }
+
+    /// Following the string from `(0, z(0))` metre by metre for 2.5 km (its slope at each
+    /// metre), the path is never more than `w + slack` off the profile.
+    fn assert_stays_in_tube(route: &Route, w: f64, slack: f64) {
+        let z0 = route.elevation_at(0.0);
+        let (mut x, mut y) = (0.0, z0);
         while x < 2500.0 {
-            let s = slope_at(&route, 0.0, 1000.0, w, x + 0.5);
+            let s = slope_at(route, 0.0, z0, w, x + 0.5);
             x += 1.0;
             y += s;
             let off = (y - route.elevation_at(x)).abs();
-            assert!(off <= w + 1e-9, "{off} at {x}");
+            assert!(off <= w + slack + 1e-9, "{off} at {x}");
         }
     }
 }
