@@ -79,7 +79,8 @@ impl ValveState<f64> {
     /// 0.1 s sample at a time) step over the ports' openings that TR-BDF2's shorter ones resolve
     /// through the air masses: measured on the first 300 s against rtol = atol = 1e-8, the coach's
     /// sump pressure 7.2 kPa and its torque 139 N m off at the onset of braking at 75 s, the 40 t
-    /// truck's 11.8 kPa and 102 N m; weighed, 92 Pa and 1.6 N m (docs/numerics.md, "Tolerances").
+    /// truck's 11.8 kPa and 102 N m; weighed, 21 Pa and 0.85 N m, 301 Pa and 1.45 N m
+    /// (docs/numerics.md, "Tolerances").
     pub const CHAIN_ATOL_SCALE_RADAU: ValveState<f64> = ValveState { chamber_pressure_pa: 1e7, ..Self::ATOL_SCALE };
 
     /// The chain's scales for the integrator `method` (resolved, not `auto`).
