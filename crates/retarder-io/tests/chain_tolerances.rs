@@ -2,29 +2,16 @@
 //! "Tolerances"): the chamber pressure is a hundred times looser in the chain than at the valve
 //! level and the spool chooses no steps, and what the chain computes does not move.
 
-use retarder_core::sim::{run_level, LevelResult};
-use retarder_io::validate::load_scenario;
-use std::path::PathBuf;
+mod common;
 
 fn coach(sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
     first_300_s("coach-full-pass", sets)
 }
 
-/// The examples' control unit without its map (they preview the road within a band): the PID
-/// alone, as these tests measure it: the
-/// band's dead band makes the loop's decisions at its edges a sample apart between two runs
-/// (the truck under Radau IIA 0.074 km/h off the reference with it, within the band).
-const PID_ALONE: [&str; 3] =
-    ["control.preview_band_km_h=0", "control.grade_preview_s=0", "control.pid.dead_band_km_h=0"];
-
+/// The example's first 300 s with the PID alone (common::PID_ALONE), then `sets`.
 fn first_300_s(name: &str, sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
-    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
-    let mut all: Vec<String> = PID_ALONE.iter().map(|s| s.to_string()).collect();
-    all.push("simulation.duration_s=300".into());
-    all.extend(sets.iter().map(|s| s.to_string()));
-    let sc = load_scenario(&file, &all).unwrap_or_else(|e| panic!("{e}")).scenario;
-    let LevelResult::Full(r) = run_level(&sc, &mut |_| {}).expect("the run") else { panic!("a full-level run") };
-    *r
+    let all: Vec<&str> = ["simulation.duration_s=300"].into_iter().chain(sets.iter().copied()).collect();
+    common::run_pid_alone(name, &all)
 }
 
 type Run = retarder_core::sim::full_level::FullRunResult;

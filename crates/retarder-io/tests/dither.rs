@@ -2,25 +2,18 @@
 //! the spool's friction against the dither resolved in time, where both apply (the valve
 //! level), and what it does to the chain's constant-speed hold.
 
-use retarder_core::sim::{run_level, LevelResult};
-use retarder_io::validate::load_scenario;
-use std::path::PathBuf;
+mod common;
 
-fn named(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"))
-}
+use retarder_core::sim::LevelResult;
 
-/// The examples' control unit without its map (they preview the road within a band): the PID
-/// alone, as these tests measure it.
-const PID_ALONE: [&str; 3] =
-    ["control.preview_band_km_h=0", "control.grade_preview_s=0", "control.pid.dead_band_km_h=0"];
-
-/// The example `name` with the PID alone (for the full-level examples), then `sets`.
+/// The example `name` (with the PID alone, common::PID_ALONE, for the full-level ones), then
+/// `sets`.
 fn run(name: &str, sets: &[&str]) -> LevelResult {
-    let pid: &[&str] = if name.contains("full") { &PID_ALONE } else { &[] };
-    let sets: Vec<String> = pid.iter().chain(sets).map(|s| s.to_string()).collect();
-    let loaded = load_scenario(&named(name), &sets).unwrap_or_else(|e| panic!("{e}"));
-    run_level(&loaded.scenario, &mut |_| {}).expect("the run")
+    if name.contains("full") {
+        LevelResult::Full(Box::new(common::run_pid_alone(name, sets)))
+    } else {
+        common::run_example(name, sets)
+    }
 }
 
 /// The valve's static staircase (0 → 1 A → 0 in steps of 0.1 A, 1.5 s each) with a 0.05 A,

@@ -2,22 +2,14 @@
 //! the torque that holds the set speed ahead, against the PID alone, on the examples'
 //! grade steps.
 
-use retarder_core::sim::{run_level, LevelResult};
+mod common;
+
 use retarder_io::validate::load_scenario;
 use std::path::PathBuf;
 
-/// The examples' control unit without its map (they preview the road within a band): the PID
-/// alone, as these tests measure it.
-const PID_ALONE: [&str; 3] =
-    ["control.preview_band_km_h=0", "control.grade_preview_s=0", "control.pid.dead_band_km_h=0"];
-
-/// The example `name` with the PID alone, then `sets`.
+/// The example `name` with the PID alone (common::PID_ALONE), then `sets`.
 fn run(name: &str, sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
-    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
-    let sets: Vec<String> = PID_ALONE.iter().chain(sets).map(|s| s.to_string()).collect();
-    let sc = load_scenario(&file, &sets).unwrap_or_else(|e| panic!("{e}")).scenario;
-    let LevelResult::Full(r) = run_level(&sc, &mut |_| {}).expect("the run") else { panic!("a full-level run") };
-    *r
+    common::run_pid_alone(name, sets)
 }
 
 /// The largest |v − v_set| [km/h] over the rows from `from_s` on.

@@ -60,14 +60,13 @@ fn corners(route: &Route, x: f64, horizon: f64) -> Vec<(f64, f64)> {
 pub fn slope_at(route: &Route, x: f64, y: f64, w: f64, x_at: f64) -> f64 {
     let z0 = route.elevation_at(x);
     let (mut px, mut py) = (x, y.clamp(z0 - w, z0 + w));
-    let horizon = x + HORIZON_M;
+    let corners = corners(route, x, x + HORIZON_M);
+    // Each segment of the string starts again from its bend, at the corners after it.
+    let mut first = 0;
     'segment: loop {
         let (mut hi, mut lo) = (f64::INFINITY, f64::NEG_INFINITY);
-        let (mut hi_at, mut lo_at) = ((px, py), (px, py));
-        for (xj, zj) in corners(route, px, horizon) {
-            if xj <= px {
-                continue;
-            }
+        let (mut hi_at, mut lo_at) = (((px, py), first), ((px, py), first));
+        for (j, &(xj, zj)) in corners.iter().enumerate().skip(first) {
             let (su, sl) = ((zj + w - py) / (xj - px), (zj - w - py) / (xj - px));
             let bend = if sl > hi {
                 Some((hi, hi_at))
@@ -76,18 +75,19 @@ pub fn slope_at(route: &Route, x: f64, y: f64, w: f64, x_at: f64) -> f64 {
             } else {
                 None
             };
-            if let Some((slope, at)) = bend {
+            if let Some((slope, (at, corner))) = bend {
                 if at.0 >= x_at {
                     return slope;
                 }
                 (px, py) = at;
+                first = corner + 1;
                 continue 'segment;
             }
             if su < hi {
-                (hi, hi_at) = (su, (xj, zj + w));
+                (hi, hi_at) = (su, ((xj, zj + w), j));
             }
             if sl > lo {
-                (lo, lo_at) = (sl, (xj, zj - w));
+                (lo, lo_at) = (sl, ((xj, zj - w), j));
             }
         }
         return if hi.is_finite() { 0.5 * (hi + lo) } else { route.grade_at(px) / 100.0 };
