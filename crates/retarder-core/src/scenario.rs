@@ -264,6 +264,7 @@ impl Scenario {
                 grade_preview_s: 0.0,
                 preview_mass_kg: None,
                 preview_band_m_s: 0.0,
+                preview_entry_s: 0.0,
             },
             driver: DriverParams {
                 service_brakes: false,

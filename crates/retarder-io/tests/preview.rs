@@ -65,10 +65,16 @@ fn ripple(r: &retarder_core::sim::full_level::FullRunResult) -> f64 {
 /// band (t_p 0.5 s, the PID's dead band 0.03 km/h) by 0.011 A, and the coach stays within
 /// 0.2 km/h from 340 s (measured 0.195 km/h, at the −4.5 → −7.1 % step at 671 s). The truck,
 /// the same keys: within 0.2 km/h over its whole route (measured 0.189, at the −3 → −6 % step)
-/// with no ripple (7e-6 A). Both issue-23 goals, on both examples.
+/// with no ripple (7e-6 A). A start outside the band is taken at its edge here
+/// (`control.preview_entry_s = 0`; the next test plans the entry).
 #[test]
 fn a_band_preview_holds_both_vehicles_without_a_ripple() {
-    let band = ["control.preview_band_km_h=0.05", "control.grade_preview_s=0.5", "control.pid.dead_band_km_h=0.03"];
+    let band = [
+        "control.preview_band_km_h=0.05",
+        "control.grade_preview_s=0.5",
+        "control.pid.dead_band_km_h=0.03",
+        "control.preview_entry_s=0",
+    ];
     let point = run("coach-full-pass", &["control.grade_preview_s=0.3"]);
     let coach = run("coach-full-pass", &band);
     let truck = run("truck-40t-full", &band);
@@ -77,6 +83,37 @@ fn a_band_preview_holds_both_vehicles_without_a_ripple() {
     assert!(worst_error(&coach, 340.0) < 0.2, "the coach from 340 s: {} km/h", worst_error(&coach, 340.0));
     assert!(ripple(&truck) < 0.02, "the truck with a band: {} A", ripple(&truck));
     assert!(worst_error(&truck, 0.0) < 0.2, "the truck: {} km/h", worst_error(&truck, 0.0));
+}
+
+/// The planned entry into the band (`control.preview_entry_s`, route::taut_string::
+/// slope_with_entry), on the coach's pass as shipped. After the flatter stretch the coach has
+/// slowed to 45 km/h; on the −8.5 % after it, brake off, it gains 0.55 m/s² (2 km/h a second),
+/// and the brake needs about 0.9 s from empty to apply. Taken at the band's edge, the plan
+/// asks for the hold torque at once and only the PID's proportional term keeps the brake off
+/// until about 2 km/h below; the brake then reaches the hold torque only above the set speed:
+/// the overshoot (330–345 s, from the series) is over 0.3 km/h (measured 0.356), and so is the
+/// summary's `max_error_after_settling_km_h`, counted from the entry into the ±0.5 km/h band at
+/// about 334 s. Planned over 1.5 s (25 m at 60 km/h), the string brakes less than the grade asks
+/// by the speed still missing (`g + E/L`), so the demand rises with the plan while the speed
+/// comes up: an overshoot under 0.2 km/h (measured 0.137), and the summary's figure under
+/// 0.25 km/h (measured 0.203, now at the −4.5 → −7.1 % step at 671 s). No ripple either way.
+#[test]
+fn the_band_preview_plans_the_entry_after_the_flatter_stretch() {
+    let run = |sets: &[&str]| {
+        let retarder_core::sim::LevelResult::Full(r) = common::run_example("coach-full-pass", sets) else {
+            panic!("a full-level run")
+        };
+        let (t, v, set) = (r.series.column("time_s"), r.series.column("speed_km_h"), r.series.column("set_speed_km_h"));
+        let overshoot =
+            (0..t.len()).filter(|&k| (330.0..=345.0).contains(&t[k])).map(|k| v[k] - set[k]).fold(f64::MIN, f64::max);
+        (overshoot, r.summary.vehicle.speed_hold.expect("a speed hold"))
+    };
+    let ((o_plan, planned), (o_edge, edge)) = (run(&[]), run(&["control.preview_entry_s=0"]));
+    let after = |h: &retarder_core::sim::summary::SpeedHold| h.max_error_after_settling_km_h.expect("settled");
+    assert!(o_edge > 0.3 && after(&edge) > 0.3, "at the band's edge: {o_edge}, {} km/h", after(&edge));
+    assert!(o_plan < 0.2, "planned: an overshoot of {o_plan} km/h");
+    assert!(after(&planned) < 0.25, "planned: {} km/h after settling", after(&planned));
+    assert!(planned.current_ripple_a.expect("held windows") < 0.02);
 }
 
 /// The map is exact, the mass is an estimate (`control.preview_mass_kg`): with a unit that

@@ -110,7 +110,19 @@ pub struct ControlParams {
     /// grade t_p ahead): the feedforward holds the set speed on the slope of the taut string
     /// through the band's energy tube instead (route::taut_string, docs/control.md).
     pub preview_band_m_s: f64,
+    /// The time over which the band's preview plans the return into the band from outside it
+    /// [s] (`control.preview_entry_s`; 0: a start outside is taken at the band's edge): the
+    /// tube's edge is widened to take in the vehicle's energy height and narrows back over
+    /// `v_set·t_e` (route::taut_string::slope_with_entry, docs/control.md).
+    pub preview_entry_s: f64,
 }
+
+/// Default of `control.preview_entry_s` [s]: three times the chain's delay
+/// ([`unit::CHAIN_DELAY_S`]), about twice the brake's apply time from empty
+/// (0.88 s for the coach's brake; the paper asks at most 1 s), so that the brake fills while the
+/// speed comes up to the band (docs/control.md, "The entry"; on the coach 1.0–1.25 s leave a
+/// limit cycle, 1.5–4 s do not).
+pub const DEFAULT_PREVIEW_ENTRY_S: f64 = 3.0 * unit::CHAIN_DELAY_S;
 
 /// The default demand of each retarder stage: stage k gives u = k/5 (docs/physics.md §6).
 pub fn default_stage_demands() -> Vec<f64> {

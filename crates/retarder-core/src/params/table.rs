@@ -665,6 +665,9 @@ fn declare() -> Vec<Param> {
             |s| Some(s.control.preview_band_m_s / KMH), |s, v| s.control.preview_band_m_s = v * KMH,
             "the speed band ±δ the preview may use: the feedforward holds the set speed on the slope of the taut string through the band's energy tube about the map's profile, the braking that changes least and keeps the speed within ±δ (0: the grade control.grade_preview_s ahead; docs/control.md)")
             .at_level(|s| full(s) && cs(s), "model.level = \"full\" and control.mode = \"constant_speed\""),
+        field!(control.preview_entry_s, "s", V(crate::control::DEFAULT_PREVIEW_ENTRY_S), NON_NEGATIVE,
+            "the time over which the band's preview plans the return into the band from outside it (after a stretch too gentle to hold the set speed, or a start off it): the tube's edge on that side is widened to take in the vehicle's energy height and narrows back over v_set·t_e, so the brake applies before the speed reaches the band (0: the start is taken at the band's edge; docs/control.md)")
+            .at_level(|s| full(s) && cs(s) && s.control.preview_band_m_s > 0.0, "model.level = \"full\", control.mode = \"constant_speed\" and control.preview_band_km_h > 0"),
         param("control.blending", "-", Kind::Choice(Choice {
             options: &["engine_brake_first", "retarder_first", "proportional"], default: "engine_brake_first",
             get: |s| match s.control.blending { Blending::EngineBrakeFirst => "engine_brake_first", Blending::RetarderFirst => "retarder_first", Blending::Proportional => "proportional" },

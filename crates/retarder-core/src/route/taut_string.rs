@@ -58,16 +58,40 @@ fn corners(route: &Route, x: f64, horizon: f64) -> Vec<(f64, f64)> {
 /// before the horizon, the middle of the lines that pass every corner (the horizon's point
 /// the last of them). A start outside the tube is taken at its nearer edge.
 pub fn slope_at(route: &Route, x: f64, y: f64, w: f64, x_at: f64) -> f64 {
+    slope_with_entry(route, x, y, w, x_at, 0.0)
+}
+
+/// [`slope_at`] for a start outside the tube: with `entry_m > 0` the tube's edge on the start's
+/// side is widened at `x` to take it in, the excess narrowing linearly to nothing over
+/// `entry_m` (a corner there), so that the string plans the return into the band; with
+/// `entry_m = 0` the start is taken at the nearer edge.
+pub fn slope_with_entry(route: &Route, x: f64, y: f64, w: f64, x_at: f64, entry_m: f64) -> f64 {
     let z0 = route.elevation_at(x);
-    let (mut px, mut py) = (x, y.clamp(z0 - w, z0 + w));
-    let corners = corners(route, x, x + HORIZON_M);
+    let (over, under) = ((y - z0 - w).max(0.0), (z0 - w - y).max(0.0));
+    let entry = entry_m > 0.0 && over + under > 0.0;
+    let (mut px, mut py) = (x, if entry { y } else { y.clamp(z0 - w, z0 + w) });
+    let mut corners = corners(route, x, x + HORIZON_M);
+    if entry {
+        let at = corners.partition_point(|c| c.0 < x + entry_m);
+        if corners.get(at).is_none_or(|c| c.0 != x + entry_m) && x + entry_m < x + HORIZON_M {
+            corners.insert(at, (x + entry_m, route.elevation_at(x + entry_m)));
+        }
+    }
+    // The tube's edges at each corner.
+    let edges: Vec<(f64, f64, f64)> = corners
+        .iter()
+        .map(|&(xj, zj)| {
+            let ramp = if entry { (1.0 - (xj - x) / entry_m).max(0.0) } else { 0.0 };
+            (xj, zj + w + over * ramp, zj - w - under * ramp)
+        })
+        .collect();
     // Each segment of the string starts again from its bend, at the corners after it.
     let mut first = 0;
     'segment: loop {
         let (mut hi, mut lo) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut hi_at, mut lo_at) = (((px, py), first), ((px, py), first));
-        for (j, &(xj, zj)) in corners.iter().enumerate().skip(first) {
-            let (su, sl) = ((zj + w - py) / (xj - px), (zj - w - py) / (xj - px));
+        for (j, &(xj, up, down)) in edges.iter().enumerate().skip(first) {
+            let (su, sl) = ((up - py) / (xj - px), (down - py) / (xj - px));
             let bend = if sl > hi {
                 Some((hi, hi_at))
             } else if su < lo {
@@ -84,10 +108,10 @@ pub fn slope_at(route: &Route, x: f64, y: f64, w: f64, x_at: f64) -> f64 {
                 continue 'segment;
             }
             if su < hi {
-                (hi, hi_at) = (su, ((xj, zj + w), j));
+                (hi, hi_at) = (su, ((xj, up), j));
             }
             if sl > lo {
-                (lo, lo_at) = (sl, ((xj, zj - w), j));
+                (lo, lo_at) = (sl, ((xj, down), j));
             }
         }
         return if hi.is_finite() { 0.5 * (hi + lo) } else { route.grade_at(px) / 100.0 };
@@ -134,6 +158,29 @@ mod tests {
         let bottom = slope_at(&route, 0.0, 500.0 - w, w, 0.0);
         assert!((bottom - -0.04).abs() < 1e-12, "{bottom}");
         assert_eq!(slope_at(&route, 0.0, 500.0 + 5.0, w, 0.0), top);
+    }
+
+    /// A start below the tube by `E` with an entry over `L`: the lower edge runs from the start
+    /// to `(L, z(L) − w)` and then along the grade, a corner the string must pass over (a
+    /// straight line to the far end would cut below it), so the string's first piece is that
+    /// edge: slope `g + E/L`, braking less than the grade asks until the speed is in the band.
+    /// From above, the mirror: `g − E/L`. With no entry the start is the edge's, as before.
+    #[test]
+    fn an_entry_plans_the_return_into_the_band() {
+        let route = Route::from_segments(&[(10_000.0, -8.0)], 1000.0);
+        let (w, e, l) = (0.02, 0.8, 25.0);
+        let z = route.elevation_at(100.0);
+        let below = slope_with_entry(&route, 100.0, z - w - e, w, 110.0, l);
+        assert!((below - (-0.08 + e / l)).abs() < 1e-12, "{below}");
+        let above = slope_with_entry(&route, 100.0, z + w + e, w, 110.0, l);
+        assert!((above - (-0.08 - e / l)).abs() < 1e-12, "{above}");
+        // Past the entry the string runs on the edge at the grade (to the middle of the lines
+        // that pass every corner to the horizon, within 2w/d of it).
+        let after = slope_with_entry(&route, 100.0, z - w - e, w, 200.0, l);
+        assert!((after - -0.08).abs() < 2.0 * w / 1000.0, "{after}");
+        // Within the band the entry changes nothing; without one a start below is the edge's.
+        assert_eq!(slope_with_entry(&route, 100.0, z, w, 110.0, l), slope_at(&route, 100.0, z, w, 110.0));
+        assert_eq!(slope_with_entry(&route, 100.0, z - w - e, w, 110.0, 0.0), slope_at(&route, 100.0, z - w, w, 110.0));
     }
 
     /// On a straight grade nothing binds: the string is the grade itself, from the profile, to

@@ -18,7 +18,9 @@
 //! Within a speed band ±δ (`control.preview_band_km_h`) the grade `θ(x_p)` is replaced by the
 //! slope at `x_p` of the taut string through the energy tube `z ± v_set·δ/g`, started from the
 //! vehicle's energy height `z(x) + (v² − v_set²)/(2g)` ([`taut_string::slope_at`]): the
-//! braking that changes least and keeps the speed in the band (docs/control.md).
+//! braking that changes least and keeps the speed in the band (docs/control.md). A vehicle
+//! outside the band plans its return over `v_set·t_e` (`control.preview_entry_s`,
+//! [`taut_string::slope_with_entry`]).
 
 use crate::control::unit::set_speed_at;
 use crate::route::{taut_string, Route};
@@ -37,6 +39,9 @@ pub struct Preview {
     pub time_s: f64,
     /// The speed band ±δ the feedforward may use [m/s] (0: none).
     pub band_m_s: f64,
+    /// The time over which the string plans the return into the band from outside it [s]
+    /// (0: a start outside is taken at the band's edge).
+    pub entry_s: f64,
     /// The set speed [m/s].
     pub set_speed_m_s: f64,
     /// The route pieces' speed limits (`control.speed_limits`).
@@ -59,6 +64,7 @@ impl Preview {
             Self {
                 time_s,
                 band_m_s,
+                entry_s: sc.control.preview_entry_s,
                 set_speed_m_s,
                 speed_limits: sc.control.speed_limits.clone(),
                 vehicle,
@@ -78,7 +84,8 @@ impl Preview {
             // The energy height y = z + (v² − v_set²)/(2g) in the tube z ± v_set·δ/g.
             let g = crate::constants::G;
             let y = route.elevation_at(x) + (v * v - v_set * v_set) / (2.0 * g);
-            100.0 * taut_string::slope_at(route, x, y, v_set * self.band_m_s / g, x_p)
+            let (w, entry_m) = (v_set * self.band_m_s / g, v_set * self.entry_s);
+            100.0 * taut_string::slope_with_entry(route, x, y, w, x_p, entry_m)
         } else {
             route.grade_at(x_p)
         };
