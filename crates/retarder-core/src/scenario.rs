@@ -262,6 +262,7 @@ impl Scenario {
                 oil_protection: crate::thermal::OilProtection { start_c: 0.0, band_k: 0.0, min_factor: 0.0 },
                 overlap_compensation: false,
                 grade_preview_s: 0.0,
+                grade_preview_apply_s: None,
                 preview_mass_kg: None,
                 preview_band_m_s: 0.0,
                 preview_entry_s: 0.0,

@@ -175,14 +175,21 @@ fn vehicle_figures(sc: &Scenario, s: &TimeSeries, e: &mut Expected) {
             Some(_) => None,
         };
         e.opt("/speed_hold/settling_time_s", settle.map(|i| t[i]));
-        e.opt(
-            "/speed_hold/max_error_after_settling_km_h",
-            settle.map(|i| err[i..].iter().map(|x| x.abs()).fold(0.0, f64::max)),
-        );
-        e.opt(
-            "/speed_hold/mean_error_after_settling_km_h",
-            settle.map(|i| if i + 1 < n { time_mean(&t[i..], &err[i..]) } else { err[i] }),
-        );
+        // The hold counts from the row that ends the approach through the band: the first from
+        // the settling row on whose error has changed sign or no longer shrinks (against the
+        // row before); a run that starts in the band from its first row; an approach that
+        // lasts to the end, its last row.
+        let hold = settle.map(|i| {
+            (i..n).find(|&k| k == 0 || err[k] * err[k - 1] <= 0.0 || err[k].abs() >= err[k - 1].abs()).map_or(
+                (err[n - 1].abs(), err[n - 1]),
+                |h| {
+                    let mean = if h + 1 < n { time_mean(&t[h..], &err[h..]) } else { err[h] };
+                    (err[h..].iter().map(|x| x.abs()).fold(0.0, f64::max), mean)
+                },
+            )
+        });
+        e.opt("/speed_hold/max_error_after_settling_km_h", hold.map(|h| h.0));
+        e.opt("/speed_hold/mean_error_after_settling_km_h", hold.map(|h| h.1));
         // The coil current's ripple: 10 s windows on the grid from 0 that hold the speed within
         // the band and brake in every row; in each, the range of the current about its
         // least-squares line; the median over them.

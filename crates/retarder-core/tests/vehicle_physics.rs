@@ -244,12 +244,16 @@ fn default_pid_holds_50_kmh_on_minus_1_2_percent() {
     let mean = h.mean_error_after_settling_km_h.expect("settles");
     assert!(mean.abs() < 0.05, "{mean}");
     // The summary accumulates row by row as the rows stream past; the same figures from the
-    // whole record: the first row after the last one outside the band, and the trapezoidal
-    // mean of v − v_set from there.
+    // whole record: the first row after the last one outside the band, and from the row that
+    // ends the approach (the first whose error changed sign or no longer shrinks) the
+    // trapezoidal mean of v − v_set and the largest |v − v_set|.
     let (t, v) = (r.series.column("time_s"), r.series.column("speed_km_h"));
     let err: Vec<f64> = v.iter().map(|x| x - 50.0).collect();
-    let i0 = err.iter().rposition(|e| e.abs() > 0.5).map_or(0, |i| i + 1);
-    assert_eq!(t[i0], settle);
+    let settled = err.iter().rposition(|e| e.abs() > 0.5).map_or(0, |i| i + 1);
+    assert_eq!(t[settled], settle);
+    let i0 = (settled..err.len())
+        .find(|&k| k == 0 || err[k] * err[k - 1] <= 0.0 || err[k].abs() >= err[k - 1].abs())
+        .expect("the approach ends");
     let area: f64 = (i0..t.len() - 1).map(|i| 0.5 * (err[i] + err[i + 1]) * (t[i + 1] - t[i])).sum();
     let direct = area / (t[t.len() - 1] - t[i0]);
     assert!((direct - mean).abs() < 1e-9, "{direct} vs {mean}");

@@ -7,9 +7,16 @@ mod common;
 use retarder_io::validate::load_scenario;
 use std::path::PathBuf;
 
-/// The example `name` with the PID alone (common::PID_ALONE), then `sets`.
+/// The example `name` with the PID alone (common::PID_ALONE), then `sets`; a preview time
+/// set is the apply's too (the point preview of one horizon these tests measure).
 fn run(name: &str, sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
-    common::run_pid_alone(name, sets)
+    let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    for s in sets {
+        if let Some(t) = s.strip_prefix("control.grade_preview_s=") {
+            all.push(format!("control.grade_preview_apply_s={t}"));
+        }
+    }
+    common::run_pid_alone(name, &all.iter().map(String::as_str).collect::<Vec<_>>())
 }
 
 /// The largest |v − v_set| [km/h] over the rows from `from_s` on.
@@ -114,6 +121,45 @@ fn the_band_preview_plans_the_entry_after_the_flatter_stretch() {
     assert!(o_plan < 0.2, "planned: an overshoot of {o_plan} km/h");
     assert!(after(&planned) < 0.25, "planned: {} km/h after settling", after(&planned));
     assert!(planned.current_ripple_a.expect("held windows") < 0.02);
+}
+
+/// The torque's mean response to a step of the coil current, `∫(1 − r) dt` with `r` the torque's
+/// share of its change: the preview time that cancels the speed a grade step costs (a demand
+/// stepped `t_p` before the grade leaves `ΔT·(t_p − ∫(1 − r) dt)` of impulse). The coach's
+/// brake alone (model.level = "brake") at its rotor speed at 60 km/h (4.1·16.67/0.54 =
+/// 126.5 rad/s), between the currents that hold −4.5 % and −7.1 % (0.158 and 0.279 A; down to
+/// 0.093 A, the driver's jump across the overlap, 2·0.9·0.036 A, below 0.158): up, the supply's
+/// 8 bar drives the sump's air in choked; down, the sump's own 1.5 bar pushes it out to the
+/// atmosphere, and the oil drains out of the circuit rather than being pushed in. Measured
+/// 0.155 s up and 0.69 s down: the examples preview an apply 0.3 s ahead and a release 0.5 s
+/// (control.grade_preview_apply_s, with the sample's 0.1 s and the loop between).
+#[test]
+fn the_coachs_brake_applies_faster_than_it_releases() {
+    let mean_response = |before: f64, after: f64| {
+        let step = format!("control.current_a={{ kind = \"step\", time_s = 5.0, before = {before}, after = {after} }}");
+        let sets = [
+            "model.level=brake",
+            "brake.rotor_speed_rad_s=126.5",
+            "control.mode=current",
+            &step,
+            "simulation.duration_s=12",
+            "simulation.output_interval_s=0.005",
+        ];
+        let retarder_core::sim::LevelResult::Valve(r) = common::run_example("coach-full-pass", &sets) else {
+            panic!("a brake-level run")
+        };
+        let (t, torque) = (r.series.column("time_s"), r.series.column("retarder_torque_nm"));
+        let k0 = t.iter().position(|&x| x >= 5.0).expect("the step");
+        let (t0, t1) = (torque[k0 - 1], torque[torque.len() - 1]);
+        (k0..t.len() - 1)
+            .map(|k| {
+                let r = |k: usize| 1.0 - (torque[k] - t0) / (t1 - t0);
+                0.5 * (r(k) + r(k + 1)) * (t[k + 1] - t[k])
+            })
+            .sum::<f64>()
+    };
+    let (up, down) = (mean_response(0.158, 0.279), mean_response(0.279, 0.093));
+    assert!(up < 0.3 && down > 0.5 && down > 2.0 * up, "up {up} s, down {down} s");
 }
 
 /// The map is exact, the mass is an estimate (`control.preview_mass_kg`): with a unit that

@@ -103,6 +103,9 @@ pub struct ControlParams {
     /// constant-speed mode): the unit adds to the PID's demand the brakes' torque that holds
     /// the set speed where the vehicle will be after t_p (control::unit, docs/control.md).
     pub grade_preview_s: f64,
+    /// The apply's preview time t_a [s] (`control.grade_preview_apply_s`; `None`: t_p): the
+    /// feedforward's torque rises t_a ahead and falls t_p ahead (sim::preview).
+    pub grade_preview_apply_s: Option<f64>,
     /// The vehicle's mass the preview assumes [kg] (`control.preview_mass_kg`; `None`: the
     /// vehicle's own): the control unit's estimate.
     pub preview_mass_kg: Option<f64>,

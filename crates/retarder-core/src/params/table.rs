@@ -106,8 +106,19 @@ fn gsrs(sc: &Scenario) -> bool {
 }
 const GSRS: &str = "model.level = \"full\" and service_brakes.model = \"gsrs\"";
 /// Whether the control unit previews the route map (a preview time or a band).
+/// The warning for a preview time `t_p` over four times the chain's delay (full level,
+/// constant-speed mode).
+fn long_preview(s: &Scenario, t_p: f64) -> Option<String> {
+    let delay = crate::control::unit::CHAIN_DELAY_S;
+    (s.level == ModelLevel::Full && cs(s) && t_p > 4.0 * delay).then(|| format!(
+        "a preview of {t_p} s is more than four times the chain's delay ({delay} s): the brake will change its torque about {:.1} s before the grade does, and the hold is worse than with 0.3–0.5 s",
+        t_p - delay))
+}
+
 fn previewed(sc: &Scenario) -> bool {
-    sc.control.grade_preview_s > 0.0 || sc.control.preview_band_m_s > 0.0
+    sc.control.grade_preview_s > 0.0
+        || sc.control.grade_preview_apply_s.is_some_and(|t| t > 0.0)
+        || sc.control.preview_band_m_s > 0.0
 }
 
 fn full(sc: &Scenario) -> bool {
@@ -657,6 +668,10 @@ fn declare() -> Vec<Param> {
         field!(control.grade_preview_s, "s", V(0.0), NON_NEGATIVE,
             "the route map's preview time t_p: the unit adds to the PID's demand the brakes' torque that holds the set speed on the grade where the vehicle will be after t_p (a feedforward; 0: off; docs/control.md)")
             .at_level(|s| full(s) && cs(s), "model.level = \"full\" and control.mode = \"constant_speed\""),
+        num("control.grade_preview_apply_s", "s", Absent("control.grade_preview_s"), NON_NEGATIVE,
+            |s| Some(s.control.grade_preview_apply_s.unwrap_or(s.control.grade_preview_s)), |s, v| s.control.grade_preview_apply_s = Some(v),
+            "the apply's preview time t_a: the feedforward's torque rises t_a ahead and falls control.grade_preview_s ahead (a chain that applies faster than it releases; docs/control.md)")
+            .at_level(|s| full(s) && cs(s), "model.level = \"full\" and control.mode = \"constant_speed\""),
         num("control.preview_mass_kg", "kg", Computed(|s| s.vehicle.mass_kg, "vehicle.mass_kg"), POSITIVE,
             |s| Some(s.control.preview_mass_kg.unwrap_or(s.vehicle.mass_kg)), |s, v| s.control.preview_mass_kg = Some(v),
             "the vehicle's mass the preview assumes, the control unit's estimate (its error is left to the PID's integral)")
@@ -836,12 +851,11 @@ pub fn warning_rules() -> &'static [Rule] {
     }, Rule {
         key: "control.grade_preview_s",
         doc: "at most four times the chain's delay (4 × 0.5 s): a longer preview changes the brake's torque seconds before the grade changes (docs/control.md, Preview)",
-        test: |s| {
-            let delay = crate::control::unit::CHAIN_DELAY_S;
-            (s.level == ModelLevel::Full && cs(s) && s.control.grade_preview_s > 4.0 * delay).then(|| format!(
-            "a preview of {} s is more than four times the chain's delay ({delay} s): the brake will change its torque about {:.1} s before the grade does, and the hold is worse than with 0.3–0.5 s",
-            s.control.grade_preview_s, s.control.grade_preview_s - delay))
-        },
+        test: |s| long_preview(s, s.control.grade_preview_s),
+    }, Rule {
+        key: "control.grade_preview_apply_s",
+        doc: "at most four times the chain's delay (4 × 0.5 s), as control.grade_preview_s",
+        test: |s| s.control.grade_preview_apply_s.and_then(|t| long_preview(s, t)),
     }, Rule {
         key: "retarder.circuit_volume_m3",
         doc: "a circuit larger than the oil cannot be filled",

@@ -66,6 +66,19 @@ pub fn slope_at(route: &Route, x: f64, y: f64, w: f64, x_at: f64) -> f64 {
 /// `entry_m` (a corner there), so that the string plans the return into the band; with
 /// `entry_m = 0` the start is taken at the nearer edge.
 pub fn slope_with_entry(route: &Route, x: f64, y: f64, w: f64, x_at: f64, entry_m: f64) -> f64 {
+    slopes_with_entry(route, x, y, w, [x_at], entry_m)[0]
+}
+
+/// [`slope_with_entry`] at several points `x_at` (each `≥ x`) of one string.
+pub fn slopes_with_entry<const N: usize>(
+    route: &Route,
+    x: f64,
+    y: f64,
+    w: f64,
+    x_at: [f64; N],
+    entry_m: f64,
+) -> [f64; N] {
+    let mut out = [f64::NAN; N];
     let z0 = route.elevation_at(x);
     let (over, under) = ((y - z0 - w).max(0.0), (z0 - w - y).max(0.0));
     let entry = entry_m > 0.0 && over + under > 0.0;
@@ -100,8 +113,14 @@ pub fn slope_with_entry(route: &Route, x: f64, y: f64, w: f64, x_at: f64, entry_
                 None
             };
             if let Some((slope, (at, corner))) = bend {
-                if at.0 >= x_at {
-                    return slope;
+                // The piece up to the bend answers the points on it.
+                for (o, &xa) in out.iter_mut().zip(&x_at) {
+                    if o.is_nan() && xa <= at.0 {
+                        *o = slope;
+                    }
+                }
+                if out.iter().all(|o| !o.is_nan()) {
+                    return out;
                 }
                 (px, py) = at;
                 first = corner + 1;
@@ -114,7 +133,11 @@ pub fn slope_with_entry(route: &Route, x: f64, y: f64, w: f64, x_at: f64, entry_
                 (lo, lo_at) = (sl, ((xj, down), j));
             }
         }
-        return if hi.is_finite() { 0.5 * (hi + lo) } else { route.grade_at(px) / 100.0 };
+        let last = if hi.is_finite() { 0.5 * (hi + lo) } else { route.grade_at(px) / 100.0 };
+        for o in out.iter_mut().filter(|o| o.is_nan()) {
+            *o = last;
+        }
+        return out;
     }
 }
 

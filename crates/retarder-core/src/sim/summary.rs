@@ -37,12 +37,14 @@ pub struct SpeedHold {
     /// Time after which the speed stays within the band [s] (None: never settles).
     pub settling_time_s: Option<f64>,
     /// Largest |v − v_set| after settling [km/h] (v_set: the set speed in force, lowered by
-    /// `control.speed_limits`).
+    /// `control.speed_limits`): from the row that ends the approach through the band (the first
+    /// after the settling time whose error has changed sign or no longer shrinks), so the
+    /// overshoot counts and the band's edge crossed on the way in does not.
     pub max_error_after_settling_km_h: Option<f64>,
     /// Largest |v − v_set| in the whole run [km/h].
     pub max_error_km_h: f64,
-    /// Mean v − v_set from settling to the end, the offset the function holds [km/h]
-    /// (None: never settles).
+    /// Mean v − v_set after settling (from the same row) to the end, the offset the function
+    /// holds [km/h] (None: never settles).
     pub mean_error_after_settling_km_h: Option<f64>,
     /// The coil current's ripple while the speed is held [A]: the median, over the 10 s
     /// windows that stay within the band and brake throughout, of the current's range about
@@ -235,25 +237,52 @@ impl Trapezoid {
 }
 
 /// Settling of the speed into the band around the set speed in force, row by row: the first
-/// row after the last one outside the band, and the largest and mean error since then.
+/// row after the last one outside the band; then, from the row that ends the approach through
+/// the band (the first whose error has changed sign or no longer shrinks), the largest and
+/// mean error (a run that starts within the band has no approach).
 #[derive(Debug, Clone, Copy)]
 struct HoldTracker {
     set_speed_m_s: f64,
     max_error: f64,
-    /// Since the last row outside the band: when, the largest |error|, ∫ error dt.
-    settled: Option<(f64, f64, Trapezoid)>,
+    /// The last row's error [m/s] (None before the first row).
+    last_error: Option<f64>,
+    /// Since the last row outside the band: when the speed entered it, and once the approach is
+    /// over the largest |error| and ∫ error dt (None while it still closes on the set speed).
+    settled: Option<(f64, Option<(f64, Trapezoid)>)>,
 }
 
 impl HoldTracker {
     fn push(&mut self, t: f64, err: f64) {
         self.max_error = self.max_error.max(err.abs());
+        let prev = self.last_error.replace(err);
         if err.abs() > SPEED_BAND_M_S {
             self.settled = None;
             return;
         }
-        let (_, max_after, mean) = self.settled.get_or_insert((t, 0.0, Trapezoid::default()));
-        *max_after = max_after.max(err.abs());
-        mean.push(t, err);
+        let (_, hold) = self.settled.get_or_insert((t, prev.is_none().then(|| (0.0, Trapezoid::default()))));
+        // The approach ends at the first row that has crossed the set speed or closes on it no
+        // more; that row is the hold's first.
+        let over = prev.is_none_or(|p| err * p <= 0.0 || err.abs() >= p.abs());
+        if hold.is_none() && over {
+            *hold = Some((0.0, Trapezoid::default()));
+        }
+        if let Some((max_after, mean)) = hold {
+            *max_after = max_after.max(err.abs());
+            mean.push(t, err);
+        }
+    }
+
+    /// The largest |error| and the mean error of the hold [m/s]; while the approach lasts to
+    /// the end, the last row's (the closest it came).
+    fn hold(&self) -> Option<(f64, f64)> {
+        let (_, hold) = self.settled.as_ref()?;
+        Some(match hold {
+            Some((max_after, mean)) => (*max_after, mean.mean()),
+            None => {
+                let e = self.last_error.unwrap_or_default();
+                (e.abs(), e)
+            }
+        })
     }
 
     fn figures(&self, ripple: Option<&super::ripple::RippleTracker>) -> SpeedHold {
@@ -263,9 +292,9 @@ impl HoldTracker {
             set_speed_km_h: self.set_speed_m_s / KMH,
             band_km_h: SPEED_BAND_M_S / KMH,
             settling_time_s: self.settled.map(|s| s.0),
-            max_error_after_settling_km_h: self.settled.map(|s| s.1 / KMH),
+            max_error_after_settling_km_h: self.hold().map(|h| h.0 / KMH),
             max_error_km_h: self.max_error / KMH,
-            mean_error_after_settling_km_h: self.settled.map(|s| s.2.mean() / KMH),
+            mean_error_after_settling_km_h: self.hold().map(|h| h.1 / KMH),
         }
     }
 }
@@ -344,7 +373,12 @@ impl<'a> VehicleFigures<'a> {
             service_time: 0.0,
             intervals: Vec::new(),
             open: None,
-            hold: set_speed_m_s.map(|v| HoldTracker { set_speed_m_s: v, max_error: 0.0, settled: None }),
+            hold: set_speed_m_s.map(|v| HoldTracker {
+                set_speed_m_s: v,
+                max_error: 0.0,
+                last_error: None,
+                settled: None,
+            }),
             ripple: None,
         }
     }
@@ -504,4 +538,38 @@ fn alerts(sc: &Scenario, f: &VehicleFigures<'_>) -> Vec<String> {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hold's figures count from the row that ends the approach through the ±0.5 km/h band:
+    /// coming up from −0.6 km/h, the rows at −0.4, −0.3 and −0.1 close on the set speed and are
+    /// the approach; +0.05 crossed it and is the hold's first, so the largest error after
+    /// settling is the overshoot's 0.1 km/h, not the −0.4 at which the band was entered (on
+    /// rows half as far apart the band's edge would be met nearer −0.5). The settling time is
+    /// still the band's entry. A run that starts within the band has no approach.
+    #[test]
+    fn the_hold_counts_from_the_end_of_the_approach() {
+        let rows = |errors_km_h: &[f64]| {
+            let mut h = HoldTracker { set_speed_m_s: 10.0, max_error: 0.0, last_error: None, settled: None };
+            for (k, e) in errors_km_h.iter().enumerate() {
+                h.push(k as f64, e * KMH);
+            }
+            h.figures(None)
+        };
+        let up = rows(&[-0.6, -0.4, -0.3, -0.1, 0.05, 0.1, 0.02]);
+        assert_eq!(up.settling_time_s, Some(1.0));
+        assert!((up.max_error_after_settling_km_h.unwrap() - 0.1).abs() < 1e-12);
+        // From the row at +0.05 (t = 4) to the end: the trapezoids' mean of 0.05, 0.1, 0.02.
+        let mean = (0.5 * (0.05 + 0.1) + 0.5 * (0.1 + 0.02)) / 2.0;
+        assert!((up.mean_error_after_settling_km_h.unwrap() - mean).abs() < 1e-12);
+        // Within the band from the first row: every row counts.
+        let within = rows(&[-0.4, -0.3, -0.1]);
+        assert!((within.max_error_after_settling_km_h.unwrap() - 0.4).abs() < 1e-12);
+        // An approach that lasts to the end: the closest it came.
+        let closing = rows(&[-0.6, -0.4, -0.3, -0.2]);
+        assert!((closing.max_error_after_settling_km_h.unwrap() - 0.2).abs() < 1e-12);
+    }
 }

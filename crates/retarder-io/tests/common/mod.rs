@@ -11,8 +11,12 @@ use std::path::PathBuf;
 /// overlap and the point preview measure it. The band's dead band also makes the loop's
 /// decisions at its edges fall a sample apart between two runs (the truck under Radau IIA
 /// 0.074 km/h off the reference with it, within the band), which the tolerance tests avoid.
-pub const PID_ALONE: [&str; 3] =
-    ["control.preview_band_km_h=0", "control.grade_preview_s=0", "control.pid.dead_band_km_h=0"];
+pub const PID_ALONE: [&str; 4] = [
+    "control.preview_band_km_h=0",
+    "control.grade_preview_s=0",
+    "control.grade_preview_apply_s=0",
+    "control.pid.dead_band_km_h=0",
+];
 
 /// The example `examples/{name}.toml` with `sets` (`key=value`), run.
 pub fn run_example(name: &str, sets: &[&str]) -> LevelResult {
