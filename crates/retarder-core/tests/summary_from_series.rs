@@ -190,11 +190,11 @@ fn vehicle_figures(sc: &Scenario, s: &TimeSeries, e: &mut Expected) {
         });
         e.opt("/speed_hold/max_error_after_settling_km_h", hold.map(|h| h.0));
         e.opt("/speed_hold/mean_error_after_settling_km_h", hold.map(|h| h.1));
-        // The coil current's ripple: 10 s windows on the grid from 0 that hold the speed within
+        // The ripple of the current the unit asks for (before the driver's jump): 10 s windows on the grid from 0 that hold the speed within
         // the band and brake in every row; in each, the range of the current about its
         // least-squares line; the median over them.
-        let ripple = s.index("coil_current_a").and_then(|_| {
-            let i_c = c("coil_current_a");
+        let ripple = s.index("current_request_a").and_then(|_| {
+            let i_c = c("current_request_a");
             let mut windows: BTreeMap<i64, Vec<usize>> = BTreeMap::new();
             (0..n).for_each(|k| windows.entry((t[k] / 10.0).floor() as i64).or_default().push(k));
             let mut r: Vec<f64> = windows

@@ -58,7 +58,8 @@ fn the_preview_holds_the_coach_on_the_pass() {
     assert!(e_preview < 0.2, "with the preview: {e_preview} km/h");
 }
 
-/// The coil current's ripple of a run (speed_hold.current_ripple_a) [A].
+/// The current's ripple of a run (speed_hold.current_ripple_a: of the current the unit asks for,
+/// before the driver's jump across the overlap) [A].
 fn ripple(r: &retarder_core::sim::full_level::FullRunResult) -> f64 {
     r.summary.vehicle.speed_hold.as_ref().expect("a speed hold").current_ripple_a.expect("held windows")
 }
@@ -66,14 +67,14 @@ fn ripple(r: &retarder_core::sim::full_level::FullRunResult) -> f64 {
 /// Within a speed band (`control.preview_band_km_h`, route::taut_string) the feedforward
 /// holds the set speed on the taut string's slope through the band's energy tube: its braking
 /// turns from rising to falling only where the road makes it, not at every turn of the map's
-/// grade, so the driver seldom jumps across the valve's overlap. On the coach's pass the grade
-/// turns within most 10 s windows, the string in 4 % of them (docs/control.md): with the
-/// point preview (0.3 s) the current swings by 0.059 A about its trend, with a ±0.05 km/h
-/// band (t_p 0.5 s, the PID's dead band 0.03 km/h) by 0.011 A, and the coach stays within
-/// 0.2 km/h from 340 s (measured 0.195 km/h, at the −4.5 → −7.1 % step at 671 s). The truck,
-/// the same keys: within 0.2 km/h over its whole route (measured 0.189, at the −3 → −6 % step)
-/// with no ripple (7e-6 A). A start outside the band is taken at its edge here
-/// (`control.preview_entry_s = 0`; the next test plans the entry).
+/// grade. On the coach's pass the grade turns within most 10 s windows, the string in 4 % of
+/// them (docs/control.md): with the point preview (0.3 s) the current the unit asks for swings
+/// by 0.013 A about its trend, with a ±0.05 km/h band (t_p 0.5 s, the PID's dead band
+/// 0.03 km/h) by half of it, 0.006 A, and the coach stays within 0.2 km/h from 340 s (measured
+/// 0.195 km/h, at the −4.5 → −7.1 % step at 671 s). The truck, the same keys: within 0.2 km/h
+/// over its whole route (measured 0.189, at the −3 → −6 % step) with no ripple (7e-6 A). A
+/// start outside the band is taken at its edge here (`control.preview_entry_s = 0`; the next
+/// test plans the entry), and one preview time serves both ways.
 #[test]
 fn a_band_preview_holds_both_vehicles_without_a_ripple() {
     let band = [
@@ -85,8 +86,8 @@ fn a_band_preview_holds_both_vehicles_without_a_ripple() {
     let point = run("coach-full-pass", &["control.grade_preview_s=0.3"]);
     let coach = run("coach-full-pass", &band);
     let truck = run("truck-40t-full", &band);
-    assert!(ripple(&point) > 0.05, "the point preview: {} A", ripple(&point));
-    assert!(ripple(&coach) < 0.02, "the coach with a band: {} A", ripple(&coach));
+    assert!(ripple(&point) > 1.5 * ripple(&coach), "the point preview: {} A", ripple(&point));
+    assert!(ripple(&coach) < 0.01, "the coach with a band: {} A", ripple(&coach));
     assert!(worst_error(&coach, 340.0) < 0.2, "the coach from 340 s: {} km/h", worst_error(&coach, 340.0));
     assert!(ripple(&truck) < 0.02, "the truck with a band: {} A", ripple(&truck));
     assert!(worst_error(&truck, 0.0) < 0.2, "the truck: {} km/h", worst_error(&truck, 0.0));

@@ -217,6 +217,10 @@ pub fn set_speed_at(set: f64, limits: &[(f64, f64)], x: f64) -> f64 {
 pub struct Command {
     /// The coil current commanded [A] (the filling, for an [`IdealFilling`] actuator).
     pub current_a: f64,
+    /// The current the unit asks for before the driver's jump across the valve's overlap
+    /// (control::overlap) [A]: `current_a` but for the jump, which moves the spool across the
+    /// play and not the pressure.
+    pub request_a: f64,
     /// The driver's demand u [-] (the target filling in filling mode).
     pub demand: f64,
     /// The ceiling of the current at this rotor speed before derating [A] (the filling
@@ -413,6 +417,7 @@ impl<A: Actuation> ControlUnit<A> {
             }
         }
         let current = wanted.min(cap).max(0.0);
+        let request_a = current;
         // Across the valve's overlap when the PID's command turns (its feedback takes what the
         // jump leaves; a stage or filling command is held and does not turn).
         let pid_loop = self.demand_override.is_none() && matches!(control.mode, ControlMode::ConstantSpeed { .. });
@@ -422,6 +427,7 @@ impl<A: Actuation> ControlUnit<A> {
         let pid_limited = self.demand_override.is_none() && self.pid.as_ref().is_some_and(|p| p.limited);
         self.command = Command {
             current_a: current,
+            request_a,
             demand,
             full_current_a: i_full,
             derate_factor: f,

@@ -476,6 +476,7 @@ impl<P: DrivelinePart + 'static, const L: usize> FullSystem<'_, P, L> {
 /// Columns the full level adds to the vehicle level's.
 pub const EXTRA_COLUMNS: &[&str] = &[
     "current_command_a",
+    "current_request_a",
     "full_current_a",
     "derate_factor",
     "coil_current_a",
@@ -537,6 +538,7 @@ impl<P: DrivelinePart + 'static, const L: usize> Model<L> for FullSystem<'_, P, 
         let coil = if sc.valve.coil_time_constant_s > 0.0 { a.coil_current_a } else { cmd.current_a };
         out.extend_from_slice(&[
             cmd.current_a,
+            cmd.request_a,
             cmd.full_current_a,
             cmd.derate_factor,
             coil,

@@ -1,6 +1,9 @@
-//! The coil current's ripple while the constant-speed function holds its speed
+//! The current's ripple while the constant-speed function holds its speed
 //! (`speed_hold.current_ripple_a`, docs/control.md): a limit cycle shows as a current that
-//! swings while the speed is held.
+//! swings while the speed is held. The current is the one the unit asks for
+//! (`current_request_a`), the coil's but for the driver's jump across the valve's overlap
+//! (control::overlap): the jump moves the spool across the play and not the pressure, and at
+//! one turn of the command per 10 s window it would set half the windows' range.
 //!
 //! The run is cut into windows of [`WINDOW_S`] on a grid from t = 0; in each window whose rows
 //! all hold the speed (within the settling band of the set speed in force) and brake (a

@@ -46,7 +46,9 @@ pub struct SpeedHold {
     /// Mean v − v_set after settling (from the same row) to the end, the offset the function
     /// holds [km/h] (None: never settles).
     pub mean_error_after_settling_km_h: Option<f64>,
-    /// The coil current's ripple while the speed is held [A]: the median, over the 10 s
+    /// The current's ripple while the speed is held [A] (the current the unit asks for,
+    /// `current_request_a`: the coil's but for the driver's jump across the valve's overlap,
+    /// which does not move the pressure): the median, over the 10 s
     /// windows that stay within the band and brake throughout, of the current's range about
     /// its linear trend (sim::ripple; the full level; None without such a window).
     pub current_ripple_a: Option<f64>,
@@ -312,7 +314,7 @@ struct Cols {
     mu: usize,
     service: usize,
     engine: usize,
-    /// The coil current's column (the full level).
+    /// The column of the current the unit asks for (the full level).
     current: Option<usize>,
 }
 
@@ -398,7 +400,7 @@ impl RowSink for VehicleFigures<'_> {
             mu: i("adhesion_used"),
             service: i("service_brake_force_n"),
             engine: i("engine_speed_rpm"),
-            current: columns.iter().position(|c| *c == "coil_current_a"),
+            current: columns.iter().position(|c| *c == "current_request_a"),
         };
         if self.hold.is_some() && self.c.current.is_some() {
             self.ripple = Some(super::ripple::RippleTracker::default());
