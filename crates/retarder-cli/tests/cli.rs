@@ -43,8 +43,8 @@ fn simulate_writes_series_summary_and_plots() {
     ] {
         assert!(header.contains(&col), "missing column {col}");
     }
-    // 120 s at 0.5 s: 241 rows and the header; no NaN anywhere.
-    assert_eq!(csv.lines().count(), 242);
+    // 120 s at 0.1 s: 1201 rows and the header; no NaN anywhere.
+    assert_eq!(csv.lines().count(), 1202);
     assert!(!csv.contains("NaN"));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();

@@ -245,8 +245,12 @@ fn the_retarder_oil_follows_its_laws() {
         assert!((q_hx[i] - 6.5e3 * (t_oil[i] - t_cool[i])).abs() < 1e-6 * 6.5e3 * 100.0, "row {i}");
         let stored = 65e3 * (t_oil[i] - t_oil[0]);
         assert!((stored - (e_in[i] - e_out[i])).abs() < 1e-6 * scale, "row {i}: {stored} {}", e_in[i] - e_out[i]);
-        let f = 1.0 - 0.73 * ((t_oil[i] - 149.0) / 20.0).clamp(0.0, 1.0);
-        assert!((f_oil[i] - f).abs() < 0.01, "row {i}: {} against {f}", f_oil[i]);
+        // The factor is the last sample's: between the law at this row's oil and at the row
+        // before's (rows a sample apart), to rounding.
+        let law = |t: f64| 1.0 - 0.73 * ((t - 149.0) / 20.0).clamp(0.0, 1.0);
+        let (f, f_before) = (law(t_oil[i]), law(t_oil[i.saturating_sub(1)]));
+        let off = (f_oil[i] - f).abs().min((f_oil[i] - f_before).abs());
+        assert!(off < 1e-3, "row {i}: {} against {f} and {f_before}", f_oil[i]);
     }
     let last = t_oil.len() - 1;
     let e_ret = r.summary.vehicle.energy.retarder_j;

@@ -857,6 +857,14 @@ pub fn warning_rules() -> &'static [Rule] {
         doc: "at most four times the chain's delay (4 × 0.5 s), as control.grade_preview_s",
         test: |s| s.control.grade_preview_apply_s.and_then(|t| long_preview(s, t)),
     }, Rule {
+        key: "simulation.output_interval_s",
+        doc: "in constant-speed mode at most the control unit's sample time: the hold's figures (speed_hold) are taken on the rows (docs/control.md, \"The rows matter\")",
+        test: |s| {
+            let (dt, ts) = (s.simulation.output_interval_s, s.control.sample_time_of_commands());
+            (cs(s) && dt > ts * (1.0 + 1e-9)).then(|| format!(
+                "rows {dt} s apart are coarser than the control unit's samples ({ts} s): the hold's figures (speed_hold: the error after settling, the current's ripple) are taken on the rows and miss the peaks between them; simulation.output_interval_s = {ts} sees every sample"))
+        },
+    }, Rule {
         key: "retarder.circuit_volume_m3",
         doc: "a circuit larger than the oil cannot be filled",
         test: |s| {
