@@ -209,6 +209,28 @@ fn the_preview_is_robust_to_a_wrong_mass() {
     }
 }
 
+/// Rows coarser than the control unit's 0.1 s samples are warned about in constant-speed mode
+/// (the hold's figures are the rows'; docs/control.md "The rows matter"): 0.5 s is, the
+/// example's 0.1 s and 0.05 s are not; both accepted. The coach's worst error from 340 s on
+/// 0.5 s rows is half of what its 0.1 s rows show (0.115 against 0.202 km/h, the same run).
+#[test]
+fn rows_coarser_than_the_samples_are_warned_about() {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/coach-full-pass.toml");
+    let warned = |dt: &str| {
+        let loaded = load_scenario(&file, &[format!("simulation.output_interval_s={dt}")]).expect("accepted");
+        loaded.warnings.iter().any(|w| w.contains("simulation.output_interval_s") && w.contains("miss the peaks"))
+    };
+    assert!(warned("0.5"));
+    assert!(!warned("0.1") && !warned("0.05"));
+    let coarse = common::run_example("coach-full-pass", &["simulation.output_interval_s=0.5"]);
+    let fine = common::run_example("coach-full-pass", &[]);
+    let worst = |r: &retarder_core::sim::LevelResult| {
+        let retarder_core::sim::LevelResult::Full(r) = r else { panic!("a full-level run") };
+        worst_error(r, 340.0)
+    };
+    assert!(worst(&coarse) < 0.7 * worst(&fine), "{} against {} km/h", worst(&coarse), worst(&fine));
+}
+
 /// A preview longer than four times the chain's 0.5 s delay is warned about (the brake changes
 /// its torque seconds before the grade does; the coach's hold is already worse at 1 s than at
 /// 0.3 s), 2 s is not; both are accepted.
