@@ -209,17 +209,21 @@ fn the_preview_is_robust_to_a_wrong_mass() {
     }
 }
 
+/// Whether the example `name` with `key = value` loads (it must) with a warning on `key` that
+/// says `words`.
+fn warns(name: &str, key: &str, value: &str, words: &str) -> bool {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
+    let loaded = load_scenario(&file, &[format!("{key}={value}")]).expect("accepted");
+    loaded.warnings.iter().any(|w| w.contains(key) && w.contains(words))
+}
+
 /// Rows coarser than the control unit's 0.1 s samples are warned about in constant-speed mode
 /// (the hold's figures are the rows'; docs/control.md "The rows matter"): 0.5 s is, the
 /// example's 0.1 s and 0.05 s are not; both accepted. The coach's worst error from 340 s on
 /// 0.5 s rows is half of what its 0.1 s rows show (0.115 against 0.202 km/h, the same run).
 #[test]
 fn rows_coarser_than_the_samples_are_warned_about() {
-    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/coach-full-pass.toml");
-    let warned = |dt: &str| {
-        let loaded = load_scenario(&file, &[format!("simulation.output_interval_s={dt}")]).expect("accepted");
-        loaded.warnings.iter().any(|w| w.contains("simulation.output_interval_s") && w.contains("miss the peaks"))
-    };
+    let warned = |dt: &str| warns("coach-full-pass", "simulation.output_interval_s", dt, "miss the peaks");
     assert!(warned("0.5"));
     assert!(!warned("0.1") && !warned("0.05"));
     let coarse = common::run_example("coach-full-pass", &["simulation.output_interval_s=0.5"]);
@@ -236,11 +240,7 @@ fn rows_coarser_than_the_samples_are_warned_about() {
 /// 0.3 s), 2 s is not; both are accepted.
 #[test]
 fn a_long_preview_is_warned_about() {
-    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/truck-40t-full.toml");
-    let warned = |t_p: &str| {
-        let loaded = load_scenario(&file, &[format!("control.grade_preview_s={t_p}")]).expect("accepted");
-        loaded.warnings.iter().any(|w| w.contains("control.grade_preview_s") && w.contains("before the grade does"))
-    };
+    let warned = |t_p: &str| warns("truck-40t-full", "control.grade_preview_s", t_p, "before the grade does");
     assert!(warned("3"));
     assert!(!warned("2"));
 }
