@@ -100,12 +100,12 @@ fn a_band_preview_holds_both_vehicles_without_a_ripple() {
 /// and the brake needs about 0.9 s from empty to apply. Taken at the band's edge, the plan
 /// asks for the hold torque at once and only the PID's proportional term keeps the brake off
 /// until about 2 km/h below; the brake then reaches the hold torque only above the set speed:
-/// the overshoot (330–345 s, from the series) is over 0.3 km/h (measured 0.356), and so is the
-/// summary's `max_error_after_settling_km_h`, counted from the entry into the ±0.5 km/h band at
+/// the overshoot (330–345 s, from the series) is over 0.3 km/h (measured 0.373), and so is the
+/// summary's `max_error_after_settling_km_h`, counted from the end of the approach into the band at
 /// about 334 s. Planned over 1.5 s (25 m at 60 km/h), the string brakes less than the grade asks
 /// by the speed still missing (`g + E/L`), so the demand rises with the plan while the speed
-/// comes up: an overshoot under 0.2 km/h (measured 0.137), and the summary's figure under
-/// 0.25 km/h (measured 0.203, now at the −4.5 → −7.1 % step at 671 s). No ripple either way.
+/// comes up: an overshoot under 0.2 km/h (measured 0.133), and the summary's figure under
+/// 0.25 km/h (measured 0.144, now at the −8.1 → −3.9 % release at 599 s). No ripple either way.
 #[test]
 fn the_band_preview_plans_the_entry_after_the_flatter_stretch() {
     let run = |sets: &[&str]| {
@@ -125,53 +125,67 @@ fn the_band_preview_plans_the_entry_after_the_flatter_stretch() {
     assert!(planned.current_ripple_a.expect("held windows") < 0.02);
 }
 
-/// The torque's mean response to a step of the coil current, `∫(1 − r) dt` with `r` the torque's
-/// share of its change: the preview time that cancels the speed a grade step costs (a demand
-/// stepped `t_p` before the grade leaves `ΔT·(t_p − ∫(1 − r) dt)` of impulse). The coach's
-/// brake alone (model.level = "brake") at its rotor speed at 60 km/h (4.1·16.67/0.54 =
-/// 126.5 rad/s), between the currents that hold −4.5 % and −7.1 % (0.158 and 0.279 A; down to
-/// 0.093 A, the driver's jump across the overlap, 2·0.9·0.036 A, below 0.158): up, the supply's
-/// 8 bar drives the sump's air in choked; down, the sump's own 1.5 bar pushes it out to the
-/// atmosphere, and the oil drains out of the circuit rather than being pushed in. Measured
-/// 0.155 s up and 0.69 s down: the examples preview an apply 0.3 s ahead and a release 0.5 s
-/// (control.grade_preview_apply_s, with the sample's 0.1 s and the loop between).
-#[test]
-fn the_coachs_brake_applies_faster_than_it_releases() {
-    let mean_response = |before: f64, after: f64| {
-        let step = format!("control.current_a={{ kind = \"step\", time_s = 5.0, before = {before}, after = {after} }}");
-        let sets = [
-            "model.level=brake",
-            "brake.rotor_speed_rad_s=126.5",
-            "control.mode=current",
-            &step,
-            "simulation.duration_s=12",
-            "simulation.output_interval_s=0.005",
-        ];
-        let retarder_core::sim::LevelResult::Valve(r) = common::run_example("coach-full-pass", &sets) else {
-            panic!("a brake-level run")
-        };
-        let (t, torque) = (r.series.column("time_s"), r.series.column("retarder_torque_nm"));
-        let k0 = t.iter().position(|&x| x >= 5.0).expect("the step");
-        let (t0, t1) = (torque[k0 - 1], torque[torque.len() - 1]);
-        (k0..t.len() - 1)
-            .map(|k| {
-                let r = |k: usize| 1.0 - (torque[k] - t0) / (t1 - t0);
-                0.5 * (r(k) + r(k + 1)) * (t[k + 1] - t[k])
-            })
-            .sum::<f64>()
+/// The torque's response to a step of the coil current on the brake alone (model.level =
+/// "brake") of example `name` at rotor speed `omega` [rad/s]: its mean response `∫(1 − r) dt`
+/// and its 50 % time [s], `r` the torque's share of its change.
+fn step_response(name: &str, omega: f64, before: f64, after: f64) -> (f64, f64) {
+    let step = format!("control.current_a={{ kind = \"step\", time_s = 5.0, before = {before}, after = {after} }}");
+    let speed = format!("brake.rotor_speed_rad_s={omega}");
+    let sets = [
+        "model.level=brake",
+        &speed,
+        "control.mode=current",
+        &step,
+        "simulation.duration_s=12",
+        "simulation.output_interval_s=0.005",
+    ];
+    let retarder_core::sim::LevelResult::Valve(r) = common::run_example(name, &sets) else {
+        panic!("a brake-level run")
     };
-    let (up, down) = (mean_response(0.158, 0.279), mean_response(0.279, 0.093));
-    assert!(up < 0.3 && down > 0.5 && down > 2.0 * up, "up {up} s, down {down} s");
+    let (t, torque) = (r.series.column("time_s"), r.series.column("retarder_torque_nm"));
+    let k0 = t.iter().position(|&x| x >= 5.0).expect("the step");
+    let (t0, t1) = (torque[k0 - 1], torque[torque.len() - 1]);
+    let left = |k: usize| 1.0 - (torque[k] - t0) / (t1 - t0);
+    let mean = (k0..t.len() - 1).map(|k| 0.5 * (left(k) + left(k + 1)) * (t[k + 1] - t[k])).sum::<f64>();
+    let half = (k0..t.len()).find(|&k| left(k) <= 0.5).expect("half the change");
+    (mean, t[half] - 5.0)
+}
+
+/// The chain applies faster than it releases, and the examples preview each way by its brake's
+/// response. Up, the supply's 8 bar drives the sump's air in choked; down, the sump's own
+/// 1.5 bar pushes it out to the atmosphere, and the oil drains out of the circuit rather than
+/// being pushed in. Each brake at its rotor speed at 60 km/h (coach 4.1·16.67/0.54 = 126.5 rad/s,
+/// truck 3.4·16.67/0.52 = 109 rad/s), between the currents that hold the grades on either side
+/// of its big steps (coach 0.158 ↔ 0.279 A, truck 0.312 ↔ 0.80 A; down to 0.065 A below the
+/// lower one, the driver's jump across the overlap, 2·0.9·0.036 A). Measured: mean response
+/// up 0.155 s and 0.38 s, down 0.69 s and 0.80 s; 50 % times up 0.09 s and 0.25 s, down 0.32 s
+/// and 0.45 s. The peak error of a grade step is the fast part's, so the examples' preview
+/// times are the 50 % times plus half the 0.1 s sample (a step ahead is seen at the first
+/// sample after the horizon crosses it): within 0.03 s.
+#[test]
+fn each_brake_applies_faster_than_it_releases_and_is_previewed_by_it() {
+    for (name, omega, low, high) in [("coach-full-pass", 126.5, 0.158, 0.279), ("truck-40t-full", 109.0, 0.312, 0.80)] {
+        let ((mean_up, half_up), (mean_down, half_down)) =
+            (step_response(name, omega, low, high), step_response(name, omega, high, low - 0.065));
+        assert!(mean_up < 0.6 * mean_down, "{name}: up {mean_up} s, down {mean_down} s");
+        assert!(half_up < 0.6 * half_down, "{name}: half up {half_up} s, down {half_down} s");
+        let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
+        let control = load_scenario(&file, &[]).expect("the example").scenario.control;
+        let (t_a, t_p) = (control.grade_preview_apply_s.expect("an apply's preview"), control.grade_preview_s);
+        assert!((t_a - (half_up + 0.05)).abs() <= 0.03, "{name}: t_a {t_a} s against {half_up} s");
+        assert!((t_p - (half_down + 0.05)).abs() <= 0.03, "{name}: t_p {t_p} s against {half_down} s");
+    }
 }
 
 /// An apply's preview time shorter than the release's (`control.grade_preview_apply_s`), on the
-/// examples as shipped (t_a 0.3 s, t_p 0.5 s) against one time of 0.5 s. Before a steepening the
-/// demand steps `t_p` ahead and the partly filled brake takes its torque within τ̄ = 0.155 s (the
-/// test above), so it brakes too much for about `t_p − τ̄ − T_s/2` = 0.3 s: at the coach's
-/// −4.5 → −7.1 % step (671 s) the hold needs 520 N m more at the propeller shaft, 4.1 kN at the
-/// wheels (i_fd/(η_fd·r) = 4.1/(0.97·0.54) per N m), which over 0.3 s takes about 0.068 m/s =
-/// 0.24 km/h off the 18 t coach (measured 0.24 km/h between 665 and 675 s). With t_a = 0.3 s that time is a third of it
-/// (measured 0.12 km/h). The truck's −3 → −6 % step (120 s): 0.19 km/h, and 0.11 km/h.
+/// examples as shipped (the coach t_a 0.15 s, t_p 0.35 s; the truck 0.3 s and 0.5 s) against one
+/// time of 0.5 s for both ways. Before a steepening the demand steps 0.5 s ahead and the partly
+/// filled brake takes its torque within τ̄ = 0.155 s (the test above), so it brakes too much for
+/// about `t_p − τ̄ − T_s/2` = 0.3 s: at the coach's −4.5 → −7.1 % step (671 s) the hold needs
+/// 520 N m more at the propeller shaft, 4.1 kN at the wheels (i_fd/(η_fd·r) = 4.1/(0.97·0.54)
+/// per N m), which over 0.3 s takes about 0.068 m/s = 0.24 km/h off the 18 t coach (measured
+/// 0.24 km/h between 665 and 675 s). With t_a = 0.15 s that time is gone (measured 0.07 km/h).
+/// The truck's −3 → −6 % step (120 s): 0.19 km/h, and 0.11 km/h with t_a = 0.3 s.
 #[test]
 fn an_apply_previewed_nearer_takes_the_dip_out_of_a_steepening() {
     let window = |r: &retarder_core::sim::LevelResult, from: f64, to: f64| {
@@ -179,7 +193,7 @@ fn an_apply_previewed_nearer_takes_the_dip_out_of_a_steepening() {
         let (t, v, set) = (r.series.column("time_s"), r.series.column("speed_km_h"), r.series.column("set_speed_km_h"));
         (0..t.len()).filter(|&k| (from..=to).contains(&t[k])).map(|k| (v[k] - set[k]).abs()).fold(0.0, f64::max)
     };
-    let one = ["control.grade_preview_apply_s=0.5"];
+    let one = ["control.grade_preview_s=0.5", "control.grade_preview_apply_s=0.5"];
     for (name, from, to) in [("coach-full-pass", 665.0, 675.0), ("truck-40t-full", 115.0, 125.0)] {
         let (shipped, single) = (common::run_example(name, &[]), common::run_example(name, &one));
         let (e_two, e_one) = (window(&shipped, from, to), window(&single, from, to));
@@ -219,15 +233,18 @@ fn warns(name: &str, key: &str, value: &str, words: &str) -> bool {
 
 /// Rows coarser than the control unit's 0.1 s samples are warned about in constant-speed mode
 /// (the hold's figures are the rows'; docs/control.md "The rows matter"): 0.5 s is, the
-/// example's 0.1 s and 0.05 s are not; both accepted. The coach's worst error from 340 s on
-/// 0.5 s rows is half of what its 0.1 s rows show (0.115 against 0.202 km/h, the same run).
+/// example's 0.1 s and 0.05 s are not; both accepted. With the preview the coach had before
+/// its brake's 50 % times set it (t_p 0.5 s, t_a 0.3 s), its worst error from 340 s on 0.5 s
+/// rows is half of what 0.1 s rows show (0.115 against 0.202 km/h, the same run: the peak at
+/// the 598 s release falls between the coarse rows).
 #[test]
 fn rows_coarser_than_the_samples_are_warned_about() {
     let warned = |dt: &str| warns("coach-full-pass", "simulation.output_interval_s", dt, "miss the peaks");
     assert!(warned("0.5"));
     assert!(!warned("0.1") && !warned("0.05"));
-    let coarse = common::run_example("coach-full-pass", &["simulation.output_interval_s=0.5"]);
-    let fine = common::run_example("coach-full-pass", &[]);
+    let former = ["control.grade_preview_s=0.5", "control.grade_preview_apply_s=0.3"];
+    let coarse = common::run_example("coach-full-pass", &[former[0], former[1], "simulation.output_interval_s=0.5"]);
+    let fine = common::run_example("coach-full-pass", &former);
     let worst = |r: &retarder_core::sim::LevelResult| {
         let retarder_core::sim::LevelResult::Full(r) = r else { panic!("a full-level run") };
         worst_error(r, 340.0)
