@@ -123,8 +123,8 @@ pub struct ControlParams {
 /// Default of `control.preview_entry_s` [s]: three times the chain's delay
 /// ([`unit::CHAIN_DELAY_S`]), about twice the brake's apply time from empty
 /// (0.88 s for the coach's brake; the paper asks at most 1 s), so that the brake fills while the
-/// speed comes up to the band (docs/control.md, "The entry"; on the coach 1.0–1.25 s leave a
-/// limit cycle, 1.5–4 s do not).
+/// speed comes up to the band (docs/control.md, "The entry": on the coach no entry from 0.5 to
+/// 4 s leaves a ripple above 0.007 A; shorter ones overshoot less, 0.08 km/h at 0.5 s).
 pub const DEFAULT_PREVIEW_ENTRY_S: f64 = 3.0 * unit::CHAIN_DELAY_S;
 
 /// The default demand of each retarder stage: stage k gives u = k/5 (docs/physics.md §6).
