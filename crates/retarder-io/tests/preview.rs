@@ -7,9 +7,11 @@ mod common;
 use retarder_io::validate::load_scenario;
 use std::path::PathBuf;
 
+type Run = retarder_core::sim::full_level::FullRunResult;
+
 /// The example `name` with the PID alone (common::PID_ALONE), then `sets`; a preview time
 /// set is the apply's too (the point preview of one horizon these tests measure).
-fn run(name: &str, sets: &[&str]) -> retarder_core::sim::full_level::FullRunResult {
+fn run(name: &str, sets: &[&str]) -> Run {
     let mut all: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     for s in sets {
         if let Some(t) = s.strip_prefix("control.grade_preview_s=") {
@@ -20,9 +22,14 @@ fn run(name: &str, sets: &[&str]) -> retarder_core::sim::full_level::FullRunResu
 }
 
 /// The largest |v − v_set| [km/h] over the rows from `from_s` on.
-fn worst_error(r: &retarder_core::sim::full_level::FullRunResult, from_s: f64) -> f64 {
+fn worst_error(r: &Run, from_s: f64) -> f64 {
+    largest_error(r, from_s, f64::INFINITY, f64::abs)
+}
+
+/// The largest `f(v − v_set)` [km/h] over the rows from `from_s` to `to_s`.
+fn largest_error(r: &Run, from_s: f64, to_s: f64, f: fn(f64) -> f64) -> f64 {
     let (t, v, set) = (r.series.column("time_s"), r.series.column("speed_km_h"), r.series.column("set_speed_km_h"));
-    (0..t.len()).filter(|&k| t[k] >= from_s).map(|k| (v[k] - set[k]).abs()).fold(0.0, f64::max)
+    (0..t.len()).filter(|&k| (from_s..=to_s).contains(&t[k])).map(|k| f(v[k] - set[k])).fold(f64::MIN, f64::max)
 }
 
 /// The 40 t truck at 60 km/h: 2 km at −3 %, 7 km at −6 %, then −2 %. At the −6 → −2 % step the
@@ -60,7 +67,7 @@ fn the_preview_holds_the_coach_on_the_pass() {
 
 /// The current's ripple of a run (speed_hold.current_ripple_a: of the current the unit asks for,
 /// before the driver's jump across the overlap) [A].
-fn ripple(r: &retarder_core::sim::full_level::FullRunResult) -> f64 {
+fn ripple(r: &Run) -> f64 {
     r.summary.vehicle.speed_hold.as_ref().expect("a speed hold").current_ripple_a.expect("held windows")
 }
 
@@ -95,7 +102,7 @@ fn a_band_preview_holds_both_vehicles_without_a_ripple() {
 }
 
 /// The planned entry into the band (`control.preview_entry_s`, route::taut_string::
-/// slope_with_entry), on the coach's pass as shipped. After the flatter stretch the coach has
+/// slopes_with_entry), on the coach's pass as shipped. After the flatter stretch the coach has
 /// slowed to 45 km/h; on the −8.5 % after it, brake off, it gains 0.55 m/s² (2 km/h a second),
 /// and the brake needs about 0.9 s from empty to apply. Taken at the band's edge, the plan
 /// asks for the hold torque at once and only the PID's proportional term keeps the brake off
@@ -109,13 +116,8 @@ fn a_band_preview_holds_both_vehicles_without_a_ripple() {
 #[test]
 fn the_band_preview_plans_the_entry_after_the_flatter_stretch() {
     let run = |sets: &[&str]| {
-        let retarder_core::sim::LevelResult::Full(r) = common::run_example("coach-full-pass", sets) else {
-            panic!("a full-level run")
-        };
-        let (t, v, set) = (r.series.column("time_s"), r.series.column("speed_km_h"), r.series.column("set_speed_km_h"));
-        let overshoot =
-            (0..t.len()).filter(|&k| (330.0..=345.0).contains(&t[k])).map(|k| v[k] - set[k]).fold(f64::MIN, f64::max);
-        (overshoot, r.summary.vehicle.speed_hold.expect("a speed hold"))
+        let r = common::run_full("coach-full-pass", sets);
+        (largest_error(&r, 330.0, 345.0, |e| e), r.summary.vehicle.speed_hold.expect("a speed hold"))
     };
     let ((o_plan, planned), (o_edge, edge)) = (run(&[]), run(&["control.preview_entry_s=0"]));
     let after = |h: &retarder_core::sim::summary::SpeedHold| h.max_error_after_settling_km_h.expect("settled");
@@ -188,15 +190,10 @@ fn each_brake_applies_faster_than_it_releases_and_is_previewed_by_it() {
 /// The truck's −3 → −6 % step (120 s): 0.19 km/h, and 0.11 km/h with t_a = 0.3 s.
 #[test]
 fn an_apply_previewed_nearer_takes_the_dip_out_of_a_steepening() {
-    let window = |r: &retarder_core::sim::LevelResult, from: f64, to: f64| {
-        let retarder_core::sim::LevelResult::Full(r) = r else { panic!("a full-level run") };
-        let (t, v, set) = (r.series.column("time_s"), r.series.column("speed_km_h"), r.series.column("set_speed_km_h"));
-        (0..t.len()).filter(|&k| (from..=to).contains(&t[k])).map(|k| (v[k] - set[k]).abs()).fold(0.0, f64::max)
-    };
     let one = ["control.grade_preview_s=0.5", "control.grade_preview_apply_s=0.5"];
     for (name, from, to) in [("coach-full-pass", 665.0, 675.0), ("truck-40t-full", 115.0, 125.0)] {
-        let (shipped, single) = (common::run_example(name, &[]), common::run_example(name, &one));
-        let (e_two, e_one) = (window(&shipped, from, to), window(&single, from, to));
+        let (shipped, single) = (common::run_full(name, &[]), common::run_full(name, &one));
+        let (e_two, e_one) = (largest_error(&shipped, from, to, f64::abs), largest_error(&single, from, to, f64::abs));
         assert!(e_one > 0.15, "{name}, one preview time: {e_one} km/h at the steepening");
         assert!(e_two < 0.65 * e_one, "{name}, an apply's: {e_two} against {e_one} km/h");
     }
@@ -243,13 +240,10 @@ fn rows_coarser_than_the_samples_are_warned_about() {
     assert!(warned("0.5"));
     assert!(!warned("0.1") && !warned("0.05"));
     let former = ["control.grade_preview_s=0.5", "control.grade_preview_apply_s=0.3"];
-    let coarse = common::run_example("coach-full-pass", &[former[0], former[1], "simulation.output_interval_s=0.5"]);
-    let fine = common::run_example("coach-full-pass", &former);
-    let worst = |r: &retarder_core::sim::LevelResult| {
-        let retarder_core::sim::LevelResult::Full(r) = r else { panic!("a full-level run") };
-        worst_error(r, 340.0)
-    };
-    assert!(worst(&coarse) < 0.7 * worst(&fine), "{} against {} km/h", worst(&coarse), worst(&fine));
+    let coarse = common::run_full("coach-full-pass", &[former[0], former[1], "simulation.output_interval_s=0.5"]);
+    let fine = common::run_full("coach-full-pass", &former);
+    let (e_coarse, e_fine) = (worst_error(&coarse, 340.0), worst_error(&fine, 340.0));
+    assert!(e_coarse < 0.7 * e_fine, "{e_coarse} against {e_fine} km/h");
 }
 
 /// A preview longer than four times the chain's 0.5 s delay is warned about (the brake changes

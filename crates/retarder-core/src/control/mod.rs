@@ -116,7 +116,7 @@ pub struct ControlParams {
     /// The time over which the band's preview plans the return into the band from outside it
     /// [s] (`control.preview_entry_s`; 0: a start outside is taken at the band's edge): the
     /// tube's edge is widened to take in the vehicle's energy height and narrows back over
-    /// `v_set·t_e` (route::taut_string::slope_with_entry, docs/control.md).
+    /// `v_set·t_e` (route::taut_string::slopes_with_entry, docs/control.md).
     pub preview_entry_s: f64,
 }
 

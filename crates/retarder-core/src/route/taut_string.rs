@@ -58,18 +58,14 @@ fn corners(route: &Route, x: f64, horizon: f64) -> Vec<(f64, f64)> {
 /// before the horizon, the middle of the lines that pass every corner (the horizon's point
 /// the last of them). A start outside the tube is taken at its nearer edge.
 pub fn slope_at(route: &Route, x: f64, y: f64, w: f64, x_at: f64) -> f64 {
-    slope_with_entry(route, x, y, w, x_at, 0.0)
+    slopes_with_entry(route, x, y, w, [x_at], 0.0)[0]
 }
 
-/// [`slope_at`] for a start outside the tube: with `entry_m > 0` the tube's edge on the start's
-/// side is widened at `x` to take it in, the excess narrowing linearly to nothing over
-/// `entry_m` (a corner there), so that the string plans the return into the band; with
-/// `entry_m = 0` the start is taken at the nearer edge.
-pub fn slope_with_entry(route: &Route, x: f64, y: f64, w: f64, x_at: f64, entry_m: f64) -> f64 {
-    slopes_with_entry(route, x, y, w, [x_at], entry_m)[0]
-}
-
-/// [`slope_with_entry`] at several points `x_at` (each `≥ x`) of one string.
+/// [`slope_at`] at several points `x_at` (each `≥ x`) of one string, and for a start outside
+/// the tube: with `entry_m > 0` the tube's edge on the start's side is widened at `x` to take
+/// it in, the excess narrowing linearly to nothing over `entry_m` (a corner there), so that the
+/// string plans the return into the band; with `entry_m = 0` the start is taken at the nearer
+/// edge.
 pub fn slopes_with_entry<const N: usize>(
     route: &Route,
     x: f64,
@@ -193,17 +189,20 @@ mod tests {
         let route = Route::from_segments(&[(10_000.0, -8.0)], 1000.0);
         let (w, e, l) = (0.02, 0.8, 25.0);
         let z = route.elevation_at(100.0);
-        let below = slope_with_entry(&route, 100.0, z - w - e, w, 110.0, l);
+        let below = slopes_with_entry(&route, 100.0, z - w - e, w, [110.0], l)[0];
         assert!((below - (-0.08 + e / l)).abs() < 1e-12, "{below}");
-        let above = slope_with_entry(&route, 100.0, z + w + e, w, 110.0, l);
+        let above = slopes_with_entry(&route, 100.0, z + w + e, w, [110.0], l)[0];
         assert!((above - (-0.08 - e / l)).abs() < 1e-12, "{above}");
         // Past the entry the string runs on the edge at the grade (to the middle of the lines
         // that pass every corner to the horizon, within 2w/d of it).
-        let after = slope_with_entry(&route, 100.0, z - w - e, w, 200.0, l);
+        let after = slopes_with_entry(&route, 100.0, z - w - e, w, [200.0], l)[0];
         assert!((after - -0.08).abs() < 2.0 * w / 1000.0, "{after}");
         // Within the band the entry changes nothing; without one a start below is the edge's.
-        assert_eq!(slope_with_entry(&route, 100.0, z, w, 110.0, l), slope_at(&route, 100.0, z, w, 110.0));
-        assert_eq!(slope_with_entry(&route, 100.0, z - w - e, w, 110.0, 0.0), slope_at(&route, 100.0, z - w, w, 110.0));
+        assert_eq!(slopes_with_entry(&route, 100.0, z, w, [110.0], l)[0], slope_at(&route, 100.0, z, w, 110.0));
+        assert_eq!(
+            slopes_with_entry(&route, 100.0, z - w - e, w, [110.0], 0.0)[0],
+            slope_at(&route, 100.0, z - w, w, 110.0)
+        );
     }
 
     /// On a straight grade nothing binds: the string is the grade itself, from the profile, to

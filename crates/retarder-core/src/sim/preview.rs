@@ -28,7 +28,7 @@
 //! vehicle's energy height `z(x) + (v² − v_set²)/(2g)` ([`taut_string::slope_at`]): the
 //! braking that changes least and keeps the speed in the band (docs/control.md). A vehicle
 //! outside the band plans its return over `v_set·t_e` (`control.preview_entry_s`,
-//! [`taut_string::slope_with_entry`]).
+//! [`taut_string::slopes_with_entry`]).
 
 use crate::control::unit::set_speed_at;
 use crate::route::{taut_string, Route};

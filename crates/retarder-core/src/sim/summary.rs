@@ -248,27 +248,33 @@ struct HoldTracker {
     max_error: f64,
     /// The last row's error [m/s] (None before the first row).
     last_error: Option<f64>,
-    /// Since the last row outside the band: when the speed entered it, and once the approach is
-    /// over the largest |error| and ∫ error dt (None while it still closes on the set speed).
-    settled: Option<(f64, Option<(f64, Trapezoid)>)>,
+    /// When the speed entered the band after its last row outside [s] (None: outside now).
+    settled_s: Option<f64>,
+    /// Once the approach is over, the largest |error| and ∫ error dt since (None while the
+    /// speed still closes on the set speed, or is outside the band).
+    hold: Option<(f64, Trapezoid)>,
 }
 
 impl HoldTracker {
+    fn new(set_speed_m_s: f64) -> Self {
+        Self { set_speed_m_s, max_error: 0.0, last_error: None, settled_s: None, hold: None }
+    }
+
     fn push(&mut self, t: f64, err: f64) {
         self.max_error = self.max_error.max(err.abs());
         let prev = self.last_error.replace(err);
         if err.abs() > SPEED_BAND_M_S {
-            self.settled = None;
+            (self.settled_s, self.hold) = (None, None);
             return;
         }
-        let (_, hold) = self.settled.get_or_insert((t, prev.is_none().then(|| (0.0, Trapezoid::default()))));
+        self.settled_s.get_or_insert(t);
         // The approach ends at the first row that has crossed the set speed or closes on it no
-        // more; that row is the hold's first.
+        // more (the run's first row has none); that row is the hold's first.
         let over = prev.is_none_or(|p| err * p <= 0.0 || err.abs() >= p.abs());
-        if hold.is_none() && over {
-            *hold = Some((0.0, Trapezoid::default()));
+        if self.hold.is_none() && over {
+            self.hold = Some((0.0, Trapezoid::default()));
         }
-        if let Some((max_after, mean)) = hold {
+        if let Some((max_after, mean)) = &mut self.hold {
             *max_after = max_after.max(err.abs());
             mean.push(t, err);
         }
@@ -277,8 +283,8 @@ impl HoldTracker {
     /// The largest |error| and the mean error of the hold [m/s]; while the approach lasts to
     /// the end, the last row's (the closest it came).
     fn hold(&self) -> Option<(f64, f64)> {
-        let (_, hold) = self.settled.as_ref()?;
-        Some(match hold {
+        self.settled_s?;
+        Some(match &self.hold {
             Some((max_after, mean)) => (*max_after, mean.mean()),
             None => {
                 let e = self.last_error.unwrap_or_default();
@@ -293,7 +299,7 @@ impl HoldTracker {
             set_speed_m_s: self.set_speed_m_s,
             set_speed_km_h: self.set_speed_m_s / KMH,
             band_km_h: SPEED_BAND_M_S / KMH,
-            settling_time_s: self.settled.map(|s| s.0),
+            settling_time_s: self.settled_s,
             max_error_after_settling_km_h: self.hold().map(|h| h.0 / KMH),
             max_error_km_h: self.max_error / KMH,
             mean_error_after_settling_km_h: self.hold().map(|h| h.1 / KMH),
@@ -375,12 +381,7 @@ impl<'a> VehicleFigures<'a> {
             service_time: 0.0,
             intervals: Vec::new(),
             open: None,
-            hold: set_speed_m_s.map(|v| HoldTracker {
-                set_speed_m_s: v,
-                max_error: 0.0,
-                last_error: None,
-                settled: None,
-            }),
+            hold: set_speed_m_s.map(HoldTracker::new),
             ripple: None,
         }
     }
@@ -555,7 +556,7 @@ mod tests {
     #[test]
     fn the_hold_counts_from_the_end_of_the_approach() {
         let rows = |errors_km_h: &[f64]| {
-            let mut h = HoldTracker { set_speed_m_s: 10.0, max_error: 0.0, last_error: None, settled: None };
+            let mut h = HoldTracker::new(10.0);
             for (k, e) in errors_km_h.iter().enumerate() {
                 h.push(k as f64, e * KMH);
             }

@@ -26,9 +26,14 @@ pub fn run_example(name: &str, sets: &[&str]) -> LevelResult {
     run_level(&loaded.scenario, &mut |_| {}).expect("the run")
 }
 
+/// A full-level example with `sets`, run.
+pub fn run_full(name: &str, sets: &[&str]) -> FullRunResult {
+    let LevelResult::Full(r) = run_example(name, sets) else { panic!("{name}: a full-level run") };
+    *r
+}
+
 /// A full-level example with the PID alone ([`PID_ALONE`]), then `sets`.
 pub fn run_pid_alone(name: &str, sets: &[&str]) -> FullRunResult {
     let all: Vec<&str> = PID_ALONE.iter().copied().chain(sets.iter().copied()).collect();
-    let LevelResult::Full(r) = run_example(name, &all) else { panic!("{name}: a full-level run") };
-    *r
+    run_full(name, &all)
 }
