@@ -27,30 +27,92 @@ pub const HORIZON_M: f64 = 3000.0;
 /// The spacing of the corners taken on a sine route [m].
 pub const SAMPLE_M: f64 = 25.0;
 
-/// The profile's corners `(x_j, z_j)` after `x` up to `horizon`, which is the last of them: the
-/// ends of the route's segments (elevation is linear within each, the last one too), or on a
-/// sine route points [`SAMPLE_M`] apart.
-fn corners(route: &Route, x: f64, horizon: f64) -> Vec<(f64, f64)> {
-    let mut out = vec![];
-    match &route.profile {
-        super::RouteProfile::Segments { segments } => {
-            for s in &segments[route.piece_at(x)..segments.len() - 1] {
-                if s.end_m() >= horizon {
-                    break;
-                }
-                out.push((s.end_m(), s.start_elevation_m + s.grade_percent / 100.0 * s.length_m));
+/// The tube's corners after `x` up to `horizon`, which is the last of them, each taken as the
+/// string reaches it (the controller asks at every sample, and the string's first bend, all it
+/// usually needs, lies a few corners ahead): the profile's corners `(x_j, z_j)` are the ends of
+/// the route's segments (elevation is linear within each, the last one too), or on a sine route
+/// points [`SAMPLE_M`] apart; an entry adds its own corner (`slopes_with_entry`).
+struct Corners<'r> {
+    route: &'r Route,
+    x: f64,
+    horizon: f64,
+    /// The first segment after `x` (segment routes).
+    first_piece: usize,
+    /// The profile's corners before the horizon.
+    inner: usize,
+    /// Where the entry's corner is inserted and its distance [m].
+    entry: Option<(usize, f64)>,
+}
+
+impl<'r> Corners<'r> {
+    fn new(route: &'r Route, x: f64, horizon: f64) -> Self {
+        let (first_piece, inner) = match &route.profile {
+            super::RouteProfile::Segments { segments } => {
+                let first = route.piece_at(x);
+                (first, segments[first..segments.len() - 1].partition_point(|s| s.end_m() < horizon))
             }
+            // The corners x + k·SAMPLE_M before the horizon, k ≥ 1 (the count from the quotient,
+            // made exact against the rounding of the sums).
+            super::RouteProfile::Sine { .. } => {
+                let at = |k: usize| x + k as f64 * SAMPLE_M;
+                let mut k = ((horizon - x) / SAMPLE_M) as usize;
+                while k > 0 && at(k) >= horizon {
+                    k -= 1;
+                }
+                while at(k + 1) < horizon {
+                    k += 1;
+                }
+                (0, k)
+            }
+        };
+        Self { route, x, horizon, first_piece, inner, entry: None }
+    }
+
+    /// The profile's corner `j` (without the entry's).
+    fn profile_corner(&self, j: usize) -> (f64, f64) {
+        if j == self.inner {
+            return (self.horizon, self.route.elevation_at(self.horizon));
         }
-        super::RouteProfile::Sine { .. } => {
-            let mut xj = x + SAMPLE_M;
-            while xj < horizon {
-                out.push((xj, route.elevation_at(xj)));
-                xj += SAMPLE_M;
+        match &self.route.profile {
+            super::RouteProfile::Segments { segments } => {
+                let s = &segments[self.first_piece + j];
+                (s.end_m(), s.start_elevation_m + s.grade_percent / 100.0 * s.length_m)
+            }
+            super::RouteProfile::Sine { .. } => {
+                let xj = self.x + (j + 1) as f64 * SAMPLE_M;
+                (xj, self.route.elevation_at(xj))
             }
         }
     }
-    out.push((horizon, route.elevation_at(horizon)));
-    out
+
+    /// Adds a corner of the profile at `xe` (within the horizon), unless one is there.
+    fn insert(&mut self, xe: f64) {
+        let (mut lo, mut hi) = (0, self.inner + 1);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if self.profile_corner(mid).0 < xe {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        if lo > self.inner || self.profile_corner(lo).0 != xe {
+            self.entry = Some((lo, xe));
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.inner + 1 + usize::from(self.entry.is_some())
+    }
+
+    /// Corner `j`, `(x_j, z_j)`.
+    fn get(&self, j: usize) -> (f64, f64) {
+        match self.entry {
+            Some((at, xe)) if j == at => (xe, self.route.elevation_at(xe)),
+            Some((at, _)) if j > at => self.profile_corner(j - 1),
+            _ => self.profile_corner(j),
+        }
+    }
 }
 
 /// The slope `dy/dx` [-] at `x_at ≥ x` of the taut string from `(x, y)` through the tube
@@ -79,27 +141,23 @@ pub fn slopes_with_entry<const N: usize>(
     let (over, under) = ((y - z0 - w).max(0.0), (z0 - w - y).max(0.0));
     let entry = entry_m > 0.0 && over + under > 0.0;
     let (mut px, mut py) = (x, if entry { y } else { y.clamp(z0 - w, z0 + w) });
-    let mut corners = corners(route, x, x + HORIZON_M);
-    if entry {
-        let at = corners.partition_point(|c| c.0 < x + entry_m);
-        if corners.get(at).is_none_or(|c| c.0 != x + entry_m) && x + entry_m < x + HORIZON_M {
-            corners.insert(at, (x + entry_m, route.elevation_at(x + entry_m)));
-        }
+    let mut corners = Corners::new(route, x, x + HORIZON_M);
+    if entry && x + entry_m < x + HORIZON_M {
+        corners.insert(x + entry_m);
     }
-    // The tube's edges at each corner.
-    let edges: Vec<(f64, f64, f64)> = corners
-        .iter()
-        .map(|&(xj, zj)| {
-            let ramp = if entry { (1.0 - (xj - x) / entry_m).max(0.0) } else { 0.0 };
-            (xj, zj + w + over * ramp, zj - w - under * ramp)
-        })
-        .collect();
+    // The tube's edges at corner j.
+    let edge = |j: usize| {
+        let (xj, zj) = corners.get(j);
+        let ramp = if entry { (1.0 - (xj - x) / entry_m).max(0.0) } else { 0.0 };
+        (xj, zj + w + over * ramp, zj - w - under * ramp)
+    };
     // Each segment of the string starts again from its bend, at the corners after it.
     let mut first = 0;
     'segment: loop {
         let (mut hi, mut lo) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut hi_at, mut lo_at) = (((px, py), first), ((px, py), first));
-        for (j, &(xj, up, down)) in edges.iter().enumerate().skip(first) {
+        for j in first..corners.len() {
+            let (xj, up, down) = edge(j);
             let (su, sl) = ((up - py) / (xj - px), (down - py) / (xj - px));
             let bend = if sl > hi {
                 Some((hi, hi_at))
@@ -140,6 +198,32 @@ pub fn slopes_with_entry<const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The corners ahead of x = 50 m to a horizon at 250 m on pieces of 100 m at −2, −4 and −6 %
+    /// from 500 m: the ends at 100 m (498 m) and 200 m (494 m), then the horizon (494 − 3 =
+    /// 491 m); an entry's corner at 150 m goes between them with the profile's 496 m, one at
+    /// 200 m is there already. On a sine route from 10 m to 110 m: 35, 60 and 85 m, then 110 m.
+    #[test]
+    fn the_corners_are_the_ends_ahead_then_the_horizon_with_an_entry_in_order() {
+        let route = Route::from_segments(&[(100.0, -2.0), (100.0, -4.0), (100.0, -6.0), (1000.0, -1.0)], 500.0);
+        let all = |c: &Corners| (0..c.len()).map(|j| c.get(j)).collect::<Vec<_>>();
+        let near = |a: &[(f64, f64)], b: &[(f64, f64)]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(p, q)| (p.0 - q.0).abs() < 1e-9 && (p.1 - q.1).abs() < 1e-9)
+        };
+        let mut c = Corners::new(&route, 50.0, 250.0);
+        assert!(near(&all(&c), &[(100.0, 498.0), (200.0, 494.0), (250.0, 491.0)]), "{:?}", all(&c));
+        c.insert(150.0);
+        assert!(near(&all(&c), &[(100.0, 498.0), (150.0, 496.0), (200.0, 494.0), (250.0, 491.0)]), "{:?}", all(&c));
+        let mut d = Corners::new(&route, 50.0, 250.0);
+        d.insert(200.0);
+        assert_eq!(d.len(), 3);
+        let sine = Route::sine(-5.0, 2.0, 1000.0, 0.0, None);
+        let xs: Vec<f64> = {
+            let c = Corners::new(&sine, 10.0, 110.0);
+            (0..c.len()).map(|j| c.get(j).0).collect()
+        };
+        assert_eq!(xs, [35.0, 60.0, 85.0, 110.0]);
+    }
 
     /// −8 % for 1 km, then −4 %: the profile turns up (convex, a valley's floor), so the
     /// string cuts across above it and bends at the tube's upper corner `(1000, z(1000) + w)`.
