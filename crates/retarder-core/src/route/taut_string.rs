@@ -155,8 +155,9 @@ pub fn slopes_with_entry<const N: usize>(
     let mut first = 0;
     'segment: loop {
         let (mut hi, mut lo) = (f64::INFINITY, f64::NEG_INFINITY);
-        let (mut hi_at, mut lo_at) = (((px, py), first), ((px, py), first));
-        for j in first..corners.len() {
+        let start = first;
+        let (mut hi_at, mut lo_at) = (((px, py), start), ((px, py), start));
+        for j in start..corners.len() {
             let (xj, up, down) = edge(j);
             let (su, sl) = ((up - py) / (xj - px), (down - py) / (xj - px));
             let bend = if sl > hi {
