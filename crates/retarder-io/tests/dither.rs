@@ -60,9 +60,10 @@ fn agree(friction: &str, level_pa: f64, hysteresis_percent: f64) {
 
 /// The 40 t truck holding 60 km/h down 6 % (examples/truck-40t-full.toml): without a dither
 /// the valve's stiction under the PID's integral action is a limit cycle, the coil current
-/// creeping and jumping (more than 0.05 A between 200 and 500 s, measured 0.09 A); with the
-/// averaged 0.05 A dither the spool never sticks and the current settles (within 0.005 A,
-/// measured constant to 1e-4 A) and the speed within ±0.05 km/h of the set speed.
+/// creeping and jumping (more than 0.05 A between 200 and 500 s, measured 0.108 A on the 0.1 s
+/// rows, 0.09 A on the former 0.5 s ones); with the averaged 0.05 A dither the spool never
+/// sticks and the current settles (within 0.005 A, measured constant to 1e-4 A) and the speed
+/// within ±0.05 km/h of the set speed.
 #[test]
 fn the_dither_ends_the_trucks_limit_cycle() {
     let swing = |sets: &[&str]| {

@@ -23,8 +23,9 @@ use serde::Serialize;
 pub const THRESHOLD_SHARE: f64 = 0.1;
 
 /// The jump's share of the play `2w`: an inverse that over-compensates a play turns it into a
-/// limit cycle (the 40 t truck with the whole `2w`: a 0.09 A swing of the current; with 90 %:
-/// none), so the driver jumps a little short of the far edge.
+/// limit cycle (the 40 t truck with the whole `2w` and the map off: a 0.076 A swing of the coil
+/// current, docs/control.md; with 90 %: none), so the driver jumps a little short of the far
+/// edge.
 pub const JUMP_SHARE: f64 = 0.9;
 
 /// The compensation's state: its direction and the command's extreme since it turned.
