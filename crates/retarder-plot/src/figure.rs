@@ -388,10 +388,12 @@ where
         let pts = idx.iter().map(|&j| (s.x[j], s.y[j]));
         let line = ShapeStyle::from(&color).stroke_width(2);
         for run in visible_runs(pts, (x0, x1), (y0, y1), log) {
-            if s.dashed {
-                chart.draw_series(DashedLineSeries::new(run, 7, 5, line))?;
-            } else {
-                chart.draw_series(LineSeries::new(run, line))?;
+            for piece in split_at_turns(run, |p| chart.backend_coord(p)) {
+                if s.dashed {
+                    chart.draw_series(DashedLineSeries::new(piece, 7, 5, line))?;
+                } else {
+                    chart.draw_series(LineSeries::new(piece, line))?;
+                }
             }
         }
     }
@@ -419,6 +421,42 @@ fn visible_runs(
     }
     runs.retain(|r| !r.is_empty());
     runs
+}
+
+/// A run cut where, on the canvas, it turns back on itself (by more than about 154°, the cosine
+/// of the turn below −0.9). plotters draws a 2 px line as one polygon with mitred joins and caps
+/// only the outer side of a sharp turn, so the inner join of a near-reversal lands tens of
+/// pixels off the line and leaves a stray pixel there (the coil current's drop to zero at
+/// 4.49 km on the coach's pass: a pixel at 0.58 A). Cut there, each piece ends plainly at the
+/// turn, where the next one starts. `pixel` maps a point to the canvas.
+fn split_at_turns(run: Vec<(f64, f64)>, pixel: impl Fn(&(f64, f64)) -> (i32, i32)) -> Vec<Vec<(f64, f64)>> {
+    let sharp = |a: (i32, i32), b: (i32, i32)| {
+        let (a, b) = ((f64::from(a.0), f64::from(a.1)), (f64::from(b.0), f64::from(b.1)));
+        a.0 * b.0 + a.1 * b.1 < -0.9 * a.0.hypot(a.1) * b.0.hypot(b.1)
+    };
+    let mut pieces = Vec::new();
+    let mut piece: Vec<(f64, f64)> = Vec::new();
+    // The last two distinct canvas points of the run so far.
+    let (mut before, mut at) = (None::<(i32, i32)>, None::<(i32, i32)>);
+    for p in run {
+        let q = pixel(&p);
+        if at == Some(q) {
+            piece.push(p);
+            continue;
+        }
+        if let (Some(b), Some(a)) = (before, at) {
+            if sharp((a.0 - b.0, a.1 - b.1), (q.0 - a.0, q.1 - a.1)) {
+                let tip = *piece.last().expect("the turn's point");
+                pieces.push(std::mem::replace(&mut piece, vec![tip]));
+            }
+        }
+        (before, at) = (at, Some(q));
+        piece.push(p);
+    }
+    if !piece.is_empty() {
+        pieces.push(piece);
+    }
+    pieces
 }
 
 /// The panel's legend, in the column right of it: a line sample and the label per series.
@@ -505,6 +543,35 @@ mod tests {
         assert!(panel_height(&panel) >= 20 * 14 + 16, "{}", panel_height(&panel));
         // Tick labels as long as "59.9785" get a label area wider than the default.
         assert!(y_area_width((59.9771, 59.9787)) > y_area_width((0.0, 100.0)));
+    }
+
+    /// The coil current's path at 4.49 km on the coach's pass, on the canvas: along (322–324,
+    /// 378), down to (325, 429), up to (325, 425) and down again, then along. The turns at
+    /// (325, 429) and (325, 425) reverse it (cosines −0.9998 and −1): the run is cut at each,
+    /// the next piece starting at the same point; the gentle turn at (324, 378) (cosine 0.02)
+    /// and a point repeated on the same pixel are not cuts.
+    #[test]
+    fn a_run_is_cut_where_it_turns_back() {
+        let run = vec![
+            (322.0, 378.0),
+            (324.0, 378.0),
+            (324.2, 378.0),
+            (325.0, 429.0),
+            (325.0, 425.0),
+            (325.0, 429.0),
+            (327.0, 429.0),
+        ];
+        let pixel = |p: &(f64, f64)| (p.0 as i32, p.1 as i32);
+        let pieces = split_at_turns(run, pixel);
+        let want: Vec<Vec<(f64, f64)>> = vec![
+            vec![(322.0, 378.0), (324.0, 378.0), (324.2, 378.0), (325.0, 429.0)],
+            vec![(325.0, 429.0), (325.0, 425.0)],
+            vec![(325.0, 425.0), (325.0, 429.0), (327.0, 429.0)],
+        ];
+        assert_eq!(pieces, want);
+        // A straight or gently bent run stays whole.
+        let gentle = vec![(0.0, 0.0), (10.0, 0.0), (20.0, 5.0), (30.0, 0.0)];
+        assert_eq!(split_at_turns(gentle.clone(), pixel), vec![gentle]);
     }
 
     #[test]
