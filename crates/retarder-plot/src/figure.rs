@@ -425,10 +425,11 @@ fn visible_runs(
 
 /// A run cut where, on the canvas, it turns back on itself (by more than about 154°, the cosine
 /// of the turn below −0.9). plotters draws a 2 px line as one polygon with mitred joins and caps
-/// only the outer side of a sharp turn, so the inner join of a near-reversal lands tens of
-/// pixels off the line and leaves a stray pixel there (the coil current's drop to zero at
-/// 4.49 km on the coach's pass: a pixel at 0.58 A). Cut there, each piece ends plainly at the
-/// turn, where the next one starts. `pixel` maps a point to the canvas.
+/// only the outer side of a sharp turn, so at a near-reversal the outer join overshoots the
+/// turn (the coach's 0.378 A current peak at 5.47 km was drawn at 0.445 A) and the inner one
+/// lands tens of pixels off the line, leaving a stray pixel (at 4.49 km, 0.58 A). Cut there,
+/// each piece ends plainly at the turn, where the next one starts (a dashed line's pattern
+/// starts again there). `pixel` maps a point to the canvas.
 fn split_at_turns(run: Vec<(f64, f64)>, pixel: impl Fn(&(f64, f64)) -> (i32, i32)) -> Vec<Vec<(f64, f64)>> {
     let sharp = |a: (i32, i32), b: (i32, i32)| {
         let (a, b) = ((f64::from(a.0), f64::from(a.1)), (f64::from(b.0), f64::from(b.1)));
