@@ -5,7 +5,6 @@
 mod common;
 
 use retarder_io::validate::load_scenario;
-use std::path::PathBuf;
 
 type Run = retarder_core::sim::full_level::FullRunResult;
 
@@ -171,7 +170,7 @@ fn each_brake_applies_faster_than_it_releases_and_is_previewed_by_it() {
             (step_response(name, omega, low, high), step_response(name, omega, high, low - 0.065));
         assert!(mean_up < 0.6 * mean_down, "{name}: up {mean_up} s, down {mean_down} s");
         assert!(half_up < 0.6 * half_down, "{name}: half up {half_up} s, down {half_down} s");
-        let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
+        let file = common::example_file(name);
         let control = load_scenario(&file, &[]).expect("the example").scenario.control;
         let (t_a, t_p) = (control.grade_preview_apply_s.expect("an apply's preview"), control.grade_preview_s);
         assert!((t_a - (half_up + 0.05)).abs() <= 0.03, "{name}: t_a {t_a} s against {half_up} s");
@@ -223,7 +222,7 @@ fn the_preview_is_robust_to_a_wrong_mass() {
 /// Whether the example `name` with `key = value` loads (it must) with a warning on `key` that
 /// says `words`.
 fn warns(name: &str, key: &str, value: &str, words: &str) -> bool {
-    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
+    let file = common::example_file(name);
     let loaded = load_scenario(&file, &[format!("{key}={value}")]).expect("accepted");
     loaded.warnings.iter().any(|w| w.contains(key) && w.contains(words))
 }

@@ -477,6 +477,16 @@ impl ControlParams {
         sig.map_or(vec![], |s| s.breakpoints())
     }
 
+    /// The apply's preview time t_a [s]: `grade_preview_apply_s`, or t_p without one.
+    pub fn apply_preview_s(&self) -> f64 {
+        self.grade_preview_apply_s.unwrap_or(self.grade_preview_s)
+    }
+
+    /// Whether the unit reads its route map: a preview time either way, or a band.
+    pub fn previews_map(&self) -> bool {
+        self.grade_preview_s > 0.0 || self.apply_preview_s() > 0.0 || self.preview_band_m_s > 0.0
+    }
+
     /// The sample time of the control unit's commands: the PID's in constant-speed mode,
     /// `control.sample_time_s` otherwise [s].
     pub fn sample_time_of_commands(&self) -> f64 {

@@ -105,7 +105,7 @@ fn gsrs(sc: &Scenario) -> bool {
     full(sc) && sc.service_brakes.model == BrakeModel::Gsrs
 }
 const GSRS: &str = "model.level = \"full\" and service_brakes.model = \"gsrs\"";
-/// Whether the control unit previews the route map (a preview time or a band).
+
 /// The warning for a preview time `t_p` over four times the chain's delay (full level,
 /// constant-speed mode).
 fn long_preview(s: &Scenario, t_p: f64) -> Option<String> {
@@ -115,10 +115,9 @@ fn long_preview(s: &Scenario, t_p: f64) -> Option<String> {
         t_p - delay))
 }
 
+/// Whether the control unit previews the route map (a preview time or a band).
 fn previewed(sc: &Scenario) -> bool {
-    sc.control.grade_preview_s > 0.0
-        || sc.control.grade_preview_apply_s.is_some_and(|t| t > 0.0)
-        || sc.control.preview_band_m_s > 0.0
+    sc.control.previews_map()
 }
 
 fn full(sc: &Scenario) -> bool {
@@ -669,7 +668,7 @@ fn declare() -> Vec<Param> {
             "the route map's preview time t_p: the unit adds to the PID's demand the brakes' torque that holds the set speed on the grade where the vehicle will be after t_p (a feedforward; 0: off; docs/control.md)")
             .at_level(|s| full(s) && cs(s), "model.level = \"full\" and control.mode = \"constant_speed\""),
         num("control.grade_preview_apply_s", "s", Absent("control.grade_preview_s"), NON_NEGATIVE,
-            |s| Some(s.control.grade_preview_apply_s.unwrap_or(s.control.grade_preview_s)), |s, v| s.control.grade_preview_apply_s = Some(v),
+            |s| Some(s.control.apply_preview_s()), |s, v| s.control.grade_preview_apply_s = Some(v),
             "the apply's preview time t_a: the feedforward's torque rises t_a ahead and falls control.grade_preview_s ahead (a chain that applies faster than it releases; docs/control.md)")
             .at_level(|s| full(s) && cs(s), "model.level = \"full\" and control.mode = \"constant_speed\""),
         num("control.preview_mass_kg", "kg", Computed(|s| s.vehicle.mass_kg, "vehicle.mass_kg"), POSITIVE,

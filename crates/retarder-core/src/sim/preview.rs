@@ -68,8 +68,8 @@ impl Preview {
     pub fn of(sc: &Scenario) -> Option<Self> {
         let set_speed_m_s = sc.control.mode.set_speed_m_s()?;
         let (time_s, band_m_s) = (sc.control.grade_preview_s, sc.control.preview_band_m_s);
-        let apply_time_s = sc.control.grade_preview_apply_s.unwrap_or(time_s);
-        (time_s > 0.0 || apply_time_s > 0.0 || band_m_s > 0.0).then(|| {
+        let apply_time_s = sc.control.apply_preview_s();
+        sc.control.previews_map().then(|| {
             let mut vehicle = sc.vehicle.clone();
             vehicle.mass_kg = sc.control.preview_mass_kg.unwrap_or(vehicle.mass_kg);
             Self {

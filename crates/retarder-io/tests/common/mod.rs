@@ -18,9 +18,14 @@ pub const PID_ALONE: [&str; 4] = [
     "control.pid.dead_band_km_h=0",
 ];
 
+/// The file of the example `name`, `examples/{name}.toml`.
+pub fn example_file(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"))
+}
+
 /// The example `examples/{name}.toml` with `sets` (`key=value`), run.
 pub fn run_example(name: &str, sets: &[&str]) -> LevelResult {
-    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../examples/{name}.toml"));
+    let file = example_file(name);
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let loaded = load_scenario(&file, &sets).unwrap_or_else(|e| panic!("{e}"));
     run_level(&loaded.scenario, &mut |_| {}).expect("the run")
