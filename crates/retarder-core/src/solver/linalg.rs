@@ -86,6 +86,7 @@ impl<const N: usize> Lu<N> {
                 }
             }
         }
+        self.pad();
         true
     }
 
@@ -99,7 +100,52 @@ impl<const N: usize> Lu<N> {
 
     /// [`Lu::solve`] in the storage of `b`, which it overwrites with `x`: column-oriented
     /// substitution, `x_i −= l_ij·x_j` for all i below j, then `x_i −= u_ij·x_j` above it.
+    ///
+    /// A block of at most 16 states is solved by a kernel of a fixed size C ≥ n (4, 8, 12
+    /// or 16, [`capacity`]), the factors padded to C × C with the identity: its loops have
+    /// bounds the compiler knows, so it unrolls them and keeps `x` in registers, where the
+    /// loops of the general kernel, whose bounds are known only at run time, carry every
+    /// `x_j` through memory. The substitution's chain of dependencies is the same, and so is
+    /// every operation on the block's entries (the padding adds only `x_i −= 0·x_j` and
+    /// `x_k ·= 1`): the solution is the same to the bit, 2.7 times faster at n = 12
+    /// (docs/numerics.md, "Where the time goes").
     pub fn solve_in_place(&self, x: &mut [f64; N]) {
+        match capacity::<N>(self.n) {
+            4 => self.solve_fixed::<4>(x),
+            8 => self.solve_fixed::<8>(x),
+            12 => self.solve_fixed::<12>(x),
+            16 => self.solve_fixed::<16>(x),
+            _ => self.solve_any(x),
+        }
+    }
+
+    /// [`Lu::solve_in_place`] with the loops' bounds fixed at `C` (the padding of
+    /// [`Lu::pad`] beyond n: identity).
+    #[inline]
+    fn solve_fixed<const C: usize>(&self, x: &mut [f64; N]) {
+        let mut y = [0.0; C];
+        y.copy_from_slice(&x[..C]);
+        for k in 0..self.n {
+            y.swap(k, self.piv[k]);
+        }
+        for j in 0..C {
+            let yj = y[j];
+            for i in j + 1..C {
+                y[i] -= self.cols[j][i] * yj;
+            }
+        }
+        for j in (0..C).rev() {
+            y[j] *= self.inv[j];
+            let yj = y[j];
+            for i in 0..j {
+                y[i] -= self.cols[j][i] * yj;
+            }
+        }
+        x[..C].copy_from_slice(&y);
+    }
+
+    /// [`Lu::solve_in_place`] for a block of any size.
+    fn solve_any(&self, x: &mut [f64; N]) {
         let n = self.n;
         for k in 0..n {
             x.swap(k, self.piv[k]);
@@ -124,6 +170,30 @@ impl<const N: usize> Lu<N> {
             }
         }
     }
+
+    /// Pads the factors of the leading n × n block to the fixed kernel's C × C with the
+    /// identity: unit diagonal (`inv = 1`), no interchange, zeros off the block.
+    fn pad(&mut self) {
+        let (n, cap) = (self.n, capacity::<N>(self.n));
+        for (j, col) in self.cols[..cap].iter_mut().enumerate() {
+            let rows = if j < n { n..cap } else { 0..cap };
+            col[rows].iter_mut().for_each(|c| *c = 0.0);
+        }
+        for k in n..cap {
+            self.inv[k] = 1.0;
+            self.piv[k] = k;
+        }
+    }
+}
+
+/// The fixed size of the substitution kernel for a block of `n` states: the least of 4, 8,
+/// 12 and 16 that holds it and fits in `N`; 0 (the general kernel) for none, and for an
+/// empty block (nothing factorised).
+fn capacity<const N: usize>(n: usize) -> usize {
+    if n == 0 {
+        return 0;
+    }
+    [4, 8, 12, 16].into_iter().find(|&c| n <= c && c <= N).unwrap_or(0)
 }
 
 /// A complex LU factorisation `P·A = L·U` of the leading `n × n` block of an N×N complex matrix
@@ -235,6 +305,35 @@ pub fn passive_coupling<const N: usize>(jac: &[[f64; N]; N], p: usize, na: usize
     jac[p][..na].iter().zip(&x[..na]).map(|(j, xa)| j * xa).sum()
 }
 
+/// `x_p += hd·Σ_a J[p][a]·x[a]` for every passive state `p ≥ na` (the block solve of an
+/// iteration matrix `I − hd·J` whose trailing states are passive). For at most 16 active
+/// states, the dot products run over a fixed length C ≥ na ([`capacity`]) against a copy of
+/// `x` whose entries beyond `na` are zero: the same sums to the bit (each adds only `+0` at
+/// its end), unrolled.
+pub fn add_passive_coupling<const N: usize>(jac: &[[f64; N]; N], na: usize, hd: f64, x: &mut [f64; N]) {
+    match capacity::<N>(na) {
+        4 => add_coupling_fixed::<N, 4>(jac, na, hd, x),
+        8 => add_coupling_fixed::<N, 8>(jac, na, hd, x),
+        12 => add_coupling_fixed::<N, 12>(jac, na, hd, x),
+        16 => add_coupling_fixed::<N, 16>(jac, na, hd, x),
+        _ => {
+            for p in na..N {
+                x[p] += hd * passive_coupling(jac, p, na, x);
+            }
+        }
+    }
+}
+
+/// [`add_passive_coupling`] with the dot products' length fixed at `C`.
+#[inline]
+fn add_coupling_fixed<const N: usize, const C: usize>(jac: &[[f64; N]; N], na: usize, hd: f64, x: &mut [f64; N]) {
+    let xa: [f64; C] = std::array::from_fn(|a| if a < na { x[a] } else { 0.0 });
+    for p in na..N {
+        let s: f64 = jac[p][..C].iter().zip(&xa).map(|(j, xa)| j * xa).sum();
+        x[p] += hd * s;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -264,6 +363,51 @@ mod tests {
         assert_eq!(x[2], 7.0);
         // d·I − s·J singular: s = 1/2 of J = [[4, 0], [0, 4]] against d = 2.
         assert!(!lu.factor_shifted(2, 2.0, 0.5, &[[4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0; 3]]));
+    }
+
+    /// A small generator of test matrices (xorshift), entries in [−0.5, 0.5).
+    fn entries(seed: &mut u64) -> f64 {
+        *seed ^= *seed << 13;
+        *seed ^= *seed >> 7;
+        *seed ^= *seed << 17;
+        (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+
+    /// The fixed-size kernels (blocks of 1 to 16 states, padded to 4, 8, 12 or 16) solve to
+    /// the bit what the general kernel solves, for every block size of a 20-state system and
+    /// after a factorisation of a larger block in the same storage (its padding is then
+    /// rewritten), and the solution satisfies `A·x = b` to rounding; the passive couplings
+    /// added over a fixed length are the general loop's to the bit.
+    #[test]
+    fn the_fixed_kernels_solve_as_the_general_one_to_the_bit() {
+        const N: usize = 20;
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut lu = Lu::<N>::empty();
+        for n in [17, 1, 2, 3, 4, 5, 7, 8, 9, 12, 13, 16, 20] {
+            let mut jac = [[0.0; N]; N];
+            for row in jac.iter_mut() {
+                for x in row[..n].iter_mut() {
+                    *x = 40.0 * entries(&mut seed);
+                }
+            }
+            assert!(lu.factor_shifted(n, 1.0, 0.05, &jac), "n = {n}");
+            let b: [f64; N] = std::array::from_fn(|_| entries(&mut seed));
+            let (mut fixed, mut general) = (b, b);
+            lu.solve_in_place(&mut fixed);
+            lu.solve_any(&mut general);
+            assert_eq!(fixed.map(f64::to_bits), general.map(f64::to_bits), "n = {n}");
+            for i in 0..n {
+                let ax: f64 = (0..n).map(|j| (f64::from(u8::from(i == j)) - 0.05 * jac[i][j]) * fixed[j]).sum();
+                assert!((ax - b[i]).abs() < 1e-12, "n = {n}, row {i}: {ax} against {}", b[i]);
+            }
+            assert_eq!(fixed[n..], b[n..], "the trailing entries pass through");
+            let (mut fixed, mut general) = (b, b);
+            add_passive_coupling(&jac, n, 0.05, &mut fixed);
+            for p in n..N {
+                general[p] += 0.05 * passive_coupling(&jac, p, n, &general);
+            }
+            assert_eq!(fixed.map(f64::to_bits), general.map(f64::to_bits), "coupling, n = {n}");
+        }
     }
 
     /// A complex system with a known solution: A = R + i·S, x = u + i·v, b = A·x.

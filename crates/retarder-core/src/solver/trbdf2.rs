@@ -17,7 +17,7 @@
 // Index loops over state components read like the maths (y_i, J_ij).
 #![allow(clippy::needless_range_loop)]
 
-use super::linalg::{passive_coupling, Lu};
+use super::linalg::{add_passive_coupling, Lu};
 use super::stepping::{Attempt, Core, StepMethod};
 use super::{OdeSystem, SolverError, SolverOptions, SolverStats, Weights};
 
@@ -72,9 +72,7 @@ impl<const N: usize> IterationMatrix<'_, N> {
     /// `x = M⁻¹·r`, in the storage of `r`.
     fn solve_in_place(&self, x: &mut [f64; N]) {
         self.lu.solve_in_place(x);
-        for p in self.na..N {
-            x[p] += self.hd * passive_coupling(self.jac, p, self.na, x);
-        }
+        add_passive_coupling(self.jac, self.na, self.hd, x);
     }
 }
 
