@@ -299,7 +299,9 @@ pub struct FinalState {
     pub retarder_heat_to_coolant: bool,
 }
 
-/// Summarises a full-level run from its accumulated figures.
+/// Summarises a full-level run from its accumulated figures and its brake's step response
+/// ([`brake_response`]).
+#[allow(clippy::too_many_arguments)]
 pub fn summarize<const L: usize>(
     sc: &Scenario,
     run: &Run<L>,
@@ -308,6 +310,7 @@ pub fn summarize<const L: usize>(
     initial_kinetic_j: f64,
     final_kinetic_j: f64,
     gear_shifts: u32,
+    brake_response: ResponseFigures,
 ) -> FullSummary {
     let vehicle = vehicle_summary(
         &SummaryInput {
@@ -374,7 +377,6 @@ pub fn summarize<const L: usize>(
         part: e.part_j.map(|w| w / total),
         by_part: fin.named_parts.iter().map(|(n, a)| (n.clone(), a.shaft_work_j / total)).collect(),
     };
-    let brake_response = brake_response(sc);
     let mut vehicle = vehicle;
     if f.coolant_max > th.coolant_boiling_c {
         vehicle.alerts.push(format!(

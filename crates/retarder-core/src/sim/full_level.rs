@@ -649,31 +649,38 @@ pub fn simulate_with<P: DrivelinePart + 'static, const L: usize>(
     sink: &mut dyn RowSink,
 ) -> Result<FullRunResult, SimError> {
     let sc = sc.get();
-    let (mut sys, x0) = FullSystem::<P, L>::compose(sc, part);
-    let mut figures = super::chain_summary::ChainFigures::new(sc);
-    let mut tee = Tee { a: &mut figures, b: sink };
-    // TR-BDF2 by default: the whole chain's steps are bound by its samples and the spool's
-    // stick-slip events, not by the order; Radau IIA took 1.07 s against 0.89 s on the
-    // benchmark (docs/numerics.md).
-    let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, LEVEL_METHOD, progress, &mut tee)?;
-    let fin = FullState::<f64, P>::unpack(&run.final_state);
-    let end = super::chain_summary::FinalState {
-        energy: fin.energy,
-        coolant_temperature_k: fin.coolant_temperature_k,
-        heat_radiator_j: fin.heat_radiator_j,
-        heat_engine_j: fin.heat_engine_j,
-        part: P::FITTED.then(|| sys.part.audit(&fin.part_integrals)),
-        named_parts: sys.part.named_audits(&fin.part_integrals),
-        retarder_heat_to_coolant: !P::TAKES_RETARDER_HEAT,
-    };
-    let summary = super::chain_summary::summarize(
-        sc,
-        &run,
-        &figures,
-        &end,
-        kinetic_energy(sc, sc.initial.speed_m_s),
-        kinetic_energy(sc, fin.speed_m_s),
-        sys.shifts,
-    );
-    Ok(FullRunResult { series: super::TimeSeries::new(&sys.columns()), summary, events: sys.events })
+    // The brake's step response, a brake-level run of its own (3 ms, 7 % of the coach's
+    // pass), on another core while the pass runs: it depends on the brake alone.
+    std::thread::scope(|scope| {
+        let response = scope.spawn(|| super::chain_summary::brake_response(sc));
+        let (mut sys, x0) = FullSystem::<P, L>::compose(sc, part);
+        let mut figures = super::chain_summary::ChainFigures::new(sc);
+        let mut tee = Tee { a: &mut figures, b: sink };
+        // TR-BDF2 by default: the whole chain's steps are bound by its samples and the spool's
+        // stick-slip events, not by the order; Radau IIA took 1.07 s against 0.89 s on the
+        // benchmark (docs/numerics.md).
+        let run = hybrid::run(&mut sys, x0.pack(), &sc.simulation, LEVEL_METHOD, progress, &mut tee)?;
+        let fin = FullState::<f64, P>::unpack(&run.final_state);
+        let end = super::chain_summary::FinalState {
+            energy: fin.energy,
+            coolant_temperature_k: fin.coolant_temperature_k,
+            heat_radiator_j: fin.heat_radiator_j,
+            heat_engine_j: fin.heat_engine_j,
+            part: P::FITTED.then(|| sys.part.audit(&fin.part_integrals)),
+            named_parts: sys.part.named_audits(&fin.part_integrals),
+            retarder_heat_to_coolant: !P::TAKES_RETARDER_HEAT,
+        };
+        let response = response.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        let summary = super::chain_summary::summarize(
+            sc,
+            &run,
+            &figures,
+            &end,
+            kinetic_energy(sc, sc.initial.speed_m_s),
+            kinetic_energy(sc, fin.speed_m_s),
+            sys.shifts,
+            response,
+        );
+        Ok(FullRunResult { series: super::TimeSeries::new(&sys.columns()), summary, events: sys.events })
+    })
 }
