@@ -58,10 +58,12 @@ pub fn interp_of<D: Real>(xs: &[f64], ys: &[f64], x: D) -> D {
 
 /// The Jacobian `∂f/∂y` of a model written once over [`Real`], by forward-mode AD: one pass
 /// of `f` with dual numbers per column, for the first `columns` columns (the rest, the
-/// columns of passive states, are zero).
+/// columns of passive states, are zero) except the column `inert`, a state no rate reads
+/// (a coil without lag), which is zero too and costs no pass.
 pub fn ad_jacobian<const N: usize>(
     y: &[f64; N],
     columns: usize,
+    inert: Option<usize>,
     f: impl Fn(&[num_dual::Dual64; N]) -> [num_dual::Dual64; N],
     jac: &mut [[f64; N]; N],
 ) {
@@ -69,6 +71,10 @@ pub fn ad_jacobian<const N: usize>(
         row[columns.min(N)..].iter_mut().for_each(|x| *x = 0.0);
     }
     for j in 0..columns.min(N) {
+        if inert == Some(j) {
+            jac.iter_mut().for_each(|row| row[j] = 0.0);
+            continue;
+        }
         let yd: [num_dual::Dual64; N] =
             std::array::from_fn(|i| num_dual::Dual64::new(y[i], if i == j { 1.0 } else { 0.0 }));
         let r = f(&yd);

@@ -149,7 +149,14 @@ pub struct Actuator<'a> {
     /// The velocity past which a sliding spool has turned round: the integrator's absolute
     /// tolerance of the velocity [m/s] (`SpoolMode::events`).
     v_band: f64,
+    /// The ports' areas and slopes at the last spool position asked for (its bits): the
+    /// Jacobian's passes all stand at the position of the evaluation before them, and the
+    /// circular port's area costs an arccosine.
+    ports_at: std::cell::Cell<Option<(u64, PortOpening)>>,
 }
+
+/// The supply's and the exhaust's (area [m²], slope [m]) at one spool position.
+type PortOpening = ((f64, f64), (f64, f64));
 
 /// Event slots of [`Actuator`]: the spool's, then the clamp's.
 mod ev {
@@ -183,6 +190,7 @@ impl<'a> Actuator<'a> {
             spool_switches: 0,
             oil_switches: 0,
             v_band,
+            ports_at: std::cell::Cell::new(None),
         }
     }
 
@@ -252,6 +260,13 @@ impl<'a> Actuator<'a> {
         }
     }
 
+    /// Whether no rate reads the coil-current state: a coil without lag
+    /// (`valve.coil_time_constant_s = 0`) drives the spool with the command itself, and the
+    /// state's rate is zero ([`Self::evaluate_with`]): its column of the Jacobian is zero.
+    pub fn coil_is_inert(&self) -> bool {
+        self.sc.valve.coil_time_constant_s <= 0.0
+    }
+
     /// Evaluates the model for any number type (f64 or dual) with the commanded current
     /// `i_cmd` [A] and the rotor speed `omega` [rad/s] as inputs.
     pub fn evaluate_with<D: Real>(&self, i_cmd: f64, omega: D, st: &ValveState<D>) -> ValveEval<D> {
@@ -292,7 +307,7 @@ impl<'a> Actuator<'a> {
         };
         let dvolume = dlevel * (-sc.sump.base_area());
         // Each port's area and slope once (the circular port's costs an arccosine).
-        let (supply, exhaust) = (v.ports.area_and_slope(x.re()), v.ports.area_and_slope(-x.re()));
+        let (supply, exhaust) = self.ports(x.re());
         let (a_s, a_e) = (with_slope(x, supply.0, supply.1), with_slope(-x, exhaust.0, exhaust.1));
         let cf = v.discharge_coefficient;
         let p_s = c::<D>(p_atm + v.supply_pressure_gauge_pa);
@@ -332,6 +347,20 @@ impl<'a> Actuator<'a> {
                 filling: dfill,
                 oil_level_m: dlevel,
             },
+        }
+    }
+
+    /// The supply's and the exhaust's area and slope at spool position `x` [m], kept for the
+    /// next call at the same position (the same numbers: a pure function of `x`).
+    fn ports(&self, x: f64) -> PortOpening {
+        match self.ports_at.get() {
+            Some((bits, opening)) if bits == x.to_bits() => opening,
+            _ => {
+                let ports = &self.sc.valve.ports;
+                let opening = (ports.area_and_slope(x), ports.area_and_slope(-x));
+                self.ports_at.set(Some((x.to_bits(), opening)));
+                opening
+            }
         }
     }
 

@@ -170,6 +170,9 @@ pub struct FullSystem<'a, P: DrivelinePart = NoPart, const L: usize = N> {
     names: &'static [&'static str],
     /// The atol scales.
     atol: [f64; L],
+    /// The coil current's place in the state when no rate reads it (a coil without lag): its
+    /// Jacobian column is zero and costs no pass.
+    inert_coil: Option<usize>,
 }
 
 /// What a part sees at time `t` in `gear` at speed `v`, propshaft speed `omega`, coolant
@@ -288,8 +291,13 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             events: vec![],
             names: FullState::<f64, P>::state_names(),
             atol,
+            inert_coil: None,
         };
-        (sys, x0)
+        let inert_coil = sys
+            .actuator
+            .coil_is_inert()
+            .then(|| super::layout::index_of::<FullState<f64, P>>(|s| &mut s.actuator.coil_current_a));
+        (Self { inert_coil, ..sys }, x0)
     }
 
     /// One sample of the control unit at `(t, y)`: its new command, the actuator's modes
@@ -425,6 +433,7 @@ impl<P: DrivelinePart + 'static, const L: usize> OdeSystem<L> for FullSystem<'_,
         crate::real::ad_jacobian(
             y,
             L - passive::<P>(),
+            self.inert_coil,
             |yd| self.evaluate(t, &FullState::<_, P>::unpack(yd)).rate.pack(),
             jac,
         );
@@ -683,4 +692,53 @@ pub fn simulate_with<P: DrivelinePart + 'static, const L: usize>(
         );
         Ok(FullRunResult { series: super::TimeSeries::new(&sys.columns()), summary, events: sys.events })
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The full chain's Jacobian with every active column formed by its own pass (no column
+    /// skipped).
+    fn every_column(sys: &FullSystem<'_>, y: &[f64; N]) -> [[f64; N]; N] {
+        let mut jac = [[0.0; N]; N];
+        let f = |yd: &[num_dual::Dual64; N]| sys.evaluate(0.0, &FullState::<_>::unpack(yd)).rate.pack();
+        crate::real::ad_jacobian(y, N - passive::<NoPart>(), None, f, &mut jac);
+        jac
+    }
+
+    /// A coil without lag (the default, `valve.coil_time_constant_s = 0`): no rate reads its
+    /// current's state, so that column is zero, and skipping its pass leaves every entry as
+    /// it was (to the bit but for the sign of a zero) at states across the spool's travel,
+    /// coil currents and pressures.
+    /// With a lag of 10 ms the column is formed, and it is not zero: the spool's acceleration
+    /// follows the coil's force (`∂v̇/∂i ≠ 0`).
+    #[test]
+    fn a_coil_without_lag_costs_no_pass_and_changes_no_entry_of_the_jacobian() {
+        let sc = Scenario { level: crate::scenario::ModelLevel::Full, ..Scenario::default() };
+        let (sys, x0) = FullSystem::new(&sc);
+        let coil = crate::sim::layout::index_of::<FullState<f64>>(|s| &mut s.actuator.coil_current_a);
+        assert_eq!(sys.inert_coil, Some(coil));
+        for k in 0..6 {
+            let mut st = x0;
+            st.actuator.spool_position_m = -1.5e-3 + 6e-4 * f64::from(k);
+            st.actuator.coil_current_a = 0.2 * f64::from(k);
+            st.actuator.chamber_pressure_pa = 1.2e5 + 6e4 * f64::from(k);
+            let y = st.pack();
+            let mut skipped = [[0.0; N]; N];
+            sys.jacobian(0.0, &y, &mut skipped);
+            let full = every_column(&sys, &y);
+            assert!(full.iter().all(|row| row[coil] == 0.0), "state {k}: a rate reads the coil's state");
+            // Equal as numbers (a skipped zero is +0 where the pass may give −0).
+            assert_eq!(skipped, full, "state {k}");
+        }
+        let mut lagged = sc.clone();
+        lagged.valve.coil_time_constant_s = 0.01;
+        let (sys, x0) = FullSystem::new(&lagged);
+        assert_eq!(sys.inert_coil, None);
+        let mut jac = [[0.0; N]; N];
+        sys.jacobian(0.0, &x0.pack(), &mut jac);
+        let velocity = crate::sim::layout::index_of::<FullState<f64>>(|s| &mut s.actuator.spool_velocity_m_s);
+        assert!(jac[velocity][coil] != 0.0, "the coil's force moves the spool");
+    }
 }

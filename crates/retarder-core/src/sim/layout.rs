@@ -181,6 +181,16 @@ pub fn pack<T: Copy, S: Layout<T>, const N: usize>(x: &S) -> [T; N] {
     }
 }
 
+/// The position in the packed vector of the scalar that `field` picks out of a state: the
+/// one nonzero entry of a state packed with that scalar alone set (no literal index).
+pub fn index_of<S: Layout<f64>>(field: impl Fn(&mut S) -> &mut f64) -> usize {
+    let mut s = S::read(&vec![0.0; S::LEN]);
+    *field(&mut s) = 1.0;
+    let mut out = vec![0.0; S::LEN];
+    s.write(&mut out);
+    out.iter().position(|&x| x == 1.0).expect("the field is one of the state's scalars")
+}
+
 /// The names of `S`'s scalars, leaked once (a static table's entries).
 pub fn leaked_names<S: Layout<f64>>() -> Vec<&'static str> {
     let mut v = Vec::new();

@@ -130,7 +130,11 @@ impl OdeSystem<N> for ValveSystem<'_> {
 
     fn jacobian(&self, t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
         let active = N - self.passive_tail();
-        crate::real::ad_jacobian(y, active, |yd| self.evaluate(t, &ValveState::unpack(yd)).rate.pack(), jac);
+        /// The coil current's place in the valve's state.
+        static COIL: std::sync::LazyLock<usize> =
+            std::sync::LazyLock::new(|| super::layout::index_of::<ValveState<f64>>(|s| &mut s.coil_current_a));
+        let inert = self.actuator.coil_is_inert().then(|| *COIL);
+        crate::real::ad_jacobian(y, active, inert, |yd| self.evaluate(t, &ValveState::unpack(yd)).rate.pack(), jac);
     }
 
     fn event_count(&self) -> usize {
