@@ -107,8 +107,8 @@ impl<const N: usize> Lu<N> {
     /// loops of the general kernel, whose bounds are known only at run time, carry every
     /// `x_j` through memory. The substitution's chain of dependencies is the same, and so is
     /// every operation on the block's entries (the padding adds only `x_i −= 0·x_j` and
-    /// `x_k ·= 1`): the solution is the same to the bit, 2.7 times faster at n = 12
-    /// (docs/numerics.md, "Where the time goes").
+    /// `x_k ·= 1`): the solution is the same to the bit (but for the sign of a zero), and at
+    /// n = 12 a solve took 45 ns against 122 (docs/numerics.md, "Where the time goes").
     pub fn solve_in_place(&self, x: &mut [f64; N]) {
         match capacity::<N>(self.n) {
             4 => self.solve_fixed::<4>(x),
