@@ -45,7 +45,10 @@ fn assert_within(run: &Run, reference: &Run, bounds: &[(&str, f64, f64)]) {
 /// (2026-12-22, a resumed sample going on with the step proposed last): every row 1.3e-3 km/h,
 /// 7.5e-5 A, 23.5 Pa, 0.55 N m (at 267–300 s); 99 % of the rows 1.2e-3 km/h, 2.8e-5 A, 10 Pa,
 /// 0.17 N m. Before, with each sample's first step from the restart's estimate (338873c), the
-/// onset of braking at 27 s was the worst: 3.8e-3 km/h, 7.4e-4 A, 119 Pa, 2.4 N m.
+/// onset of braking at 27 s was the worst: 3.8e-3 km/h, 7.4e-4 A, 119 Pa, 2.4 N m. Without the
+/// averaged dither's kinks as events (2026-12-25; the reference steps over them too): every row
+/// 2.0e-3 km/h (from 280 s, where the two runs turn the command a sample apart), 4.0e-5 A,
+/// 13.3 Pa, 0.34 N m; 99 % of the rows 1.9e-3 km/h, 2.5e-5 A, 5.0 Pa, 0.12 N m.
 #[test]
 fn the_chains_tolerances_leave_its_results_where_a_tighter_run_has_them() {
     let run = coach(&[]);
@@ -69,6 +72,12 @@ fn the_chains_tolerances_leave_its_results_where_a_tighter_run_has_them() {
 /// current 0.077 A off on 1 % of the rows. Weighed: every row within 301 Pa (at the onset of the
 /// −6 % grade, 121 s) and 1.45 N m, the speed within 4.3e-4 km/h, 99 % of the currents within
 /// 9e-5 A (one row is 0.065 A off: the driver's jump across the overlap one sample apart).
+/// Since the reference no longer locates the averaged dither's kinks (TR-BDF2 in the chain,
+/// 2026-12-25): 296 Pa, 3.3 N m, 1.5e-3 km/h on every row, 1.45 N m and 7e-4 A on 99 %. The
+/// torque's bound on 99 % of the rows is 2 N m: the references themselves differ by as much
+/// (at rtol = atol = 1e-8 and 1e-9, with and without the kinks' events: up to 1.3 N m on 1 %
+/// of the rows, 5.8 N m on one), where the driver takes its jump a sample apart; the failure
+/// this test is for was 102 N m.
 #[test]
 fn radau_in_the_chain_weighs_the_spool() {
     let run = first_300_s("truck-40t-full", &["simulation.method=radau5"]);
@@ -80,7 +89,7 @@ fn radau_in_the_chain_weighs_the_spool() {
             ("speed_km_h", 0.005, 0.002),
             ("coil_current_a", f64::INFINITY, 1e-3),
             ("sump_pressure_gauge_pa", 1000.0, 100.0),
-            ("retarder_torque_nm", 5.0, 1.0),
+            ("retarder_torque_nm", 5.0, 2.0),
         ],
     );
 }

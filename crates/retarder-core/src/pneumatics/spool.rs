@@ -7,8 +7,9 @@
 //!   velocity passes through zero with |F_drive| ≤ F_coulomb, or turns round;
 //! - **at a stop** on side s (x = s·x_max): held until the net force pulls it away;
 //! - **riding the dither** (an averaged dither, pneumatics::dither): never stuck,
-//!   `M_s·v̇ = F_drive − c_s·v − F̄(v)` with the averaged friction `F̄`; the kinks of `F̄` at
-//!   `|v| = V_d` and the end stops are its events.
+//!   `M_s·v̇ = F_drive − c_s·v − F̄(v)` with the averaged friction `F̄`; the end stops are
+//!   its events, and the kinks of `F̄` at `|v| = V_d` too where the spool is weighed in the
+//!   step-size control (the valve and brake levels; docs/numerics.md, "Tolerances").
 //!
 //! The port edges, where the area law has a kink in slope or curvature, are events too.
 
@@ -111,7 +112,11 @@ impl SpoolMode {
     /// a spool set sliding at rest with a drive a hair above the friction (`at_rest`) could
     /// otherwise "turn round" in its first step by an error of 1e-12 m/s, be set sliding the
     /// same way again, and repeat at one instant (600 000 events of a valve staircase).
-    /// `(x, v)` is the spool's position and velocity.
+    /// `(x, v)` is the spool's position and velocity. `kinks`: whether the averaged
+    /// friction's kinks at `|v| = V_d` are events (where the spool is weighed in the step-size
+    /// control); its slope is infinite on their inside, but `F̄` is continuous, and a step
+    /// that straddles one is held to its error like any other.
+    #[allow(clippy::too_many_arguments)]
     pub fn events(
         self,
         valve: &ValveParams,
@@ -119,6 +124,7 @@ impl SpoolMode {
         (x, v): (f64, f64),
         drive: f64,
         v_band: f64,
+        kinks: bool,
         g: &mut [f64],
     ) {
         let fc = valve.coulomb_friction_n;
@@ -134,8 +140,10 @@ impl SpoolMode {
             SpoolMode::Dithered(v_d) => {
                 g[slot::SLIP_UP] = x - valve.max_stroke_m;
                 g[slot::SLIP_DOWN] = -x - valve.max_stroke_m;
-                g[slot::VELOCITY_ZERO] = v_d - v.abs();
-                g[slot::END_STOP] = v_d - v.abs();
+                if kinks {
+                    g[slot::VELOCITY_ZERO] = v_d - v.abs();
+                    g[slot::END_STOP] = v_d - v.abs();
+                }
                 for (k, edge) in edges.iter().enumerate() {
                     g[slot::EDGE0 + k] = x - edge;
                 }

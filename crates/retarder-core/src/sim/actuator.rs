@@ -149,6 +149,10 @@ pub struct Actuator<'a> {
     /// The velocity past which a sliding spool has turned round: the integrator's absolute
     /// tolerance of the velocity [m/s] (`SpoolMode::events`).
     v_band: f64,
+    /// Whether the averaged dither's friction kinks (`|v| = V_d`) are events: where the spool
+    /// is weighed in the step-size control (true unless its system says otherwise; the chain
+    /// under TR-BDF2 leaves the spool out, docs/numerics.md, "Tolerances").
+    pub locate_kinks: bool,
     /// The ports' areas and slopes at the last spool position asked for (its bits): the
     /// Jacobian's passes all stand at the position of the evaluation before them, and the
     /// circular port's area costs an arccosine.
@@ -190,6 +194,7 @@ impl<'a> Actuator<'a> {
             spool_switches: 0,
             oil_switches: 0,
             v_band,
+            locate_kinks: true,
             ports_at: std::cell::Cell::new(None),
         }
     }
@@ -367,7 +372,8 @@ impl<'a> Actuator<'a> {
     /// The event functions of an evaluation `e` at state `st`, into `g[..EVENT_COUNT]`.
     pub fn events_of(&self, e: &ValveEval<f64>, st: &ValveState<f64>, g: &mut [f64]) {
         let x = (st.spool_position_m, st.spool_velocity_m_s);
-        self.spool.events(&self.sc.valve, &self.edges, x, e.drive_force_n, self.v_band, &mut g[..spool::EVENTS]);
+        let (valve, kinks) = (&self.sc.valve, self.locate_kinks);
+        self.spool.events(valve, &self.edges, x, e.drive_force_n, self.v_band, kinks, &mut g[..spool::EVENTS]);
         match (&e.oil, self.oil) {
             (Some(o), Some(clamp)) => {
                 let p_max = self.sc.circuit.max_filling(&self.sc.sump);

@@ -274,7 +274,13 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             part_integrals: part.initial_integrals(),
         };
         let balance = VehicleBalance::new(sc);
-        let atol = atol_scale(&part, hybrid::method_of(&sc.simulation, LEVEL_METHOD));
+        let method = hybrid::method_of(&sc.simulation, LEVEL_METHOD);
+        let atol = atol_scale(&part, method);
+        // The spool's friction kinks are events only where the spool chooses steps (Radau
+        // IIA): under TR-BDF2 its error reaches the chain through the air masses and the
+        // pressure, which are weighed, and the kinks' events cost a fifth of the Jacobians
+        // (docs/numerics.md, "Tolerances").
+        actuator.locate_kinks = ValveState::<f64>::chain_atol_scale(method).spool_velocity_m_s.is_finite();
         let sys = Self {
             sc: held.clone(),
             balance,
@@ -740,5 +746,35 @@ mod tests {
         sys.jacobian(0.0, &x0.pack(), &mut jac);
         let velocity = crate::sim::layout::index_of::<FullState<f64>>(|s| &mut s.actuator.spool_velocity_m_s);
         assert!(jac[velocity][coil] != 0.0, "the coil's force moves the spool");
+    }
+
+    /// The averaged dither's friction kinks (`|v| = V_d`) are events where the spool chooses
+    /// steps: in the chain under Radau IIA (its atol scale weighs the spool), at the valve and
+    /// brake levels (the actuator's default); under TR-BDF2 the chain leaves the spool out of
+    /// the step-size control and steps over them (docs/numerics.md, "Tolerances").
+    #[test]
+    fn the_dithers_kinks_are_events_where_the_spool_chooses_steps() {
+        let sc = Scenario { level: crate::scenario::ModelLevel::Full, ..Scenario::default() };
+        assert!(sc.valve.averaged_dither().is_some(), "the default dither is averaged");
+        assert!(!FullSystem::new(&sc).0.actuator.locate_kinks);
+        let mut radau = sc.clone();
+        radau.simulation.solver.method = Method::Radau5;
+        assert!(FullSystem::new(&radau).0.actuator.locate_kinks);
+        assert!(Actuator::new(&sc, true).locate_kinks);
+        // Riding the dither at |v| < V_d, the kinks' slots are −1 (never cross) when not
+        // located, and V_d − |v| > 0 when they are.
+        let v_d = sc.valve.averaged_dither().unwrap();
+        let mode = crate::pneumatics::spool::SpoolMode::Dithered(v_d);
+        let slots = |kinks: bool| {
+            let mut g = [0.0; crate::pneumatics::spool::EVENTS];
+            mode.events(&sc.valve, &[], (0.0, 0.5 * v_d), 0.0, 1e-9, kinks, &mut g);
+            g
+        };
+        let (on, off) = (slots(true), slots(false));
+        let kinked: Vec<usize> = (0..on.len()).filter(|&i| on[i] != off[i]).collect();
+        assert_eq!(kinked.len(), 2, "{on:?} against {off:?}");
+        for i in kinked {
+            assert_eq!((on[i], off[i]), (0.5 * v_d, -1.0));
+        }
     }
 }
