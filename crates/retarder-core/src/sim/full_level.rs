@@ -278,7 +278,7 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         let atol = atol_scale(&part, method);
         // The spool's friction kinks are events only where the spool chooses steps (Radau
         // IIA): under TR-BDF2 its error reaches the chain through the air masses and the
-        // pressure, which are weighed, and the kinks' events cost a fifth of the Jacobians
+        // pressure, which are weighed, and the kinks' events cost a quarter of the Jacobians
         // (docs/numerics.md, "Tolerances").
         actuator.locate_kinks = ValveState::<f64>::chain_atol_scale(method).spool_velocity_m_s.is_finite();
         let sys = Self {
