@@ -281,6 +281,9 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
         // pressure, which are weighed, and the kinks' events cost a quarter of the Jacobians
         // (docs/numerics.md, "Tolerances").
         actuator.locate_kinks = ValveState::<f64>::chain_atol_scale(method).spool_velocity_m_s.is_finite();
+        let inert_coil = actuator
+            .coil_is_inert()
+            .then(|| super::layout::index_of::<FullState<f64, P>>(|s| &mut s.actuator.coil_current_a));
         let sys = Self {
             sc: held.clone(),
             balance,
@@ -297,13 +300,9 @@ impl<'a, P: DrivelinePart + 'static, const L: usize> FullSystem<'a, P, L> {
             events: vec![],
             names: FullState::<f64, P>::state_names(),
             atol,
-            inert_coil: None,
+            inert_coil,
         };
-        let inert_coil = sys
-            .actuator
-            .coil_is_inert()
-            .then(|| super::layout::index_of::<FullState<f64, P>>(|s| &mut s.actuator.coil_current_a));
-        (Self { inert_coil, ..sys }, x0)
+        (sys, x0)
     }
 
     /// One sample of the control unit at `(t, y)`: its new command, the actuator's modes
